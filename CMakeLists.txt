@@ -1,0 +1,71 @@
+# mflm — radiosity animations with the Multi-Frame Lighting Method on OpenCL.
+cmake_minimum_required(VERSION 3.20)
+project(mflm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(OpenCL REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and the arithmetic contract with the kernels (no FMA contraction: the C++ reference
+# must match the OpenCL kernels bit for bit).
+add_library(mflm_flags INTERFACE)
+target_compile_options(mflm_flags INTERFACE -Wall -Wextra -Wdouble-promotion -ffp-contract=off)
+
+# Kernels embedded at build time, shared headers inlined.
+set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl)
+set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h)
+foreach(k IN LISTS MFLM_KERNELS)
+  list(APPEND MFLM_KERNEL_DEPS kernels/${k})
+endforeach()
+set(MFLM_KERNEL_CPP ${CMAKE_BINARY_DIR}/generated/kernel_sources.cpp)
+string(REPLACE ";" "," MFLM_KERNEL_LIST "${MFLM_KERNELS}")
+add_custom_command(
+  OUTPUT ${MFLM_KERNEL_CPP}
+  COMMAND ${CMAKE_COMMAND} -DKERNEL_DIR=${CMAKE_SOURCE_DIR}/kernels -DOUTPUT=${MFLM_KERNEL_CPP}
+          -DKERNELS=${MFLM_KERNEL_LIST} -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${MFLM_KERNEL_DEPS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels" VERBATIM)
+
+add_library(mflm_core STATIC
+  ${MFLM_KERNEL_CPP}
+  host/cl/cl_context.cpp
+  host/scene/gltf_scene.cpp
+  host/scene/animation.cpp
+  meshing/patch_mesher.cpp
+  host/accel/bvh.cpp
+  host/engine/patch_scene.cpp
+  host/engine/line_batch.cpp
+  host/engine/visibility_list.cpp
+  host/engine/multipath_transfer.cpp
+  host/engine/solver.cpp
+  host/io/radani.cpp
+  host/io/stats_json.cpp
+  host/pipeline/solve_job.cpp
+  host/util/progress.cpp
+  host/util/parse.cpp)
+target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
+target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
+target_link_libraries(mflm_core
+  PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE TinyGLTF::TinyGLTF mflm_flags)
+target_compile_options(mflm_core PRIVATE -O3)
+
+add_executable(mflm host/cli/main.cpp)
+target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)
+
+option(MFLM_TESTS "Build the tests and benchmarks" ON)
+if(MFLM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

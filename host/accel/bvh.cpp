@@ -1,0 +1,178 @@
+// bvh.cpp — binned SAH build (16 bins per axis) and the recursive all-hits reference traversal.
+#include "accel/bvh.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <numeric>
+
+namespace mflm {
+namespace {
+
+struct Box {
+    float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX};
+    float hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
+    void grow(const float p[3]) {
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
+    }
+    void grow(const Box& b) {
+        grow(b.lo);
+        grow(b.hi);
+    }
+    float area() const {
+        if (lo[0] > hi[0]) return 0.0f;
+        float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+        return 2.0f * (dx * dy + dy * dz + dz * dx);
+    }
+};
+
+struct Builder {
+    const std::vector<MfTriangle>& tris;
+    std::vector<Box> boxes;
+    std::vector<float> centroid;  // 3 per triangle
+    std::vector<unsigned> order;
+    std::vector<MfBvhNode> nodes;
+    unsigned max_leaf;
+
+    Box bounds(unsigned first, unsigned count) const {
+        Box b;
+        for (unsigned k = first; k < first + count; ++k) b.grow(boxes[order[k]]);
+        return b;
+    }
+
+    void set_box(MfBvhNode& n, const Box& b) {
+        for (int a = 0; a < 3; ++a) {
+            n.bmin[a] = b.lo[a];
+            n.bmax[a] = b.hi[a];
+        }
+    }
+
+    // Splits node `ni` covering order[first, first + count).
+    void split(unsigned ni, unsigned first, unsigned count, int depth) {
+        Box box = bounds(first, count);
+        set_box(nodes[ni], box);
+        nodes[ni].child_or_first = first;
+        nodes[ni].count = count;
+        if (count <= max_leaf || depth >= MF_BVH_STACK / 2 - 2) return;
+        Box cbox;
+        for (unsigned k = first; k < first + count; ++k) cbox.grow(&centroid[3 * order[k]]);
+        constexpr int B = 16;
+        float best_cost = FLT_MAX;
+        int best_axis = -1, best_bin = -1;
+        for (int a = 0; a < 3; ++a) {
+            float ext = cbox.hi[a] - cbox.lo[a];
+            if (!(ext > 0.0f)) continue;
+            Box bin_box[B];
+            unsigned bin_n[B] = {};
+            for (unsigned k = first; k < first + count; ++k) {
+                int b = std::min(B - 1, int((centroid[3 * order[k] + a] - cbox.lo[a]) / ext * B));
+                bin_box[b].grow(boxes[order[k]]);
+                ++bin_n[b];
+            }
+            float right_area[B];
+            unsigned right_n[B];
+            Box acc;
+            unsigned n = 0;
+            for (int b = B - 1; b > 0; --b) {
+                acc.grow(bin_box[b]);
+                n += bin_n[b];
+                right_area[b] = acc.area();
+                right_n[b] = n;
+            }
+            Box left;
+            unsigned ln = 0;
+            for (int b = 0; b < B - 1; ++b) {
+                left.grow(bin_box[b]);
+                ln += bin_n[b];
+                if (ln == 0 || right_n[b + 1] == 0) continue;
+                float cost = left.area() * float(ln) + right_area[b + 1] * float(right_n[b + 1]);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = a;
+                    best_bin = b;
+                }
+            }
+        }
+        unsigned mid;
+        if (best_axis < 0) {
+            // every centroid equal: split in the middle of the list
+            mid = first + count / 2;
+        } else {
+            float ext = cbox.hi[best_axis] - cbox.lo[best_axis];
+            auto it = std::partition(order.begin() + first, order.begin() + first + count,
+                                     [&](unsigned t) {
+                                         int b = std::min(
+                                             B - 1, int((centroid[3 * t + best_axis] -
+                                                         cbox.lo[best_axis]) / ext * B));
+                                         return b <= best_bin;
+                                     });
+            mid = static_cast<unsigned>(it - order.begin());
+            float leaf_cost = box.area() * float(count);
+            if (best_cost >= leaf_cost && count <= 2 * max_leaf) return;
+        }
+        unsigned left = static_cast<unsigned>(nodes.size());
+        nodes.push_back(MfBvhNode{});
+        nodes.push_back(MfBvhNode{});
+        nodes[ni].child_or_first = left;
+        nodes[ni].count = 0;
+        split(left, first, mid - first, depth + 1);
+        split(left + 1, mid, first + count - mid, depth + 1);
+    }
+};
+
+void reference_node(const Bvh& bvh, unsigned ni, const MfLinePrep& lp, const float o[3],
+                    const float inv_d[3], std::vector<MfHit>& out) {
+    const MfBvhNode& n = bvh.nodes[ni];
+    if (!mf_line_meets_node(o, inv_d, n.bmin, n.bmax)) return;
+    if (n.count == 0) {
+        reference_node(bvh, n.child_or_first, lp, o, inv_d, out);
+        reference_node(bvh, n.child_or_first + 1, lp, o, inv_d, out);
+        return;
+    }
+    for (unsigned k = 0; k < n.count; ++k) {
+        const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
+        float t;
+        int front;
+        if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front))
+            out.push_back(MfHit{t, tr.patch | (front ? MF_FRONT_BIT : 0u)});
+    }
+}
+
+}  // namespace
+
+Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf) {
+    Bvh bvh;
+    if (tris.empty()) return bvh;
+    Builder b{tris, {}, {}, {}, {}, max_leaf};
+    b.boxes.resize(tris.size());
+    b.centroid.resize(3 * tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+        b.boxes[i].grow(tris[i].v0);
+        b.boxes[i].grow(tris[i].v1);
+        b.boxes[i].grow(tris[i].v2);
+        for (int a = 0; a < 3; ++a)
+            b.centroid[3 * i + static_cast<std::size_t>(a)] =
+                (tris[i].v0[a] + tris[i].v1[a] + tris[i].v2[a]) / 3.0f;
+    }
+    b.order.resize(tris.size());
+    std::iota(b.order.begin(), b.order.end(), 0u);
+    b.nodes.reserve(2 * tris.size());
+    b.nodes.push_back(MfBvhNode{});
+    b.split(0, 0, static_cast<unsigned>(tris.size()), 0);
+    bvh.nodes = std::move(b.nodes);
+    bvh.triangles.resize(tris.size());
+    for (std::size_t k = 0; k < tris.size(); ++k) bvh.triangles[k] = tris[b.order[k]];
+    return bvh;
+}
+
+void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
+                        std::vector<MfHit>& out) {
+    if (bvh.nodes.empty()) return;
+    MfLinePrep lp = mf_prepare_line(o, d);
+    float inv_d[3] = {1.0f / d[0], 1.0f / d[1], 1.0f / d[2]};
+    reference_node(bvh, 0, lp, o, inv_d, out);
+}
+
+}  // namespace mflm

@@ -1,0 +1,22 @@
+// bvh.h — a binned-SAH bounding volume hierarchy over patch triangles, flattened for the kernels.
+#pragma once
+#include <vector>
+
+#include "shared/mflm_shared.h"
+
+namespace mflm {
+
+struct Bvh {
+    std::vector<MfBvhNode> nodes;       // node 0 is the root; children are adjacent pairs
+    std::vector<MfTriangle> triangles;  // reordered so every leaf is a contiguous range
+};
+
+// Builds over `tris` (any order). An empty input gives an empty hierarchy.
+Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf = 4);
+
+// The C++ reference for the kernels: every hit of the segment o + t d (t in [0,1]), unsorted,
+// by plain recursion over the same hierarchy with the same triangle test.
+void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
+                        std::vector<MfHit>& out);
+
+}  // namespace mflm

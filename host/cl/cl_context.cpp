@@ -1,0 +1,141 @@
+// cl_context.cpp — device selection and program builds for the OpenCL layer.
+#include "cl/cl_context.h"
+
+#include <algorithm>
+#include <cctype>
+#include <stdexcept>
+
+#include "cl/kernel_sources.h"
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+std::vector<cl::Platform> platforms_or_throw() {
+    std::vector<cl::Platform> platforms;
+    cl_int err = cl::Platform::get(&platforms);
+    if (err != CL_SUCCESS || platforms.empty())
+        throw EnvironmentError(
+            "no OpenCL platform found: install an OpenCL driver, e.g. `apt-get install "
+            "pocl-opencl-icd` for the CPU");
+    return platforms;
+}
+
+std::vector<cl::Device> devices_of(const cl::Platform& p) {
+    std::vector<cl::Device> devices;
+    try {
+        p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+    } catch (const cl::Error&) {
+        devices.clear();  // a platform without devices
+    }
+    return devices;
+}
+
+}  // namespace
+
+std::vector<std::string> ClContext::list_devices() {
+    std::vector<std::string> out;
+    auto platforms = platforms_or_throw();
+    for (std::size_t p = 0; p < platforms.size(); ++p) {
+        auto devices = devices_of(platforms[p]);
+        for (std::size_t d = 0; d < devices.size(); ++d) {
+            cl_device_type type = devices[d].getInfo<CL_DEVICE_TYPE>();
+            std::string kind = (type & CL_DEVICE_TYPE_GPU)   ? "gpu"
+                               : (type & CL_DEVICE_TYPE_CPU) ? "cpu"
+                                                             : "other";
+            out.push_back(std::to_string(p) + ":" + std::to_string(d) + "  " +
+                          platforms[p].getInfo<CL_PLATFORM_NAME>() + " / " +
+                          devices[d].getInfo<CL_DEVICE_NAME>() + " (" + kind + ")");
+        }
+    }
+    return out;
+}
+
+ClContext::ClContext(const std::string& spec_in) {
+    const std::string spec = lower(spec_in);
+    auto platforms = platforms_or_throw();
+    struct Candidate {
+        cl::Device device;
+        std::size_t p, d;
+        std::string name;
+        cl_device_type type;
+    };
+    std::vector<Candidate> all;
+    for (std::size_t p = 0; p < platforms.size(); ++p) {
+        auto devices = devices_of(platforms[p]);
+        for (std::size_t d = 0; d < devices.size(); ++d)
+            all.push_back({devices[d], p, d,
+                           lower(platforms[p].getInfo<CL_PLATFORM_NAME>() + " " +
+                                 devices[d].getInfo<CL_DEVICE_NAME>()),
+                           devices[d].getInfo<CL_DEVICE_TYPE>()});
+    }
+    if (all.empty())
+        throw EnvironmentError(
+            "no OpenCL device found: install an OpenCL driver, e.g. `apt-get install "
+            "pocl-opencl-icd` for the CPU");
+    const Candidate* chosen = nullptr;
+    auto first_of_type = [&](cl_device_type t) -> const Candidate* {
+        for (const auto& c : all)
+            if (c.type & t) return &c;
+        return nullptr;
+    };
+    if (spec.empty() || spec == "default") {
+        chosen = first_of_type(CL_DEVICE_TYPE_CPU);
+        if (!chosen) chosen = &all.front();
+    } else if (spec == "cpu" || spec == "gpu") {
+        chosen = first_of_type(spec == "cpu" ? CL_DEVICE_TYPE_CPU : CL_DEVICE_TYPE_GPU);
+    } else if (spec.find(':') != std::string::npos &&
+               spec.find_first_not_of("0123456789:") == std::string::npos) {
+        std::size_t colon = spec.find(':');
+        std::size_t p = std::stoul(spec.substr(0, colon));
+        std::size_t d = std::stoul(spec.substr(colon + 1));
+        for (const auto& c : all)
+            if (c.p == p && c.d == d) chosen = &c;
+    } else {
+        for (const auto& c : all)
+            if (c.name.find(spec) != std::string::npos) {
+                chosen = &c;
+                break;
+            }
+    }
+    if (!chosen) {
+        std::string known;
+        for (const auto& line : list_devices()) known += "\n  " + line;
+        throw UsageError("--device '" + spec_in + "' matches no OpenCL device; devices:" + known);
+    }
+    device_ = chosen->device;
+    context_ = cl::Context(device_);
+    queue_ = cl::CommandQueue(context_, device_);
+}
+
+std::string ClContext::device_name() const { return device_.getInfo<CL_DEVICE_NAME>(); }
+
+cl::Program ClContext::program(const std::string& name) {
+    const char* text = nullptr;
+    for (const auto& k : kernel_sources())
+        if (name == k.name) text = k.text;
+    if (!text) throw InternalError("no embedded kernel program named " + name);
+    cl::Program program(context_, std::string(text));
+    // Exact arithmetic is part of the contract with the C++ reference: no relaxed math, and
+    // correctly rounded division and square root where the device offers them.
+    std::string options = "-cl-std=CL1.2";
+    cl_device_fp_config fp = device_.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>();
+    if (fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT)
+        options += " -cl-fp32-correctly-rounded-divide-sqrt";
+    try {
+        program.build({device_}, options.c_str());
+    } catch (const cl::Error&) {
+        std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
+        throw InternalError("OpenCL program kernels/" + name + ".cl failed to build on " +
+                            device_name() + ":\n" + log);
+    }
+    return program;
+}
+
+}  // namespace mflm

@@ -1,0 +1,71 @@
+// cl_context.h — a thin RAII layer over the OpenCL C++ bindings: device choice, program build
+// with the log in the error, typed buffers, one in-order queue.
+#pragma once
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#define CL_HPP_ENABLE_EXCEPTIONS
+#include <CL/opencl.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace mflm {
+
+// A device and its queue. `spec` chooses the device: "" or "default" (the first CPU device,
+// else the first device), "cpu", "gpu", "P:D" (platform and device index, as `mflm devices`
+// lists them) or a case-insensitive part of the device or platform name.
+class ClContext {
+public:
+    explicit ClContext(const std::string& spec = "");
+
+    // Builds an embedded program (kernels/NAME.cl); a failure throws with the build log.
+    cl::Program program(const std::string& name);
+
+    std::string device_name() const;
+    const cl::Context& context() const { return context_; }
+    cl::CommandQueue& queue() { return queue_; }
+    const cl::Device& device() const { return device_; }
+
+    // Every platform and device, one per line, "P:D  platform / device (type)".
+    static std::vector<std::string> list_devices();
+
+private:
+    cl::Device device_;
+    cl::Context context_;
+    cl::CommandQueue queue_;
+};
+
+// A device buffer of T. Sizes are in elements; resize() only grows.
+template <class T>
+class DeviceBuffer {
+public:
+    DeviceBuffer() = default;
+    DeviceBuffer(ClContext& cl, std::size_t n, cl_mem_flags flags = CL_MEM_READ_WRITE)
+        : cl_(&cl), flags_(flags) {
+        reserve(n);
+    }
+    void reserve(std::size_t n) {
+        if (n <= capacity_ && capacity_ > 0) return;
+        capacity_ = n > 0 ? n : 1;
+        buffer_ = cl::Buffer(cl_->context(), flags_, capacity_ * sizeof(T));
+    }
+    void upload(const T* data, std::size_t n) {
+        reserve(n);
+        if (n > 0) cl_->queue().enqueueWriteBuffer(buffer_, CL_TRUE, 0, n * sizeof(T), data);
+    }
+    void upload(const std::vector<T>& v) { upload(v.data(), v.size()); }
+    void download(T* data, std::size_t n) {
+        if (n > 0) cl_->queue().enqueueReadBuffer(buffer_, CL_TRUE, 0, n * sizeof(T), data);
+    }
+    const cl::Buffer& get() const { return buffer_; }
+    std::size_t capacity() const { return capacity_; }
+
+private:
+    ClContext* cl_ = nullptr;
+    cl_mem_flags flags_ = CL_MEM_READ_WRITE;
+    std::size_t capacity_ = 0;
+    cl::Buffer buffer_;
+};
+
+}  // namespace mflm

@@ -1,0 +1,61 @@
+// line_batch.h — one batch of global lines through the kernels: static hits of every line, and
+// the frame-labelled dynamic hits of the lines that cross a motion volume.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "cl/cl_context.h"
+#include "engine/patch_scene.h"
+
+namespace mflm {
+
+// A dynamic hit with its frame label (frame index within the solve).
+struct FrameHit {
+    std::uint32_t frame;
+    MfHit hit;
+};
+
+// The hits of lines [first_line, first_line + n), each line's lists sorted along the line.
+struct BatchHits {
+    std::uint64_t first_line = 0;
+    std::uint32_t n = 0;
+    std::vector<std::uint32_t> static_offsets;  // n + 1
+    std::vector<MfHit> static_hits;
+    std::vector<std::uint32_t> dynamic_offsets;  // n + 1
+    std::vector<FrameHit> dynamic_hits;          // per line: by frame, then along the line
+    std::uint64_t overflow_lines = 0;            // redone on the host (more hits than the cap)
+};
+
+// Order of hits along a line: by t; at equal t a front hit comes before a back hit (the two
+// sides of a double-sided surface face away from each other), then by patch for determinism.
+inline bool hit_before(const MfHit& a, const MfHit& b) {
+    if (a.t != b.t) return a.t < b.t;
+    bool af = (a.patch_side & MF_FRONT_BIT) != 0, bf = (b.patch_side & MF_FRONT_BIT) != 0;
+    if (af != bf) return af;
+    return (a.patch_side & MF_PATCH_MASK) < (b.patch_side & MF_PATCH_MASK);
+}
+
+// The bounding sphere and box of a scene with a seed, as the kernels take it.
+MfLineParams line_params(const PatchScene& ps, std::uint64_t seed);
+
+struct StageTimes {
+    double intersect = 0.0;  // line generation + static and dynamic intersection
+    double merge = 0.0;      // sorting and assembling the hit lists
+    double transfer = 0.0;
+};
+
+class LineBatcher {
+public:
+    // Frames [frame_offset, frame_offset + n_frames) of the scene's range are intersected.
+    LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed, int frame_offset,
+                int n_frames);
+    ~LineBatcher();
+    void run(std::uint64_t first_line, std::uint32_t n, BatchHits& out, StageTimes& times);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mflm

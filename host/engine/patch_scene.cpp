@@ -1,0 +1,216 @@
+// patch_scene.cpp — from Scene to patches: motion groups (nodes whose world transform changes over
+// the frames), meshing, BVHs, motion volumes and the bounding sphere of all frames.
+#include "engine/patch_scene.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+MfAffine to_affine(const glm::mat4& m) {
+    MfAffine a;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) a.m[4 * r + c] = m[c][r];  // glm is column-major
+    return a;
+}
+
+struct Bounds {
+    glm::vec3 lo{FLT_MAX}, hi{-FLT_MAX};
+    void grow(glm::vec3 p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    bool empty() const { return lo.x > hi.x; }
+};
+
+// Surface area and bounds of the scene's meshes at time t.
+void measure(const Scene& scene, float t, double* area, Bounds* b) {
+    auto world = scene.world_matrices(t);
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        int mi = scene.nodes[n].mesh;
+        if (mi < 0) continue;
+        for (const auto& prim : scene.meshes[static_cast<std::size_t>(mi)].primitives) {
+            for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+                glm::vec3 p[3];
+                for (int j = 0; j < 3; ++j) {
+                    p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1));
+                    if (b) b->grow(p[j]);
+                }
+                if (area) *area += 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+            }
+        }
+    }
+}
+
+bool same_matrix(const glm::mat4& a, const glm::mat4& b, float scale) {
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 3; ++r) {
+            float tol = c == 3 ? 1e-6f * scale : 1e-6f;
+            if (std::fabs(a[c][r] - b[c][r]) > tol) return false;
+        }
+    return true;
+}
+
+}  // namespace
+
+FrameRange default_frames(const Scene& scene, float fps) {
+    FrameRange r;
+    r.fps = fps;
+    r.first = 0;
+    r.last = static_cast<int>(std::ceil(scene.duration() * fps - 1e-4f));
+    if (r.last < 0) r.last = 0;
+    return r;
+}
+
+double PatchScene::box_area() const {
+    double dx = box_max[0] - box_min[0], dy = box_max[1] - box_min[1], dz = box_max[2] - box_min[2];
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+}
+
+float default_patch_size(const Scene& scene) {
+    double area = 0.0;
+    measure(scene, 0.0f, &area, nullptr);
+    if (!(area > 0.0)) return 1.0f;
+    double l = std::sqrt(area / 4000.0);
+    double p = std::pow(10.0, std::floor(std::log10(l)) - 1.0);
+    return static_cast<float>(std::round(l / p) * p);
+}
+
+PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, float patch_size,
+                               std::vector<std::string>* warnings) {
+    PatchScene ps;
+    ps.frames = frames;
+    if (frames.count() <= 0) throw UsageError("the frame range is empty");
+    ps.patch_size = patch_size > 0.0f ? patch_size : default_patch_size(scene);
+    const int k = frames.count();
+
+    std::vector<std::vector<glm::mat4>> world(static_cast<std::size_t>(k));
+    for (int f = 0; f < k; ++f) world[static_cast<std::size_t>(f)] = scene.world_matrices(frames.time(frames.first + f));
+    Bounds rest;
+    measure(scene, frames.time(frames.first), nullptr, &rest);
+    if (rest.empty()) throw InputError(scene.path + ": the scene has no triangles");
+    const float scale = glm::length(rest.hi - rest.lo);
+
+    std::vector<MfTriangle> static_tris;
+    Bounds all;
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        const Node& node = scene.nodes[n];
+        if (node.mesh < 0) continue;
+        bool moves = false;
+        for (int f = 1; f < k && !moves; ++f)
+            moves = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
+        const glm::mat4 to_space = moves ? glm::mat4(1.0f) : world[0][n];
+        const bool flip = glm::determinant(glm::mat3(to_space)) < 0.0f;
+        const int group = moves ? static_cast<int>(ps.groups.size()) : -1;
+        std::vector<MfTriangle> group_tris;
+
+        MeshPatches mp;
+        mp.name = node.name;
+        mp.node = static_cast<int>(n);
+        mp.first = static_cast<std::uint32_t>(ps.area.size());
+        mp.group = group;
+        for (const auto& prim : scene.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
+            const Material& mat = scene.material(prim.material);
+            std::vector<glm::vec3> pos(prim.positions.size());
+            for (std::size_t v = 0; v < pos.size(); ++v)
+                pos[v] = glm::vec3(to_space * glm::vec4(prim.positions[v], 1.0f));
+            std::vector<std::uint32_t> idx = prim.indices;
+            if (flip)
+                for (std::size_t t = 0; t + 2 < idx.size(); t += 3) std::swap(idx[t + 1], idx[t + 2]);
+            auto polys = mesh_into_patches(pos, idx, ps.patch_size, &ps.meshing);
+            for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
+                for (auto poly : polys) {
+                    if (side == 1) {  // the back side is a patch of its own, wound the other way
+                        if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
+                        else std::swap(poly.corners[1], poly.corners[3]);
+                    }
+                    const auto pid = static_cast<std::uint32_t>(ps.area.size());
+                    ps.area.push_back(patch_area(poly));
+                    ps.normal.push_back(patch_normal(poly));
+                    ps.reflectance.push_back(mat.reflectance);
+                    ps.emission.push_back(mat.emission);
+                    ps.group.push_back(group);
+                    ps.polygon.push_back(poly);
+                    auto add = [&](int a, int b, int c) {
+                        MfTriangle t;
+                        for (int j = 0; j < 3; ++j) {
+                            t.v0[j] = poly.corners[static_cast<std::size_t>(a)][j];
+                            t.v1[j] = poly.corners[static_cast<std::size_t>(b)][j];
+                            t.v2[j] = poly.corners[static_cast<std::size_t>(c)][j];
+                        }
+                        t.patch = pid;
+                        (moves ? group_tris : static_tris).push_back(t);
+                    };
+                    add(0, 1, 2);
+                    if (poly.n_corners == 4) add(0, 2, 3);
+                }
+            }
+        }
+        mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
+        if (mp.count == 0) continue;
+        ps.meshes.push_back(mp);
+        if (moves) {
+            MotionGroup g;
+            g.node = static_cast<int>(n);
+            g.bvh = build_bvh(group_tris);
+            Bounds vol;
+            for (int f = 0; f < k; ++f) {
+                const glm::mat4& m = world[static_cast<std::size_t>(f)][n];
+                if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
+                    throw InputError(scene.path + ": node '" + node.name +
+                                     "' has a singular transform at frame " +
+                                     std::to_string(frames.first + f));
+                g.forward.push_back(to_affine(m));
+                g.inverse.push_back(to_affine(glm::inverse(m)));
+                Bounds fb;
+                for (const auto& t : group_tris)
+                    for (const float* v : {t.v0, t.v1, t.v2})
+                        fb.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
+                // widen by a relative epsilon: the box is a cull, it must never lose a hit
+                glm::vec3 pad = 1e-5f * (fb.hi - fb.lo) + glm::vec3(1e-6f * scale);
+                fb.lo -= pad;
+                fb.hi += pad;
+                for (int a = 0; a < 3; ++a) {
+                    g.frame_boxes.push_back(fb.lo[a]);
+                }
+                for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.hi[a]);
+                vol.grow(fb.lo);
+                vol.grow(fb.hi);
+            }
+            for (int a = 0; a < 3; ++a) {
+                g.volume_min[a] = vol.lo[a];
+                g.volume_max[a] = vol.hi[a];
+            }
+            all.grow(vol.lo);
+            all.grow(vol.hi);
+            ps.groups.push_back(std::move(g));
+        }
+    }
+    for (const auto& t : static_tris)
+        for (const float* v : {t.v0, t.v1, t.v2}) all.grow(glm::vec3(v[0], v[1], v[2]));
+    if (ps.area.empty()) throw InputError(scene.path + ": the scene has no surface with area");
+    ps.static_bvh = build_bvh(static_tris);
+
+    // the box lines must meet, a hair larger than the geometry so no face lies on its boundary
+    glm::vec3 pad = 1e-4f * (all.hi - all.lo) + glm::vec3(1e-5f * scale);
+    all.lo -= pad;
+    all.hi += pad;
+    glm::vec3 c = 0.5f * (all.lo + all.hi);
+    for (int a = 0; a < 3; ++a) {
+        ps.box_min[a] = all.lo[a];
+        ps.box_max[a] = all.hi[a];
+        ps.centre[a] = c[a];
+    }
+    ps.radius = 0.5f * glm::length(all.hi - all.lo) * 1.001f;
+    if (warnings && ps.meshing.dropped_degenerate > 0)
+        warnings->push_back(scene.path + ": dropped " +
+                            std::to_string(ps.meshing.dropped_degenerate) +
+                            " zero-area triangles");
+    return ps;
+}
+
+}  // namespace mflm

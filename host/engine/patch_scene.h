@@ -1,0 +1,78 @@
+// patch_scene.h — the scene ready for the solver: patches (structure of arrays), the static BVH in
+// world space, and every motion group with its own BVH, per-frame matrices and motion volume.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "accel/bvh.h"
+#include "meshing/patch_mesher.h"
+#include "scene/scene.h"
+
+namespace mflm {
+
+// Which frames a solve covers: frame numbers first..last at `fps` (frame f is time f / fps).
+struct FrameRange {
+    int first = 0;
+    int last = 0;
+    float fps = 24.0f;
+    int count() const { return last - first + 1; }
+    float time(int f) const { return static_cast<float>(f) / fps; }
+};
+
+// Default frames of a scene: 0 .. ceil(duration * fps).
+FrameRange default_frames(const Scene& scene, float fps);
+
+// A set of nodes moving together, intersected in its own space (paper: "forward and inverse
+// transformation for each group of objects moving with the same motion specification").
+struct MotionGroup {
+    int node = -1;
+    Bvh bvh;                            // local space
+    std::vector<MfAffine> forward;      // per frame of the range: local -> world
+    std::vector<MfAffine> inverse;      // per frame: world -> local
+    std::vector<float> frame_boxes;     // per frame: world box, 6 floats (min xyz, max xyz)
+    float volume_min[3], volume_max[3]; // motion volume: the box over every frame
+};
+
+// One glTF mesh node's patches, [first, first + count) in patch order.
+struct MeshPatches {
+    std::string name;
+    int node = -1;
+    std::uint32_t first = 0, count = 0;
+    int group = -1;  // -1 static
+};
+
+struct PatchScene {
+    FrameRange frames;
+    float patch_size = 0.0f;
+
+    // patches, structure of arrays
+    std::vector<float> area;
+    std::vector<glm::vec3> normal;       // world (static) or group space (dynamic)
+    std::vector<glm::vec3> reflectance;
+    std::vector<glm::vec3> emission;     // exitance E
+    std::vector<std::int32_t> group;     // -1 static
+    std::vector<PatchPolygon> polygon;   // corners in world (static) or group space
+
+    std::vector<MeshPatches> meshes;
+    Bvh static_bvh;
+    std::vector<MotionGroup> groups;
+
+    // the box every line must meet (the scene at every frame) and the sphere around it
+    float box_min[3], box_max[3];
+    float centre[3], radius = 0.0f;
+    double box_area() const;  // S(box)
+
+    MeshingStats meshing;
+    std::size_t patch_count() const { return area.size(); }
+};
+
+// Meshes `scene` over `frames`. patch_size <= 0 picks the default (printed by the caller).
+PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, float patch_size,
+                               std::vector<std::string>* warnings = nullptr);
+
+// The default patch size of a scene: about 4000 patches over its surface area, rounded to two
+// significant digits.
+float default_patch_size(const Scene& scene);
+
+}  // namespace mflm

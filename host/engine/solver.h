@@ -1,0 +1,49 @@
+// solver.h — one pass of global lines for the k frames of a range (the Multi-Frame Lighting
+// Method), or k independent passes with the same lines (the baseline).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cl/cl_context.h"
+#include "engine/line_batch.h"
+#include "engine/patch_scene.h"
+
+namespace mflm {
+
+struct SolveOptions {
+    std::uint64_t lines = 1000000;
+    std::uint64_t seed = 1;
+    bool independent = false;
+    int threads = 0;               // transfer threads; 0 = hardware concurrency
+    std::uint32_t batch = 65536;   // lines per kernel launch
+    // called after each batch with the fraction done (0..1)
+    std::function<void(double)> progress;
+};
+
+struct SolveCounts {
+    std::uint64_t lines = 0;
+    std::uint64_t static_hits = 0;
+    std::uint64_t dynamic_hits = 0;
+    std::uint64_t motion_volume_lines = 0;  // lines that crossed a motion volume
+    std::uint64_t overflow_lines = 0;       // redone by the host reference
+    std::uint64_t sends = 0;
+};
+
+struct Solution {
+    FrameRange frames;
+    std::size_t patches = 0;
+    std::uint64_t lines = 0, seed = 0;
+    std::vector<float> radiosity;  // [frame][patch][rgb], exitance B (W/m^2), emission included
+    StageTimes times;
+    SolveCounts counts;
+    std::size_t counter_bytes = 0;
+    float radiosity_at(int frame, std::size_t patch, int c) const {
+        return radiosity[(std::size_t(frame) * patches + patch) * 3 + std::size_t(c)];
+    }
+};
+
+Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);
+
+}  // namespace mflm

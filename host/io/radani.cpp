@@ -1,0 +1,277 @@
+// radani.cpp — chunked little-endian binary: "MFLMRADA", version, then chunks (tag, length,
+// bytes); the last chunk "END!" holds the FNV-1a 64 checksum of every byte before it.
+#include "io/radani.h"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'R', 'A', 'D', 'A'};
+
+std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
+    for (std::size_t i = 0; i < n; ++i) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+class Out {
+public:
+    template <class T>
+    void put(const T& v) {
+        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
+        const auto* p = reinterpret_cast<const unsigned char*>(&v);
+        bytes.insert(bytes.end(), p, p + sizeof(T));
+    }
+    void put_string(const std::string& s) {
+        put(static_cast<std::uint32_t>(s.size()));
+        bytes.insert(bytes.end(), s.begin(), s.end());
+    }
+    void put_floats(const float* f, std::size_t n) {
+        const auto* p = reinterpret_cast<const unsigned char*>(f);
+        bytes.insert(bytes.end(), p, p + n * sizeof(float));
+    }
+    std::vector<unsigned char> bytes;
+};
+
+class In {
+public:
+    In(const unsigned char* p, std::size_t n, const std::string& path, const char* chunk)
+        : p_(p), n_(n), path_(path), chunk_(chunk) {}
+    template <class T>
+    T get() {
+        T v;
+        need(sizeof(T));
+        std::memcpy(&v, p_ + at_, sizeof(T));
+        at_ += sizeof(T);
+        return v;
+    }
+    std::string get_string() {
+        auto len = get<std::uint32_t>();
+        need(len);
+        std::string s(reinterpret_cast<const char*>(p_ + at_), len);
+        at_ += len;
+        return s;
+    }
+    void get_floats(float* f, std::size_t n) {
+        if (n > (n_ - at_) / sizeof(float)) fail();
+        std::memcpy(f, p_ + at_, n * sizeof(float));
+        at_ += n * sizeof(float);
+    }
+    std::size_t left() const { return n_ - at_; }
+
+private:
+    void need(std::size_t k) {
+        if (k > n_ - at_) fail();
+    }
+    [[noreturn]] void fail() {
+        throw InputError(path_ + ": corrupt .radani file (chunk " + chunk_ + " is too short)");
+    }
+    const unsigned char* p_;
+    std::size_t n_, at_ = 0;
+    std::string path_;
+    const char* chunk_;
+};
+
+void chunk(Out& file, const char tag[4], const Out& body) {
+    file.bytes.insert(file.bytes.end(), tag, tag + 4);
+    file.put(static_cast<std::uint64_t>(body.bytes.size()));
+    file.bytes.insert(file.bytes.end(), body.bytes.begin(), body.bytes.end());
+}
+
+}  // namespace
+
+void write_radani(const Radani& r, const std::string& path) {
+    Out file;
+    file.bytes.insert(file.bytes.end(), kMagic, kMagic + 8);
+    file.put(kRadaniVersion);
+    file.put(static_cast<std::uint32_t>(0));  // flags
+
+    Out meta;
+    meta.put_string(r.scene_name);
+    meta.put(r.scene_hash);
+    meta.put(r.lines);
+    meta.put(r.seed);
+    meta.put(r.fps);
+    meta.put(r.first_frame);
+    meta.put(r.last_frame);
+    meta.put(r.patch_size);
+    meta.put(static_cast<std::uint32_t>(r.independent ? 1 : 0));
+    meta.put_string(r.mflm_version);
+    chunk(file, "META", meta);
+
+    Out meshes;
+    meshes.put(static_cast<std::uint32_t>(r.meshes.size()));
+    for (const auto& m : r.meshes) {
+        meshes.put_string(m.name);
+        meshes.put(m.node);
+        meshes.put(m.first);
+        meshes.put(m.count);
+        meshes.put(m.group);
+    }
+    chunk(file, "MESH", meshes);
+
+    Out patches;
+    patches.put(static_cast<std::uint32_t>(r.patches.size()));
+    for (const auto& p : r.patches) {
+        patches.put(p.area);
+        patches.put(p.normal);
+        patches.put(p.reflectance);
+        patches.put(p.emission);
+        patches.put(p.group);
+        patches.put(p.n_corners);
+        for (const auto& c : p.corners) patches.put(c);
+    }
+    chunk(file, "PTCH", patches);
+
+    Out groups;
+    groups.put(static_cast<std::uint32_t>(r.group_nodes.size()));
+    for (std::size_t g = 0; g < r.group_nodes.size(); ++g) {
+        groups.put(r.group_nodes[g]);
+        groups.put(static_cast<std::uint32_t>(r.group_forward[g].size()));
+        groups.put_floats(r.group_forward[g].data(), r.group_forward[g].size());
+    }
+    chunk(file, "GRPS", groups);
+
+    Out rad;
+    rad.put(static_cast<std::uint64_t>(r.radiosity.size()));
+    rad.put_floats(r.radiosity.data(), r.radiosity.size());
+    chunk(file, "RADI", rad);
+
+    Out end;
+    end.put(fnv1a(file.bytes.data(), file.bytes.size()));
+    chunk(file, "END!", end);
+
+    namespace fs = std::filesystem;
+    fs::path target(path);
+    fs::path tmp = target;
+    tmp += ".tmp." + std::to_string(::getpid());
+    {
+        std::FILE* fp = std::fopen(tmp.c_str(), "wb");
+        if (!fp) throw EnvironmentError(path + ": cannot write the output (" + std::strerror(errno) + ")");
+        bool ok = std::fwrite(file.bytes.data(), 1, file.bytes.size(), fp) == file.bytes.size();
+        ok = std::fflush(fp) == 0 && ok;
+        ok = ::fsync(fileno(fp)) == 0 && ok;
+        ok = std::fclose(fp) == 0 && ok;
+        if (!ok) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw EnvironmentError(path + ": writing the output failed");
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw EnvironmentError(path + ": cannot move the finished output into place");
+    }
+}
+
+Radani read_radani(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open the .radani file");
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+        throw InputError(path + ": not a .radani file");
+    std::uint32_t version;
+    std::memcpy(&version, bytes.data() + 8, 4);
+    if (version > kRadaniVersion)
+        throw InputError(path + ": .radani version " + std::to_string(version) +
+                         " is newer than this mflm reads (" + std::to_string(kRadaniVersion) +
+                         "); update mflm");
+    Radani r;
+    bool have_end = false, have_meta = false, have_rad = false;
+    std::size_t at = 16;
+    while (at < bytes.size()) {
+        if (bytes.size() - at < 12) throw InputError(path + ": truncated .radani file");
+        char tag[5] = {0};
+        std::memcpy(tag, bytes.data() + at, 4);
+        std::uint64_t len;
+        std::memcpy(&len, bytes.data() + at + 4, 8);
+        if (len > bytes.size() - at - 12) throw InputError(path + ": truncated .radani file");
+        const unsigned char* body = bytes.data() + at + 12;
+        In rd(body, static_cast<std::size_t>(len), path, tag);
+        std::string t(tag);
+        if (t == "END!") {
+            std::uint64_t sum = rd.get<std::uint64_t>();
+            if (sum != fnv1a(bytes.data(), at))
+                throw InputError(path + ": corrupt .radani file (checksum mismatch)");
+            have_end = true;
+            at += 12 + len;
+            break;
+        } else if (t == "META") {
+            r.scene_name = rd.get_string();
+            r.scene_hash = rd.get<std::uint64_t>();
+            r.lines = rd.get<std::uint64_t>();
+            r.seed = rd.get<std::uint64_t>();
+            r.fps = rd.get<float>();
+            r.first_frame = rd.get<std::int32_t>();
+            r.last_frame = rd.get<std::int32_t>();
+            r.patch_size = rd.get<float>();
+            r.independent = rd.get<std::uint32_t>() != 0;
+            r.mflm_version = rd.get_string();
+            have_meta = true;
+        } else if (t == "MESH") {
+            auto n = rd.get<std::uint32_t>();
+            for (std::uint32_t i = 0; i < n; ++i) {
+                RadaniMesh m;
+                m.name = rd.get_string();
+                m.node = rd.get<std::int32_t>();
+                m.first = rd.get<std::uint32_t>();
+                m.count = rd.get<std::uint32_t>();
+                m.group = rd.get<std::int32_t>();
+                r.meshes.push_back(m);
+            }
+        } else if (t == "PTCH") {
+            auto n = rd.get<std::uint32_t>();
+            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (patch count)");
+            r.patches.resize(n);
+            for (auto& p : r.patches) {
+                p.area = rd.get<float>();
+                p.normal = rd.get<glm::vec3>();
+                p.reflectance = rd.get<glm::vec3>();
+                p.emission = rd.get<glm::vec3>();
+                p.group = rd.get<std::int32_t>();
+                p.n_corners = rd.get<std::uint32_t>();
+                for (auto& c : p.corners) c = rd.get<glm::vec3>();
+            }
+        } else if (t == "GRPS") {
+            auto n = rd.get<std::uint32_t>();
+            for (std::uint32_t g = 0; g < n; ++g) {
+                r.group_nodes.push_back(rd.get<std::int32_t>());
+                auto m = rd.get<std::uint32_t>();
+                if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (groups)");
+                r.group_forward.emplace_back(m);
+                rd.get_floats(r.group_forward.back().data(), m);
+            }
+        } else if (t == "RADI") {
+            auto n = rd.get<std::uint64_t>();
+            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
+            r.radiosity.resize(static_cast<std::size_t>(n));
+            rd.get_floats(r.radiosity.data(), r.radiosity.size());
+            have_rad = true;
+        }  // unknown chunks of the same version are skipped
+        at += 12 + len;
+    }
+    if (!have_end) throw InputError(path + ": truncated .radani file (no end chunk)");
+    if (at != bytes.size()) throw InputError(path + ": corrupt .radani file (bytes after the end)");
+    if (!have_meta || !have_rad) throw InputError(path + ": corrupt .radani file (chunks missing)");
+    const std::size_t k = std::size_t(std::max(0, r.frame_count()));
+    if (r.radiosity.size() != k * r.patches.size() * 3)
+        throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
+    for (const auto& m : r.meshes)
+        if (std::size_t(m.first) + m.count > r.patches.size())
+            throw InputError(path + ": corrupt .radani file (mesh patch range)");
+    return r;
+}
+
+}  // namespace mflm

@@ -1,0 +1,57 @@
+// radani.h — the view-independent radiosity animation file (docs/radani.md): everything a
+// renderer needs, written atomically, read with every size and checksum verified.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace mflm {
+
+constexpr std::uint32_t kRadaniVersion = 1;
+
+struct RadaniMesh {
+    std::string name;
+    std::int32_t node = -1;
+    std::uint32_t first = 0, count = 0;
+    std::int32_t group = -1;
+};
+
+struct RadaniPatch {
+    float area = 0.0f;
+    glm::vec3 normal{0.0f}, reflectance{0.0f}, emission{0.0f};
+    std::int32_t group = -1;
+    std::uint32_t n_corners = 3;
+    glm::vec3 corners[4];
+};
+
+struct Radani {
+    // what made it
+    std::string scene_name;
+    std::uint64_t scene_hash = 0;
+    std::uint64_t lines = 0, seed = 0;
+    float fps = 24.0f;
+    std::int32_t first_frame = 0, last_frame = 0;
+    float patch_size = 0.0f;
+    bool independent = false;
+    std::string mflm_version;
+
+    std::vector<RadaniMesh> meshes;
+    std::vector<RadaniPatch> patches;
+    // per motion group: its node and its local -> world matrix (3x4 rows) at every frame
+    std::vector<std::int32_t> group_nodes;
+    std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
+    std::vector<float> radiosity;                   // [frame][patch][rgb]
+
+    int frame_count() const { return last_frame - first_frame + 1; }
+};
+
+// Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
+// when it cannot be written.
+void write_radani(const Radani& r, const std::string& path);
+
+// Reads and verifies `path`; throws InputError for a missing, truncated, corrupt or newer file.
+Radani read_radani(const std::string& path);
+
+}  // namespace mflm

@@ -1,0 +1,47 @@
+// stats_json.cpp — the stats document, built with nlohmann::json.
+#include "io/stats_json.h"
+
+#include <nlohmann/json.hpp>
+
+namespace mflm {
+
+std::string stats_json(const Radani& r, bool patches) {
+    using nlohmann::json;
+    json doc;
+    doc["lines"] = r.lines;
+    doc["seed"] = r.seed;
+    doc["patches"] = r.patches.size();
+    doc["scene"] = r.scene_name;
+    doc["fps"] = r.fps;
+    json frames = json::array();
+    const std::size_t P = r.patches.size();
+    for (int f = 0; f < r.frame_count(); ++f) {
+        json frame;
+        frame["frame"] = r.first_frame + f;
+        frame["time"] = double(r.first_frame + f) / double(r.fps);
+        json meshes = json::object();
+        for (const auto& m : r.meshes) {
+            double area = 0.0, sum[3] = {0.0, 0.0, 0.0};
+            json per_patch = json::array();
+            for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
+                const float* b = &r.radiosity[(std::size_t(f) * P + p) * 3];
+                area += r.patches[p].area;
+                for (int c = 0; c < 3; ++c) sum[c] += double(r.patches[p].area) * b[c];
+                if (patches) per_patch.push_back({b[0], b[1], b[2]});
+            }
+            json mj;
+            mj["area"] = area;
+            mj["patches"] = m.count;
+            mj["radiosity"] = {area > 0 ? sum[0] / area : 0.0, area > 0 ? sum[1] / area : 0.0,
+                               area > 0 ? sum[2] / area : 0.0};
+            if (patches) mj["patch_radiosity"] = std::move(per_patch);
+            meshes[m.name] = std::move(mj);
+        }
+        frame["meshes"] = std::move(meshes);
+        frames.push_back(std::move(frame));
+    }
+    doc["frames"] = std::move(frames);
+    return doc.dump();
+}
+
+}  // namespace mflm

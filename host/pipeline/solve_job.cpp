@@ -1,0 +1,94 @@
+// solve_job.cpp — the solve pipeline with its notes and progress on stderr.
+#include "pipeline/solve_job.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "cl/cl_context.h"
+#include "engine/patch_scene.h"
+#include "scene/gltf_scene.h"
+#include "util/error.h"
+#include "util/progress.h"
+#include "util/version.h"
+
+namespace mflm {
+
+FrameRange select_frames(const Scene& scene, std::optional<int> first, std::optional<int> last,
+                         float fps) {
+    if (!(fps > 0.0f)) throw UsageError("--fps must be positive");
+    FrameRange r = default_frames(scene, fps);
+    if (first) r.first = *first;
+    if (last) r.last = *last;
+    if (r.first < 0) throw UsageError("--frames: frame numbers start at 0");
+    if (r.last < r.first)
+        throw UsageError("--frames: the range " + std::to_string(r.first) + "-" +
+                         std::to_string(r.last) + " is empty or reversed");
+    return r;
+}
+
+Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
+                   bool independent) {
+    Radani r;
+    r.scene_name = scene.name;
+    r.scene_hash = scene.content_hash;
+    r.lines = sol.lines;
+    r.seed = sol.seed;
+    r.fps = ps.frames.fps;
+    r.first_frame = ps.frames.first;
+    r.last_frame = ps.frames.last;
+    r.patch_size = ps.patch_size;
+    r.independent = independent;
+    r.mflm_version = kMflmVersion;
+    for (const auto& m : ps.meshes) r.meshes.push_back({m.name, m.node, m.first, m.count, m.group});
+    r.patches.resize(ps.patch_count());
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        RadaniPatch& rp = r.patches[p];
+        rp.area = ps.area[p];
+        rp.normal = ps.normal[p];
+        rp.reflectance = ps.reflectance[p];
+        rp.emission = ps.emission[p];
+        rp.group = ps.group[p];
+        rp.n_corners = static_cast<std::uint32_t>(ps.polygon[p].n_corners);
+        for (int c = 0; c < 4; ++c) rp.corners[c] = ps.polygon[p].corners[static_cast<std::size_t>(c)];
+    }
+    for (const auto& g : ps.groups) {
+        r.group_nodes.push_back(g.node);
+        std::vector<float> fw;
+        for (const auto& a : g.forward) fw.insert(fw.end(), a.m, a.m + 12);
+        r.group_forward.push_back(std::move(fw));
+    }
+    r.radiosity = sol.radiosity;
+    return r;
+}
+
+SolveJobResult run_solve_job(const SolveJob& job) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::string> warnings;
+    Scene scene = load_gltf_scene(job.scene_path, &warnings);
+    FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
+    PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
+    if (!job.quiet) {
+        for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        std::fprintf(stderr,
+                     "%s: %zu patches (patch size %g%s), %zu motion groups, frames %d-%d\n",
+                     scene.name.c_str(), ps.patch_count(), double(ps.patch_size),
+                     job.patch_size > 0.0f ? "" : ", default from the scene size",
+                     ps.groups.size(), frames.first, frames.last);
+    }
+    ClContext cl(job.device);
+    SolveJobResult res;
+    res.device_name = cl.device_name();
+    res.seconds_prepare =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    SolveOptions opt = job.solve;
+    Progress progress(job.solve.independent ? "solve (independent)" : "solve");
+    if (!job.quiet) opt.progress = [&](double f) { progress.update(f); };
+    res.solution = solve(cl, ps, opt);
+    if (!job.quiet) progress.finish();
+    res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
+    if (!job.output_path.empty()) write_radani(res.radani, job.output_path);
+    res.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+}
+
+}  // namespace mflm

@@ -1,0 +1,42 @@
+// solve_job.h — scene file in, .radani out: load, mesh, solve, write (what `mflm solve` does).
+#pragma once
+#include <optional>
+#include <string>
+
+#include "engine/solver.h"
+#include "io/radani.h"
+#include "scene/scene.h"
+
+namespace mflm {
+
+struct SolveJob {
+    std::string scene_path;
+    std::string output_path;      // empty: do not write
+    std::optional<int> first_frame, last_frame;
+    float fps = 24.0f;
+    float patch_size = 0.0f;      // 0: default from the scene size
+    std::string device;
+    bool quiet = false;           // no progress or notes on stderr
+    SolveOptions solve;
+};
+
+struct SolveJobResult {
+    Solution solution;
+    Radani radani;
+    double seconds_total = 0.0;
+    double seconds_prepare = 0.0;
+    std::string device_name;
+};
+
+// Frames of a scene from optional bounds: defaults are the scene's own range; throws UsageError
+// for an empty or reversed range.
+FrameRange select_frames(const Scene& scene, std::optional<int> first, std::optional<int> last,
+                         float fps);
+
+// Builds the .radani representation of a solution.
+Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
+                   bool independent);
+
+SolveJobResult run_solve_job(const SolveJob& job);
+
+}  // namespace mflm

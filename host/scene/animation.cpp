@@ -1,0 +1,104 @@
+// animation.cpp — sampling TRS animation channels (STEP, LINEAR, CUBICSPLINE) and composing the
+// node hierarchy into world transforms at a time t.
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "scene/scene.h"
+
+namespace mflm {
+namespace {
+
+glm::quat as_quat(const glm::vec4& v) { return glm::quat(v.w, v.x, v.y, v.z); }
+
+// Value of a channel at time t; keys before the first and after the last hold their value.
+glm::vec4 sample(const Channel& c, float t) {
+    const std::size_t n = c.times.size();
+    const bool cubic = c.interpolation == Interpolation::CubicSpline;
+    auto value = [&](std::size_t k) { return cubic ? c.values[3 * k + 1] : c.values[k]; };
+    if (n == 1 || t <= c.times.front()) return value(0);
+    if (t >= c.times.back()) return value(n - 1);
+    std::size_t k = static_cast<std::size_t>(
+        std::upper_bound(c.times.begin(), c.times.end(), t) - c.times.begin() - 1);
+    const float t0 = c.times[k], t1 = c.times[k + 1];
+    const float dt = t1 - t0;
+    const float s = dt > 0.0f ? (t - t0) / dt : 0.0f;
+    switch (c.interpolation) {
+        case Interpolation::Step:
+            return value(k);
+        case Interpolation::Linear:
+            if (c.path == Path::Rotation) {
+                glm::quat q = glm::slerp(as_quat(value(k)), as_quat(value(k + 1)), s);
+                return glm::vec4(q.x, q.y, q.z, q.w);
+            }
+            return value(k) * (1.0f - s) + value(k + 1) * s;
+        case Interpolation::CubicSpline: {
+            // glTF 2.0 appendix C: Hermite spline with tangents scaled by the key interval.
+            const glm::vec4 p0 = c.values[3 * k + 1], m0 = c.values[3 * k + 2] * dt;
+            const glm::vec4 p1 = c.values[3 * (k + 1) + 1], m1 = c.values[3 * (k + 1)] * dt;
+            const float s2 = s * s, s3 = s2 * s;
+            glm::vec4 v = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 +
+                          (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
+            if (c.path == Path::Rotation) {
+                float len = glm::length(v);
+                if (len > 0.0f) v /= len;
+            }
+            return v;
+        }
+    }
+    return value(k);
+}
+
+}  // namespace
+
+float Scene::duration() const {
+    float d = 0.0f;
+    for (const auto& c : channels)
+        if (!c.times.empty()) d = std::max(d, c.times.back());
+    return d;
+}
+
+glm::mat4 Scene::local_matrix(int n, float t) const {
+    const Node& node = nodes[static_cast<std::size_t>(n)];
+    if (node.matrix) return *node.matrix;
+    glm::vec3 tr = node.translation, sc = node.scale;
+    glm::quat rot = node.rotation;
+    for (const auto& c : channels) {
+        if (c.node != n) continue;
+        glm::vec4 v = sample(c, t);
+        switch (c.path) {
+            case Path::Translation: tr = glm::vec3(v); break;
+            case Path::Scale: sc = glm::vec3(v); break;
+            case Path::Rotation: rot = glm::normalize(as_quat(v)); break;
+        }
+    }
+    return glm::translate(glm::mat4(1.0f), tr) * glm::mat4_cast(rot) *
+           glm::scale(glm::mat4(1.0f), sc);
+}
+
+std::vector<glm::mat4> Scene::world_matrices(float t) const {
+    std::vector<glm::mat4> world(nodes.size(), glm::mat4(1.0f));
+    // parents before children: walk from the roots of every tree
+    std::vector<int> stack;
+    for (std::size_t n = 0; n < nodes.size(); ++n)
+        if (nodes[n].parent < 0) stack.push_back(static_cast<int>(n));
+    while (!stack.empty()) {
+        int n = stack.back();
+        stack.pop_back();
+        const Node& node = nodes[static_cast<std::size_t>(n)];
+        glm::mat4 local = local_matrix(n, t);
+        world[static_cast<std::size_t>(n)] =
+            node.parent < 0 ? local : world[static_cast<std::size_t>(node.parent)] * local;
+        for (int c : node.children) stack.push_back(c);
+    }
+    return world;
+}
+
+const Material& Scene::material(int index) const {
+    static const Material fallback{"default", glm::vec3(0.8f), glm::vec3(0.0f), false};
+    if (index < 0 || static_cast<std::size_t>(index) >= materials.size()) return fallback;
+    return materials[static_cast<std::size_t>(index)];
+}
+
+}  // namespace mflm

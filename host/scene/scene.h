@@ -1,0 +1,88 @@
+// scene.h — the scene as the engine sees it: nodes, meshes, materials and animation tracks,
+// independent of the file format it came from.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+namespace mflm {
+
+struct Material {
+    std::string name;
+    glm::vec3 reflectance{0.8f};  // diffuse reflectance rho (baseColorFactor rgb)
+    glm::vec3 emission{0.0f};     // emitted exitance E = pi * L_e (W/m^2)
+    bool double_sided = false;
+};
+
+// One triangle list of a mesh with one material; positions in the mesh's own space.
+struct Primitive {
+    std::vector<glm::vec3> positions;
+    std::vector<std::uint32_t> indices;  // three per triangle, counter-clockwise = front
+    int material = -1;                   // index into Scene::materials, -1 = the default
+};
+
+struct Mesh {
+    std::string name;
+    std::vector<Primitive> primitives;
+};
+
+enum class Interpolation { Step, Linear, CubicSpline };
+enum class Path { Translation, Rotation, Scale };
+
+// One animated property of one node: keyframe times and values (vec3 or quaternion xyzw,
+// with in/out tangents around each value for cubic splines).
+struct Channel {
+    int node = -1;
+    Path path = Path::Translation;
+    Interpolation interpolation = Interpolation::Linear;
+    std::vector<float> times;
+    std::vector<glm::vec4> values;  // CUBICSPLINE: 3 per key (in-tangent, value, out-tangent)
+};
+
+struct PerspectiveCamera {
+    std::string name;
+    float yfov = 0.8f;         // radians
+    float aspect = 0.0f;       // 0 = not given
+    float znear = 0.01f;
+    float zfar = 0.0f;         // 0 = infinite
+};
+
+struct Node {
+    std::string name;  // the glTF name, or node<index> when unnamed
+    int parent = -1;
+    std::vector<int> children;
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+    glm::vec3 scale{1.0f};
+    std::optional<glm::mat4> matrix;  // a node given by matrix (not animatable)
+    int mesh = -1;
+    int camera = -1;
+};
+
+struct Scene {
+    std::string name;   // file stem
+    std::string path;   // file it came from
+    std::uint64_t content_hash = 0;  // FNV-1a of the file bytes
+    std::vector<Node> nodes;
+    std::vector<int> roots;  // nodes of the displayed scene
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;
+    std::vector<Channel> channels;
+    std::vector<PerspectiveCamera> cameras;
+
+    // The last keyframe time of any channel (0 without animation).
+    float duration() const;
+    // Local transform of node n at time t, with its animation applied.
+    glm::mat4 local_matrix(int n, float t) const;
+    // World transforms of every node at time t.
+    std::vector<glm::mat4> world_matrices(float t) const;
+    // The material of a primitive (a default grey for -1).
+    const Material& material(int index) const;
+};
+
+}  // namespace mflm

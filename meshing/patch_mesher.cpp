@@ -1,0 +1,189 @@
+// patch_mesher.cpp — OpenMesh welds the triangle soup and finds coplanar triangle pairs that form
+// convex quads; each polygon is then cut into a regular grid (paper: "a simple regular mesh
+// subdivision").
+#include "meshing/patch_mesher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
+namespace mflm {
+namespace {
+
+using OMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
+
+struct Polygon {
+    std::array<glm::vec3, 4> c;
+    int n;
+};
+
+glm::vec3 to_glm(const OMesh::Point& p) { return glm::vec3(p[0], p[1], p[2]); }
+
+bool convex_planar_quad(const std::array<glm::vec3, 4>& q, glm::vec3 n) {
+    for (int k = 0; k < 4; ++k) {
+        glm::vec3 a = q[static_cast<std::size_t>(k)], b = q[static_cast<std::size_t>((k + 1) % 4)],
+                  c = q[static_cast<std::size_t>((k + 2) % 4)];
+        if (glm::dot(glm::cross(b - a, c - b), n) <= 0.0f) return false;
+    }
+    return true;
+}
+
+int cuts(float len, float patch_size) {
+    return std::max(1, static_cast<int>(std::ceil(len / patch_size - 1e-4f)));
+}
+
+void grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
+    const glm::vec3 a = t.c[0], b = t.c[1], c = t.c[2];
+    int n = cuts(std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)}), L);
+    auto P = [&](int i, int j) {
+        // barycentric grid point; exact corners at the ends
+        if (i == 0 && j == 0) return a;
+        if (i == n && j == 0) return b;
+        if (i == 0 && j == n) return c;
+        float u = float(i) / float(n), v = float(j) / float(n);
+        return a * (1.0f - u - v) + b * u + c * v;
+    };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i + j < n; ++i) {
+            out.push_back({{P(i, j), P(i + 1, j), P(i, j + 1), glm::vec3(0)}, 3, src});
+            if (i + j + 1 < n)
+                out.push_back({{P(i + 1, j), P(i + 1, j + 1), P(i, j + 1), glm::vec3(0)}, 3, src});
+        }
+}
+
+void grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
+    const auto& c = q.c;
+    int nu = cuts(std::max(glm::length(c[1] - c[0]), glm::length(c[2] - c[3])), L);
+    int nv = cuts(std::max(glm::length(c[3] - c[0]), glm::length(c[2] - c[1])), L);
+    std::vector<glm::vec3> P(static_cast<std::size_t>((nu + 1) * (nv + 1)));
+    for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i) {
+            float u = float(i) / float(nu), v = float(j) / float(nv);
+            glm::vec3 p = (c[0] * (1.0f - u) + c[1] * u) * (1.0f - v) +
+                          (c[3] * (1.0f - u) + c[2] * u) * v;
+            if (i == 0 && j == 0) p = c[0];
+            if (i == nu && j == 0) p = c[1];
+            if (i == nu && j == nv) p = c[2];
+            if (i == 0 && j == nv) p = c[3];
+            P[static_cast<std::size_t>(j * (nu + 1) + i)] = p;
+        }
+    auto at = [&](int i, int j) { return P[static_cast<std::size_t>(j * (nu + 1) + i)]; };
+    for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i)
+            out.push_back({{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, 4, src});
+}
+
+}  // namespace
+
+float patch_area(const PatchPolygon& p) {
+    glm::vec3 s = glm::cross(p.corners[1] - p.corners[0], p.corners[2] - p.corners[0]);
+    if (p.n_corners == 4) s += glm::cross(p.corners[2] - p.corners[0], p.corners[3] - p.corners[0]);
+    return 0.5f * glm::length(s);
+}
+
+glm::vec3 patch_normal(const PatchPolygon& p) {
+    glm::vec3 s = glm::cross(p.corners[1] - p.corners[0], p.corners[2] - p.corners[0]);
+    if (p.n_corners == 4) s += glm::cross(p.corners[2] - p.corners[0], p.corners[3] - p.corners[0]);
+    float l = glm::length(s);
+    return l > 0.0f ? s / l : glm::vec3(0.0f, 0.0f, 1.0f);
+}
+
+std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positions,
+                                            const std::vector<std::uint32_t>& indices,
+                                            float patch_size, MeshingStats* stats) {
+    // non-manifold input is expected (touching boxes, exporter seams): such triangles are kept
+    // as loose polygons, so OpenMesh's complaints about them are not for the user
+    omerr().disable();
+    MeshingStats local;
+    MeshingStats& st = stats ? *stats : local;
+    OMesh mesh;
+    // weld exactly equal positions, so neighbours across exporter seams are found
+    std::map<std::array<float, 3>, OMesh::VertexHandle> welded;
+    auto vertex = [&](const glm::vec3& p) -> OMesh::VertexHandle {
+        std::array<float, 3> key{p.x, p.y, p.z};
+        auto it = welded.find(key);
+        if (it != welded.end()) return it->second;
+        auto vh = mesh.add_vertex(OMesh::Point(p.x, p.y, p.z));
+        welded.emplace(key, vh);
+        return vh;
+    };
+    std::vector<Polygon> loose;  // triangles OpenMesh could not add (non-manifold)
+    st.input_triangles += indices.size() / 3;
+    for (std::size_t k = 0; k + 2 < indices.size(); k += 3) {
+        glm::vec3 a = positions[indices[k]], b = positions[indices[k + 1]],
+                  c = positions[indices[k + 2]];
+        glm::vec3 cr = glm::cross(b - a, c - a);
+        float scale = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+        if (!(glm::length(cr) > 1e-7f * scale * scale)) {
+            ++st.dropped_degenerate;
+            continue;
+        }
+        auto va = vertex(a), vb = vertex(b), vc = vertex(c);
+        if (va == vb || vb == vc || va == vc) {
+            ++st.dropped_degenerate;
+            continue;
+        }
+        auto fh = mesh.add_face(va, vb, vc);
+        if (!fh.is_valid()) loose.push_back({{a, b, c, glm::vec3(0)}, 3});
+    }
+
+    std::vector<Polygon> polys;
+    std::vector<char> used(mesh.n_faces(), 0);
+    for (auto fh : mesh.faces()) {
+        if (used[static_cast<std::size_t>(fh.idx())]) continue;
+        used[static_cast<std::size_t>(fh.idx())] = 1;
+        std::array<glm::vec3, 3> tri;
+        int k = 0;
+        for (auto vh : mesh.fv_range(fh)) tri[static_cast<std::size_t>(k++)] = to_glm(mesh.point(vh));
+        glm::vec3 n = glm::normalize(glm::cross(tri[1] - tri[0], tri[2] - tri[0]));
+        // the best partner: across the longest shared edge, coplanar, forming a convex quad
+        float best_len = -1.0f;
+        std::array<glm::vec3, 4> best_quad{};
+        int best_face = -1;
+        for (auto heh : mesh.fh_range(fh)) {
+            auto opp = mesh.opposite_halfedge_handle(heh);
+            if (mesh.is_boundary(opp)) continue;
+            auto gh = mesh.face_handle(opp);
+            if (used[static_cast<std::size_t>(gh.idx())]) continue;
+            glm::vec3 u = to_glm(mesh.point(mesh.from_vertex_handle(heh)));
+            glm::vec3 v = to_glm(mesh.point(mesh.to_vertex_handle(heh)));
+            glm::vec3 w = to_glm(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(heh))));
+            glm::vec3 x = to_glm(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(opp))));
+            glm::vec3 m = glm::cross(u - v, x - v);  // normal of the partner (v, u, x)
+            float ml = glm::length(m);
+            if (!(ml > 0.0f) || glm::dot(m / ml, n) < 0.99999f) continue;
+            // the pair's own plane test: x must lie in the plane of (u, v, w)
+            float len = glm::length(v - u);
+            if (std::fabs(glm::dot(x - u, n)) > 1e-5f * len) continue;
+            std::array<glm::vec3, 4> q{u, x, v, w};
+            if (!convex_planar_quad(q, n)) continue;
+            if (len > best_len) {
+                best_len = len;
+                best_quad = q;
+                best_face = gh.idx();
+            }
+        }
+        if (best_face >= 0) {
+            used[static_cast<std::size_t>(best_face)] = 1;
+            polys.push_back({best_quad, 4});
+            ++st.quads;
+        } else {
+            polys.push_back({{tri[0], tri[1], tri[2], glm::vec3(0)}, 3});
+        }
+    }
+    polys.insert(polys.end(), loose.begin(), loose.end());
+    st.polygons += polys.size();
+
+    std::vector<PatchPolygon> out;
+    for (std::size_t p = 0; p < polys.size(); ++p) {
+        if (polys[p].n == 4)
+            grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+        else
+            grid_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+    }
+    return out;
+}
+
+}  // namespace mflm

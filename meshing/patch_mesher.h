@@ -1,0 +1,36 @@
+// patch_mesher.h — cuts every polygon of a triangle mesh into a regular grid of patches, with
+// OpenMesh recovering the quads an exporter split into triangle pairs.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace mflm {
+
+// One patch: a planar triangle or convex quad, counter-clockwise seen from its front.
+struct PatchPolygon {
+    std::array<glm::vec3, 4> corners;
+    int n_corners = 3;
+    std::uint32_t source_polygon = 0;  // which merged input polygon it came from
+};
+
+struct MeshingStats {
+    std::size_t input_triangles = 0;
+    std::size_t polygons = 0;       // after merging triangle pairs into quads
+    std::size_t quads = 0;
+    std::size_t dropped_degenerate = 0;  // zero-area triangles
+};
+
+// Meshes one triangle list (positions in any space; three indices per triangle). Every polygon
+// is cut so that no patch edge is longer than `patch_size`.
+std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positions,
+                                            const std::vector<std::uint32_t>& indices,
+                                            float patch_size, MeshingStats* stats = nullptr);
+
+// Area and unit normal (from the counter-clockwise winding) of a patch.
+float patch_area(const PatchPolygon& p);
+glm::vec3 patch_normal(const PatchPolygon& p);
+
+}  // namespace mflm

@@ -1,0 +1,31 @@
+# tests — unit (host code), kernel (kernels against the C++ reference), scenes (analytic answers
+# and identities); the benchmark is built here and run by hand.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(MFLM_POCL_CACHE ${CMAKE_BINARY_DIR}/pocl-cache)
+set(MFLM_TEST_ENV "POCL_CACHE_DIR=${MFLM_POCL_CACHE};MFLM_DATA_DIR=${CMAKE_SOURCE_DIR}/data")
+
+function(mflm_test name label)
+  add_executable(${name} ${ARGN} support/test_scenes.cpp)
+  target_link_libraries(${name} PRIVATE mflm_core GTest::gtest GTest::gtest_main mflm_flags)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${MFLM_TEST_ENV}"
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+mflm_test(unit_tests unit
+  unit/test_parse.cpp unit/test_animation.cpp unit/test_mesher.cpp unit/test_radani.cpp
+  unit/test_gltf.cpp unit/test_transfer.cpp)
+mflm_test(kernel_tests kernel
+  kernel/test_triangle.cpp kernel/test_kernels.cpp)
+mflm_test(scene_tests scenes
+  scenes/test_analytic.cpp scenes/test_identity.cpp)
+
+add_executable(bench_multiframe bench/bench_multiframe.cpp)
+target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)
+target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(make_data support/make_data.cpp support/test_scenes.cpp)
+target_link_libraries(make_data PRIVATE mflm_core)
+target_include_directories(make_data PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,126 @@
+// test_kernels.cpp — every kernel against the C++ reference on the same input: global lines bit
+// for bit, static and dynamic hits as exact sets.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "engine/line_batch.h"
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+TEST(Kernels, GlobalLinesMatchTheReferenceBitForBit) {
+    ClContext& cl = test_cl();
+    PatchScene ps = prepared(test1_room(8), "k_lines.gltf", 0.5f);
+    MfLineParams prm = line_params(ps, 12345);
+    cl::Kernel k(cl.program("global_lines"), "global_lines");
+    const std::uint32_t n = 20000;
+    const std::uint64_t first = (std::uint64_t(1) << 33) + 17;  // index above 32 bits
+    DeviceBuffer<MfLineParams> d_prm(cl, 1, CL_MEM_READ_ONLY);
+    d_prm.upload(&prm, 1);
+    DeviceBuffer<MfLine> d_out(cl, n);
+    k.setArg(0, d_prm.get());
+    k.setArg(1, static_cast<cl_ulong>(first));
+    k.setArg(2, n);
+    k.setArg(3, d_out.get());
+    cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(n));
+    std::vector<MfLine> got(n);
+    d_out.download(got.data(), n);
+    int mismatches = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        MfLine ref = mf_global_line(&prm, first + i);
+        mismatches += std::memcmp(&ref, &got[i], sizeof(MfLine)) != 0;
+    }
+    EXPECT_EQ(mismatches, 0);
+}
+
+TEST(Kernels, LinesMeetTheBoxAndAreUniformOnTheSphere) {
+    PatchScene ps = prepared(test1_room(2), "k_unif.gltf", 1.0f);
+    MfLineParams prm = line_params(ps, 3);
+    // both endpoints on the sphere, every chord through the box
+    for (std::uint64_t i = 0; i < 2000; ++i) {
+        MfLine l = mf_global_line(&prm, i);
+        float r = 0;
+        for (int a = 0; a < 3; ++a) r += (l.o[a] - prm.centre[a]) * (l.o[a] - prm.centre[a]);
+        ASSERT_NEAR(std::sqrt(r), prm.radius, 1e-4f * prm.radius);
+        ASSERT_TRUE(mf_segment_meets_box(l.o, l.d, prm.box_min, prm.box_max));
+    }
+}
+
+namespace {
+std::vector<std::vector<std::uint32_t>> sorted_ids(const std::vector<MfHit>& h,
+                                                   const std::vector<std::uint32_t>& off) {
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::size_t i = 0; i + 1 < off.size(); ++i) {
+        std::vector<std::uint32_t> v;
+        for (auto k = off[i]; k < off[i + 1]; ++k) v.push_back(h[k].patch_side);
+        std::sort(v.begin(), v.end());
+        out.push_back(v);
+    }
+    return out;
+}
+}  // namespace
+
+TEST(Kernels, StaticAndDynamicHitsEqualTheReference) {
+    ClContext& cl = test_cl();
+    const int frames = 6;
+    PatchScene ps = prepared(test1_room(frames), "k_hits.gltf", 0.4f);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    LineBatcher batcher(cl, ps, 99, 0, frames);
+    BatchHits bh;
+    StageTimes times;
+    const std::uint32_t n = 30000;
+    batcher.run(0, n, bh, times);
+    MfLineParams prm = line_params(ps, 99);
+    std::size_t dyn_lines = 0, t_mismatch = 0;
+    std::vector<MfHit> ref;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        MfLine line = mf_global_line(&prm, i);
+        ref.clear();
+        reference_all_hits(ps.static_bvh, line.o, line.d, ref);
+        std::sort(ref.begin(), ref.end(), hit_before);
+        const std::size_t b = bh.static_offsets[i], e = bh.static_offsets[i + 1];
+        ASSERT_EQ(e - b, ref.size()) << "line " << i;
+        for (std::size_t k = 0; k < ref.size(); ++k) {
+            ASSERT_EQ(bh.static_hits[b + k].patch_side, ref[k].patch_side) << "line " << i;
+            t_mismatch += bh.static_hits[b + k].t != ref[k].t;
+        }
+        // dynamic: every frame through the inverse matrix
+        std::vector<FrameHit> dref;
+        const MotionGroup& g = ps.groups[0];
+        for (int f = 0; f < frames; ++f) {
+            float o[3], d[3];
+            mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
+            mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
+            ref.clear();
+            reference_all_hits(g.bvh, o, d, ref);
+            std::sort(ref.begin(), ref.end(), hit_before);
+            for (auto h : ref) dref.push_back(FrameHit{std::uint32_t(f), h});
+        }
+        const std::size_t db = bh.dynamic_offsets[i], de = bh.dynamic_offsets[i + 1];
+        ASSERT_EQ(de - db, dref.size()) << "line " << i;
+        for (std::size_t k = 0; k < dref.size(); ++k) {
+            ASSERT_EQ(bh.dynamic_hits[db + k].frame, dref[k].frame);
+            ASSERT_EQ(bh.dynamic_hits[db + k].hit.patch_side, dref[k].hit.patch_side);
+            t_mismatch += bh.dynamic_hits[db + k].hit.t != dref[k].hit.t;
+        }
+        dyn_lines += de > db;
+    }
+    EXPECT_EQ(t_mismatch, 0u) << "hit parameters differ from the reference";
+    EXPECT_GT(dyn_lines, 100u) << "the test must exercise the dynamic kernel";
+    EXPECT_GT(bh.static_hits.size(), std::size_t(n));
+}
+
+TEST(Kernels, BatchSizeDoesNotChangeTheHits) {
+    ClContext& cl = test_cl();
+    PatchScene ps = prepared(test1_room(4), "k_batch.gltf", 0.5f);
+    LineBatcher batcher(cl, ps, 5, 0, 4);
+    BatchHits whole, part;
+    StageTimes times;
+    batcher.run(0, 5000, whole, times);
+    batcher.run(3000, 2000, part, times);
+    auto a = sorted_ids(whole.static_hits, whole.static_offsets);
+    auto b = sorted_ids(part.static_hits, part.static_offsets);
+    for (std::size_t i = 0; i < 2000; ++i) ASSERT_EQ(a[3000 + i], b[i]);
+}

@@ -1,0 +1,151 @@
+// test_analytic.cpp — the estimator against answers known in closed form, with tolerances derived
+// from the line count (4 standard errors: a false failure about once in 16000 runs).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// View factor between parallel, directly opposed rectangles a x b at distance c.
+double parallel_view_factor(double a, double b, double c) {
+    double X = a / c, Y = b / c;
+    double x1 = std::sqrt(1 + X * X), y1 = std::sqrt(1 + Y * Y);
+    return 2.0 / (kPi * X * Y) *
+           (std::log(x1 * y1 / std::sqrt(1 + X * X + Y * Y)) + X * y1 * std::atan(X / y1) +
+            Y * x1 * std::atan(Y / x1) - X * std::atan(X) - Y * std::atan(Y));
+}
+
+// View factor from rectangle 1 (w x l) to rectangle 2 (h x l), perpendicular, sharing edge l.
+double perpendicular_view_factor(double w, double h, double l) {
+    double H = h / l, W = w / l, HW = H * H + W * W;
+    double a = (1 + W * W) * (1 + H * H) / (1 + HW);
+    double b = W * W * (1 + HW) / ((1 + W * W) * HW);
+    double c = H * H * (1 + HW) / ((1 + H * H) * HW);
+    return 1.0 / (kPi * W) *
+           (W * std::atan(1 / W) + H * std::atan(1 / H) - std::sqrt(HW) * std::atan(1 / std::sqrt(HW)) +
+            0.25 * std::log(a * std::pow(b, W * W) * std::pow(c, H * H)));
+}
+
+// Relative standard error of a receiver fed by one emitter: the lines that cross the emitter
+// toward the receiver are a Poisson count with mean N * 2 A_e F / S(box).
+double relative_sigma(const PatchScene& ps, std::uint64_t lines, double area_e, double F) {
+    return 1.0 / std::sqrt(double(lines) * 2.0 * area_e * F / ps.box_area());
+}
+
+Solution run(const PatchScene& ps, std::uint64_t lines, std::uint64_t seed = 1) {
+    SolveOptions o;
+    o.lines = lines;
+    o.seed = seed;
+    return solve(test_cl(), ps, o);
+}
+
+}  // namespace
+
+TEST(Analytic, ViewFactorFormulas) {
+    EXPECT_NEAR(parallel_view_factor(1, 1, 1), 0.19982, 1e-4);
+    EXPECT_NEAR(perpendicular_view_factor(1, 1, 1), 0.20004, 1e-4);
+}
+
+TEST(Analytic, ParallelSquares) {
+    const float rho = 0.5f, le = 1.0f;
+    PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par.gltf", 0.25f);
+    const std::uint64_t N = 1000000;
+    Solution sol = run(ps, N);
+    const double F = parallel_view_factor(1, 1, 1);
+    const double exact = rho * kPi * le * F;  // B_r = rho E F (the emitter reflects nothing)
+    const double got = mesh_radiosity(ps, sol, "receiver", 0);
+    const double sigma = relative_sigma(ps, N, 1.0, F);
+    std::printf("parallel squares: B = %.5f, exact %.5f, error %.2f%% (sigma %.2f%%)\n", got,
+                exact, 100 * (got / exact - 1), 100 * sigma);
+    EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
+    EXPECT_NEAR(got / exact, 1.0, 0.02);  // the bar at one million lines
+    EXPECT_NEAR(mesh_radiosity(ps, sol, "emitter", 0), kPi * le, 1e-5);
+}
+
+TEST(Analytic, PerpendicularSquares) {
+    const float rho = 0.5f, le = 1.0f;
+    PatchScene ps = prepared(perpendicular_squares(rho, le), "a_perp.gltf", 0.25f);
+    const std::uint64_t N = 1000000;
+    Solution sol = run(ps, N);
+    const double F = perpendicular_view_factor(1, 1, 1);
+    const double exact = rho * kPi * le * F;
+    const double got = mesh_radiosity(ps, sol, "receiver", 0);
+    const double sigma = relative_sigma(ps, N, 1.0, F);
+    std::printf("perpendicular squares: B = %.5f, exact %.5f, error %.2f%% (sigma %.2f%%)\n", got,
+                exact, 100 * (got / exact - 1), 100 * sigma);
+    EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
+    EXPECT_NEAR(got / exact, 1.0, 0.02);
+}
+
+TEST(Analytic, FurnaceRoom) {
+    const float rho = 0.6f, le = 1.0f;
+    PatchScene ps = prepared(furnace_room(1.0f, rho, le), "a_furnace.gltf", 1.0f / 6.0f);
+    ASSERT_EQ(ps.patch_count(), 216u);
+    const std::uint64_t N = 1000000;
+    Solution sol = run(ps, N);
+    const double exact = kPi * le / (1.0 - rho);
+    double sum2 = 0, worst = 0, mean = 0, area = 0;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        double e = sol.radiosity_at(0, p, 0) / exact - 1.0;
+        sum2 += e * e;
+        worst = std::max(worst, std::fabs(e));
+        mean += ps.area[p] * sol.radiosity_at(0, p, 0);
+        area += ps.area[p];
+    }
+    double rms = std::sqrt(sum2 / double(ps.patch_count()));
+    mean /= area;
+    std::printf("furnace: mean B = %.4f (exact %.4f), patch RMS error %.2f%%, worst %.2f%%\n",
+                mean, exact, 100 * rms, 100 * worst);
+    EXPECT_LT(rms, 0.025);
+    // the mean over 216 patches: the patch errors average down by sqrt(216)
+    EXPECT_NEAR(mean / exact, 1.0, 4 * rms / std::sqrt(216.0) + 0.002);
+}
+
+// Energy balance: in a closed room everything emitted is absorbed (1 - rho) or still unshot.
+TEST(Analytic, EnergyBalanceInAClosedRoom) {
+    const float rho = 0.5f, le = 1.0f;
+    PatchScene ps = prepared(furnace_room(2.0f, rho, le), "a_energy.gltf", 0.5f);
+    Solution sol = run(ps, 400000);
+    double emitted = 0, absorbed = 0;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        emitted += ps.area[p] * ps.emission[p][0];
+        // B = E + reflected; absorbed = (1 - rho)/rho * reflected power
+        double reflected = ps.area[p] * (sol.radiosity_at(0, p, 0) - ps.emission[p][0]);
+        absorbed += reflected * (1 - rho) / rho;
+    }
+    // the received power absorbed over a converged solution equals the emitted power
+    std::printf("energy balance: absorbed / emitted = %.4f\n", absorbed / emitted);
+    EXPECT_NEAR(absorbed / emitted, 1.0, 0.01);
+}
+
+TEST(Analytic, SlidingPlateOccludesThenFrees) {
+    const int frames = 12;
+    PatchScene ps = prepared(sliding_plate(frames), "a_slide.gltf", 0.25f);
+    ASSERT_EQ(ps.frames.count(), frames);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    const std::uint64_t N = 1000000;
+    Solution sol = run(ps, N);
+    const double F = parallel_view_factor(1, 1, 1);
+    const double exact_free = 0.5 * kPi * 1.0 * F;
+    double first = mesh_radiosity(ps, sol, "receiver", 0);
+    double last = mesh_radiosity(ps, sol, "receiver", frames - 1);
+    const double sigma = relative_sigma(ps, N, 1.0, F);
+    std::printf("sliding plate: receiver B frame 0 = %.5f (exact 0), last = %.5f (exact %.5f)\n",
+                first, last, exact_free);
+    EXPECT_EQ(first, 0.0);  // fully shadowed: no line reaches it (the plate is black)
+    EXPECT_NEAR(last / exact_free, 1.0, 4 * sigma);
+    // in between the receiver brightens monotonically (within noise)
+    double prev = first;
+    for (int f = 1; f < frames; ++f) {
+        double b = mesh_radiosity(ps, sol, "receiver", f);
+        EXPECT_GT(b, prev - 4 * sigma * exact_free) << "frame " << f;
+        prev = b;
+    }
+}

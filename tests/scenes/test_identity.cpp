@@ -1,0 +1,59 @@
+// test_identity.cpp — frame f of a multi-frame solve equals an independent solve of frame f with
+// the same lines; results do not depend on threads or batch size.
+#include <gtest/gtest.h>
+
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+namespace {
+double max_rel_diff(const Solution& a, const Solution& b) {
+    double worst = 0;
+    for (std::size_t i = 0; i < a.radiosity.size(); ++i) {
+        double x = a.radiosity[i], y = b.radiosity[i];
+        double d = std::fabs(x - y) / std::max(1e-6, std::max(std::fabs(x), std::fabs(y)));
+        worst = std::max(worst, d);
+    }
+    return worst;
+}
+}  // namespace
+
+TEST(Identity, MultiFrameEqualsIndependent) {
+    PatchScene ps = prepared(test1_room(10), "i_room.gltf", 0.6f);
+    SolveOptions o;
+    o.lines = 60000;
+    o.batch = 16384;
+    Solution multi = solve(test_cl(), ps, o);
+    o.independent = true;
+    Solution indep = solve(test_cl(), ps, o);
+    ASSERT_EQ(multi.radiosity.size(), indep.radiosity.size());
+    EXPECT_LE(max_rel_diff(multi, indep), 1e-5);
+    EXPECT_GT(multi.counts.dynamic_hits, 0u);
+}
+
+TEST(Identity, ThreadsAndBatchSizeDoNotChangeTheResult) {
+    PatchScene ps = prepared(sliding_plate(8), "i_slide.gltf", 0.25f);
+    SolveOptions o;
+    o.lines = 50000;
+    o.threads = 1;
+    o.batch = 50000;
+    Solution a = solve(test_cl(), ps, o);
+    o.threads = 3;
+    o.batch = 7001;
+    Solution b = solve(test_cl(), ps, o);
+    EXPECT_EQ(a.radiosity, b.radiosity);
+}
+
+TEST(Identity, SeedsGiveDifferentButConsistentAnswers) {
+    PatchScene ps = prepared(parallel_squares(1.0f, 0.5f, 1.0f), "i_seed.gltf", 0.5f);
+    SolveOptions o;
+    o.lines = 100000;
+    o.seed = 1;
+    Solution a = solve(test_cl(), ps, o);
+    o.seed = 2;
+    Solution b = solve(test_cl(), ps, o);
+    EXPECT_NE(a.radiosity, b.radiosity);
+    double ra = mesh_radiosity(ps, a, "receiver", 0), rb = mesh_radiosity(ps, b, "receiver", 0);
+    EXPECT_NEAR(ra / rb, 1.0, 0.05);
+}

@@ -1,0 +1,314 @@
+// test_scenes.cpp — glTF writer and the scene builders of test_scenes.h.
+#include "support/test_scenes.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace mflm::testing {
+namespace {
+
+std::string base64(const std::vector<unsigned char>& in) {
+    static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    std::size_t i = 0;
+    for (; i + 2 < in.size(); i += 3) {
+        std::uint32_t v = (in[i] << 16) | (in[i + 1] << 8) | in[i + 2];
+        out += tbl[(v >> 18) & 63];
+        out += tbl[(v >> 12) & 63];
+        out += tbl[(v >> 6) & 63];
+        out += tbl[v & 63];
+    }
+    if (i + 1 == in.size()) {
+        std::uint32_t v = in[i] << 16;
+        out += tbl[(v >> 18) & 63];
+        out += tbl[(v >> 12) & 63];
+        out += "==";
+    } else if (i + 2 == in.size()) {
+        std::uint32_t v = (in[i] << 16) | (in[i + 1] << 8);
+        out += tbl[(v >> 18) & 63];
+        out += tbl[(v >> 12) & 63];
+        out += tbl[(v >> 6) & 63];
+        out += '=';
+    }
+    return out;
+}
+
+struct Blob {
+    std::vector<unsigned char> bytes;
+    nlohmann::json views = nlohmann::json::array(), accessors = nlohmann::json::array();
+    int add(const void* data, std::size_t n, int comp_type, std::size_t count, const char* type,
+            nlohmann::json extra = nlohmann::json::object()) {
+        while (bytes.size() % 4) bytes.push_back(0);
+        nlohmann::json v = {{"buffer", 0}, {"byteOffset", bytes.size()}, {"byteLength", n}};
+        const auto* p = static_cast<const unsigned char*>(data);
+        bytes.insert(bytes.end(), p, p + n);
+        views.push_back(v);
+        nlohmann::json a = {{"bufferView", views.size() - 1},
+                            {"componentType", comp_type},
+                            {"count", count},
+                            {"type", type}};
+        for (auto& [k, val] : extra.items()) a[k] = val;
+        accessors.push_back(a);
+        return static_cast<int>(accessors.size() - 1);
+    }
+};
+
+}  // namespace
+
+void GMesh::triangle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    auto base = static_cast<std::uint32_t>(positions.size());
+    positions.insert(positions.end(), {a, b, c});
+    indices.insert(indices.end(), {base, base + 1, base + 2});
+}
+
+void GMesh::quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+    auto base = static_cast<std::uint32_t>(positions.size());
+    positions.insert(positions.end(), {a, b, c, d});
+    indices.insert(indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+}
+
+void GMesh::box(glm::vec3 lo, glm::vec3 hi, bool inward) {
+    glm::vec3 c[8];
+    for (int i = 0; i < 8; ++i)
+        c[i] = glm::vec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+    // outward counter-clockwise faces
+    const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                         {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& q : f) {
+        if (inward)
+            quad(c[q[0]], c[q[3]], c[q[2]], c[q[1]]);
+        else
+            quad(c[q[0]], c[q[1]], c[q[2]], c[q[3]]);
+    }
+}
+
+void write_gltf(const GScene& scene, const std::string& path) {
+    using nlohmann::json;
+    Blob blob;
+    json doc;
+    doc["asset"] = {{"version", "2.0"}, {"generator", "mflm test_scenes"}};
+    json materials = json::array();
+    bool uses_strength = false;
+    for (const auto& m : scene.materials) {
+        json jm = {{"name", m.name},
+                   {"pbrMetallicRoughness",
+                    {{"baseColorFactor", {m.rho.x, m.rho.y, m.rho.z, 1.0}},
+                     {"metallicFactor", 0.0}}},
+                   {"emissiveFactor", {m.emissive.x, m.emissive.y, m.emissive.z}},
+                   {"doubleSided", m.double_sided}};
+        if (m.strength != 1.0f) {
+            jm["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = m.strength;
+            uses_strength = true;
+        }
+        materials.push_back(jm);
+    }
+    if (uses_strength) doc["extensionsUsed"] = {"KHR_materials_emissive_strength"};
+    doc["materials"] = materials;
+    json meshes = json::array(), nodes = json::array(), channels = json::array(),
+         samplers = json::array();
+    json roots = json::array();
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
+        const auto& m = scene.meshes[i];
+        glm::vec3 lo(1e30f), hi(-1e30f);
+        for (auto p : m.positions) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        int pa = blob.add(m.positions.data(), m.positions.size() * 12, 5126, m.positions.size(),
+                          "VEC3", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}});
+        int ia = blob.add(m.indices.data(), m.indices.size() * 4, 5125, m.indices.size(), "SCALAR");
+        meshes.push_back({{"name", m.name},
+                          {"primitives",
+                           {{{"attributes", {{"POSITION", pa}}}, {"indices", ia},
+                             {"material", m.material}}}}});
+        json node = {{"name", m.name}, {"mesh", i}};
+        if (m.translation != glm::vec3(0.0f))
+            node["translation"] = {m.translation.x, m.translation.y, m.translation.z};
+        nodes.push_back(node);
+        roots.push_back(i);
+        if (!m.key_times.empty()) {
+            float tmin = m.key_times.front(), tmax = m.key_times.back();
+            int ta = blob.add(m.key_times.data(), m.key_times.size() * 4, 5126, m.key_times.size(),
+                              "SCALAR", {{"min", {tmin}}, {"max", {tmax}}});
+            int va = blob.add(m.key_translations.data(), m.key_translations.size() * 12, 5126,
+                              m.key_translations.size(), "VEC3");
+            samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", m.interpolation}});
+            channels.push_back({{"sampler", samplers.size() - 1},
+                                {"target", {{"node", i}, {"path", "translation"}}}});
+        }
+    }
+    doc["meshes"] = meshes;
+    doc["nodes"] = nodes;
+    doc["scenes"] = {{{"nodes", roots}}};
+    doc["scene"] = 0;
+    if (!channels.empty())
+        doc["animations"] = {{{"name", "motion"}, {"channels", channels}, {"samplers", samplers}}};
+    doc["accessors"] = blob.accessors;
+    doc["bufferViews"] = blob.views;
+    doc["buffers"] = {{{"byteLength", blob.bytes.size()},
+                       {"uri", "data:application/octet-stream;base64," + base64(blob.bytes)}}};
+    std::ofstream out(path);
+    if (!out) throw std::runtime_error("cannot write " + path);
+    out << doc.dump(1) << "\n";
+}
+
+GScene furnace_room(float side, float rho, float le) {
+    GScene s;
+    s.materials.push_back({"furnace", glm::vec3(rho), glm::vec3(le), 1.0f, false});
+    GMesh room;
+    room.name = "room";
+    room.box(glm::vec3(0.0f), glm::vec3(side), true);
+    s.meshes.push_back(room);
+    return s;
+}
+
+GScene parallel_squares(float dist, float rho_receiver, float le) {
+    GScene s;
+    s.materials.push_back({"light", glm::vec3(0.0f), glm::vec3(le), 1.0f, false});
+    s.materials.push_back({"grey", glm::vec3(rho_receiver), glm::vec3(0.0f), 1.0f, false});
+    GMesh em, rc;
+    em.name = "emitter";
+    em.material = 0;  // at z = dist, facing down
+    em.quad({0, 0, dist}, {0, 1, dist}, {1, 1, dist}, {1, 0, dist});
+    rc.name = "receiver";
+    rc.material = 1;  // at z = 0, facing up
+    rc.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+    s.meshes = {em, rc};
+    return s;
+}
+
+GScene perpendicular_squares(float rho_receiver, float le) {
+    GScene s;
+    s.materials.push_back({"light", glm::vec3(0.0f), glm::vec3(le), 1.0f, false});
+    s.materials.push_back({"grey", glm::vec3(rho_receiver), glm::vec3(0.0f), 1.0f, false});
+    GMesh em, rc;
+    em.name = "emitter";  // plane x = 0, facing +x
+    em.material = 0;
+    em.quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1});
+    rc.name = "receiver";  // plane z = 0, facing +z
+    rc.material = 1;
+    rc.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+    s.meshes = {em, rc};
+    return s;
+}
+
+GScene sliding_plate(int frames) {
+    GScene s = parallel_squares(1.0f, 0.5f, 1.0f);
+    s.materials.push_back({"black", glm::vec3(0.0f), glm::vec3(0.0f), 1.0f, true});
+    GMesh plate;
+    plate.name = "plate";
+    plate.material = 2;  // double-sided 1.2 x 1.2 plate halfway, covering the receiver at frame 0
+    plate.quad({-0.1f, -0.1f, 0.5f}, {1.1f, -0.1f, 0.5f}, {1.1f, 1.1f, 0.5f}, {-0.1f, 1.1f, 0.5f});
+    const float last = float(frames - 1) / 24.0f;
+    plate.key_times = {0.0f, last > 0.0f ? last : 1.0f};
+    plate.key_translations = {glm::vec3(0.0f), glm::vec3(2.0f, 0.0f, 0.0f)};
+    s.meshes.push_back(plate);
+    return s;
+}
+
+GScene test1_room(int frames) {
+    GScene s;
+    s.materials.push_back({"wall", glm::vec3(0.7f, 0.68f, 0.62f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"floor", glm::vec3(0.45f, 0.35f, 0.25f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"furniture", glm::vec3(0.55f, 0.5f, 0.45f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"light", glm::vec3(0.8f), glm::vec3(8.0f), 1.0f, false});
+    s.materials.push_back({"arrow", glm::vec3(0.8f, 0.15f, 0.1f), glm::vec3(0.0f), 1.0f, false});
+    GMesh room;
+    room.name = "room";
+    room.material = 0;
+    room.box(glm::vec3(0.0f), glm::vec3(10.0f, 8.0f, 4.0f), true);  // 6 polygons
+    s.meshes.push_back(room);
+    GMesh floor_tiles;
+    floor_tiles.name = "rug";
+    floor_tiles.material = 1;  // a tiled rug: 10 x 10 quads just above the floor
+    for (int i = 0; i < 10; ++i)
+        for (int j = 0; j < 10; ++j) {
+            float x0 = 2.0f + 0.6f * i, y0 = 1.0f + 0.6f * j, z = 0.01f;
+            floor_tiles.quad({x0, y0, z}, {x0 + 0.6f, y0, z}, {x0 + 0.6f, y0 + 0.6f, z},
+                             {x0, y0 + 0.6f, z});
+        }
+    s.meshes.push_back(floor_tiles);  // 100 polygons
+    GMesh furniture;
+    furniture.name = "furniture";
+    furniture.material = 2;
+    // shelves along two walls: 2 walls x 6 columns x 6 boxes = 72 boxes (432 polygons)
+    for (int wall = 0; wall < 2; ++wall)
+        for (int c = 0; c < 6; ++c)
+            for (int r = 0; r < 6; ++r) {
+                float x0 = 0.5f + 1.5f * c, y0 = wall ? 7.4f : 0.1f;
+                glm::vec3 lo(x0, y0, 0.2f + 0.6f * r), hi(x0 + 1.2f, y0 + 0.5f, 0.2f + 0.6f * r + 0.08f);
+                furniture.box(lo, hi);
+            }
+    // tables with four legs: 8 tables x 5 boxes = 40 boxes (240 polygons)
+    for (int t = 0; t < 8; ++t) {
+        float x0 = 1.0f + 2.2f * (t % 4), y0 = t < 4 ? 1.6f : 4.6f;
+        furniture.box({x0, y0, 0.72f}, {x0 + 1.4f, y0 + 0.9f, 0.78f});
+        for (int l = 0; l < 4; ++l) {
+            float lx = x0 + (l & 1 ? 1.3f : 0.05f), ly = y0 + (l & 2 ? 0.8f : 0.05f);
+            furniture.box({lx, ly, 0.0f}, {lx + 0.05f, ly + 0.05f, 0.72f});
+        }
+    }
+    // chairs: 16 chairs x 6 boxes = 96 boxes (576 polygons)
+    for (int c = 0; c < 16; ++c) {
+        int t = c / 2;
+        float x0 = 1.2f + 2.2f * (t % 4) + (c % 2) * 0.6f, y0 = (t < 4 ? 1.6f : 4.6f) - 0.55f;
+        furniture.box({x0, y0, 0.42f}, {x0 + 0.45f, y0 + 0.45f, 0.46f});
+        furniture.box({x0, y0, 0.46f}, {x0 + 0.45f, y0 + 0.04f, 0.9f});
+        for (int l = 0; l < 4; ++l) {
+            float lx = x0 + (l & 1 ? 0.41f : 0.0f), ly = y0 + (l & 2 ? 0.41f : 0.0f);
+            furniture.box({lx, ly, 0.0f}, {lx + 0.04f, ly + 0.04f, 0.42f});
+        }
+    }
+    s.meshes.push_back(furniture);
+    GMesh light;
+    light.name = "light";
+    light.material = 3;  // two ceiling panels facing down: 2 + 2 x 4 sides... 2 polygons
+    light.quad({3.0f, 3.0f, 3.99f}, {3.0f, 5.0f, 3.99f}, {4.5f, 5.0f, 3.99f}, {4.5f, 3.0f, 3.99f});
+    light.quad({5.5f, 3.0f, 3.99f}, {5.5f, 5.0f, 3.99f}, {7.0f, 5.0f, 3.99f}, {7.0f, 3.0f, 3.99f});
+    s.meshes.push_back(light);
+    // total so far: 6 + 100 + 432 + 240 + 576 + 2 = 1356; 16 wall panels bring it to 1372
+    GMesh panels;
+    panels.name = "panels";
+    panels.material = 0;
+    for (int p = 0; p < 16; ++p) {
+        float y0 = 0.5f + 0.45f * p;
+        panels.quad({9.99f, y0, 1.0f}, {9.99f, y0 + 0.4f, 1.0f}, {9.99f, y0 + 0.4f, 3.0f},
+                    {9.99f, y0, 3.0f});
+    }
+    s.meshes.push_back(panels);
+
+    // the arrow: an octagonal shaft (8 quads, two 8-triangle caps), an 8-sided head (8 + 8
+    // triangles) and 4 fins: 44 polygons, pointing along +x
+    GMesh arrow;
+    arrow.name = "arrow";
+    arrow.material = 4;
+    const float pi = 3.14159265f;
+    auto ring = [&](float x, float r, int k) {
+        float a = 2.0f * pi * float(k) / 8.0f;
+        return glm::vec3(x, r * std::cos(a), r * std::sin(a));
+    };
+    for (int k = 0; k < 8; ++k) {
+        arrow.quad(ring(-0.8f, 0.08f, k), ring(-0.8f, 0.08f, k + 1), ring(0.3f, 0.08f, k + 1),
+                   ring(0.3f, 0.08f, k));
+        arrow.triangle(glm::vec3(-0.8f, 0, 0), ring(-0.8f, 0.08f, k + 1), ring(-0.8f, 0.08f, k));
+        arrow.triangle(glm::vec3(0.3f, 0, 0), ring(0.3f, 0.2f, k), ring(0.3f, 0.2f, k + 1));
+        arrow.triangle(glm::vec3(0.8f, 0, 0), ring(0.3f, 0.2f, k + 1), ring(0.3f, 0.2f, k));
+        arrow.triangle(glm::vec3(0.3f, 0, 0), ring(0.3f, 0.08f, k + 1), ring(0.3f, 0.08f, k));
+    }
+    for (int f = 0; f < 4; ++f) {
+        glm::vec3 dir = ring(0.0f, 1.0f, 2 * f);
+        arrow.quad(glm::vec3(-0.8f, 0, 0) + 0.08f * dir, glm::vec3(-0.5f, 0, 0) + 0.08f * dir,
+                   glm::vec3(-0.6f, 0, 0) + 0.25f * dir, glm::vec3(-0.85f, 0, 0) + 0.25f * dir);
+    }
+    // 8 + 8 + 8 + 8 + 8 + 4 = 44 polygons
+    const float last = float(frames - 1) / 24.0f;
+    arrow.key_times = {0.0f, last > 0.0f ? last : 1.0f};
+    arrow.key_translations = {glm::vec3(1.5f, 3.2f, 2.2f), glm::vec3(8.5f, 3.8f, 2.0f)};
+    s.meshes.push_back(arrow);
+    return s;
+}
+
+}  // namespace mflm::testing

@@ -1,0 +1,62 @@
+// test_scenes.h — builds glTF 2.0 files for tests and for data/: rooms, squares, animated objects,
+// written with their binary data embedded as a base64 data URI.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace mflm::testing {
+
+struct GMaterial {
+    std::string name;
+    glm::vec3 rho{0.5f};
+    glm::vec3 emissive{0.0f};  // glTF emissiveFactor (radiance L_e)
+    float strength = 1.0f;     // KHR_materials_emissive_strength (written when != 1)
+    bool double_sided = false;
+};
+
+struct GMesh {
+    std::string name;
+    std::vector<glm::vec3> positions;
+    std::vector<std::uint32_t> indices;
+    int material = 0;
+    glm::vec3 translation{0.0f};
+    // optional LINEAR translation animation
+    std::vector<float> key_times;
+    std::vector<glm::vec3> key_translations;
+    std::string interpolation = "LINEAR";
+
+    // a planar quad a-b-c-d, counter-clockwise seen from its front
+    void quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);
+    void triangle(glm::vec3 a, glm::vec3 b, glm::vec3 c);
+    // an axis-aligned box from lo to hi; faces outward (or inward for a room)
+    void box(glm::vec3 lo, glm::vec3 hi, bool inward = false);
+};
+
+struct GScene {
+    std::vector<GMaterial> materials;
+    std::vector<GMesh> meshes;
+};
+
+// Writes `scene` as a .gltf file.
+void write_gltf(const GScene& scene, const std::string& path);
+
+// --- scenes with known answers -------------------------------------------------------------
+// A closed cube room (side `side`), every face emitting radiance le and reflecting rho:
+// B = E / (1 - rho) everywhere, E = pi * le.
+GScene furnace_room(float side, float rho, float le);
+// Two parallel facing unit squares at distance `dist`: "emitter" (radiance le, rho 0) and
+// "receiver" (rho given).
+GScene parallel_squares(float dist, float rho_receiver, float le);
+// Two unit squares sharing an edge at 90 degrees: "emitter" and "receiver".
+GScene perpendicular_squares(float rho_receiver, float le);
+// Emitter above a receiver with an occluding plate sliding out from between them over `frames`
+// frames at 24 fps: frame 0 fully occluded, the last frame free.
+GScene sliding_plate(int frames);
+// The paper's test 1 in our make: a lit room of about 1400 polygons in which a 44-polygon arrow
+// moves through `frames` frames at 24 fps.
+GScene test1_room(int frames);
+
+}  // namespace mflm::testing

@@ -1,0 +1,57 @@
+// test_util.h — shared helpers of the tests: a temporary directory, one OpenCL context, and a
+// solve of a generated scene.
+#pragma once
+#include <filesystem>
+#include <string>
+
+#include "cl/cl_context.h"
+#include "engine/patch_scene.h"
+#include "engine/solver.h"
+#include "scene/gltf_scene.h"
+#include "support/test_scenes.h"
+
+namespace mflm::testing {
+
+inline std::string temp_path(const std::string& name) {
+    auto dir = std::filesystem::temp_directory_path() / "mflm_tests";
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+}
+
+// One context for the whole test binary (PoCL builds are cached per context).
+inline ClContext& test_cl() {
+    static ClContext cl("");
+    return cl;
+}
+
+inline std::string write_temp(const GScene& s, const std::string& name) {
+    std::string p = temp_path(name);
+    write_gltf(s, p);
+    return p;
+}
+
+inline PatchScene prepared(const GScene& s, const std::string& name, float patch_size,
+                           int first = -1, int last = -1) {
+    Scene scene = load_gltf_scene(write_temp(s, name));
+    FrameRange fr = default_frames(scene, 24.0f);
+    if (first >= 0) fr.first = first;
+    if (last >= 0) fr.last = last;
+    return prepare_patch_scene(scene, fr, patch_size);
+}
+
+// area-weighted mean radiosity of a mesh at frame f (channel c)
+inline double mesh_radiosity(const PatchScene& ps, const Solution& sol, const std::string& mesh,
+                             int f, int c = 0) {
+    for (const auto& m : ps.meshes) {
+        if (m.name != mesh) continue;
+        double a = 0, s = 0;
+        for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
+            a += ps.area[p];
+            s += double(ps.area[p]) * double(sol.radiosity_at(f, p, c));
+        }
+        return s / a;
+    }
+    return -1.0;
+}
+
+}  // namespace mflm::testing

@@ -1,0 +1,88 @@
+// test_radani.cpp — the .radani file: round trip, truncation, corruption, newer versions.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/radani.h"
+#include "support/test_util.h"
+#include "util/error.h"
+
+using namespace mflm;
+
+namespace {
+Radani sample() {
+    Radani r;
+    r.scene_name = "room";
+    r.scene_hash = 0x1234567890abcdefull;
+    r.lines = 1000;
+    r.seed = 7;
+    r.first_frame = 2;
+    r.last_frame = 4;
+    r.patch_size = 0.5f;
+    r.mflm_version = "test";
+    r.meshes.push_back({"wall", 0, 0, 2, -1});
+    RadaniPatch p;
+    p.area = 1.5f;
+    p.corners[1] = glm::vec3(1, 0, 0);
+    r.patches = {p, p};
+    r.group_nodes = {3};
+    r.group_forward = {std::vector<float>(36, 0.5f)};
+    for (int i = 0; i < 3 * 2 * 3; ++i) r.radiosity.push_back(float(i));
+    return r;
+}
+std::vector<char> bytes_of(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void write_bytes(const std::string& p, const std::vector<char>& b) {
+    std::ofstream out(p, std::ios::binary);
+    out.write(b.data(), std::streamsize(b.size()));
+}
+}  // namespace
+
+TEST(Radani, RoundTrip) {
+    std::string path = mflm::testing::temp_path("rt.radani");
+    write_radani(sample(), path);
+    Radani r = read_radani(path);
+    EXPECT_EQ(r.scene_name, "room");
+    EXPECT_EQ(r.scene_hash, 0x1234567890abcdefull);
+    EXPECT_EQ(r.frame_count(), 3);
+    EXPECT_EQ(r.radiosity, sample().radiosity);
+    EXPECT_EQ(r.patches[1].corners[1], glm::vec3(1, 0, 0));
+    EXPECT_EQ(r.group_forward[0], std::vector<float>(36, 0.5f));
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
+}
+
+TEST(Radani, TruncatedCorruptAndNewerFilesAreRejected) {
+    std::string path = mflm::testing::temp_path("bad.radani");
+    write_radani(sample(), path);
+    auto good = bytes_of(path);
+    for (std::size_t cut : {std::size_t(0), std::size_t(10), good.size() / 2, good.size() - 1}) {
+        write_bytes(path, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(cut)));
+        EXPECT_THROW(read_radani(path), InputError) << "cut at " << cut;
+    }
+    auto flipped = good;
+    flipped[good.size() / 2] ^= 0x40;
+    write_bytes(path, flipped);
+    try {
+        read_radani(path);
+        FAIL() << "a flipped byte was not detected";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+    }
+    auto newer = good;
+    newer[8] = 99;
+    write_bytes(path, newer);
+    try {
+        read_radani(path);
+        FAIL() << "a newer version was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(read_radani(mflm::testing::temp_path("missing.radani")), InputError);
+}
+
+TEST(Radani, UnwritableDirectoryIsAnEnvironmentError) {
+    EXPECT_THROW(write_radani(sample(), "/nonexistent-dir/x.radani"), EnvironmentError);
+}
