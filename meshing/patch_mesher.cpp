@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
@@ -98,16 +97,17 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
     omerr().disable();
     MeshingStats local;
     MeshingStats& st = stats ? *stats : local;
+    // OpenMesh vertices are the file's own vertices: exporters share a vertex between the
+    // triangles of one surface, so the mesh is manifold where the surface is, whereas welding by
+    // position would glue touching objects into non-manifold fans
     OMesh mesh;
-    // weld exactly equal positions, so neighbours across exporter seams are found
-    std::map<std::array<float, 3>, OMesh::VertexHandle> welded;
-    auto vertex = [&](const glm::vec3& p) -> OMesh::VertexHandle {
-        std::array<float, 3> key{p.x, p.y, p.z};
-        auto it = welded.find(key);
-        if (it != welded.end()) return it->second;
-        auto vh = mesh.add_vertex(OMesh::Point(p.x, p.y, p.z));
-        welded.emplace(key, vh);
-        return vh;
+    std::vector<OMesh::VertexHandle> handle(positions.size());
+    auto vertex = [&](std::uint32_t i) -> OMesh::VertexHandle {
+        if (!handle[i].is_valid()) {
+            const glm::vec3& p = positions[i];
+            handle[i] = mesh.add_vertex(OMesh::Point(p.x, p.y, p.z));
+        }
+        return handle[i];
     };
     std::vector<Polygon> loose;  // triangles OpenMesh could not add (non-manifold)
     st.input_triangles += indices.size() / 3;
@@ -120,11 +120,12 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
             ++st.dropped_degenerate;
             continue;
         }
-        auto va = vertex(a), vb = vertex(b), vc = vertex(c);
-        if (va == vb || vb == vc || va == vc) {
+        if (indices[k] == indices[k + 1] || indices[k + 1] == indices[k + 2] ||
+            indices[k] == indices[k + 2]) {
             ++st.dropped_degenerate;
             continue;
         }
+        auto va = vertex(indices[k]), vb = vertex(indices[k + 1]), vc = vertex(indices[k + 2]);
         auto fh = mesh.add_face(va, vb, vc);
         if (!fh.is_valid()) loose.push_back({{a, b, c, glm::vec3(0)}, 3});
     }

@@ -120,7 +120,9 @@ struct LineBatcher::Impl {
         k_static.setArg(9, d_groups.get());
         k_static.setArg(10, static_cast<cl_uint>(groups.size()));
         k_static.setArg(11, d_masks.get());
-        cl.queue().enqueueNDRangeKernel(k_static, cl::NullRange, cl::NDRange(round_up(n, 64)));
+        // fixed work-group sizes: PoCL generates code per local size, so one size means one build
+        cl.queue().enqueueNDRangeKernel(k_static, cl::NullRange, cl::NDRange(round_up(n, 64)),
+                                        cl::NDRange(64));
         counts.resize(n);
         hits.resize(std::size_t(n) * kStaticCap);
         masks.resize(std::size_t(n) * n_words);
@@ -206,7 +208,8 @@ struct LineBatcher::Impl {
             k_dynamic.setArg(12, d_dyn_hits.get());
             k_dynamic.setArg(13, d_dyn_counts.get());
             cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
-                                            cl::NDRange(round_up(nt, 16), std::size_t(n_frames)));
+                                            cl::NDRange(round_up(nt, 16), std::size_t(n_frames)),
+                                            cl::NDRange(16, 1));
             dyn_counts.resize(slots);
             dyn_hits.resize(slots * kDynamicCap);
             d_dyn_counts.download(dyn_counts.data(), slots);
