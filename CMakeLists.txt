@@ -48,6 +48,7 @@ add_library(mflm_core STATIC
   host/engine/line_batch.cpp
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp
+  host/engine/first_shot.cpp
   host/engine/solver.cpp
   host/io/radani.cpp
   host/io/stats_json.cpp

@@ -12,13 +12,19 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfMotionGroup* groups,
                                 __global const MfAffine* inverse, __global const float* frame_boxes,
                                 __global const MfBvhNode* nodes, __global const MfTriangle* tris,
-                                uint cap, __global MfHit* hits, __global uint* counts) {
+                                uint cap, __global MfHit* hits, __global uint* counts,
+                                __global const MfLine* given, uint use_given) {
     uint task_id = get_global_id(0);
     uint f = get_global_id(1);
     if (task_id >= n_tasks || f >= n_frames) return;
     MfDynamicTask task = tasks[task_id];
-    MfLineParams p = *prm;
-    MfLine line = mf_global_line(&p, first_line + task.line);
+    MfLine line;
+    if (use_given) {
+        line = given[task.line];
+    } else {
+        MfLineParams p = *prm;
+        line = mf_global_line(&p, first_line + task.line);
+    }
     MfMotionGroup g = groups[task.group];
     uint fi = g.frame_base + frame_offset + f;
     size_t slot = (size_t)task_id * n_frames + f;

@@ -2,18 +2,24 @@
    volumes the line crosses. */
 #include "shared/mflm_shared.h"
 
-/* One work-item per line. Hits are written unsorted (the host merges), at most `cap` per line;
+/* One work-item per line: global line first_line + i, or given[i] (first-shot rays). Hits are written unsorted (the host merges), at most `cap` per line;
    counts[i] is the true number, so an overflowing line is detected and redone by the host. */
 __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, uint n,
                                __global const MfBvhNode* nodes, uint n_nodes,
                                __global const MfTriangle* tris, uint cap,
                                __global MfHit* hits, __global uint* counts,
                                __global const MfMotionGroup* groups, uint n_groups,
-                               __global uint* group_masks) {
+                               __global uint* group_masks, __global const MfLine* given,
+                               uint use_given) {
     uint i = get_global_id(0);
     if (i >= n) return;
-    MfLineParams p = *prm;
-    MfLine line = mf_global_line(&p, first_line + i);
+    MfLine line;
+    if (use_given) {
+        line = given[i];
+    } else {
+        MfLineParams p = *prm;
+        line = mf_global_line(&p, first_line + i);
+    }
 
     /* one bit per motion group, ceil(n_groups / 32) words per line */
     uint n_words = (n_groups + 31u) / 32u;

@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
                         "solve every frame on its own with the same lines (the baseline)");
     solve_cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
     solve_cmd->add_option("--threads", threads, "transfer threads (0 = all cores)");
+    double first_shot = 0.25;
+    solve_cmd->add_option("--first-shot", first_shot,
+                          "rays shot from static emitters first, as a fraction of --lines "
+                          "(0 = none)");
 
     // stats
     auto* stats_cmd = app.add_subcommand("stats", "print the figures of a .radani file");
@@ -89,6 +93,7 @@ int main(int argc, char** argv) {
             job.solve.independent = independent;
             if (threads < 0) throw UsageError("--threads must be 0 or more");
             job.solve.threads = threads;
+            job.solve.first_shot = first_shot;
             if (!frames_text.empty()) {
                 auto r = parse_frame_range(frames_text, "--frames");
                 job.first_frame = r.first;

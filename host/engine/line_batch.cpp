@@ -52,6 +52,8 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfHit> d_hits, d_dyn_hits;
     DeviceBuffer<std::uint32_t> d_counts, d_masks, d_dyn_counts;
     DeviceBuffer<MfDynamicTask> d_tasks;
+    DeviceBuffer<MfLine> d_given;
+    const std::vector<MfLine>* given = nullptr;  // set while run_given works
     std::vector<MfMotionGroup> groups;
     // host scratch
     std::vector<std::uint32_t> counts, masks, dyn_counts;
@@ -66,7 +68,7 @@ struct LineBatcher::Impl {
           d_group_tris(c, 1, CL_MEM_READ_ONLY), d_groups(c, 1, CL_MEM_READ_ONLY),
           d_inverse(c, 1, CL_MEM_READ_ONLY), d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
           d_hits(c, 1), d_dyn_hits(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_counts(c, 1),
-          d_tasks(c, 1, CL_MEM_READ_ONLY) {
+          d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY) {
         MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
                    "frames " << fo << "+" << nf << " of " << ps.frames.count());
         k_static = cl::Kernel(cl.program("intersect_static"), "intersect_static");
@@ -100,8 +102,14 @@ struct LineBatcher::Impl {
         d_frame_boxes.upload(boxes);
     }
 
+    MfLine line_of(std::uint64_t first, std::uint32_t i) const {
+        return given ? (*given)[i] : mf_global_line(&prm, first + i);
+    }
+
     void run(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
         auto t0 = std::chrono::steady_clock::now();
+        const cl_uint use_given = given ? 1u : 0u;
+        if (given) d_given.upload(*given);
         out.first_line = first;
         out.n = n;
         out.overflow_lines = 0;
@@ -120,6 +128,8 @@ struct LineBatcher::Impl {
         k_static.setArg(9, d_groups.get());
         k_static.setArg(10, static_cast<cl_uint>(groups.size()));
         k_static.setArg(11, d_masks.get());
+        k_static.setArg(12, d_given.get());
+        k_static.setArg(13, use_given);
         // fixed work-group sizes: PoCL generates code per local size, so one size means one build
         cl.queue().enqueueNDRangeKernel(k_static, cl::NullRange, cl::NDRange(round_up(n, 64)),
                                         cl::NDRange(64));
@@ -143,7 +153,7 @@ struct LineBatcher::Impl {
                                        hits.begin() + std::size_t(i) * kStaticCap + counts[i]);
             } else {
                 auto r0 = std::chrono::steady_clock::now();
-                MfLine line = mf_global_line(&prm, first + i);
+                MfLine line = line_of(first, i);
                 scratch.clear();
                 reference_all_hits(ps.static_bvh, line.o, line.d, scratch);
                 MFLM_CHECK(scratch.size() == counts[i],
@@ -207,6 +217,8 @@ struct LineBatcher::Impl {
             k_dynamic.setArg(11, kDynamicCap);
             k_dynamic.setArg(12, d_dyn_hits.get());
             k_dynamic.setArg(13, d_dyn_counts.get());
+            k_dynamic.setArg(14, d_given.get());
+            k_dynamic.setArg(15, use_given);
             cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
                                             cl::NDRange(round_up(nt, 16), std::size_t(n_frames)),
                                             cl::NDRange(16, 1));
@@ -235,7 +247,7 @@ struct LineBatcher::Impl {
                     }
                     const MotionGroup& g = ps.groups[task.group];
                     const MfAffine& inv = g.inverse[std::size_t(frame_offset + f)];
-                    MfLine line = mf_global_line(&prm, first + task.line);
+                    MfLine line = line_of(first, task.line);
                     float o[3], d[3];
                     mf_apply_affine(&inv, line.o, 1.0f, o);
                     mf_apply_affine(&inv, line.d, 0.0f, d);
@@ -265,7 +277,20 @@ LineBatcher::LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed
 LineBatcher::~LineBatcher() = default;
 void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
                       StageTimes& times) {
+    impl_->given = nullptr;
     impl_->run(first_line, n, out, times);
+}
+
+void LineBatcher::run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times) {
+    MFLM_CHECK(lines.size() <= 0xffffffffu, lines.size() << " lines in one batch");
+    impl_->given = &lines;
+    try {
+        impl_->run(0, static_cast<std::uint32_t>(lines.size()), out, times);
+    } catch (...) {
+        impl_->given = nullptr;
+        throw;
+    }
+    impl_->given = nullptr;
 }
 
 }  // namespace mflm

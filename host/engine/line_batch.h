@@ -43,6 +43,7 @@ struct StageTimes {
     double intersect = 0.0;  // line generation + static and dynamic intersection
     double merge = 0.0;      // sorting and assembling the hit lists
     double transfer = 0.0;
+    double first_shot = 0.0;  // emitter rays: generation, intersection and deposit
 };
 
 class LineBatcher {
@@ -51,7 +52,10 @@ public:
     LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed, int frame_offset,
                 int n_frames);
     ~LineBatcher();
+    // Global lines first_line .. first_line + n - 1.
     void run(std::uint64_t first_line, std::uint32_t n, BatchHits& out, StageTimes& times);
+    // Given lines (first-shot rays from emitters), intersected the same way.
+    void run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times);
 
 private:
     struct Impl;

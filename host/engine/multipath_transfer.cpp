@@ -29,10 +29,19 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
         const float e0 = exit_[3 * i], e1 = exit_[3 * i + 1], e2 = exit_[3 * i + 2];
         float* __restrict t = T + s * w;
         const float* __restrict u = unshot_.data() + i * stride + off;
-        for (std::size_t x = 0; x < w; x += 3) {
-            t[x] = e0 + u[x];
-            t[x + 1] = e1 + u[x + 1];
-            t[x + 2] = e2 + u[x + 2];
+        if (shot_exit_.empty()) {
+            for (std::size_t x = 0; x < w; x += 3) {
+                t[x] = e0 + u[x];
+                t[x + 1] = e1 + u[x + 1];
+                t[x + 2] = e2 + u[x + 2];
+            }
+        } else {
+            const float* __restrict q = shot_exit_.data() + i * stride + off;
+            for (std::size_t x = 0; x < w; x += 3) {
+                t[x] = (e0 + q[x]) + u[x];
+                t[x + 1] = (e1 + q[x + 1]) + u[x + 1];
+                t[x + 2] = (e2 + q[x + 2]) + u[x + 2];
+            }
         }
     }
     for (std::size_t s = 0; s < n; ++s) {
@@ -56,6 +65,25 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
             a[x + 1] += p1;
             a[x + 2] += p2;
         }
+    }
+}
+
+void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
+                                float per_crossing) {
+    const float p0 = rho_[3 * j] * phi.x, p1 = rho_[3 * j + 1] * phi.y, p2 = rho_[3 * j + 2] * phi.z;
+    if (p0 == 0.0f && p1 == 0.0f && p2 == 0.0f) return;
+    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
+    const std::size_t at = (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    float* q = shot_exit_.data() + at;
+    float* a = acc_.data() + at;
+    const float q0 = p0 * per_crossing, q1 = p1 * per_crossing, q2 = p2 * per_crossing;
+    for (int f = fa; f < fb; ++f, q += 3, a += 3) {
+        a[0] += p0;
+        a[1] += p1;
+        a[2] += p2;
+        q[0] += q0;
+        q[1] += q1;
+        q[2] += q2;
     }
 }
 

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
+#include "engine/first_shot.h"
 #include "engine/multipath_transfer.h"
 #include "util/error.h"
 
@@ -77,16 +79,26 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 int n_frames, Solution& sol, std::uint64_t lines_before, std::uint64_t lines_total) {
     const std::size_t P = ps.patch_count();
     const double per_crossing = ps.box_area() / (2.0 * double(opt.lines));  // E * S / (2N)
+    const std::uint64_t shots = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
+    std::vector<std::uint8_t> shot_emitters =
+        shots > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     std::vector<float> exit(3 * P), rho(3 * P);
     for (std::size_t p = 0; p < P; ++p)
         for (int c = 0; c < 3; ++c) {
-            exit[3 * p + std::size_t(c)] = static_cast<float>(ps.emission[p][c] * per_crossing);
+            // emitters shot first carry no exit power on the global lines
+            exit[3 * p + std::size_t(c)] =
+                shot_emitters[p] ? 0.0f : static_cast<float>(double(ps.emission[p][c]) * per_crossing);
             rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
         }
     MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
     sol.counter_bytes = std::max(sol.counter_bytes, counters.bytes());
     const PatchRoles roles = patch_roles(ps);
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames);
+    if (shots > 0) {
+        FirstShotCounts fs = first_shot(ps, batcher, opt.seed, shots, opt.lines, shot_emitters, counters,
+                                        opt.batch, sol.times);
+        sol.counts.first_shot_rays = fs.rays;
+    }
 
     int threads = opt.threads > 0 ? opt.threads
                                   : std::max(1, int(std::thread::hardware_concurrency()));
@@ -143,6 +155,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
 Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     if (opt.lines == 0) throw UsageError("--lines must be at least 1");
     if (opt.batch == 0) throw UsageError("the batch size must be at least 1");
+    if (!(opt.first_shot >= 0.0) || opt.first_shot > 100.0)
+        throw UsageError("--first-shot must be a fraction of --lines from 0 to 100");
     Solution sol;
     sol.frames = ps.frames;
     sol.patches = ps.patch_count();

@@ -18,6 +18,9 @@ struct SolveOptions {
     bool independent = false;
     int threads = 0;               // transfer threads; 0 = hardware concurrency
     std::uint32_t batch = 65536;   // lines per kernel launch
+    // first-shot rays from static emitters, as a fraction of `lines` (0: emission travels on the
+    // global lines only)
+    double first_shot = 0.25;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
 };
@@ -29,6 +32,7 @@ struct SolveCounts {
     std::uint64_t motion_volume_lines = 0;  // lines that crossed a motion volume
     std::uint64_t overflow_lines = 0;       // redone by the host reference
     std::uint64_t sends = 0;
+    std::uint64_t first_shot_rays = 0;  // per pass
 };
 
 struct Solution {

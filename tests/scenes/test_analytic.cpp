@@ -39,10 +39,18 @@ double relative_sigma(const PatchScene& ps, std::uint64_t lines, double area_e, 
     return 1.0 / std::sqrt(double(lines) * 2.0 * area_e * F / ps.box_area());
 }
 
-Solution run(const PatchScene& ps, std::uint64_t lines, std::uint64_t seed = 1) {
+// With the first shot the direct light of a receiver comes from the M rays of the emitter: a
+// binomial count with success probability F.
+double first_shot_sigma(const Solution& sol, double F) {
+    return std::sqrt((1.0 - F) / (double(sol.counts.first_shot_rays) * F));
+}
+
+Solution run(const PatchScene& ps, std::uint64_t lines, double first_shot = 0.25,
+             std::uint64_t seed = 1) {
     SolveOptions o;
     o.lines = lines;
     o.seed = seed;
+    o.first_shot = first_shot;
     return solve(test_cl(), ps, o);
 }
 
@@ -57,16 +65,19 @@ TEST(Analytic, ParallelSquares) {
     const float rho = 0.5f, le = 1.0f;
     PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par.gltf", 0.25f);
     const std::uint64_t N = 1000000;
-    Solution sol = run(ps, N);
     const double F = parallel_view_factor(1, 1, 1);
     const double exact = rho * kPi * le * F;  // B_r = rho E F (the emitter reflects nothing)
-    const double got = mesh_radiosity(ps, sol, "receiver", 0);
-    const double sigma = relative_sigma(ps, N, 1.0, F);
-    std::printf("parallel squares: B = %.5f, exact %.5f, error %.2f%% (sigma %.2f%%)\n", got,
-                exact, 100 * (got / exact - 1), 100 * sigma);
-    EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
-    EXPECT_NEAR(got / exact, 1.0, 0.02);  // the bar at one million lines
-    EXPECT_NEAR(mesh_radiosity(ps, sol, "emitter", 0), kPi * le, 1e-5);
+    for (double shot : {0.0, 0.25}) {
+        Solution sol = run(ps, N, shot);
+        const double got = mesh_radiosity(ps, sol, "receiver", 0);
+        const double sigma = shot > 0 ? first_shot_sigma(sol, F) : relative_sigma(ps, N, 1.0, F);
+        std::printf("parallel squares (first shot %.2f): B = %.5f, exact %.5f, error %.2f%% "
+                    "(sigma %.2f%%)\n",
+                    shot, got, exact, 100 * (got / exact - 1), 100 * sigma);
+        EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
+        EXPECT_NEAR(got / exact, 1.0, 0.02);  // the bar at one million lines
+        EXPECT_NEAR(mesh_radiosity(ps, sol, "emitter", 0), kPi * le, 1e-5);
+    }
 }
 
 TEST(Analytic, PerpendicularSquares) {
@@ -77,7 +88,7 @@ TEST(Analytic, PerpendicularSquares) {
     const double F = perpendicular_view_factor(1, 1, 1);
     const double exact = rho * kPi * le * F;
     const double got = mesh_radiosity(ps, sol, "receiver", 0);
-    const double sigma = relative_sigma(ps, N, 1.0, F);
+    const double sigma = first_shot_sigma(sol, F);
     std::printf("perpendicular squares: B = %.5f, exact %.5f, error %.2f%% (sigma %.2f%%)\n", got,
                 exact, 100 * (got / exact - 1), 100 * sigma);
     EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
@@ -136,7 +147,7 @@ TEST(Analytic, SlidingPlateOccludesThenFrees) {
     const double exact_free = 0.5 * kPi * 1.0 * F;
     double first = mesh_radiosity(ps, sol, "receiver", 0);
     double last = mesh_radiosity(ps, sol, "receiver", frames - 1);
-    const double sigma = relative_sigma(ps, N, 1.0, F);
+    const double sigma = first_shot_sigma(sol, F);
     std::printf("sliding plate: receiver B frame 0 = %.5f (exact 0), last = %.5f (exact %.5f)\n",
                 first, last, exact_free);
     EXPECT_EQ(first, 0.0);  // fully shadowed: no line reaches it (the plate is black)
@@ -147,5 +158,29 @@ TEST(Analytic, SlidingPlateOccludesThenFrees) {
         double b = mesh_radiosity(ps, sol, "receiver", f);
         EXPECT_GT(b, prev - 4 * sigma * exact_free) << "frame " << f;
         prev = b;
+    }
+}
+
+// A moving emitter: light rises from 1 to 2 above the receiver; each frame matches its own view
+// factor (moving emitters travel on the global lines, not the first shot).
+TEST(Analytic, MovingEmitter) {
+    GScene g = parallel_squares(1.0f, 0.5f, 1.0f);
+    const int frames = 5;
+    g.meshes[0].key_times = {0.0f, float(frames - 1) / 24.0f};
+    g.meshes[0].key_translations = {glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, 1.0f)};
+    PatchScene ps = prepared(g, "a_moving_light.gltf", 0.5f);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    const std::uint64_t N = 1000000;
+    Solution sol = run(ps, N);
+    EXPECT_EQ(sol.counts.first_shot_rays, 0u);
+    for (int f = 0; f < frames; ++f) {
+        const double c = 1.0 + double(f) / double(frames - 1);
+        const double F = parallel_view_factor(1, 1, c);
+        const double exact = 0.5 * kPi * F;
+        const double got = mesh_radiosity(ps, sol, "receiver", f);
+        const double sigma = relative_sigma(ps, N, 1.0, F);
+        std::printf("moving emitter frame %d (distance %.2f): B = %.5f, exact %.5f (sigma %.2f%%)\n",
+                    f, c, got, exact, 100 * sigma);
+        EXPECT_NEAR(got / exact, 1.0, 4 * sigma) << "frame " << f;
     }
 }

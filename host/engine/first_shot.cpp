@@ -1,0 +1,153 @@
+// first_shot.cpp — emitter rays as lines through the same kernels: the ray from a point p on an
+// emitter is the segment p .. p + 2R d, so the all-hits kernels serve it unchanged, and its first
+// hit past the emitter (per frame) is the receiver.
+#include "engine/first_shot.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+constexpr float kTwoPi = 6.28318530717958647692f;
+
+// A hit far enough along the ray not to be the emitter itself (or its coincident back side).
+bool receivable(const MfHit& h, std::uint32_t emitter) {
+    return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != emitter;
+}
+
+const MfHit* first_receivable(const MfHit* b, const MfHit* e, std::uint32_t emitter) {
+    for (; b != e; ++b)
+        if (receivable(*b, emitter)) return b;
+    return nullptr;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps) {
+    std::vector<std::uint8_t> out(ps.patch_count(), 0);
+    for (std::size_t p = 0; p < ps.patch_count(); ++p)
+        out[p] = ps.group[p] < 0 && glm::any(glm::greaterThan(ps.emission[p], glm::vec3(0.0f)));
+    return out;
+}
+
+FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
+                           std::uint64_t rays, std::uint64_t global_lines,
+                           const std::vector<std::uint8_t>& emitters,
+                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times) {
+    FirstShotCounts out;
+    // rays per emitter in proportion to its power; every emitter gets at least one
+    std::vector<std::uint32_t> ids;
+    std::vector<double> power;
+    double total = 0.0;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        if (!emitters[p]) continue;
+        double phi = double(ps.area[p]) * double(ps.emission[p].x + ps.emission[p].y + ps.emission[p].z);
+        if (!(phi > 0.0)) continue;
+        ids.push_back(static_cast<std::uint32_t>(p));
+        power.push_back(phi);
+        total += phi;
+    }
+    if (ids.empty() || rays == 0) return out;
+    std::vector<std::uint64_t> start(ids.size() + 1, 0);  // rays of emitter k: [start[k], start[k+1])
+    for (std::size_t k = 0; k < ids.size(); ++k)
+        start[k + 1] = start[k] + std::max<std::uint64_t>(
+                                      1, static_cast<std::uint64_t>(std::llround(double(rays) * power[k] / total)));
+    const std::uint64_t n_rays = start.back();
+    out.rays = n_rays;
+    const float reach = 2.0f * ps.radius;
+    const double crossing_area = ps.box_area() / (2.0 * double(global_lines));  // S / (2N)
+    const int k = counters.frames();
+
+    std::vector<MfLine> lines;
+    std::vector<std::uint32_t> from;
+    BatchHits bh;
+    std::vector<MfHit> frame_dyn;
+    std::size_t em = 0;
+    for (std::uint64_t first = 0; first < n_rays; first += batch) {
+        const std::uint64_t n = std::min<std::uint64_t>(batch, n_rays - first);
+        auto t0 = std::chrono::steady_clock::now();
+        lines.resize(n);
+        from.resize(n);
+        for (std::uint64_t r = 0; r < n; ++r) {
+            const std::uint64_t ray = first + r;
+            while (start[em + 1] <= ray) ++em;
+            const std::uint32_t p = ids[em];
+            const PatchPolygon& poly = ps.polygon[p];
+            MfRandom rng;
+            mf_random_init(&rng, ray, 1u, static_cast<mf_u32>(seed), static_cast<mf_u32>(seed >> 32));
+            // a uniform point: pick the triangle of the patch by area, then barycentric
+            glm::vec3 a = poly.corners[0], b = poly.corners[1], c = poly.corners[2];
+            if (poly.n_corners == 4) {
+                float a1 = glm::length(glm::cross(b - a, c - a));
+                float a2 = glm::length(glm::cross(c - a, poly.corners[3] - a));
+                if (mf_random_uniform(&rng) * (a1 + a2) >= a1) {
+                    b = c;
+                    c = poly.corners[3];
+                }
+            }
+            float su = std::sqrt(mf_random_uniform(&rng)), v = mf_random_uniform(&rng);
+            glm::vec3 o = a * (1.0f - su) + b * (su * (1.0f - v)) + c * (su * v);
+            // a cosine-distributed direction about the normal
+            const glm::vec3 n_ = ps.normal[p];
+            glm::vec3 t_ = std::fabs(n_.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+            t_ = glm::normalize(glm::cross(t_, n_));
+            const glm::vec3 b_ = glm::cross(n_, t_);
+            float u1 = mf_random_uniform(&rng), phi = kTwoPi * mf_random_uniform(&rng);
+            float r_ = std::sqrt(u1);
+            glm::vec3 d = t_ * (r_ * std::cos(phi)) + b_ * (r_ * std::sin(phi)) + n_ * std::sqrt(1.0f - u1);
+            MfLine& l = lines[r];
+            for (int ax = 0; ax < 3; ++ax) {
+                l.o[ax] = o[ax];
+                l.d[ax] = reach * d[ax];
+            }
+            from[r] = p;
+        }
+        times.first_shot += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        StageTimes inner;
+        batcher.run_given(lines, bh, inner);
+        auto t1 = std::chrono::steady_clock::now();
+        for (std::uint64_t r = 0; r < n; ++r) {
+            const std::uint32_t e = from[r];
+            std::size_t kidx = static_cast<std::size_t>(
+                std::upper_bound(start.begin(), start.end(), first + r) - start.begin() - 1);
+            const glm::vec3 phi = ps.emission[e] * ps.area[e] /
+                                  float(start[kidx + 1] - start[kidx]);
+            const MfHit* sb = bh.static_hits.data() + bh.static_offsets[r];
+            const MfHit* se = bh.static_hits.data() + bh.static_offsets[r + 1];
+            const MfHit* s_first = first_receivable(sb, se, e);
+            const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[r];
+            const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[r + 1];
+            auto deposit = [&](const MfHit* h, int fa, int fb) {
+                if (!h || !(h->patch_side & MF_FRONT_BIT)) return;  // the void, or a back face
+                const std::uint32_t j = h->patch_side & MF_PATCH_MASK;
+                counters.deposit(j, fa, fb, phi, float(crossing_area / double(ps.area[j])));
+                out.received += std::uint64_t(fb - fa);
+            };
+            int f = 0;
+            while (f < k) {
+                int next_dyn = dyn != dyn_end ? std::min<int>(int(dyn->frame), k) : k;
+                if (next_dyn > f) {
+                    deposit(s_first, f, next_dyn);
+                    f = next_dyn;
+                    continue;
+                }
+                frame_dyn.clear();
+                while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
+                const MfHit* d_first = first_receivable(frame_dyn.data(), frame_dyn.data() + frame_dyn.size(), e);
+                const MfHit* h = s_first;
+                if (d_first && (!h || hit_before(*d_first, *h))) h = d_first;
+                deposit(h, f, f + 1);
+                ++f;
+            }
+        }
+        times.first_shot += inner.intersect + inner.merge +
+                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    }
+    return out;
+}
+
+}  // namespace mflm

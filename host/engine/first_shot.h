@@ -1,0 +1,32 @@
+// first_shot.h — the first shot from emitters (Sbert et al.; paper, "Direct lighting
+// optimization"): rays from every static emitter, cosine-distributed, intersected with the static
+// scene once and with every motion group at every frame; their first hit receives the power.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/line_batch.h"
+#include "engine/multipath_transfer.h"
+#include "engine/patch_scene.h"
+
+namespace mflm {
+
+// Which patches the first shot covers: static emitters. Moving emitters keep their emission in
+// the global lines' exit counters (their rays would differ at every frame).
+std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps);
+
+struct FirstShotCounts {
+    std::uint64_t rays = 0;
+    std::uint64_t received = 0;  // (ray, frame) pairs whose first hit took the power
+};
+
+// Shoots `rays` rays (split among the emitters by power) and deposits what the first hit of each
+// frame receives (MultipathCounters::deposit); `global_lines` is the N of the pass that follows.
+// Rays are drawn from the counter-based generator (stream 1), so the same rays come out for any
+// frame subset.
+FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
+                           std::uint64_t rays, std::uint64_t global_lines,
+                           const std::vector<std::uint8_t>& emitters,
+                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times);
+
+}  // namespace mflm
