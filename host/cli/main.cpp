@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
                         "solve every frame on its own with the same lines (the baseline)");
     solve_cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
     solve_cmd->add_option("--threads", threads, "transfer threads (0 = all cores)");
-    double first_shot = 0.25;
+    double first_shot = SolveOptions{}.first_shot;
     solve_cmd->add_option("--first-shot", first_shot,
                           "rays shot from static emitters first, as a fraction of --lines "
                           "(0 = none)");
@@ -104,9 +104,10 @@ int main(int argc, char** argv) {
             const auto& s = res.solution;
             std::fprintf(stderr,
                          "solved %d frames with %llu lines in %.2fs on %s "
-                         "(intersect %.2fs, merge %.2fs, transfer %.2fs); wrote %s\n",
+                         "(first shot %.2fs, intersect %.2fs, merge %.2fs, transfer %.2fs); "
+                         "wrote %s\n",
                          s.frames.count(), static_cast<unsigned long long>(s.lines),
-                         res.seconds_total, res.device_name.c_str(), s.times.intersect,
+                         res.seconds_total, res.device_name.c_str(), s.times.first_shot, s.times.intersect,
                          s.times.merge, s.times.transfer, out_path.c_str());
             return 0;
         }

@@ -37,7 +37,8 @@ std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps) {
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
                            std::uint64_t rays, std::uint64_t global_lines,
                            const std::vector<std::uint8_t>& emitters,
-                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times) {
+                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times,
+                           const std::function<void(std::uint64_t)>& progress) {
     FirstShotCounts out;
     // rays per emitter in proportion to its power; every emitter gets at least one
     std::vector<std::uint32_t> ids;
@@ -146,6 +147,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
         }
         times.first_shot += inner.intersect + inner.merge +
                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        if (progress) progress(first + n);
     }
     return out;
 }

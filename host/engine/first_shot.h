@@ -3,6 +3,7 @@
 // scene once and with every motion group at every frame; their first hit receives the power.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "engine/line_batch.h"
@@ -27,6 +28,7 @@ struct FirstShotCounts {
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
                            std::uint64_t rays, std::uint64_t global_lines,
                            const std::vector<std::uint8_t>& emitters,
-                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times);
+                           MultipathCounters& counters, std::uint32_t batch, StageTimes& times,
+                           const std::function<void(std::uint64_t)>& progress = {});
 
 }  // namespace mflm

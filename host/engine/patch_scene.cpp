@@ -40,7 +40,7 @@ void measure(const Scene& scene, float t, double* area, Bounds* b) {
                     p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1));
                     if (b) b->grow(p[j]);
                 }
-                if (area) *area += 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+                if (area) *area += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
             }
         }
     }

@@ -76,10 +76,13 @@ void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_
 // One pass of all lines over frames [frame_offset, frame_offset + n_frames) of the range;
 // writes those frames' radiosity into `sol`.
 void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int frame_offset,
-                int n_frames, Solution& sol, std::uint64_t lines_before, std::uint64_t lines_total) {
+                int n_frames, Solution& sol, int pass, int passes) {
     const std::size_t P = ps.patch_count();
     const double per_crossing = ps.box_area() / (2.0 * double(opt.lines));  // E * S / (2N)
     const std::uint64_t shots = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
+    // progress counts first-shot rays and global lines alike, over every pass
+    const std::uint64_t work_before = std::uint64_t(pass) * (shots + opt.lines);
+    const std::uint64_t work_total = std::uint64_t(passes) * (shots + opt.lines);
     std::vector<std::uint8_t> shot_emitters =
         shots > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     std::vector<float> exit(3 * P), rho(3 * P);
@@ -95,8 +98,11 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     const PatchRoles roles = patch_roles(ps);
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames);
     if (shots > 0) {
-        FirstShotCounts fs = first_shot(ps, batcher, opt.seed, shots, opt.lines, shot_emitters, counters,
-                                        opt.batch, sol.times);
+        auto shot_progress = [&](std::uint64_t done) {
+            if (opt.progress) opt.progress(double(work_before + done) / double(work_total));
+        };
+        FirstShotCounts fs = first_shot(ps, batcher, opt.seed, shots, opt.lines, shot_emitters,
+                                        counters, opt.batch, sol.times, shot_progress);
         sol.counts.first_shot_rays = fs.rays;
     }
 
@@ -140,7 +146,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         for (auto s : sends) sol.counts.sends += s;
         sol.times.transfer += seconds_since(t1);
         if (opt.progress)
-            opt.progress(double(lines_before + first + n) / double(lines_total));
+            opt.progress(double(work_before + shots + first + n) / double(work_total));
     }
     sol.counts.lines += opt.lines;
     for (int f = 0; f < n_frames; ++f)
@@ -166,10 +172,9 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     sol.radiosity.assign(std::size_t(k) * sol.patches * 3, 0.0f);
     if (opt.independent) {
         for (int f = 0; f < k; ++f)
-            solve_pass(cl, ps, opt, f, 1, sol, std::uint64_t(f) * opt.lines,
-                       std::uint64_t(k) * opt.lines);
+            solve_pass(cl, ps, opt, f, 1, sol, f, k);
     } else {
-        solve_pass(cl, ps, opt, 0, k, sol, 0, opt.lines);
+        solve_pass(cl, ps, opt, 0, k, sol, 0, 1);
     }
     return sol;
 }

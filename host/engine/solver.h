@@ -19,8 +19,9 @@ struct SolveOptions {
     int threads = 0;               // transfer threads; 0 = hardware concurrency
     std::uint32_t batch = 65536;   // lines per kernel launch
     // first-shot rays from static emitters, as a fraction of `lines` (0: emission travels on the
-    // global lines only)
-    double first_shot = 0.25;
+    // global lines only). 1 was the best error at equal time on the test-1 room
+    // (docs/benchmarks.md).
+    double first_shot = 1.0;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
 };

@@ -25,8 +25,8 @@ std::string stats_json(const Radani& r, bool patches) {
             json per_patch = json::array();
             for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
                 const float* b = &r.radiosity[(std::size_t(f) * P + p) * 3];
-                area += r.patches[p].area;
-                for (int c = 0; c < 3; ++c) sum[c] += double(r.patches[p].area) * b[c];
+                area += double(r.patches[p].area);
+                for (int c = 0; c < 3; ++c) sum[c] += double(r.patches[p].area) * double(b[c]);
                 if (patches) per_patch.push_back({b[0], b[1], b[2]});
             }
             json mj;

@@ -24,10 +24,12 @@ double peak_mib() {
     return double(ru.ru_maxrss) / 1024.0;
 }
 void print(const char* name, const Solution& s, double wall, int frames) {
-    std::printf("%-12s %8.2f s  %7.3f s/frame  intersect %7.2f  merge %6.2f  transfer %7.2f  "
-                "%6.2f Mlines/s\n",
-                name, wall, wall / frames, s.times.intersect, s.times.merge, s.times.transfer,
-                double(s.counts.lines) / wall / 1e6);
+    std::printf("%-12s %8.2f s  %7.3f s/frame  first shot %6.2f  intersect %7.2f  merge %6.2f  "
+                "transfer %7.2f  %6.2f Mlines/s (global lines + first-shot rays)\n",
+                name, wall, wall / frames, s.times.first_shot, s.times.intersect, s.times.merge,
+                s.times.transfer,
+                double(s.counts.lines + s.counts.first_shot_rays * std::uint64_t(s.counts.lines / s.lines)) /
+                    wall / 1e6);
 }
 }  // namespace
 
@@ -79,6 +81,9 @@ int main(int argc, char** argv) {
     print("multi-frame", multi, t_multi, fr.count());
     print("independent", indep, t_indep, fr.count());
     std::printf("speed-up (independent / multi-frame): %.1fx\n", t_indep / t_multi);
+    std::printf("memory traffic of the transfer: %.2f GB/s (multi-frame: 4 float arrays per send "
+                "and frame)\n",
+                double(multi.counts.sends) * 3 * 4 * 4 / multi.times.transfer / 1e9);
     std::printf("lines crossing a motion volume: %.1f%%; static hits/line %.2f; dynamic hits %llu; "
                 "sends %llu; overflow lines %llu\n",
                 100.0 * double(multi.counts.motion_volume_lines) / double(lines),
