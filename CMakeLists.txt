@@ -20,7 +20,7 @@ find_package(Threads REQUIRED)
 # Warnings and the arithmetic contract with the kernels (no FMA contraction: the C++ reference
 # must match the OpenCL kernels bit for bit).
 add_library(mflm_flags INTERFACE)
-target_compile_options(mflm_flags INTERFACE -Wall -Wextra -Wdouble-promotion -ffp-contract=off)
+target_compile_options(mflm_flags INTERFACE -Wall -Wextra -ffp-contract=off)
 
 # Kernels embedded at build time, shared headers inlined.
 set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl)
@@ -60,10 +60,11 @@ target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MA
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE TinyGLTF::TinyGLTF mflm_flags)
-target_compile_options(mflm_core PRIVATE -O3)
+target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
 add_executable(mflm host/cli/main.cpp)
 target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)
+target_compile_options(mflm PRIVATE -Wdouble-promotion)
 
 option(MFLM_TESTS "Build the tests and benchmarks" ON)
 if(MFLM_TESTS)

@@ -4,12 +4,13 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(MFLM_POCL_CACHE ${CMAKE_BINARY_DIR}/pocl-cache)
-set(MFLM_TEST_ENV "POCL_CACHE_DIR=${MFLM_POCL_CACHE};MFLM_DATA_DIR=${CMAKE_SOURCE_DIR}/data")
+set(MFLM_TEST_ENV "POCL_CACHE_DIR=${MFLM_POCL_CACHE}")
 
 function(mflm_test name label)
   add_executable(${name} ${ARGN} support/test_scenes.cpp)
   target_link_libraries(${name} PRIVATE mflm_core GTest::gtest GTest::gtest_main mflm_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE MFLM_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${MFLM_TEST_ENV}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -20,7 +21,7 @@ mflm_test(unit_tests unit
 mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)
 mflm_test(scene_tests scenes
-  scenes/test_analytic.cpp scenes/test_identity.cpp)
+  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)

@@ -1,0 +1,79 @@
+# make_scene.py — builds a small animated room in Blender and exports it with Blender's own glTF
+# exporter, so mflm is tested on the files our users feed it.
+#   blender -b --factory-startup --python data/blender/make_scene.py -- OUT_DIR
+import sys
+
+import bpy
+
+out_dir = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "data"
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.fps = 24
+scene.frame_start = 1
+scene.frame_end = 48
+
+
+def material(name, rgb, emission=None, strength=1.0, double_sided=False):
+    m = bpy.data.materials.new(name)
+    m.use_nodes = True
+    m.use_backface_culling = not double_sided
+    bsdf = m.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Metallic"].default_value = 0.0
+    bsdf.inputs["Roughness"].default_value = 1.0
+    if emission is not None:
+        bsdf.inputs["Emission"].default_value = (*emission, 1.0)
+        bsdf.inputs["Emission Strength"].default_value = strength
+    return m
+
+
+def box(name, size, location, mat, inward=False):
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=location)
+    ob = bpy.context.active_object
+    ob.name = name
+    ob.scale = size
+    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
+    if inward:
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.mesh.select_all(action="SELECT")
+        bpy.ops.mesh.flip_normals()
+        bpy.ops.object.mode_set(mode="OBJECT")
+    ob.data.materials.append(mat)
+    return ob
+
+
+wall = material("wall", (0.7, 0.7, 0.7))
+red = material("red", (0.7, 0.1, 0.1))
+card = material("card", (0.2, 0.6, 0.2), double_sided=True)
+light = material("light", (0.0, 0.0, 0.0), emission=(1.0, 0.9, 0.8), strength=5.0)
+
+box("room", (4.0, 4.0, 3.0), (0.0, 0.0, 1.5), wall, inward=True)
+box("cube", (0.6, 0.6, 0.6), (-1.0, 0.0, 0.3), red)
+bpy.ops.mesh.primitive_plane_add(size=1.0, location=(0.0, 0.0, 2.99))
+lamp = bpy.context.active_object
+lamp.name = "lamp"
+lamp.rotation_euler = (3.14159265, 0.0, 0.0)  # facing down
+lamp.data.materials.append(light)
+bpy.ops.mesh.primitive_plane_add(size=0.8, location=(1.0, 1.0, 1.0))
+panel = bpy.context.active_object
+panel.name = "card"
+panel.rotation_euler = (1.2, 0.0, 0.4)
+panel.data.materials.append(card)
+
+# the cube slides from frame 10 to 40 (animation times start after 0)
+cube = bpy.data.objects["cube"]
+cube.location = (-1.0, 0.0, 0.3)
+cube.keyframe_insert(data_path="location", frame=10)
+cube.location = (1.0, -0.5, 0.3)
+cube.keyframe_insert(data_path="location", frame=40)
+
+bpy.ops.object.camera_add(location=(0.0, -1.9, 1.5), rotation=(1.45, 0.0, 0.0))
+bpy.context.active_object.name = "camera"
+scene.camera = bpy.context.active_object
+
+for fmt, ext in (("GLB", "glb"), ("GLTF_EMBEDDED", "gltf")):
+    bpy.ops.export_scene.gltf(filepath=f"{out_dir}/blender_room.{ext}", export_format=fmt,
+                              export_cameras=True, export_lights=False, export_apply=True,
+                              export_animations=True)
+print("exported", out_dir)
