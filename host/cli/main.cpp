@@ -2,6 +2,7 @@
 // (0 success, 2 bad input or usage, 1 anything else).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
     solve_cmd->add_flag("--independent", independent,
                         "solve every frame on its own with the same lines (the baseline)");
     solve_cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
-    solve_cmd->add_option("--threads", threads, "transfer threads (0 = all cores)");
+    solve_cmd->add_option("--threads", threads,
+                          "threads for the transfer and for PoCL's CPU device (0 = all cores)");
     double first_shot = SolveOptions{}.first_shot;
     solve_cmd->add_option("--first-shot", first_shot,
                           "rays shot from static emitters first, as a fraction of --lines "
@@ -93,6 +95,8 @@ int main(int argc, char** argv) {
             job.solve.independent = independent;
             if (threads < 0) throw UsageError("--threads must be 0 or more");
             job.solve.threads = threads;
+            // PoCL reads its thread count once, when the platform starts: before any OpenCL call
+            if (threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
             job.solve.first_shot = first_shot;
             if (!frames_text.empty()) {
                 auto r = parse_frame_range(frames_text, "--frames");

@@ -34,6 +34,7 @@ void print(const char* name, const Solution& s, double wall, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
     std::string scene_path = std::string(MFLM_SOURCE_DIR) + "/data/test1_room.gltf";
     std::uint64_t lines = 1000000;
     int frames = 60;
