@@ -45,7 +45,7 @@ double first_shot_sigma(const Solution& sol, double F) {
     return std::sqrt((1.0 - F) / (double(sol.counts.first_shot_rays) * F));
 }
 
-Solution run(const PatchScene& ps, std::uint64_t lines, double first_shot = 0.25,
+Solution run(const PatchScene& ps, std::uint64_t lines, double first_shot = SolveOptions{}.first_shot,
              std::uint64_t seed = 1) {
     SolveOptions o;
     o.lines = lines;
@@ -67,7 +67,7 @@ TEST(Analytic, ParallelSquares) {
     const std::uint64_t N = 1000000;
     const double F = parallel_view_factor(1, 1, 1);
     const double exact = rho * kPi * le * F;  // B_r = rho E F (the emitter reflects nothing)
-    for (double shot : {0.0, 0.25}) {
+    for (double shot : {0.0, SolveOptions{}.first_shot}) {
         Solution sol = run(ps, N, shot);
         const double got = mesh_radiosity(ps, sol, "receiver", 0);
         const double sigma = shot > 0 ? first_shot_sigma(sol, F) : relative_sigma(ps, N, 1.0, F);
