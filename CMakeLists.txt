@@ -53,18 +53,25 @@ add_library(mflm_core STATIC
   host/io/radani.cpp
   host/io/stats_json.cpp
   host/pipeline/solve_job.cpp
+  host/pipeline/render_job.cpp
+  host/render/camera.cpp
+  host/render/vertex_radiosity.cpp
+  host/render/rasterizer.cpp
+  host/render/tone_map.cpp
+  host/io/image_io.cpp
   host/util/progress.cpp
   host/util/parse.cpp)
 target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF mflm_flags)
+  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
 add_executable(mflm host/cli/main.cpp)
 target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)
 target_compile_options(mflm PRIVATE -Wdouble-promotion)
+target_compile_definitions(mflm PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 option(MFLM_TESTS "Build the tests and benchmarks" ON)
 if(MFLM_TESTS)

@@ -17,11 +17,12 @@ endfunction()
 
 mflm_test(unit_tests unit
   unit/test_parse.cpp unit/test_animation.cpp unit/test_mesher.cpp unit/test_radani.cpp
-  unit/test_gltf.cpp unit/test_transfer.cpp)
+  unit/test_gltf.cpp unit/test_transfer.cpp unit/test_render.cpp)
 mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)
 mflm_test(scene_tests scenes
-  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp)
+  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp
+  scenes/test_render_scene.cpp)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)

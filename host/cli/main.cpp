@@ -9,6 +9,7 @@
 #include "cl/cl_context.h"
 #include "io/radani.h"
 #include "io/stats_json.h"
+#include "pipeline/render_job.h"
 #include "pipeline/solve_job.h"
 #include "util/error.h"
 #include "util/parse.h"
@@ -27,6 +28,18 @@ void check_output_file(const std::string& path) {
     if (fs::is_directory(p)) throw InputError("-o " + path + ": is a directory");
 }
 
+// data/cornell_box.gltf of the source tree, or beside the executable's parent (build/mflm).
+std::string default_scene_path(const char* argv0) {
+    namespace fs = std::filesystem;
+    const fs::path built = fs::path(MFLM_SOURCE_DIR) / "data" / "cornell_box.gltf";
+    if (fs::exists(built)) return built.string();
+    std::error_code ec;
+    fs::path exe = fs::canonical(fs::path(argv0), ec);
+    fs::path near = exe.parent_path().parent_path() / "data" / "cornell_box.gltf";
+    if (!ec && fs::exists(near)) return near.string();
+    throw InputError("the default scene data/cornell_box.gltf was not found; name a scene");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -34,29 +47,60 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string(kMflmVersion));
     app.require_subcommand(1);
 
-    // solve
-    auto* solve_cmd = app.add_subcommand("solve", "solve the radiosity of every frame of a scene");
+    // solve (and run, which takes the same options)
     std::string scene_path, out_path, lines_text = "1M", frames_text, device;
     std::uint64_t seed = 1;
     float fps = 24.0f, patch_size = 0.0f;
     bool independent = false;
     int threads = 0;
+    double first_shot = SolveOptions{}.first_shot;
+    auto add_solve_options = [&](CLI::App* cmd) {
+        cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
+        cmd->add_option("--seed", seed, "random seed");
+        cmd->add_option("--frames", frames_text, "frames A-B or a single frame");
+        cmd->add_option("--fps", fps, "frames per second (frame f is at t = f / fps)");
+        cmd->add_option("--patch-size", patch_size, "largest patch edge, in scene units");
+        cmd->add_flag("--independent", independent,
+                      "solve every frame on its own with the same lines (the baseline)");
+        cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
+        cmd->add_option("--threads", threads,
+                        "threads for the transfer, the renderer and PoCL's CPU device (0 = all)");
+        cmd->add_option("--first-shot", first_shot,
+                        "rays shot from static emitters first, as a fraction of --lines (0 = none)");
+    };
+    auto* solve_cmd = app.add_subcommand("solve", "solve the radiosity of every frame of a scene");
     solve_cmd->add_option("scene", scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
     solve_cmd->add_option("-o", out_path, "output .radani file")->required();
-    solve_cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
-    solve_cmd->add_option("--seed", seed, "random seed");
-    solve_cmd->add_option("--frames", frames_text, "frames A-B or a single frame");
-    solve_cmd->add_option("--fps", fps, "frames per second (frame f is at t = f / fps)");
-    solve_cmd->add_option("--patch-size", patch_size, "largest patch edge, in scene units");
-    solve_cmd->add_flag("--independent", independent,
-                        "solve every frame on its own with the same lines (the baseline)");
-    solve_cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
-    solve_cmd->add_option("--threads", threads,
-                          "threads for the transfer and for PoCL's CPU device (0 = all cores)");
-    double first_shot = SolveOptions{}.first_shot;
-    solve_cmd->add_option("--first-shot", first_shot,
-                          "rays shot from static emitters first, as a fraction of --lines "
-                          "(0 = none)");
+    add_solve_options(solve_cmd);
+
+    // render (and run)
+    std::string radani_path, camera_name, size_text, format = "png";
+    double exposure = 0.0;
+    int supersampling = 3;
+    auto add_render_options = [&](CLI::App* cmd) {
+        cmd->add_option("--camera", camera_name, "glTF camera name (default: the first camera)");
+        cmd->add_option("--size", size_text, "image size WxH (default 640 wide, camera aspect)");
+        cmd->add_option("--format", format, "png (tone-mapped sRGB) or exr (linear radiance)");
+        cmd->add_option("--exposure", exposure,
+                        "multiplier on radiance before the tone map (default: one automatic "
+                        "exposure for the whole sequence)");
+        cmd->add_option("--supersampling", supersampling, "samples per pixel side (default 3)");
+    };
+    auto* render_cmd = app.add_subcommand("render", "render a .radani animation to frames");
+    render_cmd->add_option("radani", radani_path, ".radani file")->required();
+    std::string render_dir;
+    render_cmd->add_option("-o", render_dir, "output directory")->required();
+    add_render_options(render_cmd);
+    std::string render_frames;
+    render_cmd->add_option("--frames", render_frames, "frames A-B or a single frame");
+    render_cmd->add_option("--threads", threads, "render threads (0 = all cores)");
+
+    auto* run_cmd = app.add_subcommand("run", "solve and render in one go");
+    std::string run_scene, run_dir;
+    run_cmd->add_option("scene", run_scene, "glTF 2.0 scene (default: data/cornell_box.gltf)");
+    run_cmd->add_option("-o", run_dir, "output directory")->required();
+    add_solve_options(run_cmd);
+    add_render_options(run_cmd);
 
     // stats
     auto* stats_cmd = app.add_subcommand("stats", "print the figures of a .radani file");
@@ -82,10 +126,10 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "mflm: %s (see mflm --help)\n", e.what());
             return 2;
         }
-        if (solve_cmd->parsed()) {
+        auto make_solve_job = [&](const std::string& scene, const std::string& out) {
             SolveJob job;
-            job.scene_path = scene_path;
-            job.output_path = out_path;
+            job.scene_path = scene;
+            job.output_path = out;
             job.fps = fps;
             if (patch_size < 0.0f) throw UsageError("--patch-size must be positive");
             job.patch_size = patch_size;
@@ -103,8 +147,9 @@ int main(int argc, char** argv) {
                 job.first_frame = r.first;
                 job.last_frame = r.second;
             }
-            check_output_file(out_path);
-            auto res = run_solve_job(job);
+            return job;
+        };
+        auto report_solve = [&](const SolveJobResult& res, const std::string& out) {
             const auto& s = res.solution;
             std::fprintf(stderr,
                          "solved %d frames with %llu lines in %.2fs on %s "
@@ -112,7 +157,60 @@ int main(int argc, char** argv) {
                          "wrote %s\n",
                          s.frames.count(), static_cast<unsigned long long>(s.lines),
                          res.seconds_total, res.device_name.c_str(), s.times.first_shot, s.times.intersect,
-                         s.times.merge, s.times.transfer, out_path.c_str());
+                         s.times.merge, s.times.transfer, out.c_str());
+        };
+        auto make_render_job = [&](const std::string& dir) {
+            RenderJob job;
+            job.output_dir = dir;
+            job.camera = camera_name;
+            if (!size_text.empty()) parse_size(size_text, &job.width, &job.height);
+            job.format = format;
+            if (exposure < 0.0) throw UsageError("--exposure must be positive");
+            if (exposure > 0.0) job.exposure = static_cast<float>(exposure);
+            if (supersampling < 1 || supersampling > 8)
+                throw UsageError("--supersampling must be from 1 to 8");
+            job.supersampling = supersampling;
+            job.threads = threads;
+            return job;
+        };
+        auto report_render = [&](const RenderResult& rr, const std::string& dir) {
+            std::fprintf(stderr, "rendered %d frames (camera %s, exposure %.3g) in %.2fs into %s\n",
+                         rr.frames, rr.camera.c_str(), double(rr.exposure), rr.seconds, dir.c_str());
+        };
+        if (solve_cmd->parsed()) {
+            SolveJob job = make_solve_job(scene_path, out_path);
+            check_output_file(out_path);
+            report_solve(run_solve_job(job), out_path);
+            return 0;
+        }
+        if (render_cmd->parsed()) {
+            Radani r = read_radani(radani_path);
+            RenderJob job = make_render_job(render_dir);
+            if (!render_frames.empty()) {
+                auto fr = parse_frame_range(render_frames, "--frames");
+                job.first_frame = fr.first;
+                job.last_frame = fr.second;
+            }
+            report_render(run_render_job(r, job), render_dir);
+            return 0;
+        }
+        if (run_cmd->parsed()) {
+            std::string scene = run_scene.empty() ? default_scene_path(argv[0]) : run_scene;
+            RenderJob rjob = make_render_job(run_dir);  // options checked before the solve
+            if (format != "png" && format != "exr")
+                throw UsageError("--format '" + format + "': use png or exr");
+            std::error_code ec;
+            std::filesystem::create_directories(run_dir, ec);
+            if (!std::filesystem::is_directory(run_dir))
+                throw EnvironmentError("-o " + run_dir + ": cannot create the output directory");
+            const std::string out = (std::filesystem::path(run_dir) /
+                                     (std::filesystem::path(scene).stem().string() + ".radani"))
+                                        .string();
+            SolveJob job = make_solve_job(scene, out);
+            SolveJobResult res = run_solve_job(job);
+            report_solve(res, out);
+            report_render(run_render_job(res.radani, rjob), run_dir);
+            std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", run_dir.c_str(), format.c_str());
             return 0;
         }
         if (stats_cmd->parsed()) {

@@ -141,6 +141,20 @@ void write_radani(const Radani& r, const std::string& path) {
     }
     chunk(file, "GRPS", groups);
 
+    Out cams;
+    cams.put(static_cast<std::uint32_t>(r.cameras.size()));
+    for (const auto& c : r.cameras) {
+        cams.put_string(c.name);
+        cams.put(c.node);
+        cams.put(c.yfov);
+        cams.put(c.aspect);
+        cams.put(c.znear);
+        cams.put(c.zfar);
+        cams.put(static_cast<std::uint32_t>(c.world.size()));
+        cams.put_floats(c.world.data(), c.world.size());
+    }
+    chunk(file, "CAMS", cams);
+
     Out rad;
     rad.put(static_cast<std::uint64_t>(r.radiosity.size()));
     rad.put_floats(r.radiosity.data(), r.radiosity.size());
@@ -253,6 +267,22 @@ Radani read_radani(const std::string& path) {
                 r.group_forward.emplace_back(m);
                 rd.get_floats(r.group_forward.back().data(), m);
             }
+        } else if (t == "CAMS") {
+            auto n = rd.get<std::uint32_t>();
+            for (std::uint32_t i = 0; i < n; ++i) {
+                RadaniCamera c;
+                c.name = rd.get_string();
+                c.node = rd.get<std::int32_t>();
+                c.yfov = rd.get<float>();
+                c.aspect = rd.get<float>();
+                c.znear = rd.get<float>();
+                c.zfar = rd.get<float>();
+                auto m = rd.get<std::uint32_t>();
+                if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (cameras)");
+                c.world.resize(m);
+                rd.get_floats(c.world.data(), m);
+                r.cameras.push_back(std::move(c));
+            }
         } else if (t == "RADI") {
             auto n = rd.get<std::uint64_t>();
             if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
@@ -271,6 +301,13 @@ Radani read_radani(const std::string& path) {
     for (const auto& m : r.meshes)
         if (std::size_t(m.first) + m.count > r.patches.size())
             throw InputError(path + ": corrupt .radani file (mesh patch range)");
+    for (const auto& g : r.group_forward)
+        if (g.size() != 12 * k) throw InputError(path + ": corrupt .radani file (group frames)");
+    for (const auto& c : r.cameras)
+        if (c.world.size() != 12 * k) throw InputError(path + ": corrupt .radani file (camera frames)");
+    for (const auto& p : r.patches)
+        if (p.group >= std::int32_t(r.group_nodes.size()) || p.n_corners < 3 || p.n_corners > 4)
+            throw InputError(path + ": corrupt .radani file (patch record)");
     return r;
 }
 

@@ -26,6 +26,15 @@ struct RadaniPatch {
     glm::vec3 corners[4];
 };
 
+// A glTF perspective camera and its world transform (camera to world, 3x4 rows) at every frame;
+// the camera looks down its local -Z with +Y up.
+struct RadaniCamera {
+    std::string name;
+    std::int32_t node = -1;
+    float yfov = 0.8f, aspect = 0.0f, znear = 0.01f, zfar = 0.0f;
+    std::vector<float> world;  // [frame * 12]
+};
+
 struct Radani {
     // what made it
     std::string scene_name;
@@ -43,6 +52,7 @@ struct Radani {
     std::vector<std::int32_t> group_nodes;
     std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
     std::vector<float> radiosity;                   // [frame][patch][rgb]
+    std::vector<RadaniCamera> cameras;              // in glTF order
 
     int frame_count() const { return last_frame - first_frame + 1; }
 };

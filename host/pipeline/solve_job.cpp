@@ -58,6 +58,26 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         r.group_forward.push_back(std::move(fw));
     }
     r.radiosity = sol.radiosity;
+    // cameras: every node carrying one, with its world transform at every frame
+    std::vector<std::vector<glm::mat4>> world;
+    for (int f = ps.frames.first; f <= ps.frames.last; ++f)
+        world.push_back(scene.world_matrices(ps.frames.time(f)));
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        int ci = scene.nodes[n].camera;
+        if (ci < 0) continue;
+        const PerspectiveCamera& pc = scene.cameras[std::size_t(ci)];
+        RadaniCamera c;
+        c.name = pc.name;
+        c.node = static_cast<std::int32_t>(n);
+        c.yfov = pc.yfov;
+        c.aspect = pc.aspect;
+        c.znear = pc.znear;
+        c.zfar = pc.zfar;
+        for (const auto& w : world)
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 4; ++col) c.world.push_back(w[n][col][row]);
+        r.cameras.push_back(std::move(c));
+    }
     return r;
 }
 

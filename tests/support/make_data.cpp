@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     write_gltf(parallel_squares(1.0f, 0.5f, 1.0f), dir + "/parallel_squares.gltf");
     write_gltf(perpendicular_squares(0.5f, 1.0f), dir + "/perpendicular_squares.gltf");
     write_gltf(sliding_plate(24), dir + "/sliding_plate.gltf");
+    write_gltf(cornell_box(48), dir + "/cornell_box.gltf");
     std::printf("wrote the example scenes into %s\n", dir.c_str());
     return 0;
 }

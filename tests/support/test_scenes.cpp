@@ -1,6 +1,7 @@
 // test_scenes.cpp — glTF writer and the scene builders of test_scenes.h.
 #include "support/test_scenes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -68,6 +69,14 @@ void GMesh::quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
     auto base = static_cast<std::uint32_t>(positions.size());
     positions.insert(positions.end(), {a, b, c, d});
     indices.insert(indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+}
+
+void GMesh::quad_facing(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 toward) {
+    glm::vec3 n = glm::cross(b - a, c - a);
+    if (glm::dot(n, toward - a) >= 0.0f)
+        quad(a, b, c, d);
+    else
+        quad(a, d, c, b);
 }
 
 void GMesh::box(glm::vec3 lo, glm::vec3 hi, bool inward) {
@@ -140,6 +149,30 @@ void write_gltf(const GScene& scene, const std::string& path) {
                                 {"target", {{"node", i}, {"path", "translation"}}}});
         }
     }
+    json cameras = json::array();
+    for (std::size_t c = 0; c < scene.cameras.size(); ++c) {
+        const auto& cam = scene.cameras[c];
+        json persp = {{"yfov", cam.yfov}, {"znear", 0.01}};
+        if (cam.aspect > 0.0f) persp["aspectRatio"] = cam.aspect;
+        cameras.push_back({{"name", cam.name}, {"type", "perspective"}, {"perspective", persp}});
+        const std::size_t node_index = nodes.size();
+        nodes.push_back({{"name", cam.name},
+                         {"camera", c},
+                         {"translation", {cam.translation.x, cam.translation.y, cam.translation.z}},
+                         {"rotation", {cam.rotation.x, cam.rotation.y, cam.rotation.z, cam.rotation.w}}});
+        roots.push_back(node_index);
+        if (!cam.key_times.empty()) {
+            int ta = blob.add(cam.key_times.data(), cam.key_times.size() * 4, 5126,
+                              cam.key_times.size(), "SCALAR",
+                              {{"min", {cam.key_times.front()}}, {"max", {cam.key_times.back()}}});
+            int va = blob.add(cam.key_translations.data(), cam.key_translations.size() * 12, 5126,
+                              cam.key_translations.size(), "VEC3");
+            samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", "LINEAR"}});
+            channels.push_back({{"sampler", samplers.size() - 1},
+                                {"target", {{"node", node_index}, {"path", "translation"}}}});
+        }
+    }
+    if (!cameras.empty()) doc["cameras"] = cameras;
     doc["meshes"] = meshes;
     doc["nodes"] = nodes;
     doc["scenes"] = {{{"nodes", roots}}};
@@ -308,6 +341,71 @@ GScene test1_room(int frames) {
     arrow.key_times = {0.0f, last > 0.0f ? last : 1.0f};
     arrow.key_translations = {glm::vec3(1.5f, 3.2f, 2.2f), glm::vec3(8.5f, 3.8f, 2.0f)};
     s.meshes.push_back(arrow);
+    return s;
+}
+
+GScene cornell_box(int frames) {
+    GScene s;
+    // reflectances and light as in the usual renderings of the Cornell box (light radiance
+    // (17, 12, 4) W/(m^2 sr), written as a factor and KHR_materials_emissive_strength)
+    s.materials.push_back({"white", glm::vec3(0.725f, 0.71f, 0.68f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"red", glm::vec3(0.63f, 0.065f, 0.05f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"green", glm::vec3(0.14f, 0.45f, 0.091f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"light", glm::vec3(0.78f), glm::vec3(1.0f, 12.0f / 17.0f, 4.0f / 17.0f), 17.0f, false});
+    const float mm = 0.001f;
+    auto P = [&](float x, float y, float z) { return glm::vec3(x, y, z) * mm; };
+    const glm::vec3 inside = P(278, 274, 280);
+    GMesh room, left, right, light, short_block, tall_block;
+    room.name = "room";  // floor, ceiling, back wall
+    room.material = 0;
+    room.quad_facing(P(552.8f, 0, 0), P(0, 0, 0), P(0, 0, 559.2f), P(549.6f, 0, 559.2f), inside);
+    room.quad_facing(P(556, 548.8f, 0), P(556, 548.8f, 559.2f), P(0, 548.8f, 559.2f), P(0, 548.8f, 0), inside);
+    room.quad_facing(P(549.6f, 0, 559.2f), P(0, 0, 559.2f), P(0, 548.8f, 559.2f), P(556, 548.8f, 559.2f), inside);
+    left.name = "red_wall";
+    left.material = 1;
+    left.quad_facing(P(552.8f, 0, 0), P(549.6f, 0, 559.2f), P(556, 548.8f, 559.2f), P(556, 548.8f, 0), inside);
+    right.name = "green_wall";
+    right.material = 2;
+    right.quad_facing(P(0, 0, 559.2f), P(0, 0, 0), P(0, 548.8f, 0), P(0, 548.8f, 559.2f), inside);
+    light.name = "light";  // a hair below the ceiling, facing down
+    light.material = 3;
+    light.quad_facing(P(343, 548.7f, 227), P(343, 548.7f, 332), P(213, 548.7f, 332), P(213, 548.7f, 227), P(278, 0, 280));
+    auto block = [&](GMesh& m, const float top[4][2], float h) {
+        glm::vec3 c(0.0f);
+        for (int k = 0; k < 4; ++k) c += P(top[k][0], h * 0.5f, top[k][1]) * 0.25f;
+        const glm::vec3 out_far = c + glm::vec3(0, 10, 0);
+        m.quad_facing(P(top[0][0], h, top[0][1]), P(top[1][0], h, top[1][1]), P(top[2][0], h, top[2][1]),
+                      P(top[3][0], h, top[3][1]), out_far);
+        for (int k = 0; k < 4; ++k) {
+            const float* a = top[k];
+            const float* b = top[(k + 1) % 4];
+            glm::vec3 mid = 0.5f * (P(a[0], 0, a[1]) + P(b[0], 0, b[1]));
+            glm::vec3 away = mid + 10.0f * (mid - glm::vec3(c.x, 0, c.z));
+            away.y = h * 0.5f * mm;
+            m.quad_facing(P(a[0], 0, a[1]), P(b[0], 0, b[1]), P(b[0], h, b[1]), P(a[0], h, a[1]), away);
+        }
+    };
+    const float short_top[4][2] = {{130, 65}, {82, 225}, {240, 272}, {290, 114}};
+    const float tall_top[4][2] = {{423, 247}, {265, 296}, {314, 456}, {472, 406}};
+    short_block.name = "short_block";
+    short_block.material = 0;
+    block(short_block, short_top, 165);
+    tall_block.name = "tall_block";
+    tall_block.material = 0;
+    block(tall_block, tall_top, 330);
+    const float last = float(std::max(frames - 1, 1)) / 24.0f;
+    short_block.key_times = {0.0f, last};
+    short_block.key_translations = {glm::vec3(0.0f), glm::vec3(-0.06f, 0.0f, -0.05f)};
+    s.meshes = {room, left, right, light, short_block, tall_block};
+    GCamera cam;
+    cam.name = "camera";
+    cam.yfov = 2.0f * std::atan(0.0125f / 0.035f);  // the published 35 mm lens, 25 mm film
+    cam.aspect = 1.0f;
+    cam.rotation = glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);  // turned to look down +Z
+    cam.translation = glm::vec3(0.278f, 0.273f, -0.8f);
+    cam.key_times = {0.0f, last};
+    cam.key_translations = {glm::vec3(0.278f, 0.273f, -0.8f), glm::vec3(0.2f, 0.3f, -0.62f)};
+    s.cameras.push_back(cam);
     return s;
 }
 

@@ -33,11 +33,25 @@ struct GMesh {
     void triangle(glm::vec3 a, glm::vec3 b, glm::vec3 c);
     // an axis-aligned box from lo to hi; faces outward (or inward for a room)
     void box(glm::vec3 lo, glm::vec3 hi, bool inward = false);
+    // a planar quad wound so that its front faces `toward` (a point on the front side)
+    void quad_facing(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 toward);
+};
+
+// A perspective camera on a node, looking down its local -Z; optional LINEAR translation keys.
+struct GCamera {
+    std::string name;
+    float yfov = 0.8f;
+    float aspect = 0.0f;  // 0: not written
+    glm::vec3 translation{0.0f};
+    glm::vec4 rotation{0.0f, 0.0f, 0.0f, 1.0f};  // quaternion xyzw
+    std::vector<float> key_times;
+    std::vector<glm::vec3> key_translations;
 };
 
 struct GScene {
     std::vector<GMaterial> materials;
     std::vector<GMesh> meshes;
+    std::vector<GCamera> cameras;
 };
 
 // Writes `scene` as a .gltf file.
@@ -58,5 +72,8 @@ GScene sliding_plate(int frames);
 // The paper's test 1 in our make: a lit room of about 1400 polygons in which a 44-polygon arrow
 // moves through `frames` frames at 24 fps.
 GScene test1_room(int frames);
+// The Cornell box (the published geometry, in metres, with the usual RGB reflectances and light),
+// in which the short block slides and the camera dollies over `frames` frames at 24 fps.
+GScene cornell_box(int frames);
 
 }  // namespace mflm::testing

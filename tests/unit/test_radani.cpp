@@ -29,6 +29,12 @@ Radani sample() {
     r.group_nodes = {3};
     r.group_forward = {std::vector<float>(36, 0.5f)};
     for (int i = 0; i < 3 * 2 * 3; ++i) r.radiosity.push_back(float(i));
+    RadaniCamera cam;
+    cam.name = "cam";
+    cam.node = 5;
+    cam.yfov = 0.7f;
+    for (int i = 0; i < 36; ++i) cam.world.push_back(float(i) * 0.25f);
+    r.cameras = {cam};
     return r;
 }
 std::vector<char> bytes_of(const std::string& p) {
@@ -51,6 +57,11 @@ TEST(Radani, RoundTrip) {
     EXPECT_EQ(r.radiosity, sample().radiosity);
     EXPECT_EQ(r.patches[1].corners[1], glm::vec3(1, 0, 0));
     EXPECT_EQ(r.group_forward[0], std::vector<float>(36, 0.5f));
+    ASSERT_EQ(r.cameras.size(), 1u);
+    EXPECT_EQ(r.cameras[0].name, "cam");
+    EXPECT_EQ(r.cameras[0].node, 5);
+    EXPECT_FLOAT_EQ(r.cameras[0].yfov, 0.7f);
+    EXPECT_EQ(r.cameras[0].world, sample().cameras[0].world);
     EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
 }
 

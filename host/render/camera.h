@@ -1,0 +1,27 @@
+// camera.h — the camera of a rendered frame: a glTF camera of the .radani at that frame, or an
+// automatic view framing the scene when it has none.
+#pragma once
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "io/radani.h"
+
+namespace mflm {
+
+struct FrameCamera {
+    glm::mat4 view{1.0f};    // world -> camera (camera looks down -Z, +Y up)
+    glm::vec3 eye{0.0f};     // camera position in world space
+    float yfov = 0.8f;       // radians
+    float znear = 0.01f;
+};
+
+// Index of the camera named `name` ("" = the first camera); -1 when the scene has none and no
+// name was asked for. Throws InputError for an unknown name, listing the known ones.
+int find_camera(const Radani& r, const std::string& name);
+
+// The camera at frame index f (0 = the first frame of the file). camera < 0: the automatic view,
+// the same at every frame, from the front-right-above of the scene's box at all frames.
+FrameCamera frame_camera(const Radani& r, int camera, int f);
+
+}  // namespace mflm

@@ -1,0 +1,26 @@
+// vertex_radiosity.h — radiosity at patch corners for Gouraud shading: the area-weighted mean of
+// the patches of the same smooth surface around the corner (same node and material, normals
+// within a crease angle), never across creases or material edges.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "io/radani.h"
+
+namespace mflm {
+
+class VertexRadiosity {
+public:
+    explicit VertexRadiosity(const Radani& r, float crease_degrees = 30.0f);
+    // Fills out[4 * p + c] with corner c of patch p at frame index f.
+    void evaluate(const Radani& r, int f, std::vector<glm::vec3>& out) const;
+
+private:
+    // corner (4 * patch + c) averages patches neighbours[offsets[i] .. offsets[i + 1])
+    std::vector<std::uint32_t> offsets_, neighbours_;
+    std::vector<float> weights_;  // area of each neighbour, normalised per corner
+};
+
+}  // namespace mflm
