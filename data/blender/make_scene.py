@@ -1,17 +1,24 @@
-# make_scene.py — builds a small animated room in Blender and exports it with Blender's own glTF
-# exporter, so mflm is tested on the files our users feed it.
-#   blender -b --factory-startup --python data/blender/make_scene.py -- OUT_DIR
+# make_scene.py — builds a small animated room in Blender, exports it with Blender's own glTF
+# exporter (the files our users feed mflm), then path-traces a reference frame with Cycles
+# (diffuse and emission shaders only, Standard view transform, no denoising, linear EXR).
+#   blender -b --factory-startup --python data/blender/make_scene.py -- OUT_DIR [FRAME [SAMPLES]]
 import sys
 
 import bpy
 
-out_dir = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "data"
+args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+out_dir = args[0] if args else "data"
+ref_frame = int(args[1]) if len(args) > 1 else 20
+ref_samples = int(args[2]) if len(args) > 2 else 1024
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 scene.render.fps = 24
 scene.frame_start = 1
 scene.frame_end = 48
+scene.render.resolution_x = 160  # the exported camera's aspect ratio, and the reference's size
+scene.render.resolution_y = 120
+scene.render.resolution_percentage = 100
 
 
 def material(name, rgb, emission=None, strength=1.0, double_sided=False):
@@ -77,3 +84,53 @@ for fmt, ext in (("GLB", "glb"), ("GLTF_EMBEDDED", "gltf")):
                               export_cameras=True, export_lights=False, export_apply=True,
                               export_animations=True)
 print("exported", out_dir)
+
+# the reference: the same scene path-traced with pure diffuse and front-only emission shaders
+for m in bpy.data.materials:
+    nt = m.node_tree
+    bsdf = nt.nodes["Principled BSDF"]
+    base = tuple(bsdf.inputs["Base Color"].default_value)
+    emit = tuple(bsdf.inputs["Emission"].default_value)
+    strength = bsdf.inputs["Emission Strength"].default_value
+    for n in list(nt.nodes):
+        nt.nodes.remove(n)
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = base
+    if strength > 0 and sum(emit[:3]) > 0:
+        # glTF emission is one-sided: emit from the front only, like the exported material
+        emission = nt.nodes.new("ShaderNodeEmission")
+        emission.inputs["Color"].default_value = emit
+        emission.inputs["Strength"].default_value = strength
+        geometry = nt.nodes.new("ShaderNodeNewGeometry")
+        black = nt.nodes.new("ShaderNodeEmission")
+        black.inputs["Strength"].default_value = 0.0
+        mix_emit = nt.nodes.new("ShaderNodeMixShader")
+        nt.links.new(geometry.outputs["Backfacing"], mix_emit.inputs["Fac"])
+        nt.links.new(emission.outputs["Emission"], mix_emit.inputs[1])
+        nt.links.new(black.outputs["Emission"], mix_emit.inputs[2])
+        add = nt.nodes.new("ShaderNodeAddShader")
+        nt.links.new(diffuse.outputs["BSDF"], add.inputs[0])
+        nt.links.new(mix_emit.outputs["Shader"], add.inputs[1])
+        nt.links.new(add.outputs["Shader"], out.inputs["Surface"])
+    else:
+        nt.links.new(diffuse.outputs["BSDF"], out.inputs["Surface"])
+
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = ref_samples
+scene.cycles.use_denoising = False
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.max_bounces = 64
+scene.cycles.diffuse_bounces = 64
+scene.cycles.sample_clamp_direct = 0.0
+scene.cycles.sample_clamp_indirect = 0.0
+scene.view_settings.view_transform = "Standard"
+scene.world = bpy.data.worlds.new("black")
+scene.world.color = (0.0, 0.0, 0.0)
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.render.filepath = f"{out_dir}/blender_room_cycles_{ref_frame:04d}.exr"
+scene.frame_set(ref_frame)
+bpy.ops.render.render(write_still=True)
+print("reference", scene.render.filepath)

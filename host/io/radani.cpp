@@ -145,6 +145,7 @@ void write_radani(const Radani& r, const std::string& path) {
     cams.put(static_cast<std::uint32_t>(r.cameras.size()));
     for (const auto& c : r.cameras) {
         cams.put_string(c.name);
+        cams.put_string(c.camera_name);
         cams.put(c.node);
         cams.put(c.yfov);
         cams.put(c.aspect);
@@ -272,6 +273,7 @@ Radani read_radani(const std::string& path) {
             for (std::uint32_t i = 0; i < n; ++i) {
                 RadaniCamera c;
                 c.name = rd.get_string();
+                c.camera_name = rd.get_string();
                 c.node = rd.get<std::int32_t>();
                 c.yfov = rd.get<float>();
                 c.aspect = rd.get<float>();

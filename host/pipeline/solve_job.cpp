@@ -67,7 +67,8 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         if (ci < 0) continue;
         const PerspectiveCamera& pc = scene.cameras[std::size_t(ci)];
         RadaniCamera c;
-        c.name = pc.name;
+        c.name = scene.nodes[n].name;
+        c.camera_name = pc.name;
         c.node = static_cast<std::int32_t>(n);
         c.yfov = pc.yfov;
         c.aspect = pc.aspect;

@@ -13,7 +13,7 @@ int find_camera(const Radani& r, const std::string& name) {
     if (name.empty()) return r.cameras.empty() ? -1 : 0;
     std::string known;
     for (std::size_t i = 0; i < r.cameras.size(); ++i) {
-        if (r.cameras[i].name == name) return static_cast<int>(i);
+        if (r.cameras[i].name == name || r.cameras[i].camera_name == name) return static_cast<int>(i);
         known += (known.empty() ? "" : ", ") + r.cameras[i].name;
     }
     throw UsageError("--camera '" + name + "': the scene has no such camera" +

@@ -16,7 +16,8 @@ struct FrameCamera {
     float znear = 0.01f;
 };
 
-// Index of the camera named `name` ("" = the first camera); -1 when the scene has none and no
+// Index of the camera whose node or camera is named `name` ("" = the first camera, in node
+// order); -1 when the scene has none and no
 // name was asked for. Throws InputError for an unknown name, listing the known ones.
 int find_camera(const Radani& r, const std::string& name);
 

@@ -31,6 +31,7 @@ Radani sample() {
     for (int i = 0; i < 3 * 2 * 3; ++i) r.radiosity.push_back(float(i));
     RadaniCamera cam;
     cam.name = "cam";
+    cam.camera_name = "Camera";
     cam.node = 5;
     cam.yfov = 0.7f;
     for (int i = 0; i < 36; ++i) cam.world.push_back(float(i) * 0.25f);
@@ -59,6 +60,7 @@ TEST(Radani, RoundTrip) {
     EXPECT_EQ(r.group_forward[0], std::vector<float>(36, 0.5f));
     ASSERT_EQ(r.cameras.size(), 1u);
     EXPECT_EQ(r.cameras[0].name, "cam");
+    EXPECT_EQ(r.cameras[0].camera_name, "Camera");
     EXPECT_EQ(r.cameras[0].node, 5);
     EXPECT_FLOAT_EQ(r.cameras[0].yfov, 0.7f);
     EXPECT_EQ(r.cameras[0].world, sample().cameras[0].world);
