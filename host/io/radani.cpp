@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <unordered_map>
 #include <unistd.h>
 
 #include "util/error.h"
@@ -89,7 +90,53 @@ void chunk(Out& file, const char tag[4], const Out& body) {
 
 }  // namespace
 
-void write_radani(const Radani& r, const std::string& path) {
+void index_patch_vertices(Radani& r) {
+    struct Key {
+        std::int32_t node;
+        float x, y, z;
+        bool operator==(const Key& o) const {
+            return node == o.node && x == o.x && y == o.y && z == o.z;
+        }
+    };
+    struct KeyHash {
+        std::size_t operator()(const Key& k) const {
+            std::uint32_t b[4];
+            std::memcpy(&b[0], &k.node, 4);
+            std::memcpy(&b[1], &k.x, 4);
+            std::memcpy(&b[2], &k.y, 4);
+            std::memcpy(&b[3], &k.z, 4);
+            std::uint64_t h = 1469598103934665603ull;
+            for (auto v : b) h = (h ^ v) * 1099511628211ull;
+            return static_cast<std::size_t>(h);
+        }
+    };
+    const std::size_t P = r.patches.size();
+    std::vector<std::int32_t> node_of(P, -1);
+    for (const auto& m : r.meshes)
+        for (std::uint32_t p = m.first; p < m.first + m.count && p < P; ++p) node_of[p] = m.node;
+    std::unordered_map<Key, std::uint32_t, KeyHash> index;
+    index.reserve(2 * P);
+    r.vertices.clear();
+    r.corner_vertex.assign(4 * P, kNoVertex);
+    for (std::size_t p = 0; p < P; ++p)
+        for (std::uint32_t c = 0; c < r.patches[p].n_corners && c < 4; ++c) {
+            const glm::vec3& v = r.patches[p].corners[c];
+            auto [it, fresh] = index.emplace(Key{node_of[p], v.x, v.y, v.z},
+                                             static_cast<std::uint32_t>(r.vertices.size()));
+            if (fresh) r.vertices.push_back(v);
+            r.corner_vertex[4 * p + c] = it->second;
+        }
+}
+
+void write_radani(const Radani& in, const std::string& path) {
+    // a caller that did not index the vertices gets them indexed here
+    Radani indexed;
+    const bool need_index = in.corner_vertex.size() != 4 * in.patches.size();
+    if (need_index) {
+        indexed = in;
+        index_patch_vertices(indexed);
+    }
+    const Radani& r = need_index ? indexed : in;
     Out file;
     file.bytes.insert(file.bytes.end(), kMagic, kMagic + 8);
     file.put(kRadaniVersion);
@@ -156,6 +203,13 @@ void write_radani(const Radani& r, const std::string& path) {
     }
     chunk(file, "CAMS", cams);
 
+    Out vidx;
+    vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
+    for (const auto& v : r.vertices) vidx.put(v);
+    vidx.put(static_cast<std::uint64_t>(r.corner_vertex.size()));
+    for (auto c : r.corner_vertex) vidx.put(c);
+    chunk(file, "VIDX", vidx);
+
     Out rad;
     rad.put(static_cast<std::uint64_t>(r.radiosity.size()));
     rad.put_floats(r.radiosity.data(), r.radiosity.size());
@@ -204,7 +258,7 @@ Radani read_radani(const std::string& path) {
                          " is newer than this mflm reads (" + std::to_string(kRadaniVersion) +
                          "); update mflm");
     Radani r;
-    bool have_end = false, have_meta = false, have_rad = false;
+    bool have_end = false, have_meta = false, have_rad = false, have_vidx = false;
     std::size_t at = 16;
     while (at < bytes.size()) {
         if (bytes.size() - at < 12) throw InputError(path + ": truncated .radani file");
@@ -285,6 +339,16 @@ Radani read_radani(const std::string& path) {
                 rd.get_floats(c.world.data(), m);
                 r.cameras.push_back(std::move(c));
             }
+        } else if (t == "VIDX") {
+            auto nv = rd.get<std::uint32_t>();
+            if (nv > rd.left() / 12) throw InputError(path + ": corrupt .radani file (vertices)");
+            r.vertices.resize(nv);
+            for (auto& v : r.vertices) v = rd.get<glm::vec3>();
+            auto nc = rd.get<std::uint64_t>();
+            if (nc > rd.left() / 4) throw InputError(path + ": corrupt .radani file (corner vertices)");
+            r.corner_vertex.resize(static_cast<std::size_t>(nc));
+            for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
+            have_vidx = true;
         } else if (t == "RADI") {
             auto n = rd.get<std::uint64_t>();
             if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
@@ -310,6 +374,13 @@ Radani read_radani(const std::string& path) {
     for (const auto& p : r.patches)
         if (p.group >= std::int32_t(r.group_nodes.size()) || p.n_corners < 3 || p.n_corners > 4)
             throw InputError(path + ": corrupt .radani file (patch record)");
+    if (!have_vidx) index_patch_vertices(r);
+    if (r.corner_vertex.size() != 4 * r.patches.size())
+        throw InputError(path + ": corrupt .radani file (corner vertex count)");
+    for (std::size_t p = 0; p < r.patches.size(); ++p)
+        for (std::uint32_t c = 0; c < r.patches[p].n_corners; ++c)
+            if (r.corner_vertex[4 * p + c] >= r.vertices.size())
+                throw InputError(path + ": corrupt .radani file (corner vertex index)");
     return r;
 }
 

@@ -10,6 +10,7 @@
 namespace mflm {
 
 constexpr std::uint32_t kRadaniVersion = 1;
+constexpr std::uint32_t kNoVertex = 0xffffffffu;
 
 struct RadaniMesh {
     std::string name;
@@ -53,10 +54,18 @@ struct Radani {
     std::vector<std::int32_t> group_nodes;
     std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
     std::vector<float> radiosity;                   // [frame][patch][rgb]
-    std::vector<RadaniCamera> cameras;              // in glTF order
+    std::vector<RadaniCamera> cameras;              // in node order
+    // shared vertices for smooth shading: the distinct corner positions of each mesh node (in
+    // the patch's space), and the vertex of every patch corner (4 per patch, kNoVertex unused)
+    std::vector<glm::vec3> vertices;
+    std::vector<std::uint32_t> corner_vertex;
 
     int frame_count() const { return last_frame - first_frame + 1; }
 };
+
+// Fills r.vertices and r.corner_vertex: corners of one mesh node at bit-identical positions share
+// a vertex (the mesher computes every grid point once, so neighbouring patches of a surface do).
+void index_patch_vertices(Radani& r);
 
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.

@@ -58,6 +58,7 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         r.group_forward.push_back(std::move(fw));
     }
     r.radiosity = sol.radiosity;
+    index_patch_vertices(r);
     // cameras: every node carrying one, with its world transform at every frame
     std::vector<std::vector<glm::mat4>> world;
     for (int f = ps.frames.first; f <= ps.frames.last; ++f)

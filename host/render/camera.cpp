@@ -1,4 +1,5 @@
-// camera.cpp — camera matrices per frame, and the automatic framing.
+// camera.cpp — camera matrices per frame, and the automatic view: from inside an enclosed scene,
+// else framing the box of every frame from the front-right-above.
 #include "render/camera.h"
 
 #include <cfloat>
@@ -19,6 +20,35 @@ int find_camera(const Radani& r, const std::string& name) {
     throw UsageError("--camera '" + name + "': the scene has no such camera" +
                      (known.empty() ? std::string(" (it has none)") : " (it has: " + known + ")"));
 }
+
+namespace {
+
+// Nearest hit of the ray o + t d (t > 0) with the static patches: its patch, or -1.
+int nearest_static_patch(const Radani& r, glm::vec3 o, glm::vec3 d) {
+    float best = FLT_MAX;
+    int hit = -1;
+    for (std::size_t p = 0; p < r.patches.size(); ++p) {
+        const RadaniPatch& pp = r.patches[p];
+        if (pp.group >= 0) continue;
+        for (std::uint32_t k = 1; k + 1 < pp.n_corners; ++k) {
+            const glm::vec3 a = pp.corners[0], e1 = pp.corners[k] - a, e2 = pp.corners[k + 1] - a;
+            const glm::vec3 q = glm::cross(d, e2);
+            const float det = glm::dot(e1, q);
+            if (std::fabs(det) < 1e-20f) continue;
+            const glm::vec3 s = o - a;
+            const float u = glm::dot(s, q) / det;
+            const glm::vec3 rr = glm::cross(s, e1);
+            const float v = glm::dot(d, rr) / det;
+            const float t = glm::dot(e2, rr) / det;
+            if (u < 0.0f || v < 0.0f || u + v > 1.0f || !(t > 0.0f) || t >= best) continue;
+            best = t;
+            hit = static_cast<int>(p);
+        }
+    }
+    return hit;
+}
+
+}  // namespace
 
 FrameCamera frame_camera(const Radani& r, int camera, int f) {
     FrameCamera fc;
@@ -63,6 +93,26 @@ FrameCamera frame_camera(const Radani& r, int camera, int f) {
     glm::vec3 centre = 0.5f * (lo + hi);
     float radius = 0.5f * glm::length(hi - lo);
     if (!(radius > 0.0f)) radius = 1.0f;
+    // an enclosed scene (a room: every axis ray from the centre meets a surface facing it) is
+    // seen from inside, looking horizontally along its longer side
+    bool enclosed = true;
+    const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (const auto& d : axes) {
+        const int p = nearest_static_patch(r, centre, d);
+        if (p < 0 || glm::dot(r.patches[std::size_t(p)].normal, d) >= 0.0f) {
+            enclosed = false;
+            break;
+        }
+    }
+    if (enclosed) {
+        const glm::vec3 ext = hi - lo;
+        const glm::vec3 look = ext.x > ext.z ? glm::vec3(-1, 0, 0) : glm::vec3(0, 0, -1);
+        fc.yfov = 1.2f;
+        fc.eye = centre;
+        fc.view = glm::lookAt(centre, centre + look, glm::vec3(0.0f, 1.0f, 0.0f));
+        fc.znear = 1e-3f * radius;
+        return fc;
+    }
     fc.yfov = 0.8f;
     glm::vec3 dir = glm::normalize(glm::vec3(0.6f, 0.45f, 1.0f));  // glTF is +Y up
     float dist = radius / std::sin(0.5f * fc.yfov) * 1.05f;

@@ -22,7 +22,8 @@ struct FrameCamera {
 int find_camera(const Radani& r, const std::string& name);
 
 // The camera at frame index f (0 = the first frame of the file). camera < 0: the automatic view,
-// the same at every frame, from the front-right-above of the scene's box at all frames.
+// the same at every frame: from the centre of an enclosed scene (a room), looking along its longer
+// horizontal side; otherwise from the front-right-above, framing the box of every frame.
 FrameCamera frame_camera(const Radani& r, int camera, int f);
 
 }  // namespace mflm

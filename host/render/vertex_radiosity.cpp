@@ -1,48 +1,22 @@
-// vertex_radiosity.cpp — corners meet where their positions are bit-identical: the mesher computes
-// each grid point once, so neighbouring patches of one surface share exact corners.
+// vertex_radiosity.cpp — corners share a vertex where the .radani says so (index_patch_vertices);
+// a corner averages the patches around its vertex that lie on its smooth surface.
 #include "render/vertex_radiosity.h"
 
 #include <cmath>
-#include <cstring>
-#include <unordered_map>
 
 namespace mflm {
-namespace {
-
-struct Key {
-    std::int32_t node;
-    float x, y, z;
-    bool operator==(const Key& o) const {
-        return node == o.node && x == o.x && y == o.y && z == o.z;
-    }
-};
-struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-        std::uint32_t b[4];
-        std::memcpy(&b[0], &k.node, 4);
-        std::memcpy(&b[1], &k.x, 4);
-        std::memcpy(&b[2], &k.y, 4);
-        std::memcpy(&b[3], &k.z, 4);
-        std::size_t h = 1469598103934665603ull;
-        for (auto v : b) h = (h ^ v) * 1099511628211ull;
-        return h;
-    }
-};
-
-}  // namespace
 
 VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
     const std::size_t P = r.patches.size();
-    std::vector<std::int32_t> node_of(P, -1);
-    for (const auto& m : r.meshes)
-        for (std::uint32_t p = m.first; p < m.first + m.count; ++p) node_of[p] = m.node;
-    std::unordered_map<Key, std::vector<std::uint32_t>, KeyHash> at;
-    at.reserve(P * 2);
-    for (std::uint32_t p = 0; p < P; ++p)
-        for (std::uint32_t c = 0; c < r.patches[p].n_corners; ++c) {
-            const glm::vec3& v = r.patches[p].corners[c];
-            at[Key{node_of[p], v.x, v.y, v.z}].push_back(p);
-        }
+    // the patches around every vertex, in CSR form
+    std::vector<std::uint32_t> first(r.vertices.size() + 1, 0), around;
+    for (std::size_t i = 0; i < 4 * P; ++i)
+        if (r.corner_vertex[i] != kNoVertex) ++first[r.corner_vertex[i] + 1];
+    for (std::size_t v = 0; v < r.vertices.size(); ++v) first[v + 1] += first[v];
+    around.resize(first.back());
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t i = 0; i < 4 * P; ++i)
+        if (r.corner_vertex[i] != kNoVertex) around[fill[r.corner_vertex[i]]++] = std::uint32_t(i / 4);
     const float cos_crease = std::cos(crease_degrees * 3.14159265f / 180.0f);
     offsets_.assign(4 * P + 1, 0);
     for (std::uint32_t p = 0; p < P; ++p) {
@@ -50,11 +24,11 @@ VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
         for (std::uint32_t c = 0; c < 4; ++c) {
             const std::size_t i = 4 * std::size_t(p) + c;
             if (c < pp.n_corners) {
-                const glm::vec3& v = pp.corners[c];
-                const auto& around = at[Key{node_of[p], v.x, v.y, v.z}];
+                const std::uint32_t v = r.corner_vertex[i];
                 float total = 0.0f;
                 const std::size_t begin = neighbours_.size();
-                for (std::uint32_t q : around) {
+                for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
+                    const std::uint32_t q = around[k];
                     const RadaniPatch& qq = r.patches[q];
                     if (q != p && (glm::dot(qq.normal, pp.normal) < cos_crease ||
                                    qq.reflectance != pp.reflectance || qq.emission != pp.emission))

@@ -13,22 +13,27 @@
 using namespace mflm;
 using namespace mflm::testing;
 
-TEST(RenderScene, ClosedRoomExrHoldsBOverPiEverywhere) {
+namespace {
+// Solves and renders a closed room whose every surface emits le and reflects rho; checks that
+// every EXR pixel holds B / pi = le / (1 - rho).
+void check_closed_room(bool with_camera) {
     const float rho = 0.5f, le = 0.5f;
     GScene g = furnace_room(2.0f, rho, le);
-    GCamera cam;  // inside, looking into a corner so every pixel sees two or three walls
-    cam.name = "inside";
-    cam.yfov = 1.2f;
-    cam.translation = glm::vec3(0.7f, 0.8f, 0.9f);
-    cam.rotation = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    g.cameras.push_back(cam);
+    if (with_camera) {
+        GCamera cam;  // inside, looking at a wall and its edges
+        cam.name = "inside";
+        cam.yfov = 1.2f;
+        cam.translation = glm::vec3(0.7f, 0.8f, 0.9f);
+        cam.rotation = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        g.cameras.push_back(cam);
+    }
     SolveJob job;
-    job.scene_path = write_temp(g, "r_room.gltf");
+    job.scene_path = write_temp(g, with_camera ? "r_room_cam.gltf" : "r_room_auto.gltf");
     job.patch_size = 0.25f;
     job.quiet = true;
     job.solve.lines = 300000;
     SolveJobResult res = run_solve_job(job);
-    const std::string dir = temp_path("r_room_frames");
+    const std::string dir = temp_path(with_camera ? "r_room_cam" : "r_room_auto");
     std::filesystem::remove_all(dir);
     RenderJob rj;
     rj.output_dir = dir;
@@ -37,7 +42,7 @@ TEST(RenderScene, ClosedRoomExrHoldsBOverPiEverywhere) {
     rj.height = 60;
     rj.quiet = true;
     RenderResult rr = run_render_job(res.radani, rj);
-    EXPECT_EQ(rr.camera, "inside");
+    EXPECT_EQ(rr.camera, with_camera ? "inside" : "auto");
     int w, h;
     std::vector<float> img = read_image(dir + "/frame_0000.exr", &w, &h);
     ASSERT_EQ(w, 80);
@@ -53,6 +58,12 @@ TEST(RenderScene, ClosedRoomExrHoldsBOverPiEverywhere) {
     EXPECT_NEAR(mean / expected, 1.0, 0.03);
     EXPECT_GT(lowest, 0.6 * expected);
 }
+}  // namespace
+
+TEST(RenderScene, ClosedRoomExrHoldsBOverPiEverywhere) { check_closed_room(true); }
+
+// Without a camera the automatic view of an enclosed scene is from inside: still B / pi everywhere.
+TEST(RenderScene, ClosedRoomWithoutACameraIsSeenFromInside) { check_closed_room(false); }
 
 TEST(RenderScene, DefaultSceneFramesDifferAndFollowTheCamera) {
     SolveJob job;
