@@ -103,8 +103,15 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         bool moves = false;
         for (int f = 1; f < k && !moves; ++f)
             moves = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
+        // Meshing happens in the mesh's own space, so the patches are the same whichever frames
+        // are solved (a node static over some range and moving over another meshes alike);
+        // static patches are then placed in world space. The patch size is a world length: in
+        // mesh space it shrinks by the node's largest scale.
         const glm::mat4 to_space = moves ? glm::mat4(1.0f) : world[0][n];
         const bool flip = glm::determinant(glm::mat3(to_space)) < 0.0f;
+        const glm::mat3 lin(world[0][n]);
+        const float node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+        const float local_patch = node_scale > 0.0f ? ps.patch_size / node_scale : ps.patch_size;
         const int group = moves ? static_cast<int>(ps.groups.size()) : -1;
         std::vector<MfTriangle> group_tris;
 
@@ -115,13 +122,18 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         mp.group = group;
         for (const auto& prim : scene.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
             const Material& mat = scene.material(prim.material);
-            std::vector<glm::vec3> pos(prim.positions.size());
-            for (std::size_t v = 0; v < pos.size(); ++v)
-                pos[v] = glm::vec3(to_space * glm::vec4(prim.positions[v], 1.0f));
-            std::vector<std::uint32_t> idx = prim.indices;
-            if (flip)
-                for (std::size_t t = 0; t + 2 < idx.size(); t += 3) std::swap(idx[t + 1], idx[t + 2]);
-            auto polys = mesh_into_patches(pos, idx, ps.patch_size, &ps.meshing);
+            auto polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing);
+            if (!moves)
+                for (auto& poly : polys) {
+                    for (int c = 0; c < poly.n_corners; ++c)
+                        poly.corners[std::size_t(c)] =
+                            glm::vec3(to_space * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
+                    // a mirroring transform turns the winding: glTF keeps the front side
+                    if (flip) {
+                        if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
+                        else std::swap(poly.corners[1], poly.corners[3]);
+                    }
+                }
             for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
                 for (auto poly : polys) {
                     if (side == 1) {  // the back side is a patch of its own, wound the other way
