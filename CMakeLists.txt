@@ -59,6 +59,9 @@ add_library(mflm_core STATIC
   host/render/rasterizer.cpp
   host/render/tone_map.cpp
   host/io/image_io.cpp
+  host/study/study.cpp
+  host/study/error_measures.cpp
+  host/study/plot.cpp
   host/util/progress.cpp
   host/util/parse.cpp)
 target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)

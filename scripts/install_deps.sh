@@ -9,7 +9,7 @@ PKGS=(
   libglm-dev libopenmesh-dev
   libopenimageio-dev libopencv-core-dev openimageio-tools
   libtinygltf-dev libstb-dev nlohmann-json3-dev
-  libcli11-dev
+  libcli11-dev fonts-dejavu-core
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()

@@ -22,7 +22,7 @@ mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp
-  scenes/test_render_scene.cpp)
+  scenes/test_render_scene.cpp scenes/test_study.cpp)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)

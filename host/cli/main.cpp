@@ -11,6 +11,7 @@
 #include "io/stats_json.h"
 #include "pipeline/render_job.h"
 #include "pipeline/solve_job.h"
+#include "study/study.h"
 #include "util/error.h"
 #include "util/parse.h"
 #include "util/version.h"
@@ -101,6 +102,24 @@ int main(int argc, char** argv) {
     run_cmd->add_option("-o", run_dir, "output directory")->required();
     add_solve_options(run_cmd);
     add_render_options(run_cmd);
+
+    // study
+    auto* study_cmd = app.add_subcommand("study", "run time against error over lines and frames");
+    std::string study_scene, study_dir, study_lines = "1e4,1e5,1e6", study_frames = "1,2,4,8,16,32,60",
+                study_reference = "auto";
+    int study_seeds = 1;
+    study_cmd->add_option("scene", study_scene, "glTF 2.0 scene")->required();
+    study_cmd->add_option("-o", study_dir, "output directory (study.csv and PNG figures)")->required();
+    study_cmd->add_option("--lines", study_lines, "line counts, e.g. 1e4,1e5,1e6");
+    study_cmd->add_option("--frames-together", study_frames,
+                          "how many frames one solve covers, e.g. 1,2,4,8,16,32,60");
+    study_cmd->add_option("--seeds", study_seeds, "repeats with seeds 1..N");
+    study_cmd->add_option("--reference", study_reference,
+                          "auto (analytic when known, else a converged solve, cached) or a .radani");
+    study_cmd->add_option("--patch-size", patch_size, "largest patch edge, in scene units");
+    study_cmd->add_option("--first-shot", first_shot, "first-shot rays as a fraction of --lines");
+    study_cmd->add_option("--device", device, "OpenCL device");
+    study_cmd->add_option("--fps", fps, "frames per second");
 
     // stats
     auto* stats_cmd = app.add_subcommand("stats", "print the figures of a .radani file");
@@ -211,6 +230,26 @@ int main(int argc, char** argv) {
             report_solve(res, out);
             report_render(run_render_job(res.radani, rjob), run_dir);
             std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", run_dir.c_str(), format.c_str());
+            return 0;
+        }
+        if (study_cmd->parsed()) {
+            StudyOptions so;
+            so.scene_path = study_scene;
+            so.output_dir = study_dir;
+            so.lines = parse_count_list(study_lines, "--lines");
+            so.frames_together = parse_int_list(study_frames, "--frames-together");
+            so.seeds = study_seeds;
+            so.reference = study_reference;
+            so.patch_size = patch_size;
+            so.first_shot = first_shot;
+            so.device = device;
+            so.fps = fps;
+            StudyResult res = run_study(so);
+            std::fprintf(stderr,
+                         "study: %zu runs against the %s reference; error slope against lines "
+                         "%.2f; wrote %s/study.csv, error_vs_lines.png, time_per_frame.png, "
+                         "error_vs_time.png\n",
+                         res.rows.size(), res.reference_kind.c_str(), res.slope, study_dir.c_str());
             return 0;
         }
         if (stats_cmd->parsed()) {

@@ -122,6 +122,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             append_sends(bh.static_hits.data() + bh.static_offsets[i],
                          bh.static_offsets[i + 1] - bh.static_offsets[i], roles, static_sends);
             send_offsets[i + 1] = static_cast<std::uint32_t>(static_sends.size());
+            for (std::size_t k = send_offsets[i]; k < static_sends.size(); ++k)
+                sol.counts.lost_sends += static_sends[k].to == kNoReceiver;
             if (bh.dynamic_offsets[i + 1] > bh.dynamic_offsets[i]) ++sol.counts.motion_volume_lines;
         }
         sol.times.merge += seconds_since(t0);

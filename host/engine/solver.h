@@ -34,6 +34,7 @@ struct SolveCounts {
     std::uint64_t overflow_lines = 0;       // redone by the host reference
     std::uint64_t sends = 0;
     std::uint64_t first_shot_rays = 0;  // per pass
+    std::uint64_t lost_sends = 0;       // static-list sends that met the void or a back face
 };
 
 struct Solution {

@@ -24,7 +24,12 @@ std::string fmt(double v) {
     char b[32];
     const double a = std::fabs(v);
     if (v == 0.0) return "0";
-    if (a >= 1e5 || a < 1e-3) std::snprintf(b, sizeof b, "%.0e", v);
+    if (a >= 1e4 || a < 1e-3) {
+        const int e = int(std::floor(std::log10(a) + 1e-9));
+        const double m = v / std::pow(10.0, e);
+        if (std::fabs(m - std::round(m)) < 1e-6) std::snprintf(b, sizeof b, "%de%d", int(std::round(m)), e);
+        else std::snprintf(b, sizeof b, "%.1fe%d", m, e);
+    }
     else if (a >= 100) std::snprintf(b, sizeof b, "%.0f", v);
     else std::snprintf(b, sizeof b, "%.3g", v);
     return b;
@@ -98,10 +103,10 @@ void write_plot_png(const Plot& plot, const std::string& path, int width, int he
                          black, IBA::TextAlignX::Right);
     }
     IBA::render_box(img, left, top, right, bottom, black);
-    IBA::render_text(img, width / 2, 30, plot.title, 18, font, black, IBA::TextAlignX::Center);
+    IBA::render_text(img, width / 2, 22, plot.title, 18, font, black, IBA::TextAlignX::Center);
     IBA::render_text(img, (left + right) / 2, height - 25, plot.x_label, 15, font, black,
                      IBA::TextAlignX::Center);
-    IBA::render_text(img, 10, top - 12, plot.y_label, 15, font, black);
+    IBA::render_text(img, 10, top - 6, plot.y_label, 15, font, black);
     int legend_y = top + 20;
     for (const auto& s : plot.series) {
         const float* c = s.rgb;

@@ -1,0 +1,47 @@
+// study.h — `mflm study`: run time against error over line counts, frames solved together and
+// seeds, against an analytic, converged or given reference; a CSV row per run and PNG figures.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mflm {
+
+struct StudyOptions {
+    std::string scene_path;
+    std::string output_dir;
+    std::vector<std::uint64_t> lines{10000, 100000, 1000000};
+    std::vector<int> frames_together{1, 2, 4, 8, 16, 32, 60};
+    int seeds = 1;
+    std::string reference = "auto";  // auto | a .radani file
+    std::optional<int> first_frame;  // the first frame of every run (default: the scene's first)
+    float fps = 24.0f;
+    float patch_size = 0.0f;
+    double first_shot = 1.0;
+    std::string device;
+    bool quiet = false;
+};
+
+struct StudyRow {
+    std::uint64_t lines = 0;
+    int frames_together = 0;
+    std::uint64_t seed = 0;
+    double wall = 0, per_frame = 0, first_shot = 0, intersect = 0, merge = 0, transfer = 0;
+    double peak_mib = 0, counters_mib = 0;
+    double rms = 0, worst = 0, flicker = -1;  // over the run's frames (rms: root mean square)
+};
+
+struct StudyResult {
+    std::vector<StudyRow> rows;
+    std::string reference_kind;  // "analytic (furnace)", "converged N lines", "file PATH"
+    double slope = 0.0;          // fitted log-log slope of error against lines
+};
+
+StudyResult run_study(const StudyOptions& opt);
+
+// "1e4,1e5,1M" -> counts; "1,2,4" -> frame counts; throws UsageError.
+std::vector<std::uint64_t> parse_count_list(const std::string& text, const std::string& option);
+std::vector<int> parse_int_list(const std::string& text, const std::string& option);
+
+}  // namespace mflm

@@ -1,0 +1,54 @@
+// test_study.cpp — the study on an analytic scene: the closed furnace is recognised, the error
+// falls as lines^-1/2, multi-frame and independent errors agree, and the table and figures exist.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "study/error_measures.h"
+#include "study/study.h"
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+TEST(ErrorMeasures, RmsWorstAndFlicker) {
+    const std::vector<float> area = {1.0f, 3.0f};
+    const float ref[6] = {1, 1, 1, 2, 2, 2};
+    const float b[6] = {1.1f, 1.1f, 1.1f, 2, 2, 2};
+    FrameError e = frame_error(b, ref, area);
+    EXPECT_NEAR(e.rms, std::sqrt(1 * 3 * 0.01 / (1 * 3 + 3 * 12.0)), 1e-6);
+    EXPECT_NEAR(e.worst, 0.1, 1e-6);
+    // the same error in both frames: no flicker; a changed error where the reference holds: some
+    EXPECT_NEAR(flicker(b, b, ref, ref, area), 0.0, 1e-12);
+    EXPECT_GT(flicker(ref, b, ref, ref, area), 0.0);
+    EXPECT_NEAR(log_log_slope({1, 10, 100}, {1, 0.1, 0.01}), -1.0, 1e-12);
+}
+
+TEST(Study, FurnaceConvergesAtMinusOneHalf) {
+    StudyOptions o;
+    o.scene_path = write_temp(furnace_room(1.0f, 0.6f, 1.0f), "s_furnace.gltf");
+    o.output_dir = temp_path("s_furnace_study");
+    std::filesystem::remove_all(o.output_dir);
+    o.lines = {4000, 16000, 64000, 256000};
+    o.frames_together = {1, 3};
+    o.seeds = 4;
+    o.patch_size = 1.0f / 6.0f;
+    o.quiet = true;
+    StudyResult r = run_study(o);
+    EXPECT_NE(r.reference_kind.find("analytic"), std::string::npos) << r.reference_kind;
+    EXPECT_EQ(r.rows.size(), 4u * 2u * 4u);
+    std::printf("furnace study: slope %.3f\n", r.slope);
+    EXPECT_NEAR(r.slope, -0.5, 0.1);
+    // same lines and seed: the multi-frame error equals the independent error
+    for (const auto& a : r.rows)
+        for (const auto& b : r.rows)
+            if (a.lines == b.lines && a.seed == b.seed && a.frames_together == 1 && b.frames_together == 3)
+                EXPECT_NEAR(a.rms, b.rms, 1e-4 * a.rms);
+    for (const char* f : {"study.csv", "error_vs_lines.png", "time_per_frame.png", "error_vs_time.png"})
+        EXPECT_TRUE(std::filesystem::exists(o.output_dir + "/" + f)) << f;
+    std::ifstream csv(o.output_dir + "/study.csv");
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_NE(header.find("rms_error"), std::string::npos);
+}
