@@ -55,11 +55,17 @@ int main(int argc, char** argv) {
     ClContext cl(device);
     std::size_t dyn_patches = 0;
     for (auto g : ps.group) dyn_patches += g >= 0;
+    double motion_area = 0.0;  // the paper's A_d: the motion volumes' box area
+    for (const auto& g : ps.groups) {
+        double dx = g.volume_max[0] - g.volume_min[0], dy = g.volume_max[1] - g.volume_min[1],
+               dz = g.volume_max[2] - g.volume_min[2];
+        motion_area += 2.0 * (dx * dy + dy * dz + dz * dx);
+    }
     std::printf("scene %s: %zu input triangles -> %zu polygons, %zu patches (%zu dynamic), "
-                "%zu motion groups, %d frames, %llu lines, device %s\n",
+                "%zu motion groups, A_d/A %.3f, %d frames, %llu lines, device %s\n",
                 scene_path.c_str(), ps.meshing.input_triangles, ps.meshing.polygons,
-                ps.patch_count(), dyn_patches, ps.groups.size(), fr.count(),
-                static_cast<unsigned long long>(lines), cl.device_name().c_str());
+                ps.patch_count(), dyn_patches, ps.groups.size(), motion_area / ps.box_area(),
+                fr.count(), static_cast<unsigned long long>(lines), cl.device_name().c_str());
 
     SolveOptions o;
     o.lines = std::min<std::uint64_t>(lines, 20000);

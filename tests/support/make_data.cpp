@@ -13,6 +13,11 @@ int main(int argc, char** argv) {
     write_gltf(perpendicular_squares(0.5f, 1.0f), dir + "/perpendicular_squares.gltf");
     write_gltf(sliding_plate(24), dir + "/sliding_plate.gltf");
     write_gltf(cornell_box(48), dir + "/cornell_box.gltf");
+    // test 2 at the paper's four motion-volume ratios A_d / A
+    for (const char* r : {"0.3", "0.2", "0.08", "0.03"})
+        write_gltf(test2_plane(std::stof(r), 120), dir + "/test2_plane_" + r + ".gltf");
+    for (int moving : {1, 3, 5, 8, 10})
+        write_gltf(test3_cubes(moving, 60), dir + "/test3_cubes_" + std::to_string(moving) + ".gltf");
     std::printf("wrote the example scenes into %s\n", dir.c_str());
     return 0;
 }

@@ -409,4 +409,110 @@ GScene cornell_box(int frames) {
     return s;
 }
 
+GScene test2_plane(float motion_ratio, int frames) {
+    GScene s;
+    s.materials.push_back({"wall", glm::vec3(0.7f, 0.7f, 0.66f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"furniture", glm::vec3(0.5f, 0.45f, 0.4f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"light", glm::vec3(0.8f), glm::vec3(6.0f), 1.0f, false});
+    s.materials.push_back({"plane", glm::vec3(0.2f, 0.3f, 0.7f), glm::vec3(0.0f), 1.0f, false});
+    GMesh room;
+    room.name = "hall";
+    room.material = 0;
+    room.box(glm::vec3(0.0f), glm::vec3(20.0f, 16.0f, 6.0f), true);  // 6
+    s.meshes.push_back(room);
+    GMesh lights;
+    lights.name = "lights";
+    lights.material = 2;  // 4 ceiling panels
+    for (int i = 0; i < 4; ++i) {
+        float x0 = 3.0f + 4.0f * i;
+        lights.quad({x0, 6.0f, 5.99f}, {x0, 10.0f, 5.99f}, {x0 + 1.5f, 10.0f, 5.99f}, {x0 + 1.5f, 6.0f, 5.99f});
+    }
+    s.meshes.push_back(lights);
+    GMesh furniture;
+    furniture.name = "furniture";
+    furniture.material = 1;  // 611 boxes of 6 faces = 3666 polygons, on a grid of the floor
+    int boxes = 0;
+    for (int j = 0; j < 26 && boxes < 611; ++j)
+        for (int i = 0; i < 24 && boxes < 611; ++i, ++boxes) {
+            float x0 = 0.5f + 0.8f * i, y0 = 0.5f + 0.58f * j;
+            float h = 0.3f + 0.25f * float((i * 7 + j * 3) % 5);
+            furniture.box({x0, y0, 0.0f}, {x0 + 0.45f, y0 + 0.35f, h});
+        }
+    s.meshes.push_back(furniture);
+    // 6 + 4 + 3666 = 3676 static polygons; 4 more wall panels make 3680
+    GMesh panels;
+    panels.name = "panels";
+    panels.material = 0;
+    for (int p = 0; p < 4; ++p) {
+        float y0 = 2.0f + 3.0f * p;
+        panels.quad({19.99f, y0, 2.0f}, {19.99f, y0 + 2.0f, 2.0f}, {19.99f, y0 + 2.0f, 4.0f}, {19.99f, y0, 4.0f});
+    }
+    s.meshes.push_back(panels);
+    // the plane: a fuselage of 12 sides x 8 segments (96 quads), 2 wings and a tail of 30 quads
+    GMesh plane;
+    plane.name = "plane";
+    plane.material = 3;
+    const float pi = 3.14159265f;
+    auto ring = [&](float x, float r, int k) {
+        float a = 2.0f * pi * float(k) / 12.0f;
+        return glm::vec3(x, r * std::cos(a), r * std::sin(a));
+    };
+    for (int seg = 0; seg < 8; ++seg) {
+        float xa = -0.8f + 0.2f * seg, xb = xa + 0.2f;
+        float ra = 0.12f * std::sin(pi * (0.1f + 0.8f * seg / 8.0f)), rb = 0.12f * std::sin(pi * (0.1f + 0.8f * (seg + 1) / 8.0f));
+        for (int k = 0; k < 12; ++k) plane.quad(ring(xa, ra, k), ring(xb, rb, k), ring(xb, rb, k + 1), ring(xa, ra, k + 1));
+    }
+    for (int w = 0; w < 15; ++w) {  // wings: 15 strips each side, top and bottom not needed
+        float x0 = -0.1f + 0.02f * w;
+        plane.quad({x0, -0.9f, 0.0f}, {x0 + 0.02f, -0.9f, 0.0f}, {x0 + 0.02f, 0.9f, 0.0f}, {x0, 0.9f, 0.0f});
+        plane.quad({x0, -0.9f, 0.0f}, {x0, 0.9f, 0.0f}, {x0 + 0.02f, 0.9f, 0.0f}, {x0 + 0.02f, -0.9f, 0.0f});
+    }
+    // 96 + 30 = 126 polygons
+    const float last = float(std::max(frames - 1, 1)) / 24.0f;
+    plane.key_times = {0.0f, last};
+    // the displacement s (14, 10, 2): the swept box of the plane (1.6 x 1.8 x 0.24) over the room's
+    // box (20 x 16 x 6) gives A_d / A; bisection on s
+    auto area = [](glm::vec3 d) { return 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x); };
+    const glm::vec3 dir(14.0f, 10.0f, 2.0f), body(1.6f, 1.8f, 0.24f);
+    const float scene_area = area(glm::vec3(20.0f, 16.0f, 6.0f));
+    float lo = 0.0f, hi = 1.0f;
+    for (int it = 0; it < 60; ++it) {
+        float m = 0.5f * (lo + hi);
+        (area(body + m * dir) / scene_area < motion_ratio ? lo : hi) = m;
+    }
+    const glm::vec3 mid(10.0f, 8.0f, 3.5f), half = 0.5f * lo * dir;
+    plane.key_translations = {mid - half, mid + half};
+    s.meshes.push_back(plane);
+    return s;
+}
+
+GScene test3_cubes(int moving, int frames) {
+    GScene s;
+    s.materials.push_back({"wall", glm::vec3(0.7f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"cube", glm::vec3(0.6f, 0.5f, 0.3f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"light", glm::vec3(0.8f), glm::vec3(5.0f), 1.0f, false});
+    GMesh room;
+    room.name = "room";
+    room.material = 0;
+    room.box(glm::vec3(0.0f), glm::vec3(8.0f, 8.0f, 4.0f), true);
+    s.meshes.push_back(room);
+    const float last = float(std::max(frames - 1, 1)) / 24.0f;
+    for (int c = 0; c < 14; ++c) {
+        GMesh cube;
+        cube.name = "cube" + std::to_string(c);
+        // the last cube is the light: an emitting cube hanging under the ceiling
+        cube.material = c == 13 ? 2 : 1;
+        const float x0 = 1.0f + 1.5f * float(c % 4), y0 = 1.0f + 1.5f * float(c / 4);
+        const float z0 = c == 13 ? 3.4f : 0.3f + 0.2f * float(c % 3);
+        cube.box({x0, y0, z0}, {x0 + 0.5f, y0 + 0.5f, z0 + 0.5f});
+        if (c < moving) {
+            const float a = 0.7f * float(c);
+            cube.key_times = {0.0f, last};
+            cube.key_translations = {glm::vec3(0.0f), glm::vec3(0.8f * std::cos(a), 0.8f * std::sin(a), 0.3f)};
+        }
+        s.meshes.push_back(cube);
+    }
+    return s;
+}
+
 }  // namespace mflm::testing

@@ -75,5 +75,12 @@ GScene test1_room(int frames);
 // The Cornell box (the published geometry, in metres, with the usual RGB reflectances and light),
 // in which the short block slides and the camera dollies over `frames` frames at 24 fps.
 GScene cornell_box(int frames);
+// The paper's test 2 in our make: a furnished room of 3680 polygons in which a 126-polygon plane
+// flies a straight diagonal path over `frames` frames, its length chosen so that the motion
+// volume's area over the scene box's area (the paper's A_d / A) is `motion_ratio`.
+GScene test2_plane(float motion_ratio, int frames);
+// The paper's test 3 in our make: a room (6 polygons) holding 14 cubes (84 polygons), the first
+// `moving` of them each on its own path, over `frames` frames.
+GScene test3_cubes(int moving, int frames);
 
 }  // namespace mflm::testing
