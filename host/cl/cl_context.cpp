@@ -117,6 +117,8 @@ ClContext::ClContext(const std::string& spec_in) {
 std::string ClContext::device_name() const { return device_.getInfo<CL_DEVICE_NAME>(); }
 
 cl::Program ClContext::program(const std::string& name) {
+    for (const auto& [n, p] : programs_)
+        if (n == name) return p;
     const char* text = nullptr;
     for (const auto& k : kernel_sources())
         if (name == k.name) text = k.text;
@@ -135,6 +137,7 @@ cl::Program ClContext::program(const std::string& name) {
         throw InternalError("OpenCL program kernels/" + name + ".cl failed to build on " +
                             device_name() + ":\n" + log);
     }
+    programs_.emplace_back(name, program);
     return program;
 }
 

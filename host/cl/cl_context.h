@@ -19,7 +19,7 @@ class ClContext {
 public:
     explicit ClContext(const std::string& spec = "");
 
-    // Builds an embedded program (kernels/NAME.cl); a failure throws with the build log.
+    // Builds an embedded program (kernels/NAME.cl) once; a failure throws with the build log.
     cl::Program program(const std::string& name);
 
     std::string device_name() const;
@@ -34,6 +34,7 @@ private:
     cl::Device device_;
     cl::Context context_;
     cl::CommandQueue queue_;
+    std::vector<std::pair<std::string, cl::Program>> programs_;  // built once per context
 };
 
 // A device buffer of T. Sizes are in elements; resize() only grows.

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
     bool independent = false;
     int threads = 0;
     double first_shot = SolveOptions{}.first_shot;
+    int error_batches = SolveOptions{}.error_batches;
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
         cmd->add_option("--seed", seed, "random seed");
@@ -68,6 +69,9 @@ int main(int argc, char** argv) {
                         "threads for the transfer, the renderer and PoCL's CPU device (0 = all)");
         cmd->add_option("--first-shot", first_shot,
                         "rays shot from static emitters first, as a fraction of --lines (0 = none)");
+        cmd->add_option("--error-batches", error_batches,
+                        "independent chains of lines whose spread gives each patch's standard "
+                        "error (1 = one chain, no estimate)");
     };
     auto* solve_cmd = app.add_subcommand("solve", "solve the radiosity of every frame of a scene");
     solve_cmd->add_option("scene", scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
@@ -161,6 +165,7 @@ int main(int argc, char** argv) {
             // PoCL reads its thread count once, when the platform starts: before any OpenCL call
             if (threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
             job.solve.first_shot = first_shot;
+            job.solve.error_batches = error_batches;
             if (!frames_text.empty()) {
                 auto r = parse_frame_range(frames_text, "--frames");
                 job.first_frame = r.first;

@@ -35,7 +35,7 @@ std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps) {
 }
 
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
-                           std::uint64_t rays, std::uint64_t global_lines,
+                           std::uint64_t first_ray, std::uint64_t rays, std::uint64_t global_lines,
                            const std::vector<std::uint8_t>& emitters,
                            MultipathCounters& counters, std::uint32_t batch, StageTimes& times,
                            const std::function<void(std::uint64_t)>& progress) {
@@ -79,7 +79,8 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             const std::uint32_t p = ids[em];
             const PatchPolygon& poly = ps.polygon[p];
             MfRandom rng;
-            mf_random_init(&rng, ray, 1u, static_cast<mf_u32>(seed), static_cast<mf_u32>(seed >> 32));
+            mf_random_init(&rng, first_ray + ray, 1u, static_cast<mf_u32>(seed),
+                           static_cast<mf_u32>(seed >> 32));
             // a uniform point: pick the triangle of the patch by area, then barycentric
             glm::vec3 a = poly.corners[0], b = poly.corners[1], c = poly.corners[2];
             if (poly.n_corners == 4) {

@@ -73,89 +73,106 @@ void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_
     *n_sends = count;
 }
 
-// One pass of all lines over frames [frame_offset, frame_offset + n_frames) of the range;
-// writes those frames' radiosity into `sol`.
+// One pass over frames [frame_offset, frame_offset + n_frames) of the range: the lines are split
+// into opt.error_batches independent chains (disjoint line and ray indices, counters of their
+// own); each chain's radiosity is summed into sum / sumsq, indexed [frame of the range][patch][rgb].
 void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int frame_offset,
-                int n_frames, Solution& sol, int pass, int passes) {
+                int n_frames, Solution& sol, int pass, int passes, std::vector<double>& sum,
+                std::vector<double>& sumsq) {
     const std::size_t P = ps.patch_count();
-    const double per_crossing = ps.box_area() / (2.0 * double(opt.lines));  // E * S / (2N)
-    const std::uint64_t shots = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
+    const std::uint64_t N = opt.lines;
+    const std::uint64_t shots_total = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(N)));
     // progress counts first-shot rays and global lines alike, over every pass
-    const std::uint64_t work_before = std::uint64_t(pass) * (shots + opt.lines);
-    const std::uint64_t work_total = std::uint64_t(passes) * (shots + opt.lines);
+    const std::uint64_t work_before = std::uint64_t(pass) * (shots_total + N);
+    const std::uint64_t work_total = std::uint64_t(passes) * (shots_total + N);
     std::vector<std::uint8_t> shot_emitters =
-        shots > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
-    std::vector<float> exit(3 * P), rho(3 * P);
-    for (std::size_t p = 0; p < P; ++p)
-        for (int c = 0; c < 3; ++c) {
-            // emitters shot first carry no exit power on the global lines
-            exit[3 * p + std::size_t(c)] =
-                shot_emitters[p] ? 0.0f : static_cast<float>(double(ps.emission[p][c]) * per_crossing);
-            rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
-        }
-    MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
-    sol.counter_bytes = std::max(sol.counter_bytes, counters.bytes());
+        shots_total > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     const PatchRoles roles = patch_roles(ps);
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames);
-    if (shots > 0) {
-        auto shot_progress = [&](std::uint64_t done) {
-            if (opt.progress) opt.progress(double(work_before + done) / double(work_total));
-        };
-        FirstShotCounts fs = first_shot(ps, batcher, opt.seed, shots, opt.lines, shot_emitters,
-                                        counters, opt.batch, sol.times, shot_progress);
-        sol.counts.first_shot_rays = fs.rays;
-    }
-
     int threads = opt.threads > 0 ? opt.threads
                                   : std::max(1, int(std::thread::hardware_concurrency()));
     threads = std::min(threads, n_frames);
+    const std::uint64_t M = std::min<std::uint64_t>(opt.error_batches, N);
+    std::uint64_t work_done = 0;
     BatchHits bh;
     std::vector<Send> static_sends;
     std::vector<std::uint32_t> send_offsets;
-    for (std::uint64_t first = 0; first < opt.lines; first += opt.batch) {
-        const auto n = static_cast<std::uint32_t>(std::min<std::uint64_t>(opt.batch, opt.lines - first));
-        batcher.run(first, n, bh, sol.times);
-        auto t0 = std::chrono::steady_clock::now();
-        static_sends.clear();
-        send_offsets.assign(n + 1, 0);
-        for (std::uint32_t i = 0; i < n; ++i) {
-            append_sends(bh.static_hits.data() + bh.static_offsets[i],
-                         bh.static_offsets[i + 1] - bh.static_offsets[i], roles, static_sends);
-            send_offsets[i + 1] = static_cast<std::uint32_t>(static_sends.size());
-            for (std::size_t k = send_offsets[i]; k < static_sends.size(); ++k)
-                sol.counts.lost_sends += static_sends[k].to == kNoReceiver;
-            if (bh.dynamic_offsets[i + 1] > bh.dynamic_offsets[i]) ++sol.counts.motion_volume_lines;
-        }
-        sol.times.merge += seconds_since(t0);
-        sol.counts.static_hits += bh.static_hits.size();
-        sol.counts.dynamic_hits += bh.dynamic_hits.size();
-        sol.counts.overflow_lines += bh.overflow_lines;
-
-        auto t1 = std::chrono::steady_clock::now();
-        std::vector<std::uint64_t> sends(std::size_t(threads), 0);
-        if (threads == 1) {
-            transfer_batch(bh, send_offsets, static_sends, roles, counters, 0, n_frames, &sends[0]);
-        } else {
-            std::vector<std::thread> pool;
-            for (int t = 0; t < threads; ++t) {
-                int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-                pool.emplace_back(transfer_batch, std::cref(bh), std::cref(send_offsets),
-                                  std::cref(static_sends), std::cref(roles), std::ref(counters),
-                                  fa, fb, &sends[std::size_t(t)]);
-            }
-            for (auto& th : pool) th.join();
-        }
-        for (auto s : sends) sol.counts.sends += s;
-        sol.times.transfer += seconds_since(t1);
-        if (opt.progress)
-            opt.progress(double(work_before + shots + first + n) / double(work_total));
-    }
-    sol.counts.lines += opt.lines;
-    for (int f = 0; f < n_frames; ++f)
+    for (std::uint64_t chain = 0; chain < M; ++chain) {
+        const std::uint64_t first_line = N * chain / M, lines = N * (chain + 1) / M - first_line;
+        const std::uint64_t first_ray = shots_total * chain / M,
+                            shots = shots_total * (chain + 1) / M - first_ray;
+        const double per_crossing = ps.box_area() / (2.0 * double(lines));  // E * S / (2N)
+        std::vector<float> exit(3 * P), rho(3 * P);
         for (std::size_t p = 0; p < P; ++p)
-            for (int c = 0; c < 3; ++c)
-                sol.radiosity[(std::size_t(frame_offset + f) * P + p) * 3 + std::size_t(c)] =
-                    ps.emission[p][c] + counters.accumulated(p, f, c) / ps.area[p];
+            for (int c = 0; c < 3; ++c) {
+                // emitters shot first carry no exit power on the global lines
+                exit[3 * p + std::size_t(c)] =
+                    shot_emitters[p] ? 0.0f : static_cast<float>(double(ps.emission[p][c]) * per_crossing);
+                rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
+            }
+        MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
+        sol.counter_bytes = std::max(sol.counter_bytes, counters.bytes());
+        if (shots > 0) {
+            auto shot_progress = [&](std::uint64_t done) {
+                if (opt.progress)
+                    opt.progress(double(work_before + work_done + done) / double(work_total));
+            };
+            FirstShotCounts fs = first_shot(ps, batcher, opt.seed, first_ray, shots, lines,
+                                            shot_emitters, counters, opt.batch, sol.times,
+                                            shot_progress);
+            if (pass == 0) sol.counts.first_shot_rays += fs.rays;
+            work_done += shots;
+        }
+        for (std::uint64_t first = first_line; first < first_line + lines; first += opt.batch) {
+            const auto n = static_cast<std::uint32_t>(
+                std::min<std::uint64_t>(opt.batch, first_line + lines - first));
+            batcher.run(first, n, bh, sol.times);
+            auto t0 = std::chrono::steady_clock::now();
+            static_sends.clear();
+            send_offsets.assign(n + 1, 0);
+            for (std::uint32_t i = 0; i < n; ++i) {
+                append_sends(bh.static_hits.data() + bh.static_offsets[i],
+                             bh.static_offsets[i + 1] - bh.static_offsets[i], roles, static_sends);
+                send_offsets[i + 1] = static_cast<std::uint32_t>(static_sends.size());
+                for (std::size_t k = send_offsets[i]; k < static_sends.size(); ++k)
+                    sol.counts.lost_sends += static_sends[k].to == kNoReceiver;
+                if (bh.dynamic_offsets[i + 1] > bh.dynamic_offsets[i]) ++sol.counts.motion_volume_lines;
+            }
+            sol.times.merge += seconds_since(t0);
+            sol.counts.static_hits += bh.static_hits.size();
+            sol.counts.dynamic_hits += bh.dynamic_hits.size();
+            sol.counts.overflow_lines += bh.overflow_lines;
+
+            auto t1 = std::chrono::steady_clock::now();
+            std::vector<std::uint64_t> sends(std::size_t(threads), 0);
+            if (threads == 1) {
+                transfer_batch(bh, send_offsets, static_sends, roles, counters, 0, n_frames, &sends[0]);
+            } else {
+                std::vector<std::thread> pool;
+                for (int t = 0; t < threads; ++t) {
+                    int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
+                    pool.emplace_back(transfer_batch, std::cref(bh), std::cref(send_offsets),
+                                      std::cref(static_sends), std::cref(roles), std::ref(counters),
+                                      fa, fb, &sends[std::size_t(t)]);
+                }
+                for (auto& th : pool) th.join();
+            }
+            for (auto sd : sends) sol.counts.sends += sd;
+            sol.times.transfer += seconds_since(t1);
+            work_done += n;
+            if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
+        }
+        for (int f = 0; f < n_frames; ++f)
+            for (std::size_t p = 0; p < P; ++p)
+                for (int c = 0; c < 3; ++c) {
+                    const double b = double(ps.emission[p][c]) +
+                                     double(counters.accumulated(p, f, c)) / double(ps.area[p]);
+                    const std::size_t i = (std::size_t(frame_offset + f) * P + p) * 3 + std::size_t(c);
+                    sum[i] += b;
+                    sumsq[i] += b * b;
+                }
+    }
+    sol.counts.lines += N;
 }
 
 }  // namespace
@@ -163,6 +180,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
 Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     if (opt.lines == 0) throw UsageError("--lines must be at least 1");
     if (opt.batch == 0) throw UsageError("the batch size must be at least 1");
+    if (opt.error_batches < 1 || opt.error_batches > 1024)
+        throw UsageError("--error-batches must be from 1 to 1024");
     if (!(opt.first_shot >= 0.0) || opt.first_shot > 100.0)
         throw UsageError("--first-shot must be a fraction of --lines from 0 to 100");
     Solution sol;
@@ -171,12 +190,25 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     sol.lines = opt.lines;
     sol.seed = opt.seed;
     const int k = ps.frames.count();
-    sol.radiosity.assign(std::size_t(k) * sol.patches * 3, 0.0f);
+    const std::size_t n = std::size_t(k) * sol.patches * 3;
+    std::vector<double> sum(n, 0.0), sumsq(n, 0.0);
     if (opt.independent) {
-        for (int f = 0; f < k; ++f)
-            solve_pass(cl, ps, opt, f, 1, sol, f, k);
+        for (int f = 0; f < k; ++f) solve_pass(cl, ps, opt, f, 1, sol, f, k, sum, sumsq);
     } else {
-        solve_pass(cl, ps, opt, 0, k, sol, 0, 1);
+        solve_pass(cl, ps, opt, 0, k, sol, 0, 1, sum, sumsq);
+    }
+    // the mean of the chains, and its standard error from their spread
+    const double M = double(std::min<std::uint64_t>(opt.error_batches, opt.lines));
+    sol.error_batches = static_cast<int>(M);
+    sol.radiosity.resize(n);
+    if (M > 1) sol.standard_error.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double mean = sum[i] / M;
+        sol.radiosity[i] = static_cast<float>(mean);
+        if (M > 1) {
+            const double var = std::max(0.0, (sumsq[i] - M * mean * mean) / (M - 1.0));
+            sol.standard_error[i] = static_cast<float>(std::sqrt(var / M));
+        }
     }
     return sol;
 }

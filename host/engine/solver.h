@@ -22,6 +22,9 @@ struct SolveOptions {
     // global lines only). 1 was the best error at equal time on the test-1 room
     // (docs/benchmarks.md).
     double first_shot = 1.0;
+    // the lines (and first-shot rays) are split into this many independent chains; the answer is
+    // their mean and its standard error comes from their spread (1: one chain, no error estimate)
+    int error_batches = 8;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
 };
@@ -42,6 +45,8 @@ struct Solution {
     std::size_t patches = 0;
     std::uint64_t lines = 0, seed = 0;
     std::vector<float> radiosity;  // [frame][patch][rgb], exitance B (W/m^2), emission included
+    std::vector<float> standard_error;  // same layout; empty with one chain
+    int error_batches = 1;
     StageTimes times;
     SolveCounts counts;
     std::size_t counter_bytes = 0;

@@ -215,6 +215,14 @@ void write_radani(const Radani& in, const std::string& path) {
     rad.put_floats(r.radiosity.data(), r.radiosity.size());
     chunk(file, "RADI", rad);
 
+    if (!r.standard_error.empty()) {
+        Out serr;
+        serr.put(r.error_batches);
+        serr.put(static_cast<std::uint64_t>(r.standard_error.size()));
+        serr.put_floats(r.standard_error.data(), r.standard_error.size());
+        chunk(file, "SERR", serr);
+    }
+
     Out end;
     end.put(fnv1a(file.bytes.data(), file.bytes.size()));
     chunk(file, "END!", end);
@@ -349,6 +357,12 @@ Radani read_radani(const std::string& path) {
             r.corner_vertex.resize(static_cast<std::size_t>(nc));
             for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
             have_vidx = true;
+        } else if (t == "SERR") {
+            r.error_batches = rd.get<std::uint32_t>();
+            auto n = rd.get<std::uint64_t>();
+            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (standard error)");
+            r.standard_error.resize(static_cast<std::size_t>(n));
+            rd.get_floats(r.standard_error.data(), r.standard_error.size());
         } else if (t == "RADI") {
             auto n = rd.get<std::uint64_t>();
             if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
@@ -374,6 +388,8 @@ Radani read_radani(const std::string& path) {
     for (const auto& p : r.patches)
         if (p.group >= std::int32_t(r.group_nodes.size()) || p.n_corners < 3 || p.n_corners > 4)
             throw InputError(path + ": corrupt .radani file (patch record)");
+    if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
+        throw InputError(path + ": corrupt .radani file (standard error size)");
     if (!have_vidx) index_patch_vertices(r);
     if (r.corner_vertex.size() != 4 * r.patches.size())
         throw InputError(path + ": corrupt .radani file (corner vertex count)");

@@ -54,6 +54,8 @@ struct Radani {
     std::vector<std::int32_t> group_nodes;
     std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
     std::vector<float> radiosity;                   // [frame][patch][rgb]
+    std::vector<float> standard_error;              // same layout; empty when not estimated
+    std::uint32_t error_batches = 1;                // independent chains behind the estimate
     std::vector<RadaniCamera> cameras;              // in node order
     // shared vertices for smooth shading: the distinct corner positions of each mesh node (in
     // the patch's space), and the vertex of every patch corner (4 per patch, kNoVertex unused)

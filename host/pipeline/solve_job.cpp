@@ -58,6 +58,8 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         r.group_forward.push_back(std::move(fw));
     }
     r.radiosity = sol.radiosity;
+    r.standard_error = sol.standard_error;
+    r.error_batches = static_cast<std::uint32_t>(sol.error_batches);
     index_patch_vertices(r);
     // cameras: every node carrying one, with its world transform at every frame
     std::vector<std::vector<glm::mat4>> world;

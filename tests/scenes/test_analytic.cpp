@@ -184,3 +184,28 @@ TEST(Analytic, MovingEmitter) {
         EXPECT_NEAR(got / exact, 1.0, 4 * sigma) << "frame " << f;
     }
 }
+
+// The standard error from independent chains agrees with the one derived from the ray count
+// (8 chains: the estimate itself scatters by about 1 / sqrt(2 * 7) = 27%, so a factor of two).
+TEST(Analytic, StandardErrorFromChainsIsCalibrated) {
+    PatchScene ps = prepared(parallel_squares(1.0f, 0.5f, 1.0f), "a_stderr.gltf", 0.25f);
+    Solution sol = run(ps, 1000000);
+    ASSERT_EQ(sol.error_batches, 8);
+    ASSERT_EQ(sol.standard_error.size(), sol.radiosity.size());
+    const double F = parallel_view_factor(1, 1, 1);
+    const double exact = 0.5 * kPi * F;
+    double area = 0, var = 0;
+    for (const auto& m : ps.meshes)
+        if (m.name == "receiver")
+            for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
+                const double a = ps.area[p], e = sol.standard_error[3 * p];
+                area += a;
+                var += a * a * e * e;
+            }
+    const double reported = std::sqrt(var) / area / exact;  // relative, mesh mean
+    const double derived = first_shot_sigma(sol, F);
+    std::printf("standard error of the receiver: reported %.3f%%, derived %.3f%%\n", 100 * reported,
+                100 * derived);
+    EXPECT_GT(reported, 0.4 * derived);
+    EXPECT_LT(reported, 1.8 * derived);
+}
