@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     int threads = 0;
     double first_shot = SolveOptions{}.first_shot;
     int error_batches = SolveOptions{}.error_batches;
+    std::string group_text;
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
         cmd->add_option("--seed", seed, "random seed");
@@ -69,6 +70,9 @@ int main(int argc, char** argv) {
                         "threads for the transfer, the renderer and PoCL's CPU device (0 = all)");
         cmd->add_option("--first-shot", first_shot,
                         "rays shot from static emitters first, as a fraction of --lines (0 = none)");
+        cmd->add_option("--group", group_text,
+                        "solve the frames in groups of K frames (or auto: the knee of the cost "
+                        "per frame), each with the same lines");
         cmd->add_option("--error-batches", error_batches,
                         "independent chains of lines whose spread gives each patch's standard "
                         "error (1 = one chain, no estimate)");
@@ -166,6 +170,13 @@ int main(int argc, char** argv) {
             if (threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
             job.solve.first_shot = first_shot;
             job.solve.error_batches = error_batches;
+            if (group_text == "auto") {
+                job.group_auto = true;
+            } else if (!group_text.empty()) {
+                const std::uint64_t g = parse_count(group_text, "--group");
+                if (g > 1000000) throw UsageError("--group '" + group_text + "' is too large");
+                job.solve.group = static_cast<int>(g);
+            }
             if (!frames_text.empty()) {
                 auto r = parse_frame_range(frames_text, "--frames");
                 job.first_frame = r.first;

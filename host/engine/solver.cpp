@@ -192,10 +192,12 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     const int k = ps.frames.count();
     const std::size_t n = std::size_t(k) * sol.patches * 3;
     std::vector<double> sum(n, 0.0), sumsq(n, 0.0);
-    if (opt.independent) {
-        for (int f = 0; f < k; ++f) solve_pass(cl, ps, opt, f, 1, sol, f, k, sum, sumsq);
-    } else {
-        solve_pass(cl, ps, opt, 0, k, sol, 0, 1, sum, sumsq);
+    if (opt.group < 0) throw UsageError("--group must be positive");
+    const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
+    const int passes = (k + group - 1) / group;
+    for (int g = 0; g < passes; ++g) {
+        const int first = g * group;
+        solve_pass(cl, ps, opt, first, std::min(group, k - first), sol, g, passes, sum, sumsq);
     }
     // the mean of the chains, and its standard error from their spread
     const double M = double(std::min<std::uint64_t>(opt.error_batches, opt.lines));
@@ -211,6 +213,39 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
         }
     }
     return sol;
+}
+
+int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
+    const int k = ps.frames.count();
+    SolveOptions quick = opt;
+    quick.lines = std::max<std::uint64_t>(2000, std::min<std::uint64_t>(20000, opt.lines / 20));
+    quick.error_batches = 1;
+    quick.group = 0;
+    quick.independent = false;
+    quick.progress = nullptr;
+    std::vector<std::pair<int, double>> per_frame;
+    {  // warm-up: kernel builds and first launches are not part of any group's cost
+        PatchScene one = ps;
+        solve(cl, one, quick);
+    }
+    for (int g = 1;; g *= 2) {
+        const int n = std::min(g, k);
+        PatchScene part = ps;
+        part.frames.last = part.frames.first + n - 1;
+        for (auto& mg : part.groups) {  // the group's per-frame tables, first n frames
+            mg.forward.resize(std::size_t(n));
+            mg.inverse.resize(std::size_t(n));
+            mg.frame_boxes.resize(std::size_t(n) * 6);
+        }
+        auto t0 = std::chrono::steady_clock::now();
+        solve(cl, part, quick);
+        per_frame.emplace_back(n, seconds_since(t0) / n);
+        if (n == k) break;
+    }
+    const double floor = per_frame.back().second;
+    for (const auto& [n, t] : per_frame)
+        if (t <= 1.15 * floor) return n;
+    return k;
 }
 
 }  // namespace mflm

@@ -25,6 +25,10 @@ struct SolveOptions {
     // the lines (and first-shot rays) are split into this many independent chains; the answer is
     // their mean and its standard error comes from their spread (1: one chain, no error estimate)
     int error_batches = 8;
+    // frames solved together: 0 = all of them in one pass; K = groups of K frames solved in turn,
+    // each with the same lines (so a group's frames equal the ungrouped solve's exactly).
+    // --independent is group = 1.
+    int group = 0;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
 };
@@ -56,5 +60,10 @@ struct Solution {
 };
 
 Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);
+
+// The knee k_c of the cost per frame (paper, "Implementation and usability"): quick solves with
+// few lines over 1, 2, 4, ... frames; the smallest group whose time per frame is within 15% of the
+// largest group's. At most ps.frames.count().
+int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);
 
 }  // namespace mflm

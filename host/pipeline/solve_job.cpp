@@ -105,6 +105,13 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.seconds_prepare =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     SolveOptions opt = job.solve;
+    if (job.group_auto && !opt.independent) {
+        opt.group = estimate_group_knee(cl, ps, opt);
+        if (!job.quiet)
+            std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
+                         opt.group);
+    }
+    res.group = opt.independent ? 1 : opt.group;
     Progress progress(job.solve.independent ? "solve (independent)" : "solve");
     if (!job.quiet) opt.progress = [&](double f) { progress.update(f); };
     res.solution = solve(cl, ps, opt);

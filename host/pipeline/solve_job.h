@@ -17,6 +17,7 @@ struct SolveJob {
     float patch_size = 0.0f;      // 0: default from the scene size
     std::string device;
     bool quiet = false;           // no progress or notes on stderr
+    bool group_auto = false;      // estimate the knee and solve in groups of that many frames
     SolveOptions solve;
 };
 
@@ -26,6 +27,7 @@ struct SolveJobResult {
     double seconds_total = 0.0;
     double seconds_prepare = 0.0;
     std::string device_name;
+    int group = 0;  // frames solved together per pass (0: all)
 };
 
 // Frames of a scene from optional bounds: defaults are the scene's own range; throws UsageError

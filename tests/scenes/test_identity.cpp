@@ -57,3 +57,18 @@ TEST(Identity, SeedsGiveDifferentButConsistentAnswers) {
     double ra = mesh_radiosity(ps, a, "receiver", 0), rb = mesh_radiosity(ps, b, "receiver", 0);
     EXPECT_NEAR(ra / rb, 1.0, 0.05);
 }
+
+// Groups of frames solved in turn with the same lines equal the one-pass solve exactly: lighting
+// cannot jump at a group boundary.
+TEST(Identity, GroupsEqualTheOnePassSolve) {
+    PatchScene ps = prepared(sliding_plate(10), "i_groups.gltf", 0.25f);
+    SolveOptions o;
+    o.lines = 40000;
+    Solution whole = solve(test_cl(), ps, o);
+    o.group = 3;  // groups 0-2, 3-5, 6-8, 9
+    Solution grouped = solve(test_cl(), ps, o);
+    EXPECT_LE(max_rel_diff(whole, grouped), 1e-5);
+    const int knee = estimate_group_knee(test_cl(), ps, o);
+    EXPECT_GE(knee, 1);
+    EXPECT_LE(knee, ps.frames.count());
+}
