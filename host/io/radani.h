@@ -63,6 +63,15 @@ struct Radani {
     std::vector<std::uint32_t> corner_vertex;
 
     int frame_count() const { return last_frame - first_frame + 1; }
+
+    // Point p of motion group g's own space in world space at frame index f.
+    glm::vec3 place(int g, int f, glm::vec3 p) const {
+        const float* m = &group_forward[std::size_t(g)][std::size_t(f) * 12];
+        glm::vec3 q;
+        for (int row = 0; row < 3; ++row)
+            q[row] = m[4 * row] * p.x + m[4 * row + 1] * p.y + m[4 * row + 2] * p.z + m[4 * row + 3];
+        return q;
+    }
 };
 
 // Fills r.vertices and r.corner_vertex: corners of one mesh node at bit-identical positions share

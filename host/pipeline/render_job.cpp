@@ -87,14 +87,7 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
                     const RadaniPatch& pp = r.patches[p];
                     glm::vec3 w[4];
                     for (std::uint32_t c = 0; c < pp.n_corners; ++c) {
-                        w[c] = pp.corners[c];
-                        if (pp.group >= 0) {
-                            const float* m = &r.group_forward[std::size_t(pp.group)][std::size_t(f) * 12];
-                            const glm::vec3 q = pp.corners[c];
-                            for (int row = 0; row < 3; ++row)
-                                w[c][row] = m[4 * row] * q.x + m[4 * row + 1] * q.y +
-                                            m[4 * row + 2] * q.z + m[4 * row + 3];
-                        }
+                        w[c] = pp.group >= 0 ? r.place(pp.group, f, pp.corners[c]) : pp.corners[c];
                     }
                     glm::vec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
                     if (pp.n_corners == 4) n += glm::cross(w[2] - w[0], w[3] - w[0]);

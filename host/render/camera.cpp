@@ -78,13 +78,8 @@ FrameCamera frame_camera(const Radani& r, int camera, int f) {
                 hi = glm::max(hi, p.corners[c]);
                 continue;
             }
-            const auto& fw = r.group_forward[std::size_t(p.group)];
             for (int g = 0; g < k; ++g) {
-                const float* m = &fw[std::size_t(g) * 12];
-                glm::vec3 q;
-                for (int row = 0; row < 3; ++row)
-                    q[row] = m[4 * row] * p.corners[c].x + m[4 * row + 1] * p.corners[c].y +
-                             m[4 * row + 2] * p.corners[c].z + m[4 * row + 3];
+                const glm::vec3 q = r.place(p.group, g, p.corners[c]);
                 lo = glm::min(lo, q);
                 hi = glm::max(hi, q);
             }

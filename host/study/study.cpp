@@ -259,29 +259,37 @@ StudyResult run_study(const StudyOptions& opt) {
                                  {0.6f, 0.3f, 0.7f}, {0.9f, 0.6f, 0.1f}, {0.3f, 0.3f, 0.3f}};
     const int kmax = *std::max_element(opt.frames_together.begin(), opt.frames_together.end());
     const int kmin = *std::min_element(opt.frames_together.begin(), opt.frames_together.end());
+    // error of the fewest and the most frames solved together, for every line count, against x
+    auto error_series = [&](Plot& p, auto x_of, auto name_of) {
+        int ci = 0;
+        for (int k : {kmin, kmax}) {
+            PlotSeries s;
+            for (auto l : opt.lines) {
+                s.x.push_back(x_of(k, l));
+                s.y.push_back(rms_of(k, l));
+            }
+            s.name = name_of(k, s);
+            std::copy(palette[ci], palette[ci] + 3, s.rgb);
+            ++ci;
+            p.series.push_back(s);
+            if (kmin == kmax) break;
+        }
+    };
     {
         Plot p;
         p.title = scene.name + ": error against lines";
         p.x_label = "lines";
         p.y_label = "relative RMS error";
         p.log_x = p.log_y = true;
-        int ci = 0;
-        for (int k : {kmin, kmax}) {
-            PlotSeries s;
-            for (auto l : opt.lines) {
-                s.x.push_back(double(l));
-                s.y.push_back(rms_of(k, l));
-            }
-            const double slope = log_log_slope(s.x, s.y);
-            if (k == kmax) result.slope = slope;
-            char name[64];
-            std::snprintf(name, sizeof name, "%d frame%s, slope %.2f", k, k == 1 ? "" : "s", slope);
-            s.name = name;
-            std::copy(palette[ci], palette[ci] + 3, s.rgb);
-            ++ci;
-            p.series.push_back(s);
-            if (kmin == kmax) break;
-        }
+        error_series(
+            p, [](int, std::uint64_t l) { return double(l); },
+            [&](int k, const PlotSeries& s) {
+                const double slope = log_log_slope(s.x, s.y);
+                if (k == kmax) result.slope = slope;
+                char name[64];
+                std::snprintf(name, sizeof name, "%d frame%s, slope %.2f", k, k == 1 ? "" : "s", slope);
+                return std::string(name);
+            });
         write_plot_png(p, (fs::path(opt.output_dir) / "error_vs_lines.png").string());
     }
     {
@@ -310,19 +318,11 @@ StudyResult run_study(const StudyOptions& opt) {
         p.x_label = "seconds per frame";
         p.y_label = "relative RMS error";
         p.log_x = p.log_y = true;
-        int ci = 0;
-        for (int k : {kmin, kmax}) {
-            PlotSeries s;
-            for (auto l : opt.lines) {
-                s.x.push_back(mean_of(k, l, &StudyRow::per_frame));
-                s.y.push_back(rms_of(k, l));
-            }
-            s.name = k == 1 ? std::string("independent") : std::to_string(k) + " frames together";
-            std::copy(palette[ci], palette[ci] + 3, s.rgb);
-            ++ci;
-            p.series.push_back(s);
-            if (kmin == kmax) break;
-        }
+        error_series(
+            p, [&](int k, std::uint64_t l) { return mean_of(k, l, &StudyRow::per_frame); },
+            [](int k, const PlotSeries&) {
+                return k == 1 ? std::string("independent") : std::to_string(k) + " frames together";
+            });
         write_plot_png(p, (fs::path(opt.output_dir) / "error_vs_time.png").string());
     }
     return result;
