@@ -16,6 +16,7 @@ using OMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 struct Polygon {
     std::array<glm::vec3, 4> c;
     int n;
+    std::array<glm::vec2, 4> uv{};
 };
 
 glm::vec3 to_glm(const OMesh::Point& p) { return glm::vec3(p[0], p[1], p[2]); }
@@ -44,11 +45,22 @@ void grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<Pat
         float u = float(i) / float(n), v = float(j) / float(n);
         return a * (1.0f - u - v) + b * u + c * v;
     };
+    auto T = [&](int i, int j) {
+        float u = float(i) / float(n), v = float(j) / float(n);
+        return t.uv[0] * (1.0f - u - v) + t.uv[1] * u + t.uv[2] * v;
+    };
+    auto tri = [&](int i0, int j0, int i1, int j1, int i2, int j2) {
+        PatchPolygon pp;
+        pp.corners = {P(i0, j0), P(i1, j1), P(i2, j2), glm::vec3(0)};
+        pp.uv = {T(i0, j0), T(i1, j1), T(i2, j2), glm::vec2(0)};
+        pp.n_corners = 3;
+        pp.source_polygon = src;
+        out.push_back(pp);
+    };
     for (int j = 0; j < n; ++j)
         for (int i = 0; i + j < n; ++i) {
-            out.push_back({{P(i, j), P(i + 1, j), P(i, j + 1), glm::vec3(0)}, 3, src});
-            if (i + j + 1 < n)
-                out.push_back({{P(i + 1, j), P(i + 1, j + 1), P(i, j + 1), glm::vec3(0)}, 3, src});
+            tri(i, j, i + 1, j, i, j + 1);
+            if (i + j + 1 < n) tri(i + 1, j, i + 1, j + 1, i, j + 1);
         }
 }
 
@@ -69,9 +81,19 @@ void grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPo
             P[static_cast<std::size_t>(j * (nu + 1) + i)] = p;
         }
     auto at = [&](int i, int j) { return P[static_cast<std::size_t>(j * (nu + 1) + i)]; };
+    auto T = [&](int i, int j) {
+        float u = float(i) / float(nu), v = float(j) / float(nv);
+        return (q.uv[0] * (1.0f - u) + q.uv[1] * u) * (1.0f - v) + (q.uv[3] * (1.0f - u) + q.uv[2] * u) * v;
+    };
     for (int j = 0; j < nv; ++j)
-        for (int i = 0; i < nu; ++i)
-            out.push_back({{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, 4, src});
+        for (int i = 0; i < nu; ++i) {
+            PatchPolygon pp;
+            pp.corners = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+            pp.uv = {T(i, j), T(i + 1, j), T(i + 1, j + 1), T(i, j + 1)};
+            pp.n_corners = 4;
+            pp.source_polygon = src;
+            out.push_back(pp);
+        }
 }
 
 }  // namespace
@@ -91,7 +113,8 @@ glm::vec3 patch_normal(const PatchPolygon& p) {
 
 std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positions,
                                             const std::vector<std::uint32_t>& indices,
-                                            float patch_size, MeshingStats* stats) {
+                                            float patch_size, MeshingStats* stats,
+                                            const std::vector<glm::vec2>& uvs) {
     // non-manifold input is expected (touching boxes, exporter seams): such triangles are kept
     // as loose polygons, so OpenMesh's complaints about them are not for the user
     omerr().disable();
@@ -102,12 +125,18 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
     // position would glue touching objects into non-manifold fans
     OMesh mesh;
     std::vector<OMesh::VertexHandle> handle(positions.size());
+    std::vector<std::uint32_t> file_index;  // OpenMesh vertex -> the file's vertex
     auto vertex = [&](std::uint32_t i) -> OMesh::VertexHandle {
         if (!handle[i].is_valid()) {
             const glm::vec3& p = positions[i];
             handle[i] = mesh.add_vertex(OMesh::Point(p.x, p.y, p.z));
+            file_index.push_back(i);
         }
         return handle[i];
+    };
+    const bool have_uv = uvs.size() == positions.size();
+    auto uv_of = [&](OMesh::VertexHandle vh) {
+        return have_uv ? uvs[file_index[std::size_t(vh.idx())]] : glm::vec2(0.0f);
     };
     std::vector<Polygon> loose;  // triangles OpenMesh could not add (non-manifold)
     st.input_triangles += indices.size() / 3;
@@ -127,7 +156,11 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
         }
         auto va = vertex(indices[k]), vb = vertex(indices[k + 1]), vc = vertex(indices[k + 2]);
         auto fh = mesh.add_face(va, vb, vc);
-        if (!fh.is_valid()) loose.push_back({{a, b, c, glm::vec3(0)}, 3});
+        if (!fh.is_valid()) {
+            Polygon lp{{a, b, c, glm::vec3(0)}, 3};
+            if (have_uv) lp.uv = {uvs[indices[k]], uvs[indices[k + 1]], uvs[indices[k + 2]], glm::vec2(0)};
+            loose.push_back(lp);
+        }
     }
 
     std::vector<Polygon> polys;
@@ -136,22 +169,28 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
         if (used[static_cast<std::size_t>(fh.idx())]) continue;
         used[static_cast<std::size_t>(fh.idx())] = 1;
         std::array<glm::vec3, 3> tri;
+        std::array<glm::vec2, 3> tri_uv;
         int k = 0;
-        for (auto vh : mesh.fv_range(fh)) tri[static_cast<std::size_t>(k++)] = to_glm(mesh.point(vh));
+        for (auto vh : mesh.fv_range(fh)) {
+            tri_uv[static_cast<std::size_t>(k)] = uv_of(vh);
+            tri[static_cast<std::size_t>(k++)] = to_glm(mesh.point(vh));
+        }
         glm::vec3 n = glm::normalize(glm::cross(tri[1] - tri[0], tri[2] - tri[0]));
         // the best partner: across the longest shared edge, coplanar, forming a convex quad
         float best_len = -1.0f;
         std::array<glm::vec3, 4> best_quad{};
+        std::array<glm::vec2, 4> best_uv{};
         int best_face = -1;
         for (auto heh : mesh.fh_range(fh)) {
             auto opp = mesh.opposite_halfedge_handle(heh);
             if (mesh.is_boundary(opp)) continue;
             auto gh = mesh.face_handle(opp);
             if (used[static_cast<std::size_t>(gh.idx())]) continue;
-            glm::vec3 u = to_glm(mesh.point(mesh.from_vertex_handle(heh)));
-            glm::vec3 v = to_glm(mesh.point(mesh.to_vertex_handle(heh)));
-            glm::vec3 w = to_glm(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(heh))));
-            glm::vec3 x = to_glm(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(opp))));
+            const auto hu = mesh.from_vertex_handle(heh), hv = mesh.to_vertex_handle(heh);
+            const auto hw = mesh.to_vertex_handle(mesh.next_halfedge_handle(heh));
+            const auto hx = mesh.to_vertex_handle(mesh.next_halfedge_handle(opp));
+            glm::vec3 u = to_glm(mesh.point(hu)), v = to_glm(mesh.point(hv));
+            glm::vec3 w = to_glm(mesh.point(hw)), x = to_glm(mesh.point(hx));
             glm::vec3 m = glm::cross(u - v, x - v);  // normal of the partner (v, u, x)
             float ml = glm::length(m);
             if (!(ml > 0.0f) || glm::dot(m / ml, n) < 0.99999f) continue;
@@ -160,18 +199,25 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
             if (std::fabs(glm::dot(x - u, n)) > 1e-5f * len) continue;
             std::array<glm::vec3, 4> q{u, x, v, w};
             if (!convex_planar_quad(q, n)) continue;
+            // textured: the quad's bilinear map must equal the two triangles' maps, i.e. the
+            // texture coordinates must be affine over the quad (a parallelogram in uv as in space)
+            const glm::vec2 tu = uv_of(hu), tv = uv_of(hv), tw = uv_of(hw), tx = uv_of(hx);
+            if (have_uv && glm::length((tu + tv) - (tw + tx)) > 1e-5f * (1.0f + glm::length(tu - tv))) continue;
+            if (have_uv && glm::length((u + v) - (w + x)) > 1e-5f * glm::length(u - v)) continue;
             if (len > best_len) {
                 best_len = len;
                 best_quad = q;
+                best_uv = {tu, tx, tv, tw};
                 best_face = gh.idx();
             }
         }
         if (best_face >= 0) {
             used[static_cast<std::size_t>(best_face)] = 1;
-            polys.push_back({best_quad, 4});
+            polys.push_back({best_quad, 4, best_uv});
             ++st.quads;
         } else {
-            polys.push_back({{tri[0], tri[1], tri[2], glm::vec3(0)}, 3});
+            polys.push_back({{tri[0], tri[1], tri[2], glm::vec3(0)}, 3,
+                             {tri_uv[0], tri_uv[1], tri_uv[2], glm::vec2(0)}});
         }
     }
     polys.insert(polys.end(), loose.begin(), loose.end());

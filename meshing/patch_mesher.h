@@ -12,6 +12,7 @@ namespace mflm {
 // One patch: a planar triangle or convex quad, counter-clockwise seen from its front.
 struct PatchPolygon {
     std::array<glm::vec3, 4> corners;
+    std::array<glm::vec2, 4> uv{};  // texture coordinates of the corners (when given)
     int n_corners = 3;
     std::uint32_t source_polygon = 0;  // which merged input polygon it came from
 };
@@ -25,9 +26,11 @@ struct MeshingStats {
 
 // Meshes one triangle list (positions in any space; three indices per triangle). Every polygon
 // is cut so that no patch edge is longer than `patch_size`.
+// `uvs` (one per position, or empty) are interpolated to the patch corners like the positions.
 std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positions,
                                             const std::vector<std::uint32_t>& indices,
-                                            float patch_size, MeshingStats* stats = nullptr);
+                                            float patch_size, MeshingStats* stats = nullptr,
+                                            const std::vector<glm::vec2>& uvs = {});
 
 // Area and unit normal (from the counter-clockwise winding) of a patch.
 float patch_area(const PatchPolygon& p);

@@ -55,6 +55,30 @@ bool same_matrix(const glm::mat4& a, const glm::mat4& b, float scale) {
     return true;
 }
 
+// The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a
+// quad, barycentric over a triangle).
+glm::vec3 texture_average(const Texture& tex, const PatchPolygon& poly) {
+    constexpr int n = 4;
+    glm::vec3 sum(0.0f);
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            float a = (float(i) + 0.5f) / n, b = (float(j) + 0.5f) / n;
+            glm::vec2 uv;
+            if (poly.n_corners == 4) {
+                uv = (poly.uv[0] * (1.0f - a) + poly.uv[1] * a) * (1.0f - b) +
+                     (poly.uv[3] * (1.0f - a) + poly.uv[2] * a) * b;
+            } else {
+                if (a + b > 1.0f) {  // fold the square onto the triangle
+                    a = 1.0f - a;
+                    b = 1.0f - b;
+                }
+                uv = poly.uv[0] * (1.0f - a - b) + poly.uv[1] * a + poly.uv[2] * b;
+            }
+            sum += tex.sample(uv.x, uv.y);
+        }
+    return glm::clamp(sum / float(n * n), glm::vec3(0.0f), glm::vec3(1.0f));
+}
+
 }  // namespace
 
 FrameRange default_frames(const Scene& scene, float fps) {
@@ -122,7 +146,11 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         mp.group = group;
         for (const auto& prim : scene.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
             const Material& mat = scene.material(prim.material);
-            auto polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing);
+            const Texture* texture = mat.base_color_texture >= 0 && !prim.texcoords.empty()
+                                         ? &scene.textures[std::size_t(mat.base_color_texture)]
+                                         : nullptr;
+            auto polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
+                                           texture ? prim.texcoords : std::vector<glm::vec2>{});
             if (!moves)
                 for (auto& poly : polys) {
                     for (int c = 0; c < poly.n_corners; ++c)
@@ -143,7 +171,8 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                     const auto pid = static_cast<std::uint32_t>(ps.area.size());
                     ps.area.push_back(patch_area(poly));
                     ps.normal.push_back(patch_normal(poly));
-                    ps.reflectance.push_back(mat.reflectance);
+                    ps.reflectance.push_back(texture ? mat.reflectance * texture_average(*texture, poly)
+                                                     : mat.reflectance);
                     ps.emission.push_back(mat.emission);
                     ps.group.push_back(group);
                     ps.polygon.push_back(poly);

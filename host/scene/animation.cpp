@@ -2,6 +2,7 @@
 // node hierarchy into world transforms at a time t.
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -93,6 +94,36 @@ std::vector<glm::mat4> Scene::world_matrices(float t) const {
         for (int c : node.children) stack.push_back(c);
     }
     return world;
+}
+
+glm::vec3 Texture::sample(float u, float v) const {
+    if (width <= 0 || height <= 0) return glm::vec3(1.0f);
+    auto wrap = [](float x, int n, Wrap w) {
+        // texel coordinate of x in [0, n), with the sampler's wrap mode
+        float t = x * float(n) - 0.5f;
+        int i0 = int(std::floor(t));
+        float frac = t - float(i0);
+        auto fix = [&](int i) {
+            switch (w) {
+                case Wrap::Clamp: return std::min(std::max(i, 0), n - 1);
+                case Wrap::Mirror: {
+                    int period = 2 * n, m = ((i % period) + period) % period;
+                    return m < n ? m : period - 1 - m;
+                }
+                case Wrap::Repeat: break;
+            }
+            return ((i % n) + n) % n;
+        };
+        return std::make_tuple(fix(i0), fix(i0 + 1), frac);
+    };
+    auto [x0, x1, fx] = wrap(u, width, wrap_s);
+    auto [y0, y1, fy] = wrap(v, height, wrap_t);
+    auto at = [&](int x, int y) {
+        const float* p = &rgb[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3];
+        return glm::vec3(p[0], p[1], p[2]);
+    };
+    return (at(x0, y0) * (1.0f - fx) + at(x1, y0) * fx) * (1.0f - fy) +
+           (at(x0, y1) * (1.0f - fx) + at(x1, y1) * fx) * fy;
 }
 
 const Material& Scene::material(int index) const {

@@ -173,6 +173,7 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
 
     for (std::size_t i = 0; i < model.materials.size(); ++i) {
         const auto& gm = model.materials[i];
+        // (textures are checked and decoded below, once the materials are known)
         Material mat;
         mat.name = gm.name.empty() ? "material" + std::to_string(i) : gm.name;
         mat.reflectance = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
@@ -192,10 +193,58 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
         }
         mat.emission = glm::pi<float>() * le * strength;
         mat.double_sided = gm.doubleSided;
-        if (gm.pbrMetallicRoughness.baseColorTexture.index >= 0)
-            warn("material '" + mat.name +
-                 "': baseColorTexture is not used yet; its factor alone is the reflectance");
+        const auto& tex = gm.pbrMetallicRoughness.baseColorTexture;
+        if (tex.index >= 0) {
+            if (tex.index >= int(model.textures.size()))
+                rd.fail("material '" + mat.name + "': texture " + std::to_string(tex.index) +
+                        " does not exist");
+            mat.base_color_texture = tex.index;
+            mat.base_color_texcoord = tex.texCoord;
+            if (tex.extensions.count("KHR_texture_transform"))
+                warn("material '" + mat.name + "': KHR_texture_transform is ignored");
+        }
         scene.materials.push_back(mat);
+    }
+
+    // textures: decoded by tinygltf; baseColor is sRGB-encoded, the reflectance is linear
+    for (std::size_t i = 0; i < model.textures.size(); ++i) {
+        const auto& gt = model.textures[i];
+        Texture t;
+        if (gt.source < 0 || gt.source >= int(model.images.size()))
+            rd.fail("texture " + std::to_string(i) + " has no image");
+        const auto& img = model.images[std::size_t(gt.source)];
+        if (img.width <= 0 || img.height <= 0 || img.image.empty() || img.component < 1)
+            rd.fail("texture " + std::to_string(i) + ": image '" + img.uri + "' could not be read");
+        if (img.bits != 8 && img.bits != 16)
+            rd.fail("texture " + std::to_string(i) + ": images of " + std::to_string(img.bits) +
+                    " bits are not supported");
+        t.width = img.width;
+        t.height = img.height;
+        t.rgb.resize(std::size_t(t.width) * std::size_t(t.height) * 3);
+        const std::size_t bpc = img.bits == 16 ? 2 : 1, comp = std::size_t(img.component);
+        if (img.image.size() < std::size_t(t.width) * std::size_t(t.height) * comp * bpc)
+            rd.fail("texture " + std::to_string(i) + ": the image data is short");
+        auto srgb_to_linear = [](float c) {
+            return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+        };
+        for (std::size_t px = 0; px < std::size_t(t.width) * std::size_t(t.height); ++px)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const std::size_t ch = std::min(c, comp >= 3 ? c : std::size_t(0));
+                const std::size_t at = (px * comp + ch) * bpc;
+                float v = bpc == 2 ? float(img.image[at] | (img.image[at + 1] << 8)) / 65535.0f
+                                   : float(img.image[at]) / 255.0f;
+                t.rgb[px * 3 + c] = srgb_to_linear(v);
+            }
+        if (gt.sampler >= 0 && gt.sampler < int(model.samplers.size())) {
+            auto mode = [](int w) {
+                return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? Wrap::Clamp
+                       : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Wrap::Mirror
+                                                                   : Wrap::Repeat;
+            };
+            t.wrap_s = mode(model.samplers[std::size_t(gt.sampler)].wrapS);
+            t.wrap_t = mode(model.samplers[std::size_t(gt.sampler)].wrapT);
+        }
+        scene.textures.push_back(std::move(t));
     }
 
     for (std::size_t i = 0; i < model.meshes.size(); ++i) {
@@ -221,6 +270,21 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
             prim.positions.resize(pos.size() / 3);
             for (std::size_t v = 0; v < prim.positions.size(); ++v)
                 prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+            if (gp.material >= 0 && scene.materials[std::size_t(gp.material)].base_color_texture >= 0) {
+                const int set = scene.materials[std::size_t(gp.material)].base_color_texcoord;
+                auto uv_it = gp.attributes.find("TEXCOORD_" + std::to_string(set));
+                if (uv_it == gp.attributes.end()) {
+                    warn(what + ": textured material without TEXCOORD_" + std::to_string(set) +
+                         "; the texture is ignored there");
+                } else {
+                    auto uv = rd.floats(uv_it->second, 2, what + " TEXCOORD_" + std::to_string(set));
+                    if (uv.size() / 2 != prim.positions.size())
+                        rd.fail(what + ": TEXCOORD and POSITION counts differ");
+                    prim.texcoords.resize(uv.size() / 2);
+                    for (std::size_t v = 0; v < prim.texcoords.size(); ++v)
+                        prim.texcoords[v] = glm::vec2(uv[2 * v], uv[2 * v + 1]);
+                }
+            }
             std::vector<std::uint32_t> idx;
             if (gp.indices >= 0) {
                 idx = rd.indices(gp.indices, what + " indices");

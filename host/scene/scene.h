@@ -17,11 +17,24 @@ struct Material {
     glm::vec3 reflectance{0.8f};  // diffuse reflectance rho (baseColorFactor rgb)
     glm::vec3 emission{0.0f};     // emitted exitance E = pi * L_e (W/m^2)
     bool double_sided = false;
+    int base_color_texture = -1;  // index into Scene::textures: multiplies the reflectance
+    int base_color_texcoord = 0;  // which TEXCOORD_n it reads
+};
+
+// A decoded texture: linear rgb (the sRGB of baseColor textures undone), rows from the top.
+enum class Wrap { Repeat, Clamp, Mirror };
+struct Texture {
+    int width = 0, height = 0;
+    std::vector<float> rgb;
+    Wrap wrap_s = Wrap::Repeat, wrap_t = Wrap::Repeat;
+    // bilinear sample at texture coordinates (u, v), glTF convention (v down the image)
+    glm::vec3 sample(float u, float v) const;
 };
 
 // One triangle list of a mesh with one material; positions in the mesh's own space.
 struct Primitive {
     std::vector<glm::vec3> positions;
+    std::vector<glm::vec2> texcoords;    // the material's TEXCOORD set, when it has a texture
     std::vector<std::uint32_t> indices;  // three per triangle, counter-clockwise = front
     int material = -1;                   // index into Scene::materials, -1 = the default
 };
@@ -72,6 +85,7 @@ struct Scene {
     std::vector<int> roots;  // nodes of the displayed scene
     std::vector<Mesh> meshes;
     std::vector<Material> materials;
+    std::vector<Texture> textures;
     std::vector<Channel> channels;
     std::vector<PerspectiveCamera> cameras;
 

@@ -99,7 +99,7 @@ void write_gltf(const GScene& scene, const std::string& path) {
     Blob blob;
     json doc;
     doc["asset"] = {{"version", "2.0"}, {"generator", "mflm test_scenes"}};
-    json materials = json::array();
+    json materials = json::array(), textures = json::array(), images = json::array();
     bool uses_strength = false;
     for (const auto& m : scene.materials) {
         json jm = {{"name", m.name},
@@ -108,6 +108,11 @@ void write_gltf(const GScene& scene, const std::string& path) {
                      {"metallicFactor", 0.0}}},
                    {"emissiveFactor", {m.emissive.x, m.emissive.y, m.emissive.z}},
                    {"doubleSided", m.double_sided}};
+        if (!m.texture_uri.empty()) {
+            jm["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", textures.size()}};
+            textures.push_back({{"source", images.size()}, {"sampler", 0}});
+            images.push_back({{"uri", m.texture_uri}});
+        }
         if (m.strength != 1.0f) {
             jm["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = m.strength;
             uses_strength = true;
@@ -116,6 +121,11 @@ void write_gltf(const GScene& scene, const std::string& path) {
     }
     if (uses_strength) doc["extensionsUsed"] = {"KHR_materials_emissive_strength"};
     doc["materials"] = materials;
+    if (!textures.empty()) {
+        doc["textures"] = textures;
+        doc["images"] = images;
+        doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};  // CLAMP_TO_EDGE
+    }
     json meshes = json::array(), nodes = json::array(), channels = json::array(),
          samplers = json::array();
     json roots = json::array();
@@ -129,10 +139,13 @@ void write_gltf(const GScene& scene, const std::string& path) {
         int pa = blob.add(m.positions.data(), m.positions.size() * 12, 5126, m.positions.size(),
                           "VEC3", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}});
         int ia = blob.add(m.indices.data(), m.indices.size() * 4, 5125, m.indices.size(), "SCALAR");
+        json attributes = {{"POSITION", pa}};
+        if (!m.texcoords.empty())
+            attributes["TEXCOORD_0"] = blob.add(m.texcoords.data(), m.texcoords.size() * 8, 5126,
+                                                m.texcoords.size(), "VEC2");
         meshes.push_back({{"name", m.name},
                           {"primitives",
-                           {{{"attributes", {{"POSITION", pa}}}, {"indices", ia},
-                             {"material", m.material}}}}});
+                           {{{"attributes", attributes}, {"indices", ia}, {"material", m.material}}}}});
         json node = {{"name", m.name}, {"mesh", i}};
         if (m.translation != glm::vec3(0.0f))
             node["translation"] = {m.translation.x, m.translation.y, m.translation.z};

@@ -15,12 +15,14 @@ struct GMaterial {
     glm::vec3 emissive{0.0f};  // glTF emissiveFactor (radiance L_e)
     float strength = 1.0f;     // KHR_materials_emissive_strength (written when != 1)
     bool double_sided = false;
+    std::string texture_uri;  // baseColorTexture image (a file beside the .gltf), clamped
 };
 
 struct GMesh {
     std::string name;
     std::vector<glm::vec3> positions;
     std::vector<std::uint32_t> indices;
+    std::vector<glm::vec2> texcoords;  // TEXCOORD_0, one per position (optional)
     int material = 0;
     glm::vec3 translation{0.0f};
     // optional LINEAR translation animation

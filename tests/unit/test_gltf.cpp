@@ -3,6 +3,7 @@
 
 #include <fstream>
 
+#include "io/image_io.h"
 #include "scene/gltf_scene.h"
 #include "support/test_util.h"
 #include "util/error.h"
@@ -68,4 +69,35 @@ TEST(Gltf, IndicesPastTheVertexCountAreRejected) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("past the vertex count"), std::string::npos);
     }
+}
+
+// baseColorTexture: decoded from sRGB, averaged over each patch, multiplying the factor.
+TEST(Gltf, BaseColorTextureIsAveragedOverEachPatch) {
+    // a 2 x 1 texture, black then white (sRGB 0 and 255 are linear 0 and 1), clamped: over the
+    // whole quad u in [0, 1] the bilinear texture averages exactly 0.5
+    const std::string png = temp_path("g_tex.png");
+    write_png(png, 2, 1, {0, 0, 0, 255, 255, 255});
+    GScene g;
+    g.materials.push_back({"textured", glm::vec3(0.8f), glm::vec3(0.0f), 1.0f, false, "g_tex.png"});
+    GMesh m;
+    m.name = "floor";
+    m.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+    m.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    g.meshes.push_back(m);
+    Scene s = load_gltf_scene(write_temp(g, "g_tex.gltf"));
+    ASSERT_EQ(s.textures.size(), 1u);
+    EXPECT_EQ(s.textures[0].width, 2);
+    PatchScene ps = prepare_patch_scene(s, default_frames(s, 24.0f), 0.25f);
+    ASSERT_EQ(ps.patch_count(), 16u);
+    double mean = 0;
+    float left = 1, right = 0;
+    for (std::size_t p = 0; p < 16; ++p) {
+        mean += ps.reflectance[p].x * ps.area[p];
+        const float cx = (ps.polygon[p].corners[0].x + ps.polygon[p].corners[2].x) / 2;
+        if (cx < 0.2f) left = std::min(left, ps.reflectance[p].x);
+        if (cx > 0.8f) right = std::max(right, ps.reflectance[p].x);
+    }
+    EXPECT_NEAR(mean, 0.8 * 0.5, 0.01);  // the area is 1
+    EXPECT_LT(left, 0.05f);               // the black side
+    EXPECT_GT(right, 0.75f);              // the white side: 0.8 x 1
 }
