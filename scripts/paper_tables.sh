@@ -10,6 +10,10 @@ echo "== Table 1: time per frame against frames solved together (test 1)"
 ./build/mflm study data/test1_room.gltf -o out/table1 --lines "$LINES" \
   --frames-together 1,2,4,8,16,32,60,120
 cut -d, -f2,3,6,13 out/table1/study.csv
+echo "== Table 2: a 180-frame sequence in six groups of 30 frames (test 1 sequence)"
+for g in 0 30 60 90 120 150; do
+  ./build/tests/bench_multiframe data/test1_sequence.gltf --lines "$LINES" --first "$g" --frames 30
+done
 echo "== Table 3: motion path length (test 2, 120 frames)"
 for r in 0.3 0.2 0.08 0.03; do
   ./build/tests/bench_multiframe "data/test2_plane_$r.gltf" --lines "$LINES" --frames 120

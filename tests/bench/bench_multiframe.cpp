@@ -1,6 +1,6 @@
 // bench_multiframe.cpp — multi-frame against independent solving on the same lines: times, their
 // ratio, time per stage, lines per second and peak memory. Prints figures, asserts nothing.
-//   bench_multiframe [SCENE] [--lines N] [--frames K] [--device SPEC] [--patch-size L]
+//   bench_multiframe [SCENE] [--lines N] [--frames K] [--first F] [--device SPEC] [--patch-size L]
 #include <sys/resource.h>
 
 #include <cstdio>
@@ -37,19 +37,21 @@ int main(int argc, char** argv) {
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
     std::string scene_path = std::string(MFLM_SOURCE_DIR) + "/data/test1_room.gltf";
     std::uint64_t lines = 1000000;
-    int frames = 60;
+    int frames = 60, first = -1;
     float patch_size = 0.0f;
     std::string device;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--lines" && i + 1 < argc) lines = parse_count(argv[++i], "--lines");
         else if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+        else if (a == "--first" && i + 1 < argc) first = std::atoi(argv[++i]);
         else if (a == "--device" && i + 1 < argc) device = argv[++i];
         else if (a == "--patch-size" && i + 1 < argc) patch_size = float(std::atof(argv[++i]));
         else scene_path = a;
     }
     Scene scene = load_gltf_scene(scene_path);
     FrameRange fr = default_frames(scene, 24.0f);
+    if (first >= 0) fr.first = first;
     fr.last = std::min(fr.last, fr.first + frames - 1);
     PatchScene ps = prepare_patch_scene(scene, fr, patch_size);
     ClContext cl(device);

@@ -528,4 +528,21 @@ GScene test3_cubes(int moving, int frames) {
     return s;
 }
 
+GScene test1_sequence(int frames) {
+    GScene s = test1_room(frames);
+    const GMesh arrow = s.meshes.back();
+    const float last = float(std::max(frames - 1, 1)) / 24.0f;
+    GMesh a2 = arrow, a3 = arrow;
+    a2.name = "arrow2";
+    a2.key_times = {0.0f, 0.5f * last, last};
+    a2.key_translations = {glm::vec3(8.5f, 6.5f, 1.2f), glm::vec3(5.0f, 6.0f, 3.0f),
+                           glm::vec3(1.5f, 5.5f, 1.5f)};
+    a3.name = "arrow3";
+    a3.key_times = {0.0f, last};
+    a3.key_translations = {glm::vec3(2.0f, 1.2f, 3.2f), glm::vec3(8.0f, 2.2f, 2.6f)};
+    s.meshes.push_back(a2);
+    s.meshes.push_back(a3);
+    return s;
+}
+
 }  // namespace mflm::testing

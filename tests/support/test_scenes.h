@@ -74,6 +74,9 @@ GScene sliding_plate(int frames);
 // The paper's test 1 in our make: a lit room of about 1400 polygons in which a 44-polygon arrow
 // moves through `frames` frames at 24 fps.
 GScene test1_room(int frames);
+// The paper's second test-1 sequence in our make: the test-1 room with three arrows (132 dynamic
+// polygons) on different paths through `frames` frames.
+GScene test1_sequence(int frames);
 // The Cornell box (the published geometry, in metres, with the usual RGB reflectances and light),
 // in which the short block slides and the camera dollies over `frames` frames at 24 fps.
 GScene cornell_box(int frames);
