@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "cl/cl_context.h"
 #include "io/radani.h"
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
     int threads = 0;
     double first_shot = SolveOptions{}.first_shot;
     int error_batches = SolveOptions{}.error_batches;
-    std::string group_text;
+    std::string group_text, transfer_text = "multipath";
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
         cmd->add_option("--seed", seed, "random seed");
@@ -73,6 +74,9 @@ int main(int argc, char** argv) {
         cmd->add_option("--group", group_text,
                         "solve the frames in groups of K frames (or auto: the knee of the cost "
                         "per frame), each with the same lines");
+        cmd->add_option("--transfer", transfer_text,
+                        "multipath (global multi-path, one pass) or jacobi (global transfer "
+                        "iterations over the same lines)");
         cmd->add_option("--error-batches", error_batches,
                         "independent chains of lines whose spread gives each patch's standard "
                         "error (1 = one chain, no estimate)");
@@ -122,6 +126,9 @@ int main(int argc, char** argv) {
     study_cmd->add_option("--frames-together", study_frames,
                           "how many frames one solve covers, e.g. 1,2,4,8,16,32,60");
     study_cmd->add_option("--seeds", study_seeds, "repeats with seeds 1..N");
+    std::string study_transfers = "multipath";
+    study_cmd->add_option("--transfers", study_transfers,
+                          "transfer rules to compare: multipath, jacobi or multipath,jacobi");
     study_cmd->add_option("--reference", study_reference,
                           "auto (analytic when known, else a converged solve, cached) or a .radani");
     study_cmd->add_option("--patch-size", patch_size, "largest patch edge, in scene units");
@@ -170,6 +177,9 @@ int main(int argc, char** argv) {
             if (threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
             job.solve.first_shot = first_shot;
             job.solve.error_batches = error_batches;
+            if (transfer_text == "jacobi") job.solve.transfer = TransferRule::Jacobi;
+            else if (transfer_text != "multipath")
+                throw UsageError("--transfer '" + transfer_text + "': use multipath or jacobi");
             if (group_text == "auto") {
                 job.group_auto = true;
             } else if (!group_text.empty()) {
@@ -255,6 +265,13 @@ int main(int argc, char** argv) {
             so.lines = parse_count_list(study_lines, "--lines");
             so.frames_together = parse_int_list(study_frames, "--frames-together");
             so.seeds = study_seeds;
+            so.transfers.clear();
+            {
+                std::stringstream ts(study_transfers);
+                std::string t;
+                while (std::getline(ts, t, ',')) so.transfers.push_back(t);
+                if (so.transfers.empty()) throw UsageError("--transfers needs a rule");
+            }
             so.reference = study_reference;
             so.patch_size = patch_size;
             so.first_shot = first_shot;

@@ -18,6 +18,10 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
 void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
                               std::vector<float>& scratch) {
     if (n == 0 || fb <= fa) return;
+    if (rule_ == TransferRule::Jacobi) {
+        apply_jacobi(sends, n, fa, fb);
+        return;
+    }
     const std::size_t w = std::size_t(fb - fa) * 3;
     const std::size_t stride = std::size_t(frames_) * 3;
     const std::size_t off = std::size_t(fa) * 3;
@@ -66,6 +70,63 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
             a[x + 2] += p2;
         }
     }
+}
+
+// One bounce: every crossing carries this iteration's source; nothing is carried over, so the
+// order of the line's sends does not matter.
+void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, int fb) {
+    const std::size_t w = std::size_t(fb - fa) * 3;
+    const std::size_t stride = std::size_t(frames_) * 3;
+    const std::size_t off = std::size_t(fa) * 3;
+    const bool shot = !shot_exit_.empty();
+    if (counting_) {
+        if (crossings_.empty()) crossings_.assign(patches_ * std::size_t(frames_), 0.0f);
+        for (std::size_t s = 0; s < n; ++s) {
+            float* c = crossings_.data() + std::size_t(sends[s].from) * std::size_t(frames_);
+            for (int f = fa; f < fb; ++f) c[f] += 1.0f;
+        }
+    }
+    for (std::size_t s = 0; s < n; ++s) {
+        const std::uint32_t i = sends[s].from, j = sends[s].to;
+        if (j == kNoReceiver) continue;
+        const float e0 = exit_[3 * i], e1 = exit_[3 * i + 1], e2 = exit_[3 * i + 2];
+        const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
+        const float* __restrict q = shot ? shot_exit_.data() + std::size_t(i) * stride + off : nullptr;
+        float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+        for (std::size_t x = 0; x < w; x += 3) {
+            const float t0 = shot ? e0 + q[x] : e0, t1 = shot ? e1 + q[x + 1] : e1,
+                        t2 = shot ? e2 + q[x + 2] : e2;
+            a[x] += r0 * t0;
+            a[x + 1] += r1 * t1;
+            a[x + 2] += r2 * t2;
+        }
+    }
+}
+
+double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
+                                         bool spend_emission) {
+    if (total_.empty()) total_.assign(acc_.size(), 0.0);
+    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
+    double received = 0.0;
+    const bool counted = spend_emission && !crossings_.empty();
+    for (std::size_t p = 0; p < patches_; ++p)
+        for (std::size_t k = 0; k < std::size_t(frames_) * 3; ++k) {
+            const std::size_t i = p * std::size_t(frames_) * 3 + k;
+            received += double(acc_[i]);
+            total_[i] += double(acc_[i]);
+            if (counted) {
+                const float n = crossings_[p * std::size_t(frames_) + k / 3];
+                shot_exit_[i] = n > 0.0f ? acc_[i] / n : 0.0f;  // uncrossed: it cannot be sent
+            } else {
+                shot_exit_[i] = acc_[i] * per_crossing[p];
+            }
+            acc_[i] = 0.0f;
+        }
+    if (spend_emission) {
+        std::fill(exit_.begin(), exit_.end(), 0.0f);
+        counting_ = false;
+    }
+    return received;
 }
 
 void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,

@@ -10,6 +10,12 @@
 
 namespace mflm {
 
+// How a crossing's power moves: the global multi-path method (every crossing sends its exit plus
+// all its unshot power, which then waits for the patch's next crossing), or the global transfer
+// (Jacobi) iteration: one bounce per pass over the lines, a crossing carrying the source of this
+// iteration only.
+enum class TransferRule { MultiPath, Jacobi };
+
 class MultipathCounters {
 public:
     // exit: power a patch injects per crossing (3 per patch, constant over frames);
@@ -28,11 +34,24 @@ public:
     // lines start from the first-shot distribution instead of carrying it as one lump.
     void deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi, float per_crossing);
 
+    // Global transfer: ends an iteration. What was received becomes the next iteration's source,
+    // carried by the patch's crossings counted in the first pass (S_i / n_i, so the estimated
+    // transport never creates power); before any pass (banking the first shot) the expected
+    // crossings are used instead: per_crossing[p] = S / (2 N A_p). The emission's part is spent,
+    // and the received power joins the accumulated total.
+    void set_rule(TransferRule rule) { rule_ = rule; }
+    TransferRule rule() const { return rule_; }
+    // returns the power received in the iteration just ended (rgb summed over patches and frames)
+    // (spend_emission false keeps the constant emission for the coming iteration: used to bank
+    // the first shot before the first pass)
+    double next_iteration(const std::vector<float>& per_crossing, bool spend_emission = true);
+
     int frames() const { return frames_; }
     std::size_t patches() const { return patches_; }
     // accumulated (received, reflected) power of patch p at frame f, channel c
     float accumulated(std::size_t p, int f, int c) const {
-        return acc_[(p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c)];
+        const std::size_t i = (p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c);
+        return total_.empty() ? acc_[i] : static_cast<float>(total_[i] + double(acc_[i]));
     }
     float unshot(std::size_t p, int f, int c) const {
         return unshot_[(p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c)];
@@ -42,11 +61,17 @@ public:
     }
 
 private:
+    void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
+
     std::size_t patches_;
     int frames_;
     std::vector<float> exit_, rho_;
     std::vector<float> unshot_, acc_;
     std::vector<float> shot_exit_;  // [patch][frame][rgb], first-shot exit; empty until used
+    TransferRule rule_ = TransferRule::MultiPath;
+    std::vector<double> total_;     // Jacobi: power received in the iterations already ended
+    std::vector<float> crossings_;  // Jacobi: crossings of each patch at each frame (first pass)
+    bool counting_ = true;          // Jacobi: the first pass counts crossings
 };
 
 }  // namespace mflm

@@ -111,7 +111,17 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
             }
         MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
-        sol.counter_bytes = std::max(sol.counter_bytes, counters.bytes());
+        const bool jacobi = opt.transfer == TransferRule::Jacobi;
+        counters.set_rule(opt.transfer);
+        std::vector<float> crossing_scale(P);  // power -> power per crossing, S / (2 N A_p)
+        for (std::size_t p = 0; p < P; ++p)
+            crossing_scale[p] = static_cast<float>(per_crossing / double(ps.area[p]));
+        struct StoredBatch {
+            BatchHits hits;
+            std::vector<Send> sends;
+            std::vector<std::uint32_t> offsets;
+        };
+        std::vector<StoredBatch> stored;  // Jacobi: the lines of this chain, for every iteration
         if (shots > 0) {
             auto shot_progress = [&](std::uint64_t done) {
                 if (opt.progress)
@@ -122,6 +132,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                                             shot_progress);
             if (pass == 0) sol.counts.first_shot_rays += fs.rays;
             work_done += shots;
+            if (jacobi) counters.next_iteration(crossing_scale, false);  // bank the first shot
         }
         for (std::uint64_t first = first_line; first < first_line + lines; first += opt.batch) {
             const auto n = static_cast<std::uint32_t>(
@@ -161,6 +172,31 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             sol.times.transfer += seconds_since(t1);
             work_done += n;
             if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
+            if (jacobi) stored.push_back({std::move(bh), static_sends, send_offsets});
+        }
+        // Jacobi: the further bounces, over the same lines
+        if (jacobi) {
+            double first_bounce = -1.0;
+            for (int it = 1; it < opt.max_iterations; ++it) {
+                const double received = counters.next_iteration(crossing_scale);
+                if (first_bounce < 0.0) first_bounce = received;
+                if (!(received > 1e-5 * first_bounce)) break;
+                auto t1 = std::chrono::steady_clock::now();
+                for (const auto& sb : stored) {
+                    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
+                    std::vector<std::thread> pool;
+                    for (int t = 0; t < threads; ++t) {
+                        int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
+                        pool.emplace_back(transfer_batch, std::cref(sb.hits), std::cref(sb.offsets),
+                                          std::cref(sb.sends), std::cref(roles),
+                                          std::ref(counters), fa, fb, &sends[std::size_t(t)]);
+                    }
+                    for (auto& th : pool) th.join();
+                    for (auto sd : sends) sol.counts.sends += sd;
+                }
+                sol.times.transfer += seconds_since(t1);
+                ++sol.counts.iterations;
+            }
         }
         for (int f = 0; f < n_frames; ++f)
             for (std::size_t p = 0; p < P; ++p)

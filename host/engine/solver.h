@@ -8,6 +8,7 @@
 
 #include "cl/cl_context.h"
 #include "engine/line_batch.h"
+#include "engine/multipath_transfer.h"
 #include "engine/patch_scene.h"
 
 namespace mflm {
@@ -29,6 +30,10 @@ struct SolveOptions {
     // each with the same lines (so a group's frames equal the ungrouped solve's exactly).
     // --independent is group = 1.
     int group = 0;
+    // the transfer: global multi-path (one pass) or global transfer (Jacobi iterations over the
+    // same lines, stored after the first pass, until a bounce carries under 1e-5 of the first)
+    TransferRule transfer = TransferRule::MultiPath;
+    int max_iterations = 30;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
 };
@@ -42,6 +47,7 @@ struct SolveCounts {
     std::uint64_t sends = 0;
     std::uint64_t first_shot_rays = 0;  // per pass
     std::uint64_t lost_sends = 0;       // static-list sends that met the void or a back face
+    std::uint64_t iterations = 0;       // Jacobi: further passes over the stored lines
 };
 
 struct Solution {

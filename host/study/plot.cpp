@@ -42,7 +42,7 @@ std::vector<double> ticks(double lo, double hi, bool log_axis) {
         for (double d = std::ceil(lo - 1e-9); d <= hi + 1e-9; d += 1.0) t.push_back(d);
         if (t.size() < 2)  // less than a decade: 1-2-5 steps inside it
             for (double d = std::floor(lo); d <= hi; d += 1.0)
-                for (double m : {2.0, 5.0}) {
+                for (double m : {2.0, 3.0, 5.0}) {
                     double v = d + std::log10(m);
                     if (v >= lo && v <= hi) t.push_back(v);
                 }
@@ -123,8 +123,8 @@ void write_plot_png(const Plot& plot, const std::string& path, int width, int he
             last_y = Y;
             have = true;
         }
-        IBA::render_box(img, right - 190, legend_y - 8, right - 170, legend_y - 2, {c, 3}, true);
-        IBA::render_text(img, right - 162, legend_y, s.name, 14, font, black);
+        IBA::render_box(img, right - 270, legend_y - 8, right - 250, legend_y - 2, {c, 3}, true);
+        IBA::render_text(img, right - 242, legend_y, s.name, 14, font, black);
         legend_y += 20;
     }
     namespace fs = std::filesystem;

@@ -168,8 +168,14 @@ StudyResult run_study(const StudyOptions& opt) {
     }
 
     // the sweep
-    std::size_t total = opt.frames_together.size() * opt.lines.size() * std::size_t(opt.seeds), done = 0;
+    for (const auto& t : opt.transfers)
+        if (t != "multipath" && t != "jacobi")
+            throw UsageError("--transfers '" + t + "': use multipath and/or jacobi");
+    std::size_t total = opt.transfers.size() * opt.frames_together.size() * opt.lines.size() *
+                        std::size_t(opt.seeds),
+                done = 0;
     Progress pr("study");
+    for (const auto& transfer : opt.transfers)
     for (int k : opt.frames_together) {
         FrameRange fr = all;
         fr.last = fr.first + k - 1;
@@ -179,9 +185,11 @@ StudyResult run_study(const StudyOptions& opt) {
                 SolveOptions o = so;
                 o.lines = lines;
                 o.seed = std::uint64_t(s) + 1;
+                o.transfer = transfer == "jacobi" ? TransferRule::Jacobi : TransferRule::MultiPath;
                 auto t0 = std::chrono::steady_clock::now();
                 Solution sol = solve(cl, ps, o);
                 StudyRow row;
+                row.rule = transfer;
                 row.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 row.lines = lines;
                 row.frames_together = k;
@@ -221,10 +229,10 @@ StudyResult run_study(const StudyOptions& opt) {
     const std::string csv = (fs::path(opt.output_dir) / "study.csv").string();
     {
         std::ofstream out(csv + ".tmp");
-        out << "scene,lines,frames_together,seed,wall_s,time_per_frame_s,first_shot_s,intersect_s,"
+        out << "scene,transfer,lines,frames_together,seed,wall_s,time_per_frame_s,first_shot_s,intersect_s,"
                "merge_s,transfer_s,peak_mib,counters_mib,rms_error,worst_error,flicker,reference\n";
         for (const auto& r : result.rows)
-            out << scene.name << "," << r.lines << "," << r.frames_together << "," << r.seed << ","
+            out << scene.name << "," << r.rule << "," << r.lines << "," << r.frames_together << "," << r.seed << ","
                 << r.wall << "," << r.per_frame << "," << r.first_shot << "," << r.intersect << ","
                 << r.merge << "," << r.transfer << "," << r.peak_mib << "," << r.counters_mib << ","
                 << r.rms << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
@@ -235,11 +243,12 @@ StudyResult run_study(const StudyOptions& opt) {
     if (ec) throw EnvironmentError(csv + ": cannot move the study table into place");
 
     // figures: means over seeds
+    std::string plot_transfer = opt.transfers.front();  // the figures' transfer unless said
     auto mean_of = [&](int k, std::uint64_t lines, double StudyRow::*field) {
         double s = 0;
         int n = 0;
         for (const auto& r : result.rows)
-            if (r.frames_together == k && r.lines == lines) {
+            if (r.frames_together == k && r.lines == lines && r.rule == plot_transfer) {
                 s += r.*field;
                 ++n;
             }
@@ -249,7 +258,7 @@ StudyResult run_study(const StudyOptions& opt) {
         double s = 0;
         int n = 0;
         for (const auto& r : result.rows)
-            if (r.frames_together == k && r.lines == lines) {
+            if (r.frames_together == k && r.lines == lines && r.rule == plot_transfer) {
                 s += r.rms * r.rms;
                 ++n;
             }
@@ -320,9 +329,25 @@ StudyResult run_study(const StudyOptions& opt) {
         p.log_x = p.log_y = true;
         error_series(
             p, [&](int k, std::uint64_t l) { return mean_of(k, l, &StudyRow::per_frame); },
-            [](int k, const PlotSeries&) {
-                return k == 1 ? std::string("independent") : std::to_string(k) + " frames together";
+            [&](int k, const PlotSeries&) {
+                return (k == 1 ? std::string("independent") : std::to_string(k) + " frames together") +
+                       (opt.transfers.size() > 1 ? ", " + plot_transfer : std::string());
             });
+        // the other transfer rules, at the most frames together, dashed: equal-time comparison
+        for (std::size_t t = 1; t < opt.transfers.size(); ++t) {
+            plot_transfer = opt.transfers[t];
+            PlotSeries s;
+            for (auto l : opt.lines) {
+                s.x.push_back(mean_of(kmax, l, &StudyRow::per_frame));
+                s.y.push_back(rms_of(kmax, l));
+            }
+            s.name = std::to_string(kmax) + " frames together, " + plot_transfer;
+            s.rgb[0] = 0.1f;
+            s.rgb[1] = 0.6f;
+            s.rgb[2] = 0.2f;
+            p.series.push_back(s);
+        }
+        plot_transfer = opt.transfers.front();
         write_plot_png(p, (fs::path(opt.output_dir) / "error_vs_time.png").string());
     }
     return result;

@@ -19,11 +19,13 @@ struct StudyOptions {
     float fps = 24.0f;
     float patch_size = 0.0f;
     double first_shot = 1.0;
+    std::vector<std::string> transfers{"multipath"};  // multipath and/or jacobi
     std::string device;
     bool quiet = false;
 };
 
 struct StudyRow {
+    std::string rule = "multipath";  // the transfer rule
     std::uint64_t lines = 0;
     int frames_together = 0;
     std::uint64_t seed = 0;

@@ -209,3 +209,40 @@ TEST(Analytic, StandardErrorFromChainsIsCalibrated) {
     EXPECT_GT(reported, 0.4 * derived);
     EXPECT_LT(reported, 1.8 * derived);
 }
+
+// The global-transfer (Jacobi) variant reaches the same analytic answers.
+TEST(Analytic, JacobiTransferMatchesTheAnswers) {
+    {
+        PatchScene ps = prepared(furnace_room(1.0f, 0.6f, 1.0f), "a_jacobi_furnace.gltf", 1.0f / 6.0f);
+        SolveOptions o;
+        o.lines = 300000;
+        o.transfer = TransferRule::Jacobi;
+        Solution sol = solve(test_cl(), ps, o);
+        const double exact = kPi / (1.0 - 0.6);
+        double mean = 0, area = 0;
+        for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+            mean += ps.area[p] * sol.radiosity_at(0, p, 0);
+            area += ps.area[p];
+        }
+        mean /= area;
+        std::printf("jacobi furnace: mean B = %.4f (exact %.4f), %llu iterations\n", mean, exact,
+                    static_cast<unsigned long long>(sol.counts.iterations));
+        EXPECT_NEAR(mean / exact, 1.0, 0.01);
+        EXPECT_GT(sol.counts.iterations, 5u);
+    }
+    {
+        PatchScene ps = prepared(sliding_plate(6), "a_jacobi_slide.gltf", 0.25f);
+        SolveOptions o;
+        o.lines = 1000000;
+        o.transfer = TransferRule::Jacobi;
+        Solution sol = solve(test_cl(), ps, o);
+        const double F = parallel_view_factor(1, 1, 1);
+        const double exact = 0.5 * kPi * F;
+        EXPECT_EQ(mesh_radiosity(ps, sol, "receiver", 0), 0.0);
+        EXPECT_NEAR(mesh_radiosity(ps, sol, "receiver", 5) / exact, 1.0, 4 * first_shot_sigma(sol, F));
+        o.independent = true;  // the identity holds for the variant too
+        Solution indep = solve(test_cl(), ps, o);
+        for (std::size_t i = 0; i < sol.radiosity.size(); ++i)
+            ASSERT_NEAR(sol.radiosity[i], indep.radiosity[i], 1e-5f * std::max(1.0f, std::fabs(sol.radiosity[i])));
+    }
+}
