@@ -280,9 +280,10 @@ int main(int argc, char** argv) {
             StudyResult res = run_study(so);
             std::fprintf(stderr,
                          "study: %zu runs against the %s reference; error slope against lines "
-                         "%.2f; wrote %s/study.csv, error_vs_lines.png, time_per_frame.png, "
-                         "error_vs_time.png\n",
-                         res.rows.size(), res.reference_kind.c_str(), res.slope, study_dir.c_str());
+                         "%.2f; jump at a group boundary %.2g; wrote %s/study.csv, summary.txt, "
+                         "error_vs_lines.png, time_per_frame.png, error_vs_time.png\n",
+                         res.rows.size(), res.reference_kind.c_str(), res.slope, res.group_jump,
+                         study_dir.c_str());
             return 0;
         }
         if (stats_cmd->parsed()) {

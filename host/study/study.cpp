@@ -225,6 +225,25 @@ StudyResult run_study(const StudyOptions& opt) {
     }
     if (!opt.quiet) pr.finish();
 
+    // the jump at a group boundary: the most frames together, again in two groups
+    if (kmax_req >= 2) {
+        FrameRange fr = all;
+        fr.last = fr.first + kmax_req - 1;
+        PatchScene ps = prepare_patch_scene(scene, fr, opt.patch_size);
+        SolveOptions o = so;
+        o.lines = *std::min_element(opt.lines.begin(), opt.lines.end());
+        o.transfer = opt.transfers.front() == "jacobi" ? TransferRule::Jacobi : TransferRule::MultiPath;
+        Solution one = solve(cl, ps, o);
+        o.group = (kmax_req + 1) / 2;
+        Solution two = solve(cl, ps, o);
+        double worst = 0.0;
+        for (std::size_t i = 0; i < one.radiosity.size(); ++i) {
+            const double a = one.radiosity[i], b = two.radiosity[i];
+            worst = std::max(worst, std::fabs(a - b) / std::max(1e-9, std::max(std::fabs(a), std::fabs(b))));
+        }
+        result.group_jump = worst;
+    }
+
     // the CSV
     const std::string csv = (fs::path(opt.output_dir) / "study.csv").string();
     {
@@ -241,6 +260,13 @@ StudyResult run_study(const StudyOptions& opt) {
     }
     fs::rename(csv + ".tmp", csv, ec);
     if (ec) throw EnvironmentError(csv + ": cannot move the study table into place");
+    {
+        const std::string summary = (fs::path(opt.output_dir) / "summary.txt").string();
+        std::ofstream out(summary);
+        out << "scene " << scene.name << "\nreference " << result.reference_kind << "\n";
+        out << "group_jump " << result.group_jump
+            << "  (max relative change of B when the most frames together are solved in two groups)\n";
+    }
 
     // figures: means over seeds
     std::string plot_transfer = opt.transfers.front();  // the figures' transfer unless said

@@ -38,6 +38,9 @@ struct StudyResult {
     std::vector<StudyRow> rows;
     std::string reference_kind;  // "analytic (furnace)", "converged N lines", "file PATH"
     double slope = 0.0;          // fitted log-log slope of error against lines
+    // the largest change grouping makes: the most frames together solved again in two groups
+    // with the same lines, max relative difference (the lighting jump at a group boundary)
+    double group_jump = -1.0;
 };
 
 StudyResult run_study(const StudyOptions& opt);

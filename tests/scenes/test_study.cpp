@@ -40,6 +40,8 @@ TEST(Study, FurnaceConvergesAtMinusOneHalf) {
     EXPECT_EQ(r.rows.size(), 4u * 2u * 4u);
     std::printf("furnace study: slope %.3f\n", r.slope);
     EXPECT_NEAR(r.slope, -0.5, 0.1);
+    EXPECT_GE(r.group_jump, 0.0);
+    EXPECT_LE(r.group_jump, 1e-5);  // groups use the same lines: no jump
     // same lines and seed: the multi-frame error equals the independent error
     for (const auto& a : r.rows)
         for (const auto& b : r.rows)
