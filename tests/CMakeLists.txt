@@ -11,6 +11,8 @@ function(mflm_test name label)
   target_link_libraries(${name} PRIVATE mflm_core GTest::gtest GTest::gtest_main mflm_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE MFLM_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+  # scene builders initialise materials as aggregates, leaving the optional texture out
+  target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${MFLM_TEST_ENV}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -31,3 +33,4 @@ target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOU
 add_executable(make_data support/make_data.cpp support/test_scenes.cpp)
 target_link_libraries(make_data PRIVATE mflm_core)
 target_include_directories(make_data PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(make_data PRIVATE -Wno-missing-field-initializers)

@@ -45,8 +45,10 @@ TEST(Study, FurnaceConvergesAtMinusOneHalf) {
     // same lines and seed: the multi-frame error equals the independent error
     for (const auto& a : r.rows)
         for (const auto& b : r.rows)
-            if (a.lines == b.lines && a.seed == b.seed && a.frames_together == 1 && b.frames_together == 3)
+            if (a.lines == b.lines && a.seed == b.seed && a.frames_together == 1 &&
+                b.frames_together == 3) {
                 EXPECT_NEAR(a.rms, b.rms, 1e-4 * a.rms);
+            }
     for (const char* f : {"study.csv", "error_vs_lines.png", "time_per_frame.png", "error_vs_time.png"})
         EXPECT_TRUE(std::filesystem::exists(o.output_dir + "/" + f)) << f;
     std::ifstream csv(o.output_dir + "/study.csv");
