@@ -31,6 +31,6 @@ target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)
 target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(make_data support/make_data.cpp support/test_scenes.cpp)
-target_link_libraries(make_data PRIVATE mflm_core)
+target_link_libraries(make_data PRIVATE mflm_core nlohmann_json::nlohmann_json)
 target_include_directories(make_data PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(make_data PRIVATE -Wno-missing-field-initializers)

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cl/cl_context.h"
@@ -97,7 +98,42 @@ StudyResult run_study(const StudyOptions& opt) {
     std::vector<float> ref(std::size_t(span.count()) * P * 3);
     SolveOptions so;
     so.first_shot = opt.first_shot;
-    if (opt.reference != "auto") {
+    // analytic answers shipped beside the scene (SCENE.answers.json): mesh means per frame
+    struct Answer {
+        int frame;
+        std::uint32_t first, count;  // the mesh's patches
+        glm::dvec3 radiosity;
+    };
+    std::vector<Answer> answers;
+    const fs::path answers_path = fs::path(opt.scene_path).replace_extension(".answers.json");
+    if (opt.reference == "auto" && fs::exists(answers_path)) {
+        nlohmann::json doc;
+        try {
+            std::ifstream in(answers_path);
+            doc = nlohmann::json::parse(in);
+            for (const auto& fr : doc.at("frames"))
+                for (const auto& [name, m] : fr.at("meshes").items()) {
+                    const MeshPatches* mp = nullptr;
+                    for (const auto& mm : ps_span.meshes)
+                        if (mm.name == name) mp = &mm;
+                    if (!mp) throw InputError(answers_path.string() + ": no mesh named " + name);
+                    bool reflects = false;  // a mesh that reflects nothing is exact by construction
+                    for (std::uint32_t p = mp->first; p < mp->first + mp->count; ++p)
+                        reflects = reflects || glm::any(glm::greaterThan(ps_span.reflectance[p], glm::vec3(0.0f)));
+                    const auto& r = m.at("radiosity");
+                    const glm::dvec3 v(r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>());
+                    if (reflects && glm::length(v) > 0.0)
+                        answers.push_back({fr.at("frame").get<int>(), mp->first, mp->count, v});
+                }
+        } catch (const nlohmann::json::exception& e) {
+            throw InputError(answers_path.string() + ": " + e.what());
+        }
+        if (answers.empty()) throw InputError(answers_path.string() + ": no usable answer");
+        result.reference_kind = "analytic: " + answers_path.filename().string();
+    }
+    if (!answers.empty()) {
+        // nothing more to solve
+    } else if (opt.reference != "auto") {
         Radani r = read_radani(opt.reference);
         if (r.patches.size() != P || r.first_frame > span.first || r.last_frame < span.last)
             throw InputError(opt.reference + ": the reference does not cover this scene's " +
@@ -203,6 +239,29 @@ StudyResult run_study(const StudyOptions& opt) {
                 row.counters_mib = double(sol.counter_bytes) / 1048576.0;
                 double sum2 = 0.0, flick = 0.0;
                 int nflick = 0;
+                if (!answers.empty()) {
+                    // mesh means against the answers of the frames this run solved
+                    int n = 0;
+                    for (const auto& a : answers) {
+                        const int f = a.frame - fr.first;
+                        if (f < 0 || f >= k) continue;
+                        glm::dvec3 b(0.0);
+                        double area = 0.0;
+                        for (std::uint32_t p = a.first; p < a.first + a.count; ++p) {
+                            const double ar = ps.area[p];
+                            area += ar;
+                            for (int c = 0; c < 3; ++c) b[c] += ar * sol.radiosity_at(f, p, c);
+                        }
+                        const double rel = glm::length(b / area - a.radiosity) / glm::length(a.radiosity);
+                        sum2 += rel * rel;
+                        row.worst = std::max(row.worst, rel);
+                        ++n;
+                    }
+                    row.rms = n > 0 ? std::sqrt(sum2 / n) : -1.0;
+                    result.rows.push_back(row);
+                    if (!opt.quiet) pr.update(double(++done) / double(total));
+                    continue;
+                }
                 for (int f = 0; f < k; ++f) {
                     const float* b = sol.radiosity.data() + std::size_t(f) * P * 3;
                     const float* r = ref.data() + std::size_t(f) * P * 3;
@@ -254,7 +313,7 @@ StudyResult run_study(const StudyOptions& opt) {
             out << scene.name << "," << r.rule << "," << r.lines << "," << r.frames_together << "," << r.seed << ","
                 << r.wall << "," << r.per_frame << "," << r.first_shot << "," << r.intersect << ","
                 << r.merge << "," << r.transfer << "," << r.peak_mib << "," << r.counters_mib << ","
-                << r.rms << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
+                << (r.rms >= 0 ? std::to_string(r.rms) : "") << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
                 << ",\"" << result.reference_kind << "\"\n";
         if (!out) throw EnvironmentError(csv + ": cannot write the study table");
     }
@@ -284,7 +343,7 @@ StudyResult run_study(const StudyOptions& opt) {
         double s = 0;
         int n = 0;
         for (const auto& r : result.rows)
-            if (r.frames_together == k && r.lines == lines && r.rule == plot_transfer) {
+            if (r.frames_together == k && r.lines == lines && r.rule == plot_transfer && r.rms >= 0) {
                 s += r.rms * r.rms;
                 ++n;
             }

@@ -56,3 +56,21 @@ TEST(Study, FurnaceConvergesAtMinusOneHalf) {
     std::getline(csv, header);
     EXPECT_NE(header.find("rms_error"), std::string::npos);
 }
+
+// Analytic scenes of data/ ship their answers (SCENE.answers.json): the study measures against
+// them, and the error falls as lines^-1/2.
+TEST(Study, AnswersFileIsTheReference) {
+    StudyOptions o;
+    o.scene_path = std::string(MFLM_DATA_DIR) + "/parallel_squares.gltf";
+    o.output_dir = temp_path("s_answers_study");
+    std::filesystem::remove_all(o.output_dir);
+    o.lines = {10000, 40000, 160000, 640000};
+    o.frames_together = {1};
+    o.seeds = 4;
+    o.patch_size = 0.25f;
+    o.quiet = true;
+    StudyResult r = run_study(o);
+    EXPECT_NE(r.reference_kind.find("answers"), std::string::npos) << r.reference_kind;
+    std::printf("parallel squares study: slope %.3f\n", r.slope);
+    EXPECT_NEAR(r.slope, -0.5, 0.1);
+}
