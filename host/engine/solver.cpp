@@ -15,6 +15,15 @@
 namespace mflm {
 namespace {
 
+// Independent chains, each of at least kMinChainLines lines: a chain ends with power still unshot
+// (received, not yet sent on), a bias that grows as its lines shrink (at 500 lines a chain, a
+// closed room lost 13%), so short solves stay one chain and report no error estimate.
+constexpr std::uint64_t kMinChainLines = 125000;
+std::uint64_t chain_count(const SolveOptions& opt) {
+    return std::max<std::uint64_t>(
+        1, std::min<std::uint64_t>(std::uint64_t(opt.error_batches), opt.lines / kMinChainLines));
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -92,7 +101,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     int threads = opt.threads > 0 ? opt.threads
                                   : std::max(1, int(std::thread::hardware_concurrency()));
     threads = std::min(threads, n_frames);
-    const std::uint64_t M = std::min<std::uint64_t>(opt.error_batches, N);
+    const std::uint64_t M = chain_count(opt);
     std::uint64_t work_done = 0;
     BatchHits bh;
     std::vector<Send> static_sends;
@@ -236,7 +245,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
         solve_pass(cl, ps, opt, first, std::min(group, k - first), sol, g, passes, sum, sumsq);
     }
     // the mean of the chains, and its standard error from their spread
-    const double M = double(std::min<std::uint64_t>(opt.error_batches, opt.lines));
+    const double M = double(chain_count(opt));
     sol.error_batches = static_cast<int>(M);
     sol.radiosity.resize(n);
     if (M > 1) sol.standard_error.resize(n);

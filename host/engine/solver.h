@@ -23,8 +23,9 @@ struct SolveOptions {
     // global lines only). 1 was the best error at equal time on the test-1 room
     // (docs/benchmarks.md).
     double first_shot = 1.0;
-    // the lines (and first-shot rays) are split into this many independent chains; the answer is
-    // their mean and its standard error comes from their spread (1: one chain, no error estimate)
+    // the lines (and first-shot rays) are split into up to this many independent chains of at
+    // least 125k lines each; the answer is their mean and its standard error comes from their
+    // spread (1 chain: no error estimate)
     int error_batches = 8;
     // frames solved together: 0 = all of them in one pass; K = groups of K frames solved in turn,
     // each with the same lines (so a group's frames equal the ungrouped solve's exactly).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 
 #include "study/error_measures.h"
@@ -66,11 +67,17 @@ TEST(Study, AnswersFileIsTheReference) {
     std::filesystem::remove_all(o.output_dir);
     o.lines = {10000, 40000, 160000, 640000};
     o.frames_together = {1};
-    o.seeds = 4;
+    o.seeds = 16;
     o.patch_size = 0.25f;
     o.quiet = true;
     StudyResult r = run_study(o);
     EXPECT_NE(r.reference_kind.find("answers"), std::string::npos) << r.reference_kind;
-    std::printf("parallel squares study: slope %.3f\n", r.slope);
-    EXPECT_NEAR(r.slope, -0.5, 0.1);
+    // one error per run (a mesh mean): the RMS over s seeds scatters by 1/sqrt(2s) in log units,
+    // so the fitted slope's standard error is that over sqrt(sum (ln N - mean)^2)
+    double mean_x = 0, sxx = 0;
+    for (auto l : o.lines) mean_x += std::log(double(l)) / double(o.lines.size());
+    for (auto l : o.lines) sxx += (std::log(double(l)) - mean_x) * (std::log(double(l)) - mean_x);
+    const double sigma = 1.0 / std::sqrt(2.0 * o.seeds) / std::sqrt(sxx);
+    std::printf("parallel squares study: slope %.3f (standard error %.3f)\n", r.slope, sigma);
+    EXPECT_NEAR(r.slope, -0.5, 4 * sigma);
 }
