@@ -85,6 +85,9 @@ int main(int argc, char** argv) {
     solve_cmd->add_option("scene", scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
     solve_cmd->add_option("-o", out_path, "output .radani file")->required();
     add_solve_options(solve_cmd);
+    std::string profile_path;
+    solve_cmd->add_option("--profile", profile_path,
+                          "write seconds per stage and counts to this JSON file");
 
     // render (and run)
     std::string radani_path, camera_name, size_text, format = "png";
@@ -225,6 +228,10 @@ int main(int argc, char** argv) {
         if (solve_cmd->parsed()) {
             SolveJob job = make_solve_job(scene_path, out_path);
             check_output_file(out_path);
+            if (!profile_path.empty()) {
+                check_output_file(profile_path);
+                job.profile_path = profile_path;
+            }
             report_solve(run_solve_job(job), out_path);
             return 0;
         }

@@ -108,7 +108,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             }
             from[r] = p;
         }
-        times.first_shot += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        times.line_generation += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         StageTimes inner;
         batcher.run_given(lines, bh, inner);
         auto t1 = std::chrono::steady_clock::now();

@@ -40,10 +40,12 @@ inline bool hit_before(const MfHit& a, const MfHit& b) {
 MfLineParams line_params(const PatchScene& ps, std::uint64_t seed);
 
 struct StageTimes {
-    double intersect = 0.0;  // line generation + static and dynamic intersection
+    double line_generation = 0.0;  // first-shot rays made on the host (global lines are made
+                                   // inside the intersection kernels, and count there)
+    double intersect = 0.0;  // global-line generation + static and dynamic intersection
     double merge = 0.0;      // sorting and assembling the hit lists
     double transfer = 0.0;
-    double first_shot = 0.0;  // emitter rays: generation, intersection and deposit
+    double first_shot = 0.0;  // emitter rays: intersection and deposit
 };
 
 class LineBatcher {

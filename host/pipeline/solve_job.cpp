@@ -3,6 +3,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
 #include "engine/patch_scene.h"
@@ -89,6 +92,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings);
+    double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
     PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
     if (!job.quiet) {
@@ -117,7 +121,35 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.solution = solve(cl, ps, opt);
     if (!job.quiet) progress.finish();
     res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
+    auto t_write = std::chrono::steady_clock::now();
     if (!job.output_path.empty()) write_radani(res.radani, job.output_path);
+    io += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_write).count();
+    res.seconds_io = io;
+    if (!job.profile_path.empty()) {
+        const auto& t = res.solution.times;
+        const auto& c = res.solution.counts;
+        nlohmann::json doc = {
+            {"stages",
+             {{"line_generation", t.line_generation}, {"intersect", t.intersect},
+              {"merge", t.merge}, {"transfer", t.transfer}, {"first_shot", t.first_shot},
+              {"io", io}}},
+            {"counts",
+             {{"lines", c.lines}, {"hits", c.static_hits + c.dynamic_hits},
+              {"dynamic_hits", c.dynamic_hits}, {"first_shot_rays", c.first_shot_rays},
+              {"sends", c.sends}, {"overflow_lines", c.overflow_lines}}},
+            {"device", res.device_name},
+            {"frames", res.solution.frames.count()},
+            {"patches", res.solution.patches}};
+        const std::string tmp = job.profile_path + ".tmp";
+        {
+            std::ofstream out(tmp);
+            out << doc.dump(1) << "\n";
+            if (!out) throw EnvironmentError(job.profile_path + ": cannot write the profile");
+        }
+        std::error_code ec;
+        std::filesystem::rename(tmp, job.profile_path, ec);
+        if (ec) throw EnvironmentError(job.profile_path + ": cannot move the profile into place");
+    }
     res.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
 }

@@ -18,6 +18,7 @@ struct SolveJob {
     std::string device;
     bool quiet = false;           // no progress or notes on stderr
     bool group_auto = false;      // estimate the knee and solve in groups of that many frames
+    std::string profile_path;     // write seconds per stage and counts as JSON (empty: none)
     SolveOptions solve;
 };
 
@@ -26,6 +27,7 @@ struct SolveJobResult {
     Radani radani;
     double seconds_total = 0.0;
     double seconds_prepare = 0.0;
+    double seconds_io = 0.0;  // reading the scene and writing the .radani
     std::string device_name;
     int group = 0;  // frames solved together per pass (0: all)
 };

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "io/image_io.h"
 #include "pipeline/render_job.h"
@@ -95,4 +97,23 @@ TEST(RenderScene, DefaultSceneFramesDifferAndFollowTheCamera) {
     for (std::size_t i = 0; i < a.size(); ++i) diff += std::fabs(a[i] - b[i]);
     EXPECT_GT(diff / double(a.size()), 0.01);  // the camera and the block moved
     EXPECT_TRUE(std::filesystem::exists(dir + "/frame_0023.png"));
+}
+
+TEST(SolveJob, ProfileHoldsEveryStageAndCount) {
+    SolveJob job;
+    job.scene_path = write_temp(sliding_plate(4), "p_profile.gltf");
+    job.output_path = temp_path("p_profile.radani");
+    job.profile_path = temp_path("p_profile.json");
+    job.patch_size = 0.5f;
+    job.quiet = true;
+    job.solve.lines = 20000;
+    std::filesystem::remove(job.profile_path);
+    run_solve_job(job);
+    std::ifstream in(job.profile_path);
+    auto doc = nlohmann::json::parse(in);
+    for (const char* k : {"line_generation", "intersect", "merge", "transfer", "first_shot", "io"})
+        EXPECT_GE(doc["stages"][k].get<double>(), 0.0) << k;
+    EXPECT_EQ(doc["counts"]["lines"].get<std::uint64_t>(), 20000u);
+    EXPECT_GT(doc["counts"]["hits"].get<std::uint64_t>(), doc["counts"]["dynamic_hits"].get<std::uint64_t>());
+    EXPECT_GT(doc["counts"]["dynamic_hits"].get<std::uint64_t>(), 0u);
 }
