@@ -82,6 +82,28 @@ void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_
     *n_sends = count;
 }
 
+// Transfers one batch with the frames split over `threads` threads; returns the sends applied.
+std::uint64_t transfer_on_threads(const BatchHits& bh, const std::vector<std::uint32_t>& offsets,
+                                  const std::vector<Send>& static_sends, const PatchRoles& roles,
+                                  MultipathCounters& counters, int n_frames, int threads) {
+    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
+    if (threads == 1) {
+        transfer_batch(bh, offsets, static_sends, roles, counters, 0, n_frames, &sends[0]);
+    } else {
+        std::vector<std::thread> pool;
+        for (int t = 0; t < threads; ++t) {
+            const int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
+            pool.emplace_back(transfer_batch, std::cref(bh), std::cref(offsets),
+                              std::cref(static_sends), std::cref(roles), std::ref(counters), fa, fb,
+                              &sends[std::size_t(t)]);
+        }
+        for (auto& th : pool) th.join();
+    }
+    std::uint64_t total = 0;
+    for (auto v : sends) total += v;
+    return total;
+}
+
 // One pass over frames [frame_offset, frame_offset + n_frames) of the range: the lines are split
 // into opt.error_batches independent chains (disjoint line and ray indices, counters of their
 // own); each chain's radiosity is summed into sum / sumsq, indexed [frame of the range][patch][rgb].
@@ -164,20 +186,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             sol.counts.overflow_lines += bh.overflow_lines;
 
             auto t1 = std::chrono::steady_clock::now();
-            std::vector<std::uint64_t> sends(std::size_t(threads), 0);
-            if (threads == 1) {
-                transfer_batch(bh, send_offsets, static_sends, roles, counters, 0, n_frames, &sends[0]);
-            } else {
-                std::vector<std::thread> pool;
-                for (int t = 0; t < threads; ++t) {
-                    int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-                    pool.emplace_back(transfer_batch, std::cref(bh), std::cref(send_offsets),
-                                      std::cref(static_sends), std::cref(roles), std::ref(counters),
-                                      fa, fb, &sends[std::size_t(t)]);
-                }
-                for (auto& th : pool) th.join();
-            }
-            for (auto sd : sends) sol.counts.sends += sd;
+            sol.counts.sends += transfer_on_threads(bh, send_offsets, static_sends, roles, counters,
+                                                    n_frames, threads);
             sol.times.transfer += seconds_since(t1);
             work_done += n;
             if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
@@ -191,18 +201,9 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 if (first_bounce < 0.0) first_bounce = received;
                 if (!(received > 1e-5 * first_bounce)) break;
                 auto t1 = std::chrono::steady_clock::now();
-                for (const auto& sb : stored) {
-                    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
-                    std::vector<std::thread> pool;
-                    for (int t = 0; t < threads; ++t) {
-                        int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-                        pool.emplace_back(transfer_batch, std::cref(sb.hits), std::cref(sb.offsets),
-                                          std::cref(sb.sends), std::cref(roles),
-                                          std::ref(counters), fa, fb, &sends[std::size_t(t)]);
-                    }
-                    for (auto& th : pool) th.join();
-                    for (auto sd : sends) sol.counts.sends += sd;
-                }
+                for (const auto& sb : stored)
+                    sol.counts.sends += transfer_on_threads(sb.hits, sb.offsets, sb.sends, roles,
+                                                            counters, n_frames, threads);
                 sol.times.transfer += seconds_since(t1);
                 ++sol.counts.iterations;
             }

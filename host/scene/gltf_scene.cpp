@@ -173,7 +173,6 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
 
     for (std::size_t i = 0; i < model.materials.size(); ++i) {
         const auto& gm = model.materials[i];
-        // (textures are checked and decoded below, once the materials are known)
         Material mat;
         mat.name = gm.name.empty() ? "material" + std::to_string(i) : gm.name;
         mat.reflectance = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
