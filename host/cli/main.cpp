@@ -251,15 +251,17 @@ int main(int argc, char** argv) {
             RenderJob rjob = make_render_job(run_dir);  // options checked before the solve
             if (format != "png" && format != "exr")
                 throw UsageError("--format '" + format + "': use png or exr");
+            const std::string out = (std::filesystem::path(run_dir) /
+                                     (std::filesystem::path(scene).stem().string() + ".radani"))
+                                        .string();
+            // solve first, so bad input leaves no output directory behind
+            SolveJob job = make_solve_job(scene, "");
+            SolveJobResult res = run_solve_job(job);
             std::error_code ec;
             std::filesystem::create_directories(run_dir, ec);
             if (!std::filesystem::is_directory(run_dir))
                 throw EnvironmentError("-o " + run_dir + ": cannot create the output directory");
-            const std::string out = (std::filesystem::path(run_dir) /
-                                     (std::filesystem::path(scene).stem().string() + ".radani"))
-                                        .string();
-            SolveJob job = make_solve_job(scene, out);
-            SolveJobResult res = run_solve_job(job);
+            write_radani(res.radani, out);
             report_solve(res, out);
             report_render(run_render_job(res.radani, rjob), run_dir);
             std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", run_dir.c_str(), format.c_str());
