@@ -50,7 +50,9 @@ add_library(mflm_core STATIC
   host/engine/multipath_transfer.cpp
   host/engine/first_shot.cpp
   host/engine/solver.cpp
+  host/io/binary_file.cpp
   host/io/radani.cpp
+  host/io/checkpoint.cpp
   host/io/stats_json.cpp
   host/pipeline/solve_job.cpp
   host/pipeline/render_job.cpp
@@ -63,7 +65,8 @@ add_library(mflm_core STATIC
   host/study/error_measures.cpp
   host/study/plot.cpp
   host/util/progress.cpp
-  host/util/parse.cpp)
+  host/util/parse.cpp
+  host/util/interrupt.cpp)
 target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core

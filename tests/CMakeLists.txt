@@ -25,6 +25,9 @@ mflm_test(kernel_tests kernel
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp)
+mflm_test(cli_tests cli cli/test_cli.cpp)
+target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>")
+add_dependencies(cli_tests mflm)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)

@@ -19,7 +19,12 @@ std::string lower(std::string s) {
 
 std::vector<cl::Platform> platforms_or_throw() {
     std::vector<cl::Platform> platforms;
-    cl_int err = cl::Platform::get(&platforms);
+    cl_int err = CL_SUCCESS;
+    try {
+        err = cl::Platform::get(&platforms);
+    } catch (const cl::Error& e) {  // the ICD loader found no driver (-1001)
+        err = e.err();
+    }
     if (err != CL_SUCCESS || platforms.empty())
         throw EnvironmentError(
             "no OpenCL platform found: install an OpenCL driver, e.g. `apt-get install "
@@ -123,7 +128,13 @@ cl::Program ClContext::program(const std::string& name) {
     for (const auto& k : kernel_sources())
         if (name == k.name) text = k.text;
     if (!text) throw InternalError("no embedded kernel program named " + name);
-    cl::Program program(context_, std::string(text));
+    cl::Program program = build_program("kernels/" + name + ".cl", text);
+    programs_.emplace_back(name, program);
+    return program;
+}
+
+cl::Program ClContext::build_program(const std::string& label, const std::string& source) {
+    cl::Program program(context_, source);
     // Exact arithmetic is part of the contract with the C++ reference: no relaxed math, and
     // correctly rounded division and square root where the device offers them.
     std::string options = "-cl-std=CL1.2";
@@ -134,10 +145,9 @@ cl::Program ClContext::program(const std::string& name) {
         program.build({device_}, options.c_str());
     } catch (const cl::Error&) {
         std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
-        throw InternalError("OpenCL program kernels/" + name + ".cl failed to build on " +
-                            device_name() + ":\n" + log);
+        throw InternalError("OpenCL program " + label + " failed to build on " + device_name() +
+                            ":\n" + log);
     }
-    programs_.emplace_back(name, program);
     return program;
 }
 

@@ -21,6 +21,9 @@ public:
 
     // Builds an embedded program (kernels/NAME.cl) once; a failure throws with the build log.
     cl::Program program(const std::string& name);
+    // Builds OpenCL C source with the options every program gets; a failure throws
+    // InternalError carrying the build log. `label` names the source in the message.
+    cl::Program build_program(const std::string& label, const std::string& source);
 
     std::string device_name() const;
     const cl::Context& context() const { return context_; }

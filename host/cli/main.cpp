@@ -58,10 +58,14 @@ int main(int argc, char** argv) {
     double first_shot = SolveOptions{}.first_shot;
     int error_batches = SolveOptions{}.error_batches;
     std::string group_text, transfer_text = "multipath";
+    double checkpoint_every = 60.0;
+    bool resume = false;
+    std::vector<CLI::Option*> frames_options;  // given at all (an empty range is an error)
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
         cmd->add_option("--seed", seed, "random seed");
-        cmd->add_option("--frames", frames_text, "frames A-B or a single frame");
+        frames_options.push_back(
+            cmd->add_option("--frames", frames_text, "frames A-B or a single frame"));
         cmd->add_option("--fps", fps, "frames per second (frame f is at t = f / fps)");
         cmd->add_option("--patch-size", patch_size, "largest patch edge, in scene units");
         cmd->add_flag("--independent", independent,
@@ -80,6 +84,11 @@ int main(int argc, char** argv) {
         cmd->add_option("--error-batches", error_batches,
                         "independent chains of lines whose spread gives each patch's standard "
                         "error (1 = one chain, no estimate)");
+        cmd->add_option("--checkpoint-every", checkpoint_every,
+                        "seconds between checkpoints (OUT.radani.partial; 0 = only when "
+                        "interrupted)");
+        cmd->add_flag("--resume", resume,
+                      "go on from the checkpoint of an interrupted solve with the same options");
     };
     auto* solve_cmd = app.add_subcommand("solve", "solve the radiosity of every frame of a scene");
     solve_cmd->add_option("scene", scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
@@ -108,7 +117,8 @@ int main(int argc, char** argv) {
     render_cmd->add_option("-o", render_dir, "output directory")->required();
     add_render_options(render_cmd);
     std::string render_frames;
-    render_cmd->add_option("--frames", render_frames, "frames A-B or a single frame");
+    auto* render_frames_option =
+        render_cmd->add_option("--frames", render_frames, "frames A-B or a single frame");
     render_cmd->add_option("--threads", threads, "render threads (0 = all cores)");
 
     auto* run_cmd = app.add_subcommand("run", "solve and render in one go");
@@ -151,6 +161,18 @@ int main(int argc, char** argv) {
     auto* devices_cmd = app.add_subcommand("devices", "list the OpenCL devices");
 
     try {
+        // a first word that is no command gets named (CLI11 would only say one is required)
+        if (argc > 1 && argv[1][0] != '-') {
+            bool known = false;
+            for (const auto* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+            if (!known) {
+                std::fprintf(stderr,
+                             "mflm: unknown command '%s' (commands: solve, stats, render, run, "
+                             "study, devices; see mflm --help)\n",
+                             argv[1]);
+                return 2;
+            }
+        }
         try {
             app.parse(argc, argv);
         } catch (const CLI::CallForHelp& e) {
@@ -180,6 +202,9 @@ int main(int argc, char** argv) {
             if (threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
             job.solve.first_shot = first_shot;
             job.solve.error_batches = error_batches;
+            if (!(checkpoint_every >= 0.0)) throw UsageError("--checkpoint-every must be 0 or more seconds");
+            job.checkpoint_every = checkpoint_every;
+            job.resume = resume;
             if (transfer_text == "jacobi") job.solve.transfer = TransferRule::Jacobi;
             else if (transfer_text != "multipath")
                 throw UsageError("--transfer '" + transfer_text + "': use multipath or jacobi");
@@ -190,7 +215,9 @@ int main(int argc, char** argv) {
                 if (g > 1000000) throw UsageError("--group '" + group_text + "' is too large");
                 job.solve.group = static_cast<int>(g);
             }
-            if (!frames_text.empty()) {
+            bool frames_given = false;
+            for (auto* o : frames_options) frames_given = frames_given || o->count() > 0;
+            if (frames_given) {
                 auto r = parse_frame_range(frames_text, "--frames");
                 job.first_frame = r.first;
                 job.last_frame = r.second;
@@ -228,6 +255,7 @@ int main(int argc, char** argv) {
         if (solve_cmd->parsed()) {
             SolveJob job = make_solve_job(scene_path, out_path);
             check_output_file(out_path);
+            job.checkpoint_path = out_path + ".partial";
             if (!profile_path.empty()) {
                 check_output_file(profile_path);
                 job.profile_path = profile_path;
@@ -238,7 +266,7 @@ int main(int argc, char** argv) {
         if (render_cmd->parsed()) {
             Radani r = read_radani(radani_path);
             RenderJob job = make_render_job(render_dir);
-            if (!render_frames.empty()) {
+            if (render_frames_option->count() > 0) {
                 auto fr = parse_frame_range(render_frames, "--frames");
                 job.first_frame = fr.first;
                 job.last_frame = fr.second;
@@ -256,12 +284,14 @@ int main(int argc, char** argv) {
                                         .string();
             // solve first, so bad input leaves no output directory behind
             SolveJob job = make_solve_job(scene, "");
+            job.checkpoint_path = out + ".partial";
             SolveJobResult res = run_solve_job(job);
             std::error_code ec;
             std::filesystem::create_directories(run_dir, ec);
             if (!std::filesystem::is_directory(run_dir))
                 throw EnvironmentError("-o " + run_dir + ": cannot create the output directory");
             write_radani(res.radani, out);
+            std::filesystem::remove(job.checkpoint_path, ec);
             report_solve(res, out);
             report_render(run_render_job(res.radani, rjob), run_dir);
             std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", run_dir.c_str(), format.c_str());
@@ -304,6 +334,9 @@ int main(int argc, char** argv) {
             for (const auto& line : ClContext::list_devices()) std::cout << line << "\n";
             return 0;
         }
+    } catch (const Interrupted& e) {
+        std::fprintf(stderr, "mflm: %s\n", e.what());
+        return 130;
     } catch (const InputError& e) {
         std::fprintf(stderr, "mflm: %s\n", e.what());
         return 2;

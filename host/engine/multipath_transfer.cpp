@@ -15,6 +15,16 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
 
+void MultipathCounters::restore(State s) {
+    const std::size_t n = patches_ * std::size_t(frames_) * 3;
+    if (s.unshot.size() != n || s.accumulated.size() != n ||
+        (!s.shot_exit.empty() && s.shot_exit.size() != n))
+        throw InputError("the saved transfer counters do not fit this scene");
+    unshot_ = std::move(s.unshot);
+    acc_ = std::move(s.accumulated);
+    shot_exit_ = std::move(s.shot_exit);
+}
+
 void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
                               std::vector<float>& scratch) {
     if (n == 0 || fb <= fa) return;

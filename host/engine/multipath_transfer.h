@@ -56,6 +56,15 @@ public:
     float unshot(std::size_t p, int f, int c) const {
         return unshot_[(p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c)];
     }
+    // The evolving state under the multi-path rule, for checkpoints: restore(state()) on fresh
+    // counters of the same scene continues the transfer bit for bit.
+    struct State {
+        std::vector<float> unshot, accumulated, shot_exit;
+    };
+    State state() const { return {unshot_, acc_, shot_exit_}; }
+    // throws InputError when the sizes do not fit these counters
+    void restore(State s);
+
     std::size_t bytes() const {
         return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float);
     }

@@ -107,9 +107,10 @@ std::uint64_t transfer_on_threads(const BatchHits& bh, const std::vector<std::ui
 // One pass over frames [frame_offset, frame_offset + n_frames) of the range: the lines are split
 // into opt.error_batches independent chains (disjoint line and ray indices, counters of their
 // own); each chain's radiosity is summed into sum / sumsq, indexed [frame of the range][patch][rgb].
+// `resume` (or null) is where to start within this pass.
 void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int frame_offset,
                 int n_frames, Solution& sol, int pass, int passes, std::vector<double>& sum,
-                std::vector<double>& sumsq) {
+                std::vector<double>& sumsq, const SolverCheckpoint* resume) {
     const std::size_t P = ps.patch_count();
     const std::uint64_t N = opt.lines;
     const std::uint64_t shots_total = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(N)));
@@ -128,10 +129,28 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     BatchHits bh;
     std::vector<Send> static_sends;
     std::vector<std::uint32_t> send_offsets;
-    for (std::uint64_t chain = 0; chain < M; ++chain) {
+    // the state at a boundary, for checkpoints
+    auto snapshot = [&](std::uint64_t chain, std::uint64_t next_line, const MultipathCounters* c) {
+        SolverCheckpoint cp;
+        cp.pass = pass;
+        cp.chain = chain;
+        cp.next_line = next_line;
+        cp.in_chain = c != nullptr;
+        if (c) cp.counters = c->state();
+        cp.sum = sum;
+        cp.sumsq = sumsq;
+        cp.counts = sol.counts;
+        cp.times = sol.times;
+        return cp;
+    };
+    for (std::uint64_t chain = resume ? resume->chain : 0; chain < M; ++chain) {
         const std::uint64_t first_line = N * chain / M, lines = N * (chain + 1) / M - first_line;
+        const bool resumed = resume && resume->in_chain && chain == resume->chain;
+        const std::uint64_t start_line = resumed ? resume->next_line : first_line;
         const std::uint64_t first_ray = shots_total * chain / M,
                             shots = shots_total * (chain + 1) / M - first_ray;
+        // progress: the earlier chains' rays and lines, and what a resumed chain had done
+        work_done = first_ray + first_line + (resumed ? shots + (start_line - first_line) : 0);
         const double per_crossing = ps.box_area() / (2.0 * double(lines));  // E * S / (2N)
         std::vector<float> exit(3 * P), rho(3 * P);
         for (std::size_t p = 0; p < P; ++p)
@@ -144,6 +163,12 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
         const bool jacobi = opt.transfer == TransferRule::Jacobi;
         counters.set_rule(opt.transfer);
+        if (resumed) {
+            if (jacobi || start_line < first_line || start_line > first_line + lines)
+                throw InputError("the checkpoint does not fit this solve (line " +
+                                 std::to_string(start_line) + " is outside its chain)");
+            counters.restore(resume->counters);
+        }
         std::vector<float> crossing_scale(P);  // power -> power per crossing, S / (2 N A_p)
         for (std::size_t p = 0; p < P; ++p)
             crossing_scale[p] = static_cast<float>(per_crossing / double(ps.area[p]));
@@ -153,7 +178,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             std::vector<std::uint32_t> offsets;
         };
         std::vector<StoredBatch> stored;  // Jacobi: the lines of this chain, for every iteration
-        if (shots > 0) {
+        if (shots > 0 && !resumed) {
             auto shot_progress = [&](std::uint64_t done) {
                 if (opt.progress)
                     opt.progress(double(work_before + work_done + done) / double(work_total));
@@ -165,7 +190,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             work_done += shots;
             if (jacobi) counters.next_iteration(crossing_scale, false);  // bank the first shot
         }
-        for (std::uint64_t first = first_line; first < first_line + lines; first += opt.batch) {
+        for (std::uint64_t first = start_line; first < first_line + lines; first += opt.batch) {
             const auto n = static_cast<std::uint32_t>(
                 std::min<std::uint64_t>(opt.batch, first_line + lines - first));
             batcher.run(first, n, bh, sol.times);
@@ -192,6 +217,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             work_done += n;
             if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
             if (jacobi) stored.push_back({std::move(bh), static_sends, send_offsets});
+            else if (opt.at_boundary && first + n < first_line + lines)
+                opt.at_boundary([&] { return snapshot(chain, first + n, &counters); });
         }
         // Jacobi: the further bounces, over the same lines
         if (jacobi) {
@@ -217,8 +244,19 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                     sum[i] += b;
                     sumsq[i] += b * b;
                 }
+        if (chain + 1 < M && opt.at_boundary)
+            opt.at_boundary([&] { return snapshot(chain + 1, N * (chain + 1) / M, nullptr); });
+        resume = nullptr;
     }
     sol.counts.lines += N;
+    // the next pass starts afresh
+    if (pass + 1 < passes && opt.at_boundary) {
+        opt.at_boundary([&] {
+            SolverCheckpoint cp = snapshot(0, 0, nullptr);
+            cp.pass = pass + 1;
+            return cp;
+        });
+    }
 }
 
 }  // namespace
@@ -241,9 +279,20 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     if (opt.group < 0) throw UsageError("--group must be positive");
     const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
     const int passes = (k + group - 1) / group;
-    for (int g = 0; g < passes; ++g) {
+    const SolverCheckpoint* resume = opt.resume;
+    if (resume) {
+        if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chain_count(opt) ||
+            resume->sum.size() != n || resume->sumsq.size() != n)
+            throw InputError("the checkpoint does not fit this solve");
+        sum = resume->sum;
+        sumsq = resume->sumsq;
+        sol.counts = resume->counts;
+        sol.times = resume->times;
+    }
+    for (int g = resume ? resume->pass : 0; g < passes; ++g) {
         const int first = g * group;
-        solve_pass(cl, ps, opt, first, std::min(group, k - first), sol, g, passes, sum, sumsq);
+        solve_pass(cl, ps, opt, first, std::min(group, k - first), sol, g, passes, sum, sumsq,
+                   resume && resume->pass == g ? resume : nullptr);
     }
     // the mean of the chains, and its standard error from their spread
     const double M = double(chain_count(opt));

@@ -13,6 +13,8 @@
 
 namespace mflm {
 
+struct SolverCheckpoint;
+
 struct SolveOptions {
     std::uint64_t lines = 1000000;
     std::uint64_t seed = 1;
@@ -37,6 +39,12 @@ struct SolveOptions {
     int max_iterations = 30;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
+    // called wherever the solve could stop and later go on exactly (after every batch of lines
+    // under the multi-path rule, after every chain under Jacobi); `snapshot` makes the state.
+    // The caller decides whether to save it, and may throw to stop the solve.
+    std::function<void(const std::function<SolverCheckpoint()>& snapshot)> at_boundary;
+    // go on from this state (made by a solve of the same scene and options) instead of the start
+    const SolverCheckpoint* resume = nullptr;
 };
 
 struct SolveCounts {
@@ -64,6 +72,19 @@ struct Solution {
     float radiosity_at(int frame, std::size_t patch, int c) const {
         return radiosity[(std::size_t(frame) * patches + patch) * 3 + std::size_t(c)];
     }
+};
+
+// Where a solve stands at a boundary: enough to finish it with the very numbers an uninterrupted
+// solve gives.
+struct SolverCheckpoint {
+    int pass = 0;                  // group of frames being solved
+    std::uint64_t chain = 0;       // chain of lines within the pass
+    std::uint64_t next_line = 0;   // first line index not yet transferred
+    bool in_chain = false;         // the chain has begun: its counters are below
+    MultipathCounters::State counters;
+    std::vector<double> sum, sumsq;  // the finished chains' radiosity, [frame][patch][rgb]
+    SolveCounts counts;
+    StageTimes times;
 };
 
 Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);

@@ -9,84 +9,14 @@
 #include <unordered_map>
 #include <unistd.h>
 
+#include "io/binary_file.h"
 #include "util/error.h"
 
 namespace mflm {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'R', 'A', 'D', 'A'};
-
-std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-    for (std::size_t i = 0; i < n; ++i) {
-        h ^= p[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-class Out {
-public:
-    template <class T>
-    void put(const T& v) {
-        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
-        const auto* p = reinterpret_cast<const unsigned char*>(&v);
-        bytes.insert(bytes.end(), p, p + sizeof(T));
-    }
-    void put_string(const std::string& s) {
-        put(static_cast<std::uint32_t>(s.size()));
-        bytes.insert(bytes.end(), s.begin(), s.end());
-    }
-    void put_floats(const float* f, std::size_t n) {
-        const auto* p = reinterpret_cast<const unsigned char*>(f);
-        bytes.insert(bytes.end(), p, p + n * sizeof(float));
-    }
-    std::vector<unsigned char> bytes;
-};
-
-class In {
-public:
-    In(const unsigned char* p, std::size_t n, const std::string& path, const char* chunk)
-        : p_(p), n_(n), path_(path), chunk_(chunk) {}
-    template <class T>
-    T get() {
-        T v;
-        need(sizeof(T));
-        std::memcpy(&v, p_ + at_, sizeof(T));
-        at_ += sizeof(T);
-        return v;
-    }
-    std::string get_string() {
-        auto len = get<std::uint32_t>();
-        need(len);
-        std::string s(reinterpret_cast<const char*>(p_ + at_), len);
-        at_ += len;
-        return s;
-    }
-    void get_floats(float* f, std::size_t n) {
-        if (n > (n_ - at_) / sizeof(float)) fail();
-        std::memcpy(f, p_ + at_, n * sizeof(float));
-        at_ += n * sizeof(float);
-    }
-    std::size_t left() const { return n_ - at_; }
-
-private:
-    void need(std::size_t k) {
-        if (k > n_ - at_) fail();
-    }
-    [[noreturn]] void fail() {
-        throw InputError(path_ + ": corrupt .radani file (chunk " + chunk_ + " is too short)");
-    }
-    const unsigned char* p_;
-    std::size_t n_, at_ = 0;
-    std::string path_;
-    const char* chunk_;
-};
-
-void chunk(Out& file, const char tag[4], const Out& body) {
-    file.bytes.insert(file.bytes.end(), tag, tag + 4);
-    file.put(static_cast<std::uint64_t>(body.bytes.size()));
-    file.bytes.insert(file.bytes.end(), body.bytes.begin(), body.bytes.end());
-}
+const char* const kKind = ".radani file";
 
 }  // namespace
 
@@ -137,12 +67,12 @@ void write_radani(const Radani& in, const std::string& path) {
         index_patch_vertices(indexed);
     }
     const Radani& r = need_index ? indexed : in;
-    Out file;
-    file.bytes.insert(file.bytes.end(), kMagic, kMagic + 8);
+    ByteWriter file;
+    file.put_array(kMagic, 8);
     file.put(kRadaniVersion);
     file.put(static_cast<std::uint32_t>(0));  // flags
 
-    Out meta;
+    ByteWriter meta;
     meta.put_string(r.scene_name);
     meta.put(r.scene_hash);
     meta.put(r.lines);
@@ -153,9 +83,9 @@ void write_radani(const Radani& in, const std::string& path) {
     meta.put(r.patch_size);
     meta.put(static_cast<std::uint32_t>(r.independent ? 1 : 0));
     meta.put_string(r.mflm_version);
-    chunk(file, "META", meta);
+    file.chunk("META", meta);
 
-    Out meshes;
+    ByteWriter meshes;
     meshes.put(static_cast<std::uint32_t>(r.meshes.size()));
     for (const auto& m : r.meshes) {
         meshes.put_string(m.name);
@@ -164,9 +94,9 @@ void write_radani(const Radani& in, const std::string& path) {
         meshes.put(m.count);
         meshes.put(m.group);
     }
-    chunk(file, "MESH", meshes);
+    file.chunk("MESH", meshes);
 
-    Out patches;
+    ByteWriter patches;
     patches.put(static_cast<std::uint32_t>(r.patches.size()));
     for (const auto& p : r.patches) {
         patches.put(p.area);
@@ -177,18 +107,18 @@ void write_radani(const Radani& in, const std::string& path) {
         patches.put(p.n_corners);
         for (const auto& c : p.corners) patches.put(c);
     }
-    chunk(file, "PTCH", patches);
+    file.chunk("PTCH", patches);
 
-    Out groups;
+    ByteWriter groups;
     groups.put(static_cast<std::uint32_t>(r.group_nodes.size()));
     for (std::size_t g = 0; g < r.group_nodes.size(); ++g) {
         groups.put(r.group_nodes[g]);
         groups.put(static_cast<std::uint32_t>(r.group_forward[g].size()));
-        groups.put_floats(r.group_forward[g].data(), r.group_forward[g].size());
+        groups.put_array(r.group_forward[g].data(), r.group_forward[g].size());
     }
-    chunk(file, "GRPS", groups);
+    file.chunk("GRPS", groups);
 
-    Out cams;
+    ByteWriter cams;
     cams.put(static_cast<std::uint32_t>(r.cameras.size()));
     for (const auto& c : r.cameras) {
         cams.put_string(c.name);
@@ -199,64 +129,36 @@ void write_radani(const Radani& in, const std::string& path) {
         cams.put(c.znear);
         cams.put(c.zfar);
         cams.put(static_cast<std::uint32_t>(c.world.size()));
-        cams.put_floats(c.world.data(), c.world.size());
+        cams.put_array(c.world.data(), c.world.size());
     }
-    chunk(file, "CAMS", cams);
+    file.chunk("CAMS", cams);
 
-    Out vidx;
+    ByteWriter vidx;
     vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
     for (const auto& v : r.vertices) vidx.put(v);
     vidx.put(static_cast<std::uint64_t>(r.corner_vertex.size()));
     for (auto c : r.corner_vertex) vidx.put(c);
-    chunk(file, "VIDX", vidx);
+    file.chunk("VIDX", vidx);
 
-    Out rad;
+    ByteWriter rad;
     rad.put(static_cast<std::uint64_t>(r.radiosity.size()));
-    rad.put_floats(r.radiosity.data(), r.radiosity.size());
-    chunk(file, "RADI", rad);
+    rad.put_array(r.radiosity.data(), r.radiosity.size());
+    file.chunk("RADI", rad);
 
     if (!r.standard_error.empty()) {
-        Out serr;
+        ByteWriter serr;
         serr.put(r.error_batches);
         serr.put(static_cast<std::uint64_t>(r.standard_error.size()));
-        serr.put_floats(r.standard_error.data(), r.standard_error.size());
-        chunk(file, "SERR", serr);
+        serr.put_array(r.standard_error.data(), r.standard_error.size());
+        file.chunk("SERR", serr);
     }
 
-    Out end;
-    end.put(fnv1a(file.bytes.data(), file.bytes.size()));
-    chunk(file, "END!", end);
-
-    namespace fs = std::filesystem;
-    fs::path target(path);
-    fs::path tmp = target;
-    tmp += ".tmp." + std::to_string(::getpid());
-    {
-        std::FILE* fp = std::fopen(tmp.c_str(), "wb");
-        if (!fp) throw EnvironmentError(path + ": cannot write the output (" + std::strerror(errno) + ")");
-        bool ok = std::fwrite(file.bytes.data(), 1, file.bytes.size(), fp) == file.bytes.size();
-        ok = std::fflush(fp) == 0 && ok;
-        ok = ::fsync(fileno(fp)) == 0 && ok;
-        ok = std::fclose(fp) == 0 && ok;
-        if (!ok) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw EnvironmentError(path + ": writing the output failed");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": cannot move the finished output into place");
-    }
+    file.end();
+    write_file_atomically(path, file.bytes);
 }
 
 Radani read_radani(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot open the .radani file");
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                     std::istreambuf_iterator<char>());
+    const std::vector<unsigned char> bytes = read_whole_file(path, kKind);
     if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
         throw InputError(path + ": not a .radani file");
     std::uint32_t version;
@@ -266,26 +168,11 @@ Radani read_radani(const std::string& path) {
                          " is newer than this mflm reads (" + std::to_string(kRadaniVersion) +
                          "); update mflm");
     Radani r;
-    bool have_end = false, have_meta = false, have_rad = false, have_vidx = false;
-    std::size_t at = 16;
-    while (at < bytes.size()) {
-        if (bytes.size() - at < 12) throw InputError(path + ": truncated .radani file");
-        char tag[5] = {0};
-        std::memcpy(tag, bytes.data() + at, 4);
-        std::uint64_t len;
-        std::memcpy(&len, bytes.data() + at + 4, 8);
-        if (len > bytes.size() - at - 12) throw InputError(path + ": truncated .radani file");
-        const unsigned char* body = bytes.data() + at + 12;
-        In rd(body, static_cast<std::size_t>(len), path, tag);
-        std::string t(tag);
-        if (t == "END!") {
-            std::uint64_t sum = rd.get<std::uint64_t>();
-            if (sum != fnv1a(bytes.data(), at))
-                throw InputError(path + ": corrupt .radani file (checksum mismatch)");
-            have_end = true;
-            at += 12 + len;
-            break;
-        } else if (t == "META") {
+    bool have_meta = false, have_rad = false, have_vidx = false;
+    for (const Chunk& ch : split_chunks(bytes, path, kKind)) {
+        ByteReader rd(ch.body, ch.size, path, std::string(kKind) + ", chunk " + ch.tag);
+        const std::string& t = ch.tag;
+        if (t == "META") {
             r.scene_name = rd.get_string();
             r.scene_hash = rd.get<std::uint64_t>();
             r.lines = rd.get<std::uint64_t>();
@@ -328,7 +215,7 @@ Radani read_radani(const std::string& path) {
                 auto m = rd.get<std::uint32_t>();
                 if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (groups)");
                 r.group_forward.emplace_back(m);
-                rd.get_floats(r.group_forward.back().data(), m);
+                rd.get_array(r.group_forward.back().data(), m);
             }
         } else if (t == "CAMS") {
             auto n = rd.get<std::uint32_t>();
@@ -344,7 +231,7 @@ Radani read_radani(const std::string& path) {
                 auto m = rd.get<std::uint32_t>();
                 if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (cameras)");
                 c.world.resize(m);
-                rd.get_floats(c.world.data(), m);
+                rd.get_array(c.world.data(), m);
                 r.cameras.push_back(std::move(c));
             }
         } else if (t == "VIDX") {
@@ -362,18 +249,15 @@ Radani read_radani(const std::string& path) {
             auto n = rd.get<std::uint64_t>();
             if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (standard error)");
             r.standard_error.resize(static_cast<std::size_t>(n));
-            rd.get_floats(r.standard_error.data(), r.standard_error.size());
+            rd.get_array(r.standard_error.data(), r.standard_error.size());
         } else if (t == "RADI") {
             auto n = rd.get<std::uint64_t>();
             if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
             r.radiosity.resize(static_cast<std::size_t>(n));
-            rd.get_floats(r.radiosity.data(), r.radiosity.size());
+            rd.get_array(r.radiosity.data(), r.radiosity.size());
             have_rad = true;
         }  // unknown chunks of the same version are skipped
-        at += 12 + len;
     }
-    if (!have_end) throw InputError(path + ": truncated .radani file (no end chunk)");
-    if (at != bytes.size()) throw InputError(path + ": corrupt .radani file (bytes after the end)");
     if (!have_meta || !have_rad) throw InputError(path + ": corrupt .radani file (chunks missing)");
     const std::size_t k = std::size_t(std::max(0, r.frame_count()));
     if (r.radiosity.size() != k * r.patches.size() * 3)

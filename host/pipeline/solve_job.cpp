@@ -2,6 +2,7 @@
 #include "pipeline/solve_job.h"
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,8 +10,10 @@
 
 #include "cl/cl_context.h"
 #include "engine/patch_scene.h"
+#include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/progress.h"
 #include "util/version.h"
 
@@ -109,21 +112,72 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.seconds_prepare =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     SolveOptions opt = job.solve;
-    if (job.group_auto && !opt.independent) {
+    // a checkpoint to go on from: it fixes the group (an estimate would be timed anew)
+    std::optional<Checkpoint> resume;
+    if (job.resume) {
+        if (job.checkpoint_path.empty()) throw UsageError("--resume needs an output to resume");
+        if (std::filesystem::exists(job.checkpoint_path)) {
+            resume = read_checkpoint(job.checkpoint_path);
+            if (job.group_auto && !opt.independent) opt.group = resume->group;
+        } else if (!job.quiet) {
+            std::fprintf(stderr, "resume: no checkpoint %s; solving from the start\n",
+                         job.checkpoint_path.c_str());
+        }
+    }
+    if (job.group_auto && !opt.independent && !resume) {
         opt.group = estimate_group_knee(cl, ps, opt);
         if (!job.quiet)
             std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
                          opt.group);
     }
     res.group = opt.independent ? 1 : opt.group;
+    const std::uint64_t fingerprint = solve_fingerprint(
+        scene.content_hash, frames, ps.patch_size, ps.patch_count(), opt, res.group);
+    if (resume) {
+        if (resume->fingerprint != fingerprint)
+            throw InputError(job.checkpoint_path +
+                             ": the checkpoint was made from another scene or other options "
+                             "(lines, seed, frames, patch size, first shot, error batches, group, "
+                             "transfer); give the same ones, or solve without --resume");
+        opt.resume = &resume->state;
+        if (!job.quiet)
+            std::fprintf(stderr, "resume: going on from %s\n", job.checkpoint_path.c_str());
+    }
     Progress progress(job.solve.independent ? "solve (independent)" : "solve");
     if (!job.quiet) opt.progress = [&](double f) { progress.update(f); };
+    std::optional<InterruptGuard> guard;
+    if (!job.checkpoint_path.empty()) {
+        guard.emplace();
+        auto last = std::chrono::steady_clock::now();
+        opt.at_boundary = [&](const std::function<SolverCheckpoint()>& snapshot) {
+            const auto now = std::chrono::steady_clock::now();
+            const bool due = job.checkpoint_every > 0.0 &&
+                             std::chrono::duration<double>(now - last).count() >= job.checkpoint_every;
+            if (!due && !interrupt_requested()) return;
+            const auto dir = std::filesystem::path(job.checkpoint_path).parent_path();
+            std::error_code ec;
+            if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+            write_checkpoint({fingerprint, res.group, snapshot()}, job.checkpoint_path);
+            last = std::chrono::steady_clock::now();
+            if (interrupt_requested()) {
+                if (!job.quiet) progress.stop();
+                throw Interrupted(std::string(interrupt_signal() == SIGTERM ? "terminated" : "interrupted") +
+                                  ": the solve so far is saved in " + job.checkpoint_path +
+                                  "; add --resume to the same command to go on");
+            }
+        };
+    }
     res.solution = solve(cl, ps, opt);
     if (!job.quiet) progress.finish();
     res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
     auto t_write = std::chrono::steady_clock::now();
     if (!job.output_path.empty()) write_radani(res.radani, job.output_path);
     io += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_write).count();
+    // the output is whole: the checkpoint is no longer needed (mflm run removes it after writing)
+    if (!job.output_path.empty() && !job.checkpoint_path.empty()) {
+        std::error_code ec;
+        std::filesystem::remove(job.checkpoint_path, ec);
+    }
     res.seconds_io = io;
     if (!job.profile_path.empty()) {
         const auto& t = res.solution.times;

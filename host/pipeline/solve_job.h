@@ -19,6 +19,11 @@ struct SolveJob {
     bool quiet = false;           // no progress or notes on stderr
     bool group_auto = false;      // estimate the knee and solve in groups of that many frames
     std::string profile_path;     // write seconds per stage and counts as JSON (empty: none)
+    // the checkpoint (empty: none), written every checkpoint_every seconds (0: only when
+    // interrupted) and removed once the output is in place
+    std::string checkpoint_path;
+    double checkpoint_every = 60.0;
+    bool resume = false;          // go on from checkpoint_path when it exists
     SolveOptions solve;
 };
 

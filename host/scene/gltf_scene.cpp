@@ -42,10 +42,10 @@ public:
         const auto& acc = accessor(index, what);
         if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp)
             fail(what + ": accessor " + std::to_string(index) + " has the wrong element type");
-        std::vector<float> out(acc.count * static_cast<std::size_t>(ncomp));
         const unsigned char* base;
         std::size_t stride;
-        locate(acc, index, what, &base, &stride);
+        locate(acc, index, what, &base, &stride);  // before sizing anything by its count
+        std::vector<float> out(acc.count * static_cast<std::size_t>(ncomp));
         for (std::size_t e = 0; e < acc.count; ++e) {
             const unsigned char* p = base + e * stride;
             for (int c = 0; c < ncomp; ++c) {
@@ -123,8 +123,14 @@ private:
         std::size_t elem = static_cast<std::size_t>(
             tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(acc.componentType)) *
             tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)));
-        std::size_t need = acc.count == 0 ? 0 : acc.byteOffset + (acc.count - 1) * s + elem;
-        if (need > view.byteLength || view.byteOffset + view.byteLength > buf.data.size())
+        // every sum checked against overflow: counts and offsets come from the file
+        const std::size_t len = view.byteLength, step = static_cast<std::size_t>(s);
+        const bool fits =
+            len <= buf.data.size() && view.byteOffset <= buf.data.size() - len &&
+            (acc.count == 0 ||
+             (acc.byteOffset <= len && elem <= len - acc.byteOffset &&
+              acc.count - 1 <= (len - acc.byteOffset - elem) / step));
+        if (!fits)
             fail(what + ": accessor " + std::to_string(index) +
                  " reads past the end of its buffer");
         *base = buf.data.data() + view.byteOffset + acc.byteOffset;

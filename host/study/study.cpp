@@ -250,7 +250,7 @@ StudyResult run_study(const StudyOptions& opt) {
                         for (std::uint32_t p = a.first; p < a.first + a.count; ++p) {
                             const double ar = ps.area[p];
                             area += ar;
-                            for (int c = 0; c < 3; ++c) b[c] += ar * sol.radiosity_at(f, p, c);
+                            for (int c = 0; c < 3; ++c) b[c] += ar * double(sol.radiosity_at(f, p, c));
                         }
                         const double rel = glm::length(b / area - a.radiosity) / glm::length(a.radiosity);
                         sum2 += rel * rel;

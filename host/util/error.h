@@ -18,6 +18,10 @@ struct UsageError : InputError {
 struct EnvironmentError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+// The user stopped the run (SIGINT, SIGTERM) after its state was saved. Exit code 130.
+struct Interrupted : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
 // A broken invariant: a bug. Exit code 1.
 struct InternalError : std::runtime_error {
     using std::runtime_error::runtime_error;

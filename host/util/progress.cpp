@@ -45,4 +45,10 @@ void Progress::finish() {
     if (tty_) std::fprintf(stderr, "\r%s done in %.2fs%40s\n", label_.c_str(), elapsed, "");
 }
 
+void Progress::stop() {
+    if (done_) return;
+    done_ = true;
+    if (tty_) std::fprintf(stderr, "\n");
+}
+
 }  // namespace mflm

@@ -11,6 +11,8 @@ public:
     explicit Progress(std::string label);
     void update(double fraction);  // 0..1
     void finish();
+    // ends the bar where it stands (a stage that stopped early)
+    void stop();
 
 private:
     std::string label_;

@@ -1,0 +1,115 @@
+// binary_file.cpp — chunked little-endian files with a checksum, written atomically.
+#include "io/binary_file.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
+
+#include "util/error.h"
+
+namespace mflm {
+
+std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h) {
+    for (std::size_t i = 0; i < n; ++i) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+void ByteWriter::put_string(const std::string& s) {
+    put(static_cast<std::uint32_t>(s.size()));
+    bytes.insert(bytes.end(), s.begin(), s.end());
+}
+
+void ByteWriter::chunk(const char tag[4], const ByteWriter& body) {
+    bytes.insert(bytes.end(), tag, tag + 4);
+    put(static_cast<std::uint64_t>(body.bytes.size()));
+    bytes.insert(bytes.end(), body.bytes.begin(), body.bytes.end());
+}
+
+void ByteWriter::end() {
+    ByteWriter sum;
+    sum.put(fnv1a(bytes.data(), bytes.size()));
+    chunk("END!", sum);
+}
+
+std::string ByteReader::get_string() {
+    const auto len = get<std::uint32_t>();
+    need(1, len);
+    std::string s(reinterpret_cast<const char*>(p_ + at_), len);
+    at_ += len;
+    return s;
+}
+
+void ByteReader::need(std::size_t size, std::uint64_t count) {
+    if (count > (n_ - at_) / size)
+        throw InputError(path_ + ": corrupt " + what_ + " (too short)");
+}
+
+std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const std::string& path,
+                                const std::string& kind) {
+    std::vector<Chunk> chunks;
+    std::size_t at = 16;
+    while (at < bytes.size()) {
+        if (bytes.size() - at < 12) throw InputError(path + ": truncated " + kind);
+        char tag[5] = {0};
+        std::memcpy(tag, bytes.data() + at, 4);
+        std::uint64_t len;
+        std::memcpy(&len, bytes.data() + at + 4, 8);
+        if (len > bytes.size() - at - 12) throw InputError(path + ": truncated " + kind);
+        const unsigned char* body = bytes.data() + at + 12;
+        if (std::string(tag) == "END!") {
+            std::uint64_t sum = 0;
+            if (len < 8) throw InputError(path + ": corrupt " + kind + " (end chunk)");
+            std::memcpy(&sum, body, 8);
+            if (sum != fnv1a(bytes.data(), at))
+                throw InputError(path + ": corrupt " + kind + " (checksum mismatch)");
+            if (at + 12 + len != bytes.size())
+                throw InputError(path + ": corrupt " + kind + " (bytes after the end)");
+            return chunks;
+        }
+        chunks.push_back({tag, body, static_cast<std::size_t>(len)});
+        at += 12 + static_cast<std::size_t>(len);
+    }
+    throw InputError(path + ": truncated " + kind + " (no end chunk)");
+}
+
+std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open the " + kind);
+    return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
+                                      std::istreambuf_iterator<char>());
+}
+
+void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {
+    namespace fs = std::filesystem;
+    fs::path target(path);
+    fs::path tmp = target;
+    tmp += ".tmp." + std::to_string(::getpid());
+    {
+        std::FILE* fp = std::fopen(tmp.c_str(), "wb");
+        if (!fp)
+            throw EnvironmentError(path + ": cannot write the output (" + std::strerror(errno) + ")");
+        bool ok = std::fwrite(bytes.data(), 1, bytes.size(), fp) == bytes.size();
+        ok = std::fflush(fp) == 0 && ok;
+        ok = ::fsync(fileno(fp)) == 0 && ok;
+        ok = std::fclose(fp) == 0 && ok;
+        if (!ok) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw EnvironmentError(path + ": writing the output failed (disk full?)");
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw EnvironmentError(path + ": cannot move the finished output into place");
+    }
+}
+
+}  // namespace mflm

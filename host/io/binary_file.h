@@ -1,0 +1,100 @@
+// binary_file.h — little-endian chunked files (tag, length, bytes; an "END!" chunk with the
+// FNV-1a 64 checksum of every byte before it), written atomically: the .radani and the checkpoint.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace mflm {
+
+std::uint64_t fnv1a(const unsigned char* p, std::size_t n,
+                    std::uint64_t h = 1469598103934665603ull);
+
+// Bytes of a file (or of one chunk's body) being built.
+class ByteWriter {
+public:
+    template <class T>
+    void put(const T& v) {
+        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
+        const auto* p = reinterpret_cast<const unsigned char*>(&v);
+        bytes.insert(bytes.end(), p, p + sizeof(T));
+    }
+    void put_string(const std::string& s);
+    template <class T>
+    void put_array(const T* v, std::size_t n) {
+        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
+        const auto* p = reinterpret_cast<const unsigned char*>(v);
+        bytes.insert(bytes.end(), p, p + n * sizeof(T));
+    }
+    // a length-prefixed vector
+    template <class T>
+    void put_vector(const std::vector<T>& v) {
+        put(static_cast<std::uint64_t>(v.size()));
+        put_array(v.data(), v.size());
+    }
+    // appends a chunk: tag, body length, body
+    void chunk(const char tag[4], const ByteWriter& body);
+    // appends the END! chunk with the checksum of everything before it
+    void end();
+    std::vector<unsigned char> bytes;
+};
+
+// Reads one chunk's body; running past its end throws InputError naming the file and chunk.
+class ByteReader {
+public:
+    ByteReader(const unsigned char* p, std::size_t n, std::string path, std::string what)
+        : p_(p), n_(n), path_(std::move(path)), what_(std::move(what)) {}
+    template <class T>
+    T get() {
+        T v;
+        need(sizeof(T), 1);
+        std::memcpy(&v, p_ + at_, sizeof(T));
+        at_ += sizeof(T);
+        return v;
+    }
+    std::string get_string();
+    template <class T>
+    void get_array(T* v, std::size_t n) {
+        need(sizeof(T), n);
+        std::memcpy(static_cast<void*>(v), p_ + at_, n * sizeof(T));
+        at_ += n * sizeof(T);
+    }
+    template <class T>
+    std::vector<T> get_vector() {
+        const auto n = get<std::uint64_t>();
+        need(sizeof(T), n);
+        std::vector<T> v(static_cast<std::size_t>(n));
+        get_array(v.data(), v.size());
+        return v;
+    }
+    std::size_t left() const { return n_ - at_; }
+
+private:
+    void need(std::size_t size, std::uint64_t count);
+    const unsigned char* p_;
+    std::size_t n_, at_ = 0;
+    std::string path_, what_;
+};
+
+// One chunk of a file read whole.
+struct Chunk {
+    std::string tag;
+    const unsigned char* body;
+    std::size_t size;
+};
+
+// Splits a chunked file after its 16-byte header into chunks, checking every length and the
+// END! checksum; `kind` names the file type in messages (".radani file", "checkpoint").
+std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const std::string& path,
+                                const std::string& kind);
+
+// Reads a whole file; throws InputError when it cannot be opened.
+std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind);
+
+// Writes bytes to path through a temporary file in the same directory, flushed and renamed, so
+// the path holds either its old content or the new one, never a part.
+void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes);
+
+}  // namespace mflm

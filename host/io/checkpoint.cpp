@@ -1,0 +1,125 @@
+// checkpoint.cpp — "MFLMCKPT", version, then chunks STAT (where the solve stands), CNTR (the
+// current chain's counters), SUMS (the finished chains' sums) and END! (checksum).
+#include "io/checkpoint.h"
+
+#include "io/binary_file.h"
+#include "util/error.h"
+#include "util/version.h"
+
+namespace mflm {
+namespace {
+
+constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
+constexpr std::uint32_t kVersion = 1;
+const char* const kKind = "checkpoint";
+
+static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
+static_assert(std::is_trivially_copyable<StageTimes>::value, "StageTimes is saved as bytes");
+
+template <class T>
+void mix(std::uint64_t& h, const T& v) {
+    h = fnv1a(reinterpret_cast<const unsigned char*>(&v), sizeof(T), h);
+}
+
+}  // namespace
+
+std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& frames,
+                                float patch_size, std::size_t patches, const SolveOptions& opt,
+                                int group) {
+    std::uint64_t h = 1469598103934665603ull;
+    const std::string version = kMflmVersion;
+    h = fnv1a(reinterpret_cast<const unsigned char*>(version.data()), version.size(), h);
+    mix(h, scene_hash);
+    mix(h, frames.first);
+    mix(h, frames.last);
+    mix(h, frames.fps);
+    mix(h, patch_size);
+    mix(h, static_cast<std::uint64_t>(patches));
+    mix(h, opt.lines);
+    mix(h, opt.seed);
+    mix(h, static_cast<std::uint32_t>(opt.independent));
+    mix(h, opt.first_shot);
+    mix(h, opt.error_batches);
+    mix(h, group);
+    mix(h, static_cast<std::uint32_t>(opt.transfer));
+    mix(h, opt.max_iterations);
+    return h;
+}
+
+void write_checkpoint(const Checkpoint& c, const std::string& path) {
+    ByteWriter file;
+    file.put_array(kMagic, 8);
+    file.put(kVersion);
+    file.put(static_cast<std::uint32_t>(0));
+
+    const SolverCheckpoint& s = c.state;
+    ByteWriter stat;
+    stat.put(c.fingerprint);
+    stat.put(static_cast<std::int32_t>(c.group));
+    stat.put(static_cast<std::int32_t>(s.pass));
+    stat.put(s.chain);
+    stat.put(s.next_line);
+    stat.put(static_cast<std::uint32_t>(s.in_chain));
+    stat.put(s.counts);
+    stat.put(s.times);
+    file.chunk("STAT", stat);
+
+    if (s.in_chain) {
+        ByteWriter cntr;
+        cntr.put_vector(s.counters.unshot);
+        cntr.put_vector(s.counters.accumulated);
+        cntr.put_vector(s.counters.shot_exit);
+        file.chunk("CNTR", cntr);
+    }
+    ByteWriter sums;
+    sums.put_vector(s.sum);
+    sums.put_vector(s.sumsq);
+    file.chunk("SUMS", sums);
+    file.end();
+    write_file_atomically(path, file.bytes);
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+    const std::vector<unsigned char> bytes = read_whole_file(path, kKind);
+    if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+        throw InputError(path + ": not an mflm checkpoint");
+    std::uint32_t version;
+    std::memcpy(&version, bytes.data() + 8, 4);
+    if (version != kVersion)
+        throw InputError(path + ": checkpoint version " + std::to_string(version) +
+                         " is not this mflm's (" + std::to_string(kVersion) +
+                         "); solve again without --resume");
+    Checkpoint c;
+    SolverCheckpoint& s = c.state;
+    bool have_stat = false, have_cntr = false, have_sums = false;
+    for (const Chunk& ch : split_chunks(bytes, path, kKind)) {
+        ByteReader rd(ch.body, ch.size, path, std::string(kKind) + ", chunk " + ch.tag);
+        if (ch.tag == "STAT") {
+            c.fingerprint = rd.get<std::uint64_t>();
+            c.group = rd.get<std::int32_t>();
+            s.pass = rd.get<std::int32_t>();
+            s.chain = rd.get<std::uint64_t>();
+            s.next_line = rd.get<std::uint64_t>();
+            s.in_chain = rd.get<std::uint32_t>() != 0;
+            s.counts = rd.get<SolveCounts>();
+            s.times = rd.get<StageTimes>();
+            have_stat = true;
+        } else if (ch.tag == "CNTR") {
+            s.counters.unshot = rd.get_vector<float>();
+            s.counters.accumulated = rd.get_vector<float>();
+            s.counters.shot_exit = rd.get_vector<float>();
+            have_cntr = true;
+        } else if (ch.tag == "SUMS") {
+            s.sum = rd.get_vector<double>();
+            s.sumsq = rd.get_vector<double>();
+            have_sums = true;
+        } else {
+            throw InputError(path + ": corrupt checkpoint (unknown chunk " + ch.tag + ")");
+        }
+    }
+    if (!have_stat || !have_sums || have_cntr != s.in_chain)
+        throw InputError(path + ": corrupt checkpoint (chunks missing)");
+    return c;
+}
+
+}  // namespace mflm
