@@ -17,6 +17,21 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
+# Sanitizers for every target (scripts/test.sh runs the unit tests under address,undefined), and
+# the libFuzzer harnesses (clang only; scripts/fuzz.sh).
+set(MFLM_SANITIZE "" CACHE STRING "sanitizers for every target, e.g. address,undefined")
+option(MFLM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(MFLM_SANITIZE)
+  add_compile_options(-fsanitize=${MFLM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${MFLM_SANITIZE})
+endif()
+if(MFLM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MFLM_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Warnings and the arithmetic contract with the kernels (no FMA contraction: the C++ reference
 # must match the OpenCL kernels bit for bit).
 add_library(mflm_flags INTERFACE)
@@ -84,3 +99,10 @@ if(MFLM_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(MFLM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
+# OpenMesh's property containers trip GCC 12's -Wmaybe-uninitialized once inlined (its headers,
+# not our code)
+set_source_files_properties(meshing/patch_mesher.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

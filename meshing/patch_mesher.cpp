@@ -3,6 +3,8 @@
 // subdivision").
 #include "meshing/patch_mesher.h"
 
+#include "util/error.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -30,8 +32,21 @@ bool convex_planar_quad(const std::array<glm::vec3, 4>& q, glm::vec3 n) {
     return true;
 }
 
+// Cuts of an edge of length len (checked by planned_patches to fit an int).
 int cuts(float len, float patch_size) {
     return std::max(1, static_cast<int>(std::ceil(len / patch_size - 1e-4f)));
+}
+
+// The patches gridding polygon q makes, in double: a huge extent overflows any int.
+double planned_patches(const Polygon& q, float L) {
+    auto n = [&](float len) { return std::max(1.0, std::ceil(double(len) / double(L) - 1e-4)); };
+    const auto& c = q.c;
+    if (q.n == 4)
+        return n(std::max(glm::length(c[1] - c[0]), glm::length(c[2] - c[3]))) *
+               n(std::max(glm::length(c[3] - c[0]), glm::length(c[2] - c[1])));
+    const double k = n(std::max({glm::length(c[1] - c[0]), glm::length(c[2] - c[1]),
+                                 glm::length(c[0] - c[2])}));
+    return k * k;
 }
 
 void grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
@@ -145,7 +160,9 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
                   c = positions[indices[k + 2]];
         glm::vec3 cr = glm::cross(b - a, c - a);
         float scale = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-        if (!(glm::length(cr) > 1e-7f * scale * scale)) {
+        // zero-area and needle triangles (height under 1e-4 of the longest edge) carry no light
+        // worth a patch, and their normals are noise
+        if (!(glm::length(cr) > 1e-4f * scale * scale)) {
             ++st.dropped_degenerate;
             continue;
         }
@@ -223,7 +240,14 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
     polys.insert(polys.end(), loose.begin(), loose.end());
     st.polygons += polys.size();
 
+    double planned = 0.0;
+    for (const auto& q : polys) planned += planned_patches(q, patch_size);
+    if (!(planned <= kMaxPatches))
+        throw InputError("patch size " + std::to_string(patch_size) + " would cut a mesh into " +
+                         std::to_string(planned) + " patches (at most " +
+                         std::to_string(kMaxPatches) + "); give a larger --patch-size");
     std::vector<PatchPolygon> out;
+    out.reserve(static_cast<std::size_t>(planned));
     for (std::size_t p = 0; p < polys.size(); ++p) {
         if (polys[p].n == 4)
             grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);

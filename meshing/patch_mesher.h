@@ -17,11 +17,15 @@ struct PatchPolygon {
     std::uint32_t source_polygon = 0;  // which merged input polygon it came from
 };
 
+// The most patches one scene is cut into (about 4 GB of patch data): more is an error that asks
+// for a larger patch size, not an exhausted machine.
+constexpr double kMaxPatches = 5e7;
+
 struct MeshingStats {
     std::size_t input_triangles = 0;
     std::size_t polygons = 0;       // after merging triangle pairs into quads
     std::size_t quads = 0;
-    std::size_t dropped_degenerate = 0;  // zero-area triangles
+    std::size_t dropped_degenerate = 0;  // zero-area and needle triangles
 };
 
 // Meshes one triangle list (positions in any space; three indices per triangle). Every polygon

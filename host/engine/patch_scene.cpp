@@ -85,7 +85,12 @@ FrameRange default_frames(const Scene& scene, float fps) {
     FrameRange r;
     r.fps = fps;
     r.first = 0;
-    r.last = static_cast<int>(std::ceil(scene.duration() * fps - 1e-4f));
+    const double last = std::ceil(double(scene.duration()) * double(fps) - 1e-4);
+    if (!(last <= double(kMaxFrames)))
+        throw InputError(scene.path + ": the animation lasts " + std::to_string(scene.duration()) +
+                         " s, over " + std::to_string(kMaxFrames) + " frames at " +
+                         std::to_string(fps) + " fps; choose the frames with --frames");
+    r.last = static_cast<int>(last);
     if (r.last < 0) r.last = 0;
     return r;
 }
@@ -118,6 +123,20 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     measure(scene, frames.time(frames.first), nullptr, &rest);
     if (rest.empty()) throw InputError(scene.path + ": the scene has no triangles");
     const float scale = glm::length(rest.hi - rest.lo);
+    // squares of lengths must stay finite in float (areas, the line-plane tests)
+    if (!(scale <= 1e18f))
+        throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
+                         "(extent " + std::to_string(scale) + "); rescale it");
+    {
+        double area = 0.0;
+        measure(scene, frames.time(frames.first), &area, nullptr);
+        const double estimate = area / (double(ps.patch_size) * double(ps.patch_size));
+        if (!(estimate <= kMaxPatches))
+            throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) +
+                             " would cut the scene into about " + std::to_string(estimate) +
+                             " patches (at most " + std::to_string(kMaxPatches) +
+                             "); give a larger --patch-size");
+    }
 
     std::vector<MfTriangle> static_tris;
     Bounds all;
@@ -136,6 +155,9 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         const glm::mat3 lin(world[0][n]);
         const float node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
         const float local_patch = node_scale > 0.0f ? ps.patch_size / node_scale : ps.patch_size;
+        if (!(local_patch > 0.0f) || !std::isfinite(local_patch))
+            throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
+                             std::to_string(node_scale) + ", too large to mesh");
         const int group = moves ? static_cast<int>(ps.groups.size()) : -1;
         std::vector<MfTriangle> group_tris;
 
@@ -149,9 +171,19 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
             const Texture* texture = mat.base_color_texture >= 0 && !prim.texcoords.empty()
                                          ? &scene.textures[std::size_t(mat.base_color_texture)]
                                          : nullptr;
-            auto polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
-                                           texture ? prim.texcoords : std::vector<glm::vec2>{});
-            if (!moves)
+            std::vector<PatchPolygon> polys;
+            try {
+                polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
+                                          texture ? prim.texcoords : std::vector<glm::vec2>{});
+            } catch (const InputError& e) {
+                throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
+            }
+            if (double(ps.area.size()) + double(polys.size()) * (mat.double_sided ? 2 : 1) >
+                kMaxPatches)
+                throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) +
+                                 " cuts the scene into more than " + std::to_string(kMaxPatches) +
+                                 " patches; give a larger --patch-size");
+            if (!moves) {
                 for (auto& poly : polys) {
                     for (int c = 0; c < poly.n_corners; ++c)
                         poly.corners[std::size_t(c)] =
@@ -162,6 +194,16 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                         else std::swap(poly.corners[1], poly.corners[3]);
                     }
                 }
+                // a flattening transform (a zero scale) leaves patches without area
+                const std::size_t before = polys.size();
+                polys.erase(std::remove_if(polys.begin(), polys.end(),
+                                           [](const PatchPolygon& q) {
+                                               const float a = patch_area(q);
+                                               return !(a > 0.0f) || !std::isfinite(a);
+                                           }),
+                            polys.end());
+                ps.meshing.dropped_degenerate += before - polys.size();
+            }
             for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
                 for (auto poly : polys) {
                     if (side == 1) {  // the back side is a patch of its own, wound the other way
@@ -250,7 +292,8 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (warnings && ps.meshing.dropped_degenerate > 0)
         warnings->push_back(scene.path + ": dropped " +
                             std::to_string(ps.meshing.dropped_degenerate) +
-                            " zero-area triangles");
+                            " zero-area or needle triangles (area under 1e-7 of the longest "
+                            "edge squared)");
     return ps;
 }
 

@@ -20,6 +20,9 @@ struct FrameRange {
     float time(int f) const { return static_cast<float>(f) / fps; }
 };
 
+// Limits that turn an absurd input into a clear error instead of an exhausted machine.
+constexpr int kMaxFrames = 1000000;     // frames of one solve (kMaxPatches: patch_mesher.h)
+
 // Default frames of a scene: 0 .. ceil(duration * fps).
 FrameRange default_frames(const Scene& scene, float fps);
 

@@ -158,7 +158,10 @@ void write_radani(const Radani& in, const std::string& path) {
 }
 
 Radani read_radani(const std::string& path) {
-    const std::vector<unsigned char> bytes = read_whole_file(path, kKind);
+    return read_radani_from_memory(read_whole_file(path, kKind), path);
+}
+
+Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path) {
     if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
         throw InputError(path + ": not a .radani file");
     std::uint32_t version;

@@ -84,5 +84,7 @@ void write_radani(const Radani& r, const std::string& path);
 
 // Reads and verifies `path`; throws InputError for a missing, truncated, corrupt or newer file.
 Radani read_radani(const std::string& path);
+// The same from the file's bytes; `path` names it in messages.
+Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path);
 
 }  // namespace mflm

@@ -29,6 +29,9 @@ FrameRange select_frames(const Scene& scene, std::optional<int> first, std::opti
     if (r.last < r.first)
         throw UsageError("--frames: the range " + std::to_string(r.first) + "-" +
                          std::to_string(r.last) + " is empty or reversed");
+    if (r.count() > kMaxFrames)
+        throw UsageError("--frames: " + std::to_string(r.count()) + " frames are over the " +
+                         std::to_string(kMaxFrames) + " one solve takes");
     return r;
 }
 

@@ -10,24 +10,11 @@
 #include <iterator>
 #include <tiny_gltf.h>
 
+#include "io/binary_file.h"
 #include "util/error.h"
 
 namespace mflm {
 namespace {
-
-std::uint64_t fnv1a_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::uint64_t h = 1469598103934665603ull;
-    char buf[1 << 16];
-    while (in) {
-        in.read(buf, sizeof buf);
-        for (std::streamsize i = 0; i < in.gcount(); ++i) {
-            h ^= static_cast<unsigned char>(buf[i]);
-            h *= 1099511628211ull;
-        }
-    }
-    return h;
-}
 
 class Reader {
 public:
@@ -148,26 +135,39 @@ glm::vec3 vec3_or(const std::vector<double>& v, glm::vec3 def) {
 }  // namespace
 
 Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings) {
+    if (!std::filesystem::is_regular_file(path))
+        throw InputError(path + ": no such scene file");
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".glb" && ext != ".gltf")
+        throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot read the scene file");
+    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                           std::istreambuf_iterator<char>());
+    return load_gltf_scene_from_memory(bytes, path, ext == ".glb", warnings);
+}
+
+Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,
+                                  bool binary, std::vector<std::string>* warnings) {
     auto warn = [&](const std::string& w) {
         if (warnings) warnings->push_back(path + ": " + w);
     };
-    if (!std::filesystem::is_regular_file(path))
-        throw InputError(path + ": no such scene file");
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
     std::string err, wrn;
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    bool ok;
-    if (ext == ".glb")
-        ok = loader.LoadBinaryFromFile(&model, &err, &wrn, path);
-    else if (ext == ".gltf")
-        ok = loader.LoadASCIIFromFile(&model, &err, &wrn, path);
-    else
-        throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
+    const std::string base_dir = std::filesystem::path(path).parent_path().string();
+    if (bytes.size() > 0xffffffffu) throw InputError(path + ": the scene file is over 4 GiB");
+    const auto size = static_cast<unsigned int>(bytes.size());
+    const bool ok =
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &wrn, bytes.data(), size, base_dir)
+               : loader.LoadASCIIFromString(&model, &err, &wrn,
+                                            reinterpret_cast<const char*>(bytes.data()), size,
+                                            base_dir);
     if (!ok) {
         if (err.empty()) err = "could not be parsed";
         while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+        for (auto& ch : err) if (ch == '\n') ch = ';';
         throw InputError(path + ": invalid glTF: " + err);
     }
     Reader rd(model, path);
@@ -175,7 +175,7 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
     Scene scene;
     scene.path = path;
     scene.name = std::filesystem::path(path).stem().string();
-    scene.content_hash = fnv1a_file(path);
+    scene.content_hash = fnv1a(bytes.data(), bytes.size());
 
     for (std::size_t i = 0; i < model.materials.size(); ++i) {
         const auto& gm = model.materials[i];

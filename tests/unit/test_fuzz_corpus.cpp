@@ -1,0 +1,45 @@
+// test_fuzz_corpus.cpp — the fuzzers' kept corpus (and the inputs that once crashed them) replayed
+// through the same targets on every test run: each input is accepted or cleanly refused.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "fuzz/fuzz_targets.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<unsigned char> bytes_of(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Replays every file of the corpus folder; returns {accepted, refused}.
+std::pair<int, int> replay(const std::string& folder, bool (*target)(const std::uint8_t*, std::size_t)) {
+    int accepted = 0, refused = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(MFLM_FUZZ_CORPUS) / folder)) {
+        SCOPED_TRACE(e.path().string());
+        const auto b = bytes_of(e.path());
+        bool ok = false;
+        EXPECT_NO_THROW(ok = target(b.data(), b.size()));
+        (ok ? accepted : refused)++;
+    }
+    return {accepted, refused};
+}
+
+TEST(FuzzCorpus, SceneInputsAreAcceptedOrRefusedCleanly) {
+    auto [accepted, refused] = replay("scene", mflm::fuzz::scene_target);
+    std::printf("scene corpus: %d accepted, %d refused\n", accepted, refused);
+    EXPECT_GE(accepted, 7);  // the seeds from data/ load
+}
+
+TEST(FuzzCorpus, RadaniInputsAreAcceptedOrRefusedCleanly) {
+    auto [accepted, refused] = replay("radani", mflm::fuzz::radani_target);
+    std::printf("radani corpus: %d accepted, %d refused\n", accepted, refused);
+    EXPECT_GE(accepted, 3);
+}
+
+}  // namespace
