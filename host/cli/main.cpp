@@ -14,6 +14,7 @@
 #include "pipeline/solve_job.h"
 #include "study/study.h"
 #include "util/error.h"
+#include "util/memory.h"
 #include "util/parse.h"
 #include "util/version.h"
 
@@ -228,11 +229,12 @@ int main(int argc, char** argv) {
             const auto& s = res.solution;
             std::fprintf(stderr,
                          "solved %d frames with %llu lines in %.2fs on %s "
-                         "(first shot %.2fs, intersect %.2fs, merge %.2fs, transfer %.2fs); "
-                         "wrote %s\n",
+                         "(first shot %.2fs, intersect %.2fs, merge %.2fs, transfer %.2fs; "
+                         "counters %.1f MB, peak memory %.1f MB); wrote %s\n",
                          s.frames.count(), static_cast<unsigned long long>(s.lines),
                          res.seconds_total, res.device_name.c_str(), s.times.first_shot, s.times.intersect,
-                         s.times.merge, s.times.transfer, out.c_str());
+                         s.times.merge, s.times.transfer, double(s.counter_bytes) / 1e6,
+                         double(peak_rss_bytes()) / 1e6, out.c_str());
         };
         auto make_render_job = [&](const std::string& dir) {
             RenderJob job;

@@ -123,26 +123,39 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             const MfHit* s_first = first_receivable(sb, se, e);
             const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[r];
             const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[r + 1];
-            auto deposit = [&](const MfHit* h, int fa, int fb) {
+            // h in [h, h_end) of its list; coincident front faces just after it are mirrors
+            // the receiver of a cluster of coincident front faces is its lowest patch, as on
+            // the global lines (visibility_list.cpp); the others are mirrors
+            auto deposit = [&](const MfHit* h, const MfHit* h_end, int fa, int fb) {
                 if (!h || !(h->patch_side & MF_FRONT_BIT)) return;  // the void, or a back face
-                const std::uint32_t j = h->patch_side & MF_PATCH_MASK;
+                const MfHit* c_end = h + 1;
+                std::uint32_t j = h->patch_side & MF_PATCH_MASK;
+                for (; c_end != h_end && c_end->t - h->t <= kCoincidentT; ++c_end)
+                    if ((c_end->patch_side & MF_FRONT_BIT) && receivable(*c_end, e))
+                        j = std::min(j, c_end->patch_side & MF_PATCH_MASK);
                 counters.deposit(j, fa, fb, phi, float(crossing_area / double(ps.area[j])));
                 out.received += std::uint64_t(fb - fa);
+                for (const MfHit* m = h; m != c_end; ++m) {
+                    const std::uint32_t p = m->patch_side & MF_PATCH_MASK;
+                    if (p != j && (m->patch_side & MF_FRONT_BIT) && receivable(*m, e))
+                        counters.deposit_mirror(p, fa, fb, phi);
+                }
             };
             int f = 0;
             while (f < k) {
                 int next_dyn = dyn != dyn_end ? std::min<int>(int(dyn->frame), k) : k;
                 if (next_dyn > f) {
-                    deposit(s_first, f, next_dyn);
+                    deposit(s_first, se, f, next_dyn);
                     f = next_dyn;
                     continue;
                 }
                 frame_dyn.clear();
                 while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
                 const MfHit* d_first = first_receivable(frame_dyn.data(), frame_dyn.data() + frame_dyn.size(), e);
-                const MfHit* h = s_first;
-                if (d_first && (!h || hit_before(*d_first, *h))) h = d_first;
-                deposit(h, f, f + 1);
+                if (d_first && (!s_first || hit_before(*d_first, *s_first)))
+                    deposit(d_first, frame_dyn.data() + frame_dyn.size(), f, f + 1);
+                else
+                    deposit(s_first, se, f, f + 1);
                 ++f;
             }
         }
@@ -150,6 +163,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
         if (progress) progress(first + n);
     }
+    counters.end_deposits();
     return out;
 }
 

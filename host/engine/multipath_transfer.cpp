@@ -2,6 +2,8 @@
 // one independent solution per frame.
 #include "engine/multipath_transfer.h"
 
+#include <algorithm>
+
 #include "util/error.h"
 
 namespace mflm {
@@ -10,7 +12,8 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
                                      std::vector<float> reflectance)
     : patches_(patches), frames_(frames), exit_(std::move(exit)), rho_(std::move(reflectance)),
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
-      acc_(patches * std::size_t(frames) * 3, 0.0f) {
+      acc_(patches * std::size_t(frames) * 3, 0.0f),
+      total_(patches * std::size_t(frames) * 3, 0.0) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
@@ -20,9 +23,11 @@ void MultipathCounters::restore(State s) {
     if (s.unshot.size() != n || s.accumulated.size() != n ||
         (!s.shot_exit.empty() && s.shot_exit.size() != n))
         throw InputError("the saved transfer counters do not fit this scene");
+    if (s.total.size() != n) throw InputError("the saved transfer counters do not fit this scene");
     unshot_ = std::move(s.unshot);
     acc_ = std::move(s.accumulated);
     shot_exit_ = std::move(s.shot_exit);
+    total_ = std::move(s.total);
 }
 
 void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
@@ -62,10 +67,22 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
         float* __restrict u = unshot_.data() + std::size_t(sends[s].from) * stride + off;
         for (std::size_t x = 0; x < w; ++x) u[x] = 0.0f;
     }
-    // 2. then delivered: received or lost
+    // 2. then delivered: received or lost (a mirror receiver only accumulates)
     for (std::size_t s = 0; s < n; ++s) {
-        const std::uint32_t j = sends[s].to;
+        std::uint32_t j = sends[s].to;
         if (j == kNoReceiver) continue;
+        if (j & kMirrorBit) {
+            j &= ~kMirrorBit;
+            const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
+            const float* __restrict t = T + s * w;
+            float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+            for (std::size_t x = 0; x < w; x += 3) {
+                a[x] += r0 * t[x];
+                a[x + 1] += r1 * t[x + 1];
+                a[x + 2] += r2 * t[x + 2];
+            }
+            continue;
+        }
         const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
         const float* __restrict t = T + s * w;
         float* __restrict u = unshot_.data() + std::size_t(j) * stride + off;
@@ -92,13 +109,16 @@ void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, i
     if (counting_) {
         if (crossings_.empty()) crossings_.assign(patches_ * std::size_t(frames_), 0.0f);
         for (std::size_t s = 0; s < n; ++s) {
+            // a mirror send repeats its sender's crossing
+            if (sends[s].to != kNoReceiver && (sends[s].to & kMirrorBit)) continue;
             float* c = crossings_.data() + std::size_t(sends[s].from) * std::size_t(frames_);
             for (int f = fa; f < fb; ++f) c[f] += 1.0f;
         }
     }
     for (std::size_t s = 0; s < n; ++s) {
-        const std::uint32_t i = sends[s].from, j = sends[s].to;
-        if (j == kNoReceiver) continue;
+        const std::uint32_t i = sends[s].from;
+        if (sends[s].to == kNoReceiver) continue;
+        const std::uint32_t j = sends[s].to & ~kMirrorBit;
         const float e0 = exit_[3 * i], e1 = exit_[3 * i + 1], e2 = exit_[3 * i + 2];
         const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
         const float* __restrict q = shot ? shot_exit_.data() + std::size_t(i) * stride + off : nullptr;
@@ -139,22 +159,84 @@ double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
     return received;
 }
 
-void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
-                                float per_crossing) {
-    const float p0 = rho_[3 * j] * phi.x, p1 = rho_[3 * j + 1] * phi.y, p2 = rho_[3 * j + 2] * phi.z;
-    if (p0 == 0.0f && p1 == 0.0f && p2 == 0.0f) return;
-    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
-    const std::size_t at = (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
-    float* q = shot_exit_.data() + at;
-    float* a = acc_.data() + at;
-    const float q0 = p0 * per_crossing, q1 = p1 * per_crossing, q2 = p2 * per_crossing;
-    for (int f = fa; f < fb; ++f, q += 3, a += 3) {
+void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec3 phi) {
+    const double p0 = double(rho_[3 * j] * phi.x), p1 = double(rho_[3 * j + 1] * phi.y),
+                 p2 = double(rho_[3 * j + 2] * phi.z);
+    if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
+    if (mirror_deposit_.empty()) mirror_deposit_.assign(acc_.size(), 0.0);
+    double* a = mirror_deposit_.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    for (int f = fa; f < fb; ++f, a += 3) {
         a[0] += p0;
         a[1] += p1;
         a[2] += p2;
-        q[0] += q0;
-        q[1] += q1;
-        q[2] += q2;
+    }
+}
+
+void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
+                                float per_crossing) {
+    const double p0 = double(rho_[3 * j] * phi.x), p1 = double(rho_[3 * j + 1] * phi.y),
+                 p2 = double(rho_[3 * j + 2] * phi.z);
+    if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
+    if (deposit_.empty()) {
+        deposit_.assign(acc_.size(), 0.0);
+        deposit_per_crossing_.assign(patches_, 0.0f);
+    }
+    deposit_per_crossing_[j] = per_crossing;
+    double* a = deposit_.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    for (int f = fa; f < fb; ++f, a += 3) {
+        a[0] += p0;
+        a[1] += p1;
+        a[2] += p2;
+    }
+}
+
+void MultipathCounters::end_deposits() {
+    if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
+        if (rule_ == TransferRule::MultiPath && total_.empty()) total_.assign(acc_.size(), 0.0);
+        for (std::size_t i = 0; i < acc_.size(); ++i) {
+            if (rule_ == TransferRule::MultiPath) total_[i] += mirror_deposit_[i];
+            else acc_[i] += static_cast<float>(mirror_deposit_[i]);
+        }
+        mirror_deposit_.clear();
+        mirror_deposit_.shrink_to_fit();
+    }
+    if (deposit_.empty()) return;
+    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
+    if (rule_ == TransferRule::MultiPath && total_.empty()) total_.assign(acc_.size(), 0.0);
+    const std::size_t stride = std::size_t(frames_) * 3;
+    for (std::size_t p = 0; p < patches_; ++p)
+        for (std::size_t k = 0; k < stride; ++k) {
+            const std::size_t i = p * stride + k;
+            const double d = deposit_[i];
+            shot_exit_[i] += static_cast<float>(d * double(deposit_per_crossing_[p]));
+            // the multi-path rule banks it; Jacobi's next_iteration takes it from acc_
+            if (rule_ == TransferRule::MultiPath) total_[i] += d;
+            else acc_[i] += static_cast<float>(d);
+        }
+    deposit_.clear();
+    deposit_.shrink_to_fit();
+    deposit_per_crossing_.clear();
+}
+
+void MultipathCounters::stop_emission() {
+    if (!emitting_) return;
+    emitting_ = false;
+    std::fill(exit_.begin(), exit_.end(), 0.0f);
+    std::fill(shot_exit_.begin(), shot_exit_.end(), 0.0f);
+}
+
+void MultipathCounters::bank_accumulated() { bank_accumulated(0, frames_); }
+
+void MultipathCounters::bank_accumulated(int fa, int fb) {
+    if (rule_ != TransferRule::MultiPath || fb <= fa) return;
+    const std::size_t stride = std::size_t(frames_) * 3, w = std::size_t(fb - fa) * 3;
+    for (std::size_t p = 0; p < patches_; ++p) {
+        float* __restrict a = acc_.data() + p * stride + std::size_t(fa) * 3;
+        double* __restrict t = total_.data() + p * stride + std::size_t(fa) * 3;
+        for (std::size_t x = 0; x < w; ++x) {
+            t[x] += double(a[x]);
+            a[x] = 0.0f;
+        }
     }
 }
 

@@ -32,7 +32,25 @@ public:
     // The reflected part is accumulated, and becomes patch j's emission on the global lines:
     // `per_crossing` converts power into power per crossing (S / (2 N A_j)), so the global
     // lines start from the first-shot distribution instead of carrying it as one lump.
+    // Deposits are summed in double (a patch may take millions) until end_deposits().
     void deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi, float per_crossing);
+    // From now on no crossing injects emission (exit and first-shot exit are zero): the lines
+    // only carry on the unshot power. Called again, it does nothing.
+    void stop_emission();
+
+    // First shot onto a mirror (a coincident copy of the receiver): accumulated, never sent.
+    void deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec3 phi);
+    // Ends the first shot: its reflected power joins the accumulated total and, per crossing,
+    // the exit the global lines carry.
+    void end_deposits();
+    // Multi-path: moves the float accumulators into the double totals. The solver banks every
+    // kBankEvery lines, so no float sum takes more than that many small additions (a float sum
+    // of 1e8 crossings stalls once the increments fall under half its last digit).
+    void bank_accumulated();
+    // The same for frames [fa, fb) only: threads owning disjoint frames bank their own.
+    void bank_accumulated(int fa, int fb);
+    // lines between banks within a batch (a float sum then takes at most this many additions)
+    static constexpr std::uint32_t kBankEvery = 4096;
 
     // Global transfer: ends an iteration. What was received becomes the next iteration's source,
     // carried by the patch's crossings counted in the first pass (S_i / n_i, so the estimated
@@ -51,7 +69,7 @@ public:
     // accumulated (received, reflected) power of patch p at frame f, channel c
     float accumulated(std::size_t p, int f, int c) const {
         const std::size_t i = (p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c);
-        return total_.empty() ? acc_[i] : static_cast<float>(total_[i] + double(acc_[i]));
+        return static_cast<float>(total_[i] + double(acc_[i]));
     }
     float unshot(std::size_t p, int f, int c) const {
         return unshot_[(p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c)];
@@ -60,13 +78,15 @@ public:
     // counters of the same scene continues the transfer bit for bit.
     struct State {
         std::vector<float> unshot, accumulated, shot_exit;
+        std::vector<double> total;
     };
-    State state() const { return {unshot_, acc_, shot_exit_}; }
+    State state() const { return {unshot_, acc_, shot_exit_, total_}; }
     // throws InputError when the sizes do not fit these counters
     void restore(State s);
 
     std::size_t bytes() const {
-        return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float);
+        return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float) +
+               (total_.size() + deposit_.size() + mirror_deposit_.size()) * sizeof(double);
     }
 
 private:
@@ -78,7 +98,11 @@ private:
     std::vector<float> unshot_, acc_;
     std::vector<float> shot_exit_;  // [patch][frame][rgb], first-shot exit; empty until used
     TransferRule rule_ = TransferRule::MultiPath;
-    std::vector<double> total_;     // Jacobi: power received in the iterations already ended
+    std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
+    std::vector<double> deposit_;   // first-shot power received, until end_deposits()
+    std::vector<float> deposit_per_crossing_;
+    std::vector<double> mirror_deposit_;
+    bool emitting_ = true;
     std::vector<float> crossings_;  // Jacobi: crossings of each patch at each frame (first pass)
     bool counting_ = true;          // Jacobi: the first pass counts crossings
 };

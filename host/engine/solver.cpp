@@ -19,6 +19,8 @@ namespace {
 // (received, not yet sent on), a bias that grows as its lines shrink (at 500 lines a chain, a
 // closed room lost 13%), so short solves stay one chain and report no error estimate.
 constexpr std::uint64_t kMinChainLines = 125000;
+// lines x frames of one batch at most (see solve_pass)
+constexpr std::uint64_t kLineFramesPerBatch = std::uint64_t(1) << 22;
 std::uint64_t chain_count(const SolveOptions& opt) {
     return std::max<std::uint64_t>(
         1, std::min<std::uint64_t>(std::uint64_t(opt.error_batches), opt.lines / kMinChainLines));
@@ -43,7 +45,8 @@ PatchRoles patch_roles(const PatchScene& ps) {
 }
 
 // Transfers the lines of one batch for frames [fa, fb) of the counters.
-void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_offsets,
+void transfer_batch(std::uint64_t first_line, const BatchHits& bh,
+                    const std::vector<std::uint32_t>& send_offsets,
                     const std::vector<Send>& static_sends, const PatchRoles& roles,
                     MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
     std::vector<float> scratch;
@@ -51,6 +54,8 @@ void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_
     std::vector<Send> sends;
     std::uint64_t count = 0;
     for (std::uint32_t i = 0; i < bh.n; ++i) {
+        // banked at fixed line indices, so batch sizes and checkpoints change no rounding
+        if ((first_line + i) % MultipathCounters::kBankEvery == 0) counters.bank_accumulated(fa, fb);
         const Send* ss = static_sends.data() + send_offsets[i];
         const std::size_t ns = send_offsets[i + 1] - send_offsets[i];
         const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[i];
@@ -83,17 +88,19 @@ void transfer_batch(const BatchHits& bh, const std::vector<std::uint32_t>& send_
 }
 
 // Transfers one batch with the frames split over `threads` threads; returns the sends applied.
-std::uint64_t transfer_on_threads(const BatchHits& bh, const std::vector<std::uint32_t>& offsets,
+std::uint64_t transfer_on_threads(std::uint64_t first_line, const BatchHits& bh,
+                                  const std::vector<std::uint32_t>& offsets,
                                   const std::vector<Send>& static_sends, const PatchRoles& roles,
                                   MultipathCounters& counters, int n_frames, int threads) {
     std::vector<std::uint64_t> sends(std::size_t(threads), 0);
     if (threads == 1) {
-        transfer_batch(bh, offsets, static_sends, roles, counters, 0, n_frames, &sends[0]);
+        transfer_batch(first_line, bh, offsets, static_sends, roles, counters, 0, n_frames,
+                       &sends[0]);
     } else {
         std::vector<std::thread> pool;
         for (int t = 0; t < threads; ++t) {
             const int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-            pool.emplace_back(transfer_batch, std::cref(bh), std::cref(offsets),
+            pool.emplace_back(transfer_batch, first_line, std::cref(bh), std::cref(offsets),
                               std::cref(static_sends), std::cref(roles), std::ref(counters), fa, fb,
                               &sends[std::size_t(t)]);
         }
@@ -125,6 +132,11 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                                   : std::max(1, int(std::thread::hardware_concurrency()));
     threads = std::min(threads, n_frames);
     const std::uint64_t M = chain_count(opt);
+    // a batch's per-frame hits grow with lines x frames: many frames take smaller batches, so
+    // memory stays bounded (the result does not depend on the batch size)
+    const std::uint32_t batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(
+        opt.batch, std::max<std::uint64_t>(1024, kLineFramesPerBatch / std::uint64_t(n_frames))));
+    const bool jacobi_rule = opt.transfer == TransferRule::Jacobi;
     std::uint64_t work_done = 0;
     BatchHits bh;
     std::vector<Send> static_sends;
@@ -151,7 +163,14 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                             shots = shots_total * (chain + 1) / M - first_ray;
         // progress: the earlier chains' rays and lines, and what a resumed chain had done
         work_done = first_ray + first_line + (resumed ? shots + (start_line - first_line) : 0);
-        const double per_crossing = ps.box_area() / (2.0 * double(lines));  // E * S / (2N)
+        // the chain's last lines carry no new emission: they flush the power still unshot, so
+        // little is left at the chain's end (the bias of short chains); the lines before them
+        // inject all of it
+        const std::uint64_t flush =
+            jacobi_rule ? 0 : static_cast<std::uint64_t>(double(lines) * opt.flush);
+        const std::uint64_t inject = lines - flush;
+        const std::uint64_t flush_from = first_line + inject;
+        const double per_crossing = ps.box_area() / (2.0 * double(inject));  // E * S / (2N)
         std::vector<float> exit(3 * P), rho(3 * P);
         for (std::size_t p = 0; p < P; ++p)
             for (int c = 0; c < 3; ++c) {
@@ -176,6 +195,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             BatchHits hits;
             std::vector<Send> sends;
             std::vector<std::uint32_t> offsets;
+            std::uint64_t first;
         };
         std::vector<StoredBatch> stored;  // Jacobi: the lines of this chain, for every iteration
         if (shots > 0 && !resumed) {
@@ -183,17 +203,19 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 if (opt.progress)
                     opt.progress(double(work_before + work_done + done) / double(work_total));
             };
-            FirstShotCounts fs = first_shot(ps, batcher, opt.seed, first_ray, shots, lines,
-                                            shot_emitters, counters, opt.batch, sol.times,
+            FirstShotCounts fs = first_shot(ps, batcher, opt.seed, first_ray, shots, inject,
+                                            shot_emitters, counters, batch, sol.times,
                                             shot_progress);
             if (pass == 0) sol.counts.first_shot_rays += fs.rays;
             work_done += shots;
             if (jacobi) counters.next_iteration(crossing_scale, false);  // bank the first shot
         }
-        for (std::uint64_t first = start_line; first < first_line + lines; first += opt.batch) {
-            const auto n = static_cast<std::uint32_t>(
-                std::min<std::uint64_t>(opt.batch, first_line + lines - first));
-            batcher.run(first, n, bh, sol.times);
+        for (std::uint64_t first = start_line, n = 0; first < first_line + lines; first += n) {
+            if (first >= flush_from) counters.stop_emission();  // (idempotent)
+            // a batch ends where the flush begins
+            const std::uint64_t stop = first < flush_from ? flush_from : first_line + lines;
+            n = std::min<std::uint64_t>(batch, stop - first);
+            batcher.run(first, static_cast<std::uint32_t>(n), bh, sol.times);
             auto t0 = std::chrono::steady_clock::now();
             static_sends.clear();
             send_offsets.assign(n + 1, 0);
@@ -211,15 +233,16 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             sol.counts.overflow_lines += bh.overflow_lines;
 
             auto t1 = std::chrono::steady_clock::now();
-            sol.counts.sends += transfer_on_threads(bh, send_offsets, static_sends, roles, counters,
-                                                    n_frames, threads);
+            sol.counts.sends += transfer_on_threads(first, bh, send_offsets, static_sends, roles,
+                                                    counters, n_frames, threads);
             sol.times.transfer += seconds_since(t1);
             work_done += n;
             if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
-            if (jacobi) stored.push_back({std::move(bh), static_sends, send_offsets});
+            if (jacobi) stored.push_back({std::move(bh), static_sends, send_offsets, first});
             else if (opt.at_boundary && first + n < first_line + lines)
                 opt.at_boundary([&] { return snapshot(chain, first + n, &counters); });
         }
+        sol.counter_bytes = std::max(sol.counter_bytes, counters.bytes());
         // Jacobi: the further bounces, over the same lines
         if (jacobi) {
             double first_bounce = -1.0;
@@ -229,7 +252,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 if (!(received > 1e-5 * first_bounce)) break;
                 auto t1 = std::chrono::steady_clock::now();
                 for (const auto& sb : stored)
-                    sol.counts.sends += transfer_on_threads(sb.hits, sb.offsets, sb.sends, roles,
+                    sol.counts.sends += transfer_on_threads(sb.first, sb.hits, sb.offsets, sb.sends, roles,
                                                             counters, n_frames, threads);
                 sol.times.transfer += seconds_since(t1);
                 ++sol.counts.iterations;
@@ -268,6 +291,8 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
         throw UsageError("--error-batches must be from 1 to 1024");
     if (!(opt.first_shot >= 0.0) || opt.first_shot > 100.0)
         throw UsageError("--first-shot must be a fraction of --lines from 0 to 100");
+    if (!(opt.flush >= 0.0) || !(opt.flush < 1.0))
+        throw UsageError("the flush fraction must be from 0 to below 1");
     Solution sol;
     sol.frames = ps.frames;
     sol.patches = ps.patch_count();

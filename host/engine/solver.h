@@ -29,6 +29,9 @@ struct SolveOptions {
     // least 125k lines each; the answer is their mean and its standard error comes from their
     // spread (1 chain: no error estimate)
     int error_batches = 8;
+    // the last fraction of each chain's lines injects no emission and only carries on the power
+    // still unshot (multi-path rule), so little is left unshot at the chain's end
+    double flush = 0.125;
     // frames solved together: 0 = all of them in one pass; K = groups of K frames solved in turn,
     // each with the same lines (so a group's frames equal the ungrouped solve's exactly).
     // --independent is group = 1.

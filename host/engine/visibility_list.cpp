@@ -1,31 +1,76 @@
 // visibility_list.cpp — merge of sorted hit lists and the facing-pair rule.
 #include "engine/visibility_list.h"
 
+#include <utility>
+
 #include <algorithm>
 
 #include "engine/line_batch.h"
 
 namespace mflm {
 
+namespace {
+
+bool met_front(const MfHit& h) { return (h.patch_side & MF_FRONT_BIT) != 0; }
+std::uint32_t patch_of(const MfHit& h) { return h.patch_side & MF_PATCH_MASK; }
+
+// The representative of one side of a cluster [b, e): of its hits met from the front (or the
+// back), the lowest patch that can receive, else the lowest patch — the same copy on every line,
+// whatever order rounding gave the cluster; e when the side is empty.
+const MfHit* representative(const MfHit* b, const MfHit* e, bool front, const PatchRoles& roles) {
+    const MfHit* best = e;
+    auto rank = [&](const MfHit* h) {
+        return std::pair<int, std::uint32_t>(roles.can_receive[patch_of(*h)] ? 0 : 1, patch_of(*h));
+    };
+    for (const MfHit* h = b; h != e; ++h)
+        if (met_front(*h) == front && (best == e || rank(h) < rank(best))) best = h;
+    return best;
+}
+
+// One side of a pair of neighbouring clusters: `from` sends toward `to` (null: lost); the other
+// receivers of `to`'s cluster side are mirrored.
+void send_across(const MfHit* from, const MfHit* to, const MfHit* to_b, const MfHit* to_e,
+                 const PatchRoles& roles, std::vector<Send>& out) {
+    const std::uint32_t i = patch_of(*from);
+    if (!roles.can_send[i]) return;
+    std::uint32_t j = to ? patch_of(*to) : kNoReceiver;
+    if (j != kNoReceiver && !roles.can_receive[j]) j = kNoReceiver;
+    out.push_back(Send{i, j});
+    if (j == kNoReceiver) return;
+    for (const MfHit* h = to_b; h != to_e; ++h)
+        if (h != to && met_front(*h) == met_front(*to) && roles.can_receive[patch_of(*h)])
+            out.push_back(Send{i, patch_of(*h) | kMirrorBit});
+}
+
+}  // namespace
+
 void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
                   std::vector<Send>& out) {
-    for (std::size_t k = 0; k < m; ++k) {
-        const std::uint32_t i = hits[k].patch_side & MF_PATCH_MASK;
-        if (!roles.can_send[i]) continue;
-        const bool front = (hits[k].patch_side & MF_FRONT_BIT) != 0;
-        std::uint32_t to = kNoReceiver;
-        if (front) {
-            // the front faces back along the line; the previous surface faces it when the line
-            // leaves that surface through its front, i.e. meets it from its back (n.d > 0)
-            if (k > 0 && !(hits[k - 1].patch_side & MF_FRONT_BIT))
-                to = hits[k - 1].patch_side & MF_PATCH_MASK;
-        } else {
-            if (k + 1 < m && (hits[k + 1].patch_side & MF_FRONT_BIT))
-                to = hits[k + 1].patch_side & MF_PATCH_MASK;
-        }
-        if (to != kNoReceiver && !roles.can_receive[to]) to = kNoReceiver;
-        out.push_back(Send{i, to});
+    if (m == 0) return;
+    // clusters: hits at one place on the line
+    const MfHit* end = hits + m;
+    const MfHit* prev_b = nullptr;  // the previous cluster
+    const MfHit* prev_e = nullptr;
+    for (const MfHit* b = hits; b != end;) {
+        // a run of one side (copies of a face), or a front-met hit just before a back-met one
+        // (two faces back to back, whose order rounding may have swapped)
+        const MfHit* e = b + 1;
+        while (e != end && e->t - b->t <= kCoincidentT &&
+               (met_front(*e) == met_front(e[-1]) || e->t - e[-1].t <= kBackToBackT))
+            ++e;
+        // this cluster's front-met side faces back, toward the previous cluster's back-met side
+        const MfHit* f = representative(b, e, true, roles);
+        const MfHit* pb = prev_b ? representative(prev_b, prev_e, false, roles) : nullptr;
+        if (pb == prev_e) pb = nullptr;
+        if (f != e) send_across(f, pb, prev_b, prev_e, roles, out);
+        if (pb) send_across(pb, f != e ? f : nullptr, b, e, roles, out);
+        prev_b = b;
+        prev_e = e;
+        b = e;
     }
+    // the last cluster's back-met side faces the void
+    const MfHit* pb = representative(prev_b, prev_e, false, roles);
+    if (pb != prev_e) send_across(pb, nullptr, prev_b, prev_e, roles, out);
 }
 
 void merge_lists(const MfHit* a, std::size_t na, const MfHit* b, std::size_t nb,

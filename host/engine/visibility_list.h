@@ -9,6 +9,15 @@
 namespace mflm {
 
 constexpr std::uint32_t kNoReceiver = 0xffffffffu;
+// Send::to with this bit: a mirror receiver, a coincident copy of the receiver (a duplicated or
+// overlapping face) that takes the same power into its radiosity but never sends it on.
+constexpr std::uint32_t kMirrorBit = 0x80000000u;
+// Hits closer than this along a line (in the line's parameter, its chord being t in [0, 1]) are
+// one place: a cluster of coincident faces.
+constexpr float kCoincidentT = 1e-6f;
+// Hits of opposite sides are one place only when closer still (a rounding apart: the two sides
+// of a face), so faces meeting at an edge still see each other along a line grazing it.
+constexpr float kBackToBackT = 2.5e-7f;
 
 // Patch `from` sends through its front along the line; `to` receives, or kNoReceiver when the
 // power is lost (the void, or the back of the next surface).
@@ -23,9 +32,13 @@ struct PatchRoles {
     std::vector<std::uint8_t> can_receive;
 };
 
-// Appends the sends of one sorted visibility list. Hit k crossed from its back (n.d > 0) faces
-// the next hit, crossed from its front it faces the previous one; the neighbour receives when the
-// line meets its front (DESIGN: "every front crossing sends, received or lost").
+// Appends the sends of one sorted visibility list. Hits crossed from their back (n.d > 0) face
+// the next place on the line, hits crossed from their front the previous one; the neighbour
+// receives when the line meets its front (DESIGN: "every front crossing sends, received or
+// lost"). Coincident hits (within kCoincidentT) are one place: one of each side sends and
+// receives for it, the other receivers of that side are mirrored, the rest is hidden — so a
+// duplicated face neither leaks light between its copies nor doubles it, and a face touching
+// another exchanges nothing with it.
 void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
                   std::vector<Send>& out);
 

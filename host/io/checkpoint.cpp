@@ -40,6 +40,7 @@ std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& fram
     mix(h, static_cast<std::uint32_t>(opt.independent));
     mix(h, opt.first_shot);
     mix(h, opt.error_batches);
+    mix(h, opt.flush);
     mix(h, group);
     mix(h, static_cast<std::uint32_t>(opt.transfer));
     mix(h, opt.max_iterations);
@@ -69,6 +70,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
         cntr.put_vector(s.counters.unshot);
         cntr.put_vector(s.counters.accumulated);
         cntr.put_vector(s.counters.shot_exit);
+        cntr.put_vector(s.counters.total);
         file.chunk("CNTR", cntr);
     }
     ByteWriter sums;
@@ -108,6 +110,7 @@ Checkpoint read_checkpoint(const std::string& path) {
             s.counters.unshot = rd.get_vector<float>();
             s.counters.accumulated = rd.get_vector<float>();
             s.counters.shot_exit = rd.get_vector<float>();
+            s.counters.total = rd.get_vector<double>();
             have_cntr = true;
         } else if (ch.tag == "SUMS") {
             s.sum = rd.get_vector<double>();

@@ -14,6 +14,7 @@
 #include "scene/gltf_scene.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/memory.h"
 #include "util/progress.h"
 #include "util/version.h"
 
@@ -194,6 +195,8 @@ SolveJobResult run_solve_job(const SolveJob& job) {
              {{"lines", c.lines}, {"hits", c.static_hits + c.dynamic_hits},
               {"dynamic_hits", c.dynamic_hits}, {"first_shot_rays", c.first_shot_rays},
               {"sends", c.sends}, {"overflow_lines", c.overflow_lines}}},
+            {"memory",
+             {{"counter_bytes", res.solution.counter_bytes}, {"peak_rss_bytes", peak_rss_bytes()}}},
             {"device", res.device_name},
             {"frames", res.solution.frames.count()},
             {"patches", res.solution.patches}};

@@ -18,6 +18,19 @@ PatchRoles all_roles(std::size_t n) {
 }
 }  // namespace
 
+// The receiver of patch `from`'s own send (not a mirror), or -1 when it does not send.
+long long to_of(const std::vector<Send>& sends, std::uint32_t from) {
+    for (const auto& s : sends)
+        if (s.from == from && (s.to == kNoReceiver || !(s.to & kMirrorBit))) return s.to;
+    return -1;
+}
+std::vector<std::uint32_t> mirrors_of(const std::vector<Send>& sends, std::uint32_t from) {
+    std::vector<std::uint32_t> m;
+    for (const auto& s : sends)
+        if (s.from == from && s.to != kNoReceiver && (s.to & kMirrorBit)) m.push_back(s.to & ~kMirrorBit);
+    return m;
+}
+
 TEST(VisibilityList, FacingPairsAndLostSends) {
     // along the line: 0 met from its back (faces forward), 1 met on its front (faces back):
     // a pair. 2 met on its front faces back toward 1's back: lost. 3 met from its back faces the
@@ -27,10 +40,57 @@ TEST(VisibilityList, FacingPairsAndLostSends) {
     std::vector<Send> sends;
     append_sends(hits.data(), hits.size(), all_roles(4), sends);
     ASSERT_EQ(sends.size(), 4u);
-    EXPECT_EQ(sends[0].to, 1u);
-    EXPECT_EQ(sends[1].to, 0u);
-    EXPECT_EQ(sends[2].to, kNoReceiver);
-    EXPECT_EQ(sends[3].to, kNoReceiver);
+    EXPECT_EQ(to_of(sends, 0), 1);
+    EXPECT_EQ(to_of(sends, 1), 0);
+    EXPECT_EQ(to_of(sends, 2), kNoReceiver);
+    EXPECT_EQ(to_of(sends, 3), kNoReceiver);
+}
+
+TEST(VisibilityList, CoincidentCopiesAreOnePlaceWithMirrors) {
+    // 0 faces forward; at 0.5 two copies of one face (1 and 2) face back: 1 pairs with 0, 2
+    // takes the same power as a mirror and sends nothing; nothing leaks between the copies
+    std::vector<MfHit> hits = {H(0.1f, 0, false), H(0.5f, 1, true), H(0.5f + 1e-7f, 2, true)};
+    std::vector<Send> sends;
+    append_sends(hits.data(), hits.size(), all_roles(3), sends);
+    EXPECT_EQ(to_of(sends, 0), 1);
+    EXPECT_EQ(to_of(sends, 1), 0);
+    EXPECT_EQ(to_of(sends, 2), -1);
+    EXPECT_EQ(mirrors_of(sends, 0), std::vector<std::uint32_t>{2});
+}
+
+TEST(VisibilityList, BackToBackSidesNeverSeeEachOther) {
+    // the two sides of a wall (3 facing forward, 4 back), rounding having put the back-met side
+    // first: one place, so 3 sends ahead to 5 and 4 back to 0
+    std::vector<MfHit> hits = {H(0.1f, 0, false), H(0.5f, 3, false), H(0.5f + 1e-7f, 4, true),
+                               H(0.9f, 5, true)};
+    std::vector<Send> sends;
+    append_sends(hits.data(), hits.size(), all_roles(6), sends);
+    EXPECT_EQ(to_of(sends, 0), 4);
+    EXPECT_EQ(to_of(sends, 4), 0);
+    EXPECT_EQ(to_of(sends, 3), 5);
+    EXPECT_EQ(to_of(sends, 5), 3);
+}
+
+TEST(VisibilityList, FacesMeetingAtAnEdgeStillSeeEachOther) {
+    // a line grazing a corner: floor (0, met from its back) and wall (1, met on its front) a
+    // hair apart, but more than a rounding: they face each other
+    std::vector<MfHit> hits = {H(0.5f, 0, false), H(0.5f + 8e-7f, 1, true)};
+    std::vector<Send> sends;
+    append_sends(hits.data(), hits.size(), all_roles(2), sends);
+    EXPECT_EQ(to_of(sends, 0), 1);
+    EXPECT_EQ(to_of(sends, 1), 0);
+}
+
+TEST(MultipathTransfer, AMirrorAccumulatesButNeverHoldsUnshotPower) {
+    MultipathCounters c(3, 1, {1, 1, 1, 0, 0, 0, 0, 0, 0}, {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f,
+                                                          0.5f, 0.5f, 0.5f});
+    std::vector<float> scratch;
+    std::vector<Send> line = {{0, 1}, {0, 2 | kMirrorBit}};
+    c.apply(line.data(), line.size(), 0, 1, scratch);
+    EXPECT_FLOAT_EQ(c.accumulated(1, 0, 0), 0.5f);
+    EXPECT_FLOAT_EQ(c.accumulated(2, 0, 0), 0.5f);
+    EXPECT_FLOAT_EQ(c.unshot(1, 0, 0), 0.5f);
+    EXPECT_FLOAT_EQ(c.unshot(2, 0, 0), 0.0f);
 }
 
 TEST(MultipathTransfer, EverySendUsesTheCountersFromBeforeTheLine) {
