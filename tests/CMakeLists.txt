@@ -35,6 +35,16 @@ add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)
 target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# against Embree 3, only where libembree-dev is installed
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+  add_executable(bench_embree bench/bench_embree.cpp)
+  target_link_libraries(bench_embree PRIVATE mflm_core mflm_flags embree)
+  target_compile_definitions(bench_embree PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+else()
+  message(STATUS "libembree-dev not found: bench_embree is not built")
+endif()
+
 add_executable(make_data support/make_data.cpp support/test_scenes.cpp)
 target_link_libraries(make_data PRIVATE mflm_core nlohmann_json::nlohmann_json)
 target_include_directories(make_data PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -27,8 +27,9 @@ struct Bounds {
     bool empty() const { return lo.x > hi.x; }
 };
 
-// Surface area and bounds of the scene's meshes at time t.
-void measure(const Scene& scene, float t, double* area, Bounds* b) {
+// Surface area and bounds of the scene's meshes at time t, and every triangle's longest edge.
+void measure(const Scene& scene, float t, double* area, Bounds* b,
+             std::vector<float>* longest = nullptr) {
     auto world = scene.world_matrices(t);
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         int mi = scene.nodes[n].mesh;
@@ -41,6 +42,9 @@ void measure(const Scene& scene, float t, double* area, Bounds* b) {
                     if (b) b->grow(p[j]);
                 }
                 if (area) *area += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
+                if (longest)
+                    longest->push_back(std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]),
+                                                 glm::length(p[0] - p[2])}));
             }
         }
     }
@@ -102,9 +106,21 @@ double PatchScene::box_area() const {
 
 float default_patch_size(const Scene& scene) {
     double area = 0.0;
-    measure(scene, 0.0f, &area, nullptr);
+    std::vector<float> longest;
+    measure(scene, 0.0f, &area, nullptr, &longest);
     if (!(area > 0.0)) return 1.0f;
+    // about 4000 patches of equal area; but a triangle is cut by its longest edge, so long thin
+    // triangles make far more: grow the size until the cut count stays within bounds
     double l = std::sqrt(area / 4000.0);
+    auto planned = [&](double size) {
+        double n = 0.0;
+        for (float e : longest) {
+            const double k = std::max(1.0, std::ceil(double(e) / size));
+            n += k * k;
+        }
+        return n;
+    };
+    for (int i = 0; i < 60 && planned(l) > kDefaultPatchBudget; ++i) l *= 1.5;
     double p = std::pow(10.0, std::floor(std::log10(l)) - 1.0);
     return static_cast<float>(std::round(l / p) * p);
 }

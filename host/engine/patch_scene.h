@@ -22,6 +22,8 @@ struct FrameRange {
 
 // Limits that turn an absurd input into a clear error instead of an exhausted machine.
 constexpr int kMaxFrames = 1000000;     // frames of one solve (kMaxPatches: patch_mesher.h)
+// the default patch size gives about 4000 patches of equal area, and at most this many cuts
+constexpr double kDefaultPatchBudget = 250000.0;
 
 // Default frames of a scene: 0 .. ceil(duration * fps).
 FrameRange default_frames(const Scene& scene, float fps);

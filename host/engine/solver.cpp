@@ -11,6 +11,7 @@
 #include "engine/first_shot.h"
 #include "engine/multipath_transfer.h"
 #include "util/error.h"
+#include "util/memory.h"
 
 namespace mflm {
 namespace {
@@ -304,6 +305,18 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     if (opt.group < 0) throw UsageError("--group must be positive");
     const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
     const int passes = (k + group - 1) / group;
+    {  // counters of one group (float x 3 + double per patch, frame, channel), and the sums and
+       // answers of every frame: refuse what the machine cannot hold, with what to change
+        const double need = double(sol.patches) * 3.0 * (20.0 * group + 32.0 * k);
+        const double have = double(physical_memory_bytes());
+        if (have > 0.0 && need > 0.75 * have)
+            throw InputError("solving " + std::to_string(sol.patches) + " patches x " +
+                             std::to_string(group) + " frames together needs about " +
+                             std::to_string(int(need / 1e9 + 1.0)) + " GB, more than this machine's " +
+                             std::to_string(int(have / 1e9)) +
+                             " GB allow: solve fewer frames together (--group K), choose fewer "
+                             "frames (--frames) or a larger --patch-size");
+    }
     const SolverCheckpoint* resume = opt.resume;
     if (resume) {
         if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chain_count(opt) ||

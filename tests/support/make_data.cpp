@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
     write_gltf(sliding_plate(24), dir + "/sliding_plate.gltf");
     write_gltf(cornell_box(48), dir + "/cornell_box.gltf");
     write_gltf(test1_sequence(180), dir + "/test1_sequence.gltf");
+    // the intersection benchmark's scenes (bench_embree), binary to stay small
+    write_gltf(furnished_room(20000), dir + "/furnished_room_20k.glb");
+    write_gltf(furnished_room(200000), dir + "/furnished_room_200k.glb");
     // test 2 at the paper's four motion-volume ratios A_d / A
     for (const char* r : {"0.3", "0.2", "0.08", "0.03"})
         write_gltf(test2_plane(std::stof(r), 120), dir + "/test2_plane_" + r + ".gltf");

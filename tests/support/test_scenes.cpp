@@ -194,11 +194,92 @@ void write_gltf(const GScene& scene, const std::string& path) {
         doc["animations"] = {{{"name", "motion"}, {"channels", channels}, {"samplers", samplers}}};
     doc["accessors"] = blob.accessors;
     doc["bufferViews"] = blob.views;
-    doc["buffers"] = {{{"byteLength", blob.bytes.size()},
-                       {"uri", "data:application/octet-stream;base64," + base64(blob.bytes)}}};
-    std::ofstream out(path);
+    const bool glb = path.size() > 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+    if (!glb) {
+        doc["buffers"] = {{{"byteLength", blob.bytes.size()},
+                           {"uri", "data:application/octet-stream;base64," + base64(blob.bytes)}}};
+        std::ofstream out(path);
+        if (!out) throw std::runtime_error("cannot write " + path);
+        out << doc.dump(1) << "\n";
+        return;
+    }
+    // binary glTF: header, JSON chunk, BIN chunk, each padded to 4 bytes
+    doc["buffers"] = {{{"byteLength", blob.bytes.size()}}};
+    std::string text = doc.dump();
+    while (text.size() % 4) text += ' ';
+    std::vector<unsigned char> bin = blob.bytes;
+    while (bin.size() % 4) bin.push_back(0);
+    auto u32 = [](std::ofstream& o, std::uint32_t v) { o.write(reinterpret_cast<const char*>(&v), 4); };
+    std::ofstream out(path, std::ios::binary);
     if (!out) throw std::runtime_error("cannot write " + path);
-    out << doc.dump(1) << "\n";
+    out.write("glTF", 4);
+    u32(out, 2);
+    u32(out, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
+    u32(out, static_cast<std::uint32_t>(text.size()));
+    out.write("JSON", 4);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    u32(out, static_cast<std::uint32_t>(bin.size()));
+    out.write("BIN\0", 4);
+    out.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+}
+
+GScene furnished_room(int triangles) {
+    GScene s;
+    s.materials.push_back({"walls", glm::vec3(0.7f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"light", glm::vec3(0.0f), glm::vec3(5.0f), 1.0f, false});
+    s.materials.push_back({"wood", glm::vec3(0.55f, 0.4f, 0.25f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"fabric", glm::vec3(0.3f, 0.35f, 0.6f), glm::vec3(0.0f), 1.0f, false});
+    GMesh room;
+    room.name = "room";
+    room.box({0, 0, 0}, {10, 3, 8}, true);
+    s.meshes.push_back(room);
+    GMesh light;
+    light.name = "light";
+    light.material = 1;
+    light.quad_facing({4, 2.99f, 3}, {6, 2.99f, 3}, {6, 2.99f, 5}, {4, 2.99f, 5}, {5, 0, 4});
+    s.meshes.push_back(light);
+    // tables and shelves: boxes on a grid
+    GMesh boxes;
+    boxes.name = "furniture";
+    boxes.material = 2;
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 4; ++j) {
+            const glm::vec3 lo(1.0f + 1.8f * i, 0.0f, 0.8f + 1.8f * j);
+            boxes.box(lo, lo + glm::vec3(0.9f, 0.4f + 0.15f * float((i + j) % 4), 0.7f));
+        }
+    s.meshes.push_back(boxes);
+    // the rest in tessellated spheres resting on the boxes (shared vertices, as exporters write)
+    const int used = 12 + 2 + 12 * 20;
+    const int spheres = 20;
+    const int stacks = std::max(2, int(std::sqrt(double(std::max(0, triangles - used)) / spheres / 4.0)));
+    const int slices = 2 * stacks;
+    GMesh balls;
+    balls.name = "objects";
+    balls.material = 3;
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 4; ++j) {
+            const float h = 0.4f + 0.15f * float((i + j) % 4);
+            const glm::vec3 c(1.45f + 1.8f * i, h + 0.3f, 1.15f + 1.8f * j);
+            const auto base = static_cast<std::uint32_t>(balls.positions.size());
+            for (int a = 0; a <= stacks; ++a)
+                for (int b = 0; b < slices; ++b) {
+                    const float th = float(M_PI) * float(a) / float(stacks);
+                    const float ph = 2.0f * float(M_PI) * float(b) / float(slices);
+                    balls.positions.push_back(
+                        c + 0.3f * glm::vec3(std::sin(th) * std::cos(ph), std::cos(th),
+                                             std::sin(th) * std::sin(ph)));
+                }
+            auto v = [&](int a, int b) { return base + std::uint32_t(a * slices + (b % slices)); };
+            for (int a = 0; a < stacks; ++a)
+                for (int b = 0; b < slices; ++b) {
+                    // outward counter-clockwise (seen from outside)
+                    if (a > 0) balls.indices.insert(balls.indices.end(), {v(a, b), v(a, b + 1), v(a + 1, b)});
+                    if (a + 1 < stacks)
+                        balls.indices.insert(balls.indices.end(), {v(a, b + 1), v(a + 1, b + 1), v(a + 1, b)});
+                }
+        }
+    s.meshes.push_back(balls);
+    return s;
 }
 
 GScene furnace_room(float side, float rho, float le) {

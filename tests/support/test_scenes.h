@@ -56,7 +56,8 @@ struct GScene {
     std::vector<GCamera> cameras;
 };
 
-// Writes `scene` as a .gltf file.
+// Writes `scene` as a .gltf file (binary data embedded as base64), or a .glb when the path ends
+// in .glb.
 void write_gltf(const GScene& scene, const std::string& path);
 
 // --- scenes with known answers -------------------------------------------------------------
@@ -87,5 +88,9 @@ GScene test2_plane(float motion_ratio, int frames);
 // The paper's test 3 in our make: a room (6 polygons) holding 14 cubes (84 polygons), the first
 // `moving` of them each on its own path, over `frames` frames.
 GScene test3_cubes(int moving, int frames);
+
+// A furnished room (10 x 3 x 8 m, a ceiling light, 20 boxes, 20 tessellated spheres) of about
+// `triangles` triangles: the scenes of the intersection benchmark against Embree.
+GScene furnished_room(int triangles);
 
 }  // namespace mflm::testing

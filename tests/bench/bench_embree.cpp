@@ -1,0 +1,247 @@
+// bench_embree.cpp — our static intersection against Embree 3 on the same scene and the same
+// global lines, every hit collected, on T threads: lines/s, hits/s and their ratio. Prints
+// figures, asserts nothing. Built only when libembree-dev is installed.
+//   bench_embree [SCENE...] [--lines N] [--threads T] [--device SPEC]
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cl/cl_context.h"
+#include "accel/bvh.h"
+#include "engine/line_batch.h"
+#include "engine/patch_scene.h"
+#include "scene/gltf_scene.h"
+#include "util/parse.h"
+
+using namespace mflm;
+
+namespace {
+
+double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Every hit of a ray: the filter records it and rejects it, so traversal goes on.
+struct HitCollector {
+    RTCIntersectContext context;  // first: the filter receives a pointer to it
+    std::uint64_t hits = 0;
+    std::vector<std::pair<float, std::uint32_t>>* record = nullptr;
+};
+
+void collect_all(const RTCFilterFunctionNArguments* args) {
+    auto* c = reinterpret_cast<HitCollector*>(args->context);
+    const RTCRay* ray = reinterpret_cast<const RTCRay*>(args->ray);
+    const RTCHit* hit = reinterpret_cast<const RTCHit*>(args->hit);
+    ++c->hits;
+    if (c->record) c->record->emplace_back(ray->tfar, hit->primID);
+    args->valid[0] = 0;  // not the closest: keep looking
+}
+
+struct EmbreeScene {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    EmbreeScene(const std::vector<MfTriangle>& tris, int threads) {
+        const std::string config = "threads=" + std::to_string(threads);
+        device = rtcNewDevice(config.c_str());
+        if (!device) throw std::runtime_error("Embree: no device");
+        scene = rtcNewScene(device);
+        // medium quality: no spatial splits, which would show a triangle to the filter twice;
+        // robust: watertight, as our test is
+        rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+        rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+        RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * tris.size()));
+        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
+        for (std::size_t t = 0; t < tris.size(); ++t) {
+            for (int k = 0; k < 3; ++k) {
+                v[9 * t + k] = tris[t].v0[k];
+                v[9 * t + 3 + k] = tris[t].v1[k];
+                v[9 * t + 6 + k] = tris[t].v2[k];
+            }
+            for (unsigned k = 0; k < 3; ++k) idx[3 * t + k] = unsigned(3 * t + k);
+        }
+        rtcSetGeometryIntersectFilterFunction(g, collect_all);
+        rtcCommitGeometry(g);
+        rtcAttachGeometry(scene, g);
+        rtcReleaseGeometry(g);
+        rtcCommitScene(scene);
+    }
+    ~EmbreeScene() {
+        rtcReleaseScene(scene);
+        rtcReleaseDevice(device);
+    }
+    std::uint64_t intersect(const MfLine& l, HitCollector& c) const {
+        rtcInitIntersectContext(&c.context);
+        RTCRayHit rh{};
+        rh.ray.org_x = l.o[0];
+        rh.ray.org_y = l.o[1];
+        rh.ray.org_z = l.o[2];
+        rh.ray.dir_x = l.d[0];
+        rh.ray.dir_y = l.d[1];
+        rh.ray.dir_z = l.d[2];
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = 1.0f;  // the chord: t in [0, 1], as our kernels take it
+        rh.ray.mask = 0xffffffffu;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        const std::uint64_t before = c.hits;
+        rtcIntersect1(scene, &c.context, &rh);
+        return c.hits - before;
+    }
+};
+
+// Nodes whose box the line meets and triangles it is tested against, counted over the same
+// hierarchy the kernel traverses: the work of one line.
+void count_work(const Bvh& bvh, unsigned ni, const float o[3], const float inv_d[3],
+                std::uint64_t* nodes, std::uint64_t* tests) {
+    const MfBvhNode& n = bvh.nodes[ni];
+    if (!mf_line_meets_node(o, inv_d, n.bmin, n.bmax)) return;
+    ++*nodes;
+    if (n.count == 0) {
+        count_work(bvh, n.child_or_first, o, inv_d, nodes, tests);
+        count_work(bvh, n.child_or_first + 1, o, inv_d, nodes, tests);
+    } else {
+        *tests += n.count;
+    }
+}
+
+void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl) {
+    Scene scene = load_gltf_scene(path);
+    // a patch size past the scene's extent: the patches are the file's polygons, so both tracers
+    // see the same triangles
+    PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), 1e6f);
+    ps.frames.last = ps.frames.first;  // the static scene at frame 0
+    const auto& tris = ps.static_bvh.triangles;
+    std::printf("\n%s: %zu triangles, %llu lines, %d threads\n", path.c_str(), tris.size(),
+                static_cast<unsigned long long>(n_lines), threads);
+
+    // ours: the intersection stage of a solve (lines made inside the kernel, all hits, sorted)
+    const std::uint64_t seed = 1;
+    LineBatcher batcher(cl, ps, seed, 0, 1);
+    BatchHits bh;
+    StageTimes warm;
+    batcher.run(0, 4096, bh, warm);  // kernel build and first launch are not the cost of a line
+    StageTimes times;
+    std::uint64_t ours_hits = 0;
+    const double t0 = now();
+    for (std::uint64_t first = 0; first < n_lines; first += 65536) {
+        const auto n = static_cast<std::uint32_t>(std::min<std::uint64_t>(65536, n_lines - first));
+        batcher.run(first, n, bh, times);
+        ours_hits += bh.static_hits.size();
+    }
+    const double ours_s = now() - t0;
+
+    // Embree: the same lines, made on the host (not timed), every hit through the filter
+    const MfLineParams prm = line_params(ps, seed);
+    std::vector<MfLine> lines(n_lines);
+    for (std::uint64_t i = 0; i < n_lines; ++i) lines[i] = mf_global_line(&prm, i);
+    const double tb = now();
+    EmbreeScene es(tris, threads);
+    const double build_s = now() - tb;
+    std::atomic<std::uint64_t> embree_hits{0};
+    const double t1 = now();
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            HitCollector c;
+            for (std::uint64_t i = n_lines * t / threads; i < n_lines * (t + 1) / threads; ++i)
+                es.intersect(lines[i], c);
+            embree_hits += c.hits;
+        });
+    for (auto& th : pool) th.join();
+    const double embree_s = now() - t1;
+
+    // the same traversal as the kernel, compiled by the host compiler (tells the kernel's code
+    // generation apart from its algorithm)
+    std::atomic<std::uint64_t> ref_hits{0};
+    const double t2 = now();
+    pool.clear();
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            std::vector<MfHit> h;
+            std::uint64_t c = 0;
+            for (std::uint64_t i = n_lines * t / threads; i < n_lines * (t + 1) / threads; ++i) {
+                h.clear();
+                reference_all_hits(ps.static_bvh, lines[i].o, lines[i].d, h);
+                c += h.size();
+            }
+            ref_hits += c;
+        });
+    for (auto& th : pool) th.join();
+    const double ref_s = now() - t2;
+
+    std::uint64_t nodes = 0, tests = 0;
+    const std::uint64_t sample = std::min<std::uint64_t>(n_lines, 20000);
+    for (std::uint64_t i = 0; i < sample; ++i) {
+        const float inv_d[3] = {1.0f / lines[i].d[0], 1.0f / lines[i].d[1], 1.0f / lines[i].d[2]};
+        if (!ps.static_bvh.nodes.empty())
+            count_work(ps.static_bvh, 0, lines[i].o, inv_d, &nodes, &tests);
+    }
+
+    // the hits of the first lines, compared (Embree's test is not ours: a few may differ)
+    std::uint64_t differ = 0;
+    const std::uint64_t check = std::min<std::uint64_t>(n_lines, 20000);
+    batcher.run(0, static_cast<std::uint32_t>(check), bh, warm);
+    for (std::uint64_t i = 0; i < check; ++i) {
+        HitCollector c;
+        std::vector<std::pair<float, std::uint32_t>> rec;
+        c.record = &rec;
+        es.intersect(lines[i], c);
+        differ += rec.size() != bh.static_offsets[i + 1] - bh.static_offsets[i];
+    }
+
+    const double ours_lps = double(n_lines) / ours_s, embree_lps = double(n_lines) / embree_s;
+    std::printf("  ours   (%s): %7.3f s  %7.3f M lines/s  %8.3f M hits/s  (%llu hits)\n",
+                cl.device_name().c_str(), ours_s, ours_lps / 1e6, double(ours_hits) / ours_s / 1e6,
+                static_cast<unsigned long long>(ours_hits));
+    std::printf("  Embree (%s, build %.2f s): %7.3f s  %7.3f M lines/s  %8.3f M hits/s  (%llu hits)\n",
+                RTC_VERSION_STRING, build_s, embree_s, embree_lps / 1e6,
+                double(embree_hits) / embree_s / 1e6, static_cast<unsigned long long>(embree_hits.load()));
+    std::printf("  our C++ reference traversal (host compiler): %7.3f s  %7.3f M lines/s  (%llu hits)\n",
+                ref_s, double(n_lines) / ref_s / 1e6, static_cast<unsigned long long>(ref_hits.load()));
+    std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes)\n",
+                double(nodes) / double(sample), double(tests) / double(sample),
+                ps.static_bvh.nodes.size());
+    std::printf("  ours / Embree: %.2f of Embree's lines per second; hit counts differ on %llu of "
+                "the first %llu lines\n",
+                ours_lps / embree_lps, static_cast<unsigned long long>(differ),
+                static_cast<unsigned long long>(check));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
+    std::vector<std::string> scenes;
+    std::uint64_t lines = 1000000;
+    int threads = 2;
+    std::string device;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--lines" && i + 1 < argc) lines = parse_count(argv[++i], "--lines");
+        else if (a == "--threads" && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--device" && i + 1 < argc) device = argv[++i];
+        else scenes.push_back(a);
+    }
+    if (scenes.empty())
+        scenes = {std::string(MFLM_SOURCE_DIR) + "/data/furnished_room_20k.glb",
+                  std::string(MFLM_SOURCE_DIR) + "/data/furnished_room_200k.glb"};
+    // PoCL takes its thread count when the platform starts
+    ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
+    try {
+        ClContext cl(device);
+        for (const auto& s : scenes) bench(s, lines, threads, cl);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_embree: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
