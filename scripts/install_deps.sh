@@ -11,6 +11,7 @@ PKGS=(
   libtinygltf-dev libstb-dev nlohmann-json3-dev
   libcli11-dev fonts-dejavu-core
   libgtest-dev libgmock-dev libbenchmark-dev
+  libembree-dev clang          # bench_embree; scripts/fuzz.sh (libFuzzer)
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -18,7 +18,9 @@ namespace {
 
 // Independent chains, each of at least kMinChainLines lines: a chain ends with power still unshot
 // (received, not yet sent on), a bias that grows as its lines shrink (at 500 lines a chain, a
-// closed room lost 13%), so short solves stay one chain and report no error estimate.
+// closed room lost 13%), so short solves stay one chain and report no error estimate. The flush
+// (SolveOptions::flush) removes the bias of long chains, not of short ones: with 8 chains of
+// 2.5k-25k lines a closed room still lost 1.5-6.7%.
 constexpr std::uint64_t kMinChainLines = 125000;
 // lines x frames of one batch at most (see solve_pass)
 constexpr std::uint64_t kLineFramesPerBatch = std::uint64_t(1) << 22;
