@@ -11,7 +11,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 uint n_frames, uint frame_offset,
                                 __global const MfMotionGroup* groups,
                                 __global const MfAffine* inverse, __global const float* frame_boxes,
-                                __global const MfBvhNode* nodes, __global const MfTriangle* tris,
+                                __global const MfWideNode* nodes, __global const MfTriangle* tris,
                                 uint cap, __global MfHit* hits, __global uint* counts,
                                 __global const MfLine* given, uint use_given) {
     uint task_id = get_global_id(0);
@@ -36,7 +36,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         float o[3], d[3];
         mf_apply_affine(inverse + fi, line.o, 1.0f, o);
         mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-        count = mf_all_hits(nodes + g.node_base, tris + g.tri_base, o, d, cap, hits + slot * cap);
+        count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, hits + slot * cap);
     }
     counts[slot] = count;
 }

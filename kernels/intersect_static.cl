@@ -5,7 +5,7 @@
 /* One work-item per line: global line first_line + i, or given[i] (first-shot rays). Hits are written unsorted (the host merges), at most `cap` per line;
    counts[i] is the true number, so an overflowing line is detected and redone by the host. */
 __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, uint n,
-                               __global const MfBvhNode* nodes, uint n_nodes,
+                               __global const MfWideNode* nodes, uint n_nodes,
                                __global const MfTriangle* tris, uint cap,
                                __global MfHit* hits, __global uint* counts,
                                __global const MfMotionGroup* groups, uint n_groups,
@@ -36,6 +36,6 @@ __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, u
 
     uint count = 0u;
     if (n_nodes > 0u)
-        count = mf_all_hits(nodes, tris, line.o, line.d, cap, hits + (size_t)i * cap);
+        count = mf_all_hits_wide(nodes, tris, line.o, line.d, cap, hits + (size_t)i * cap);
     counts[i] = count;
 }

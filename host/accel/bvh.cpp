@@ -1,6 +1,8 @@
 // bvh.cpp — binned SAH build (16 bins per axis) and the recursive all-hits reference traversal.
 #include "accel/bvh.h"
 
+#include <functional>
+
 #include <algorithm>
 #include <cfloat>
 #include <numeric>
@@ -165,6 +167,62 @@ Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf) {
     bvh.triangles.resize(tris.size());
     for (std::size_t k = 0; k < tris.size(); ++k) bvh.triangles[k] = tris[b.order[k]];
     return bvh;
+}
+
+std::vector<MfWideNode> widen_bvh(const Bvh& bvh) {
+    std::vector<MfWideNode> out;
+    if (bvh.nodes.empty()) return out;
+    auto area = [&](std::uint32_t n) {
+        const MfBvhNode& b = bvh.nodes[n];
+        const float dx = b.bmax[0] - b.bmin[0], dy = b.bmax[1] - b.bmin[1], dz = b.bmax[2] - b.bmin[2];
+        return dx * dy + dy * dz + dz * dx;
+    };
+    // makes the wide node of binary node r; returns its index
+    std::function<std::uint32_t(std::uint32_t)> make = [&](std::uint32_t r) -> std::uint32_t {
+        const auto me = static_cast<std::uint32_t>(out.size());
+        out.emplace_back();
+        std::vector<std::uint32_t> kids;
+        const MfBvhNode& rn = bvh.nodes[r];
+        if (rn.count > 0) kids = {r};
+        else kids = {rn.child_or_first, rn.child_or_first + 1};
+        while (kids.size() < MF_WIDTH) {
+            int best = -1;
+            float best_area = -1.0f;
+            for (std::size_t i = 0; i < kids.size(); ++i)
+                if (bvh.nodes[kids[i]].count == 0 && area(kids[i]) > best_area) {
+                    best_area = area(kids[i]);
+                    best = static_cast<int>(i);
+                }
+            if (best < 0) break;
+            const std::uint32_t c = bvh.nodes[kids[std::size_t(best)]].child_or_first;
+            kids[std::size_t(best)] = c;
+            kids.push_back(c + 1);
+        }
+        MfWideNode w{};
+        for (int k = 0; k < MF_WIDTH; ++k) {
+            w.child[k] = MF_NO_CHILD;
+            w.count[k] = 0;
+        }
+        for (std::size_t k = 0; k < kids.size(); ++k) {
+            const MfBvhNode& b = bvh.nodes[kids[k]];
+            w.lo_x[k] = b.bmin[0];
+            w.lo_y[k] = b.bmin[1];
+            w.lo_z[k] = b.bmin[2];
+            w.hi_x[k] = b.bmax[0];
+            w.hi_y[k] = b.bmax[1];
+            w.hi_z[k] = b.bmax[2];
+            if (b.count > 0) {
+                w.child[k] = b.child_or_first;
+                w.count[k] = b.count;
+            } else {
+                w.child[k] = make(kids[k]);  // (out grows: w is a local copy)
+            }
+        }
+        out[me] = w;
+        return me;
+    };
+    make(0);
+    return out;
 }
 
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],

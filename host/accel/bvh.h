@@ -16,6 +16,10 @@ struct Bvh {
 // triangles tested a line against 69 with 4, and 1.3x the lines per second.
 Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf = 1);
 
+// The 8-wide hierarchy the kernels traverse, over the same (reordered) triangles: each wide node
+// takes the binary node's descendants down to eight, opening the largest box first.
+std::vector<MfWideNode> widen_bvh(const Bvh& bvh);
+
 // The C++ reference for the kernels: every hit of the segment o + t d (t in [0,1]), unsorted,
 // by plain recursion over the same hierarchy with the same triangle test.
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],

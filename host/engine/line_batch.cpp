@@ -44,7 +44,8 @@ struct LineBatcher::Impl {
     std::uint32_t n_words;
     cl::Kernel k_static, k_dynamic;
     DeviceBuffer<MfLineParams> d_prm;
-    DeviceBuffer<MfBvhNode> d_static_nodes, d_group_nodes;
+    DeviceBuffer<MfWideNode> d_static_nodes, d_group_nodes;
+    std::size_t n_static_nodes = 0;
     DeviceBuffer<MfTriangle> d_static_tris, d_group_tris;
     DeviceBuffer<MfMotionGroup> d_groups;
     DeviceBuffer<MfAffine> d_inverse;
@@ -74,9 +75,13 @@ struct LineBatcher::Impl {
         k_static = cl::Kernel(cl.program("intersect_static"), "intersect_static");
         k_dynamic = cl::Kernel(cl.program("intersect_dynamic"), "intersect_dynamic");
         d_prm.upload(&prm, 1);
-        d_static_nodes.upload(ps.static_bvh.nodes);
+        {
+            const std::vector<MfWideNode> wide = widen_bvh(ps.static_bvh);
+            n_static_nodes = wide.size();
+            d_static_nodes.upload(wide);
+        }
         d_static_tris.upload(ps.static_bvh.triangles);
-        std::vector<MfBvhNode> gnodes;
+        std::vector<MfWideNode> gnodes;
         std::vector<MfTriangle> gtris;
         std::vector<MfAffine> inv;
         std::vector<float> boxes;
@@ -89,7 +94,8 @@ struct LineBatcher::Impl {
                 mg.vol_min[a] = g.volume_min[a];
                 mg.vol_max[a] = g.volume_max[a];
             }
-            gnodes.insert(gnodes.end(), g.bvh.nodes.begin(), g.bvh.nodes.end());
+            const std::vector<MfWideNode> wide = widen_bvh(g.bvh);
+            gnodes.insert(gnodes.end(), wide.begin(), wide.end());
             gtris.insert(gtris.end(), g.bvh.triangles.begin(), g.bvh.triangles.end());
             inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
             boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());
@@ -120,7 +126,7 @@ struct LineBatcher::Impl {
         k_static.setArg(1, static_cast<cl_ulong>(first));
         k_static.setArg(2, n);
         k_static.setArg(3, d_static_nodes.get());
-        k_static.setArg(4, static_cast<cl_uint>(ps.static_bvh.nodes.size()));
+        k_static.setArg(4, static_cast<cl_uint>(n_static_nodes));
         k_static.setArg(5, d_static_tris.get());
         k_static.setArg(6, kStaticCap);
         k_static.setArg(7, d_hits.get());

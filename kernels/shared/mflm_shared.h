@@ -38,6 +38,23 @@ typedef struct {
     mf_u32 count;
 } MfBvhNode;
 
+/* A node of the 8-wide hierarchy the kernels traverse (made from the binary one by widen_bvh):
+   eight child boxes side by side per coordinate, so one SIMD step tests them all. A child is an
+   inner node (count 0, child = its node index), a leaf (count triangles from child) or empty
+   (child = MF_NO_CHILD). */
+#define MF_WIDTH 8
+#define MF_NO_CHILD 0xffffffffu
+typedef struct {
+    float lo_x[MF_WIDTH];
+    float lo_y[MF_WIDTH];
+    float lo_z[MF_WIDTH];
+    float hi_x[MF_WIDTH];
+    float hi_y[MF_WIDTH];
+    float hi_z[MF_WIDTH];
+    mf_u32 child[MF_WIDTH];
+    mf_u32 count[MF_WIDTH];
+} MfWideNode;
+
 /* A triangle of a patch: three vertices and the patch it belongs to. */
 typedef struct {
     float v0[3];
@@ -331,6 +348,7 @@ MF_INLINE void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], fl
 #ifndef __OPENCL_VERSION__
 } /* namespace mflm */
 static_assert(sizeof(mflm::MfBvhNode) == 32, "MfBvhNode layout");
+static_assert(sizeof(mflm::MfWideNode) == 256, "MfWideNode layout");
 static_assert(sizeof(mflm::MfTriangle) == 40, "MfTriangle layout");
 static_assert(sizeof(mflm::MfHit) == 8, "MfHit layout");
 static_assert(sizeof(mflm::MfLine) == 24, "MfLine layout");
