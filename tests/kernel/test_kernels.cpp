@@ -124,3 +124,35 @@ TEST(Kernels, BatchSizeDoesNotChangeTheHits) {
     auto b = sorted_ids(part.static_hits, part.static_offsets);
     for (std::size_t i = 0; i < 2000; ++i) ASSERT_EQ(a[3000 + i], b[i]);
 }
+
+TEST(WideBvh, EveryTriangleIsInExactlyOneLeafInsideItsParentsBoxes) {
+    PatchScene ps = prepared(test1_room(2), "wide_bvh.gltf", 0.5f);
+    const Bvh& b = ps.static_bvh;
+    const std::vector<MfWideNode> w = widen_bvh(b);
+    ASSERT_FALSE(w.empty());
+    std::vector<int> seen(b.triangles.size(), 0);
+    std::size_t inner = 0;
+    for (const auto& n : w)
+        for (int k = 0; k < MF_WIDTH; ++k) {
+            if (n.child[k] == MF_NO_CHILD) continue;
+            const float lo[3] = {n.lo_x[k], n.lo_y[k], n.lo_z[k]},
+                        hi[3] = {n.hi_x[k], n.hi_y[k], n.hi_z[k]};
+            if (n.count[k] == 0) {
+                ++inner;
+                ASSERT_LT(n.child[k], w.size());
+                continue;
+            }
+            for (std::uint32_t t = n.child[k]; t < n.child[k] + n.count[k]; ++t) {
+                ++seen[t];
+                for (const float* v : {b.triangles[t].v0, b.triangles[t].v1, b.triangles[t].v2})
+                    for (int a = 0; a < 3; ++a) {
+                        EXPECT_GE(v[a], lo[a]);
+                        EXPECT_LE(v[a], hi[a]);
+                    }
+            }
+        }
+    EXPECT_EQ(inner + 1, w.size());  // every wide node but the root is one inner child
+    for (std::size_t t = 0; t < seen.size(); ++t) ASSERT_EQ(seen[t], 1) << "triangle " << t;
+    std::printf("%zu triangles: %zu binary nodes -> %zu wide nodes\n", b.triangles.size(),
+                b.nodes.size(), w.size());
+}
