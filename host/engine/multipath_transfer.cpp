@@ -135,7 +135,6 @@ void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, i
 
 double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
                                          bool spend_emission) {
-    if (total_.empty()) total_.assign(acc_.size(), 0.0);
     if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
     double received = 0.0;
     const bool counted = spend_emission && !crossings_.empty();
@@ -192,7 +191,6 @@ void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
 
 void MultipathCounters::end_deposits() {
     if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
-        if (rule_ == TransferRule::MultiPath && total_.empty()) total_.assign(acc_.size(), 0.0);
         for (std::size_t i = 0; i < acc_.size(); ++i) {
             if (rule_ == TransferRule::MultiPath) total_[i] += mirror_deposit_[i];
             else acc_[i] += static_cast<float>(mirror_deposit_[i]);
@@ -202,7 +200,6 @@ void MultipathCounters::end_deposits() {
     }
     if (deposit_.empty()) return;
     if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
-    if (rule_ == TransferRule::MultiPath && total_.empty()) total_.assign(acc_.size(), 0.0);
     const std::size_t stride = std::size_t(frames_) * 3;
     for (std::size_t p = 0; p < patches_; ++p)
         for (std::size_t k = 0; k < stride; ++k) {

@@ -143,17 +143,6 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (!(scale <= 1e18f))
         throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
                          "(extent " + std::to_string(scale) + "); rescale it");
-    {
-        double area = 0.0;
-        measure(scene, frames.time(frames.first), &area, nullptr);
-        const double estimate = area / (double(ps.patch_size) * double(ps.patch_size));
-        if (!(estimate <= kMaxPatches))
-            throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) +
-                             " would cut the scene into about " + std::to_string(estimate) +
-                             " patches (at most " + std::to_string(kMaxPatches) +
-                             "); give a larger --patch-size");
-    }
-
     std::vector<MfTriangle> static_tris;
     Bounds all;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {

@@ -19,8 +19,8 @@ namespace {
 // Independent chains, each of at least kMinChainLines lines: a chain ends with power still unshot
 // (received, not yet sent on), a bias that grows as its lines shrink (at 500 lines a chain, a
 // closed room lost 13%), so short solves stay one chain and report no error estimate. The flush
-// (SolveOptions::flush) removes the bias of long chains, not of short ones: with 8 chains of
-// 2.5k-25k lines a closed room still lost 1.5-6.7%.
+// (SolveOptions::flush) removes the bias of long chains, not of short ones: their few flush lines
+// leave many patches uncrossed, holding their unshot power.
 constexpr std::uint64_t kMinChainLines = 125000;
 // lines x frames of one batch at most (see solve_pass)
 constexpr std::uint64_t kLineFramesPerBatch = std::uint64_t(1) << 22;
@@ -139,7 +139,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     // memory stays bounded (the result does not depend on the batch size)
     const std::uint32_t batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(
         opt.batch, std::max<std::uint64_t>(1024, kLineFramesPerBatch / std::uint64_t(n_frames))));
-    const bool jacobi_rule = opt.transfer == TransferRule::Jacobi;
+    const bool jacobi = opt.transfer == TransferRule::Jacobi;
     std::uint64_t work_done = 0;
     BatchHits bh;
     std::vector<Send> static_sends;
@@ -167,10 +167,9 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         // progress: the earlier chains' rays and lines, and what a resumed chain had done
         work_done = first_ray + first_line + (resumed ? shots + (start_line - first_line) : 0);
         // the chain's last lines carry no new emission: they flush the power still unshot, so
-        // little is left at the chain's end (the bias of short chains); the lines before them
-        // inject all of it
+        // little is left at the chain's end; the lines before them inject all of it
         const std::uint64_t flush =
-            jacobi_rule ? 0 : static_cast<std::uint64_t>(double(lines) * opt.flush);
+            jacobi ? 0 : static_cast<std::uint64_t>(double(lines) * opt.flush);
         const std::uint64_t inject = lines - flush;
         const std::uint64_t flush_from = first_line + inject;
         const double per_crossing = ps.box_area() / (2.0 * double(inject));  // E * S / (2N)
@@ -183,7 +182,6 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
             }
         MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
-        const bool jacobi = opt.transfer == TransferRule::Jacobi;
         counters.set_rule(opt.transfer);
         if (resumed) {
             if (jacobi || start_line < first_line || start_line > first_line + lines)

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <glm/gtc/type_ptr.hpp>
-#include <iterator>
 #include <tiny_gltf.h>
 
 #include "io/binary_file.h"
@@ -141,11 +139,8 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
     for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     if (ext != ".glb" && ext != ".gltf")
         throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot read the scene file");
-    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                           std::istreambuf_iterator<char>());
-    return load_gltf_scene_from_memory(bytes, path, ext == ".glb", warnings);
+    return load_gltf_scene_from_memory(read_whole_file(path, "scene file"), path, ext == ".glb",
+                                       warnings);
 }
 
 Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,

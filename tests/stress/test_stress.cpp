@@ -21,25 +21,19 @@ struct Figures {
     double mean = 0.0;    // area-weighted mean of B (red) over every patch
     double worst = 0.0;   // largest |B - expected| / expected over the patches
     double highest = 0.0; // largest B
-    double sigma = 0.0;   // standard error of the mean, from the chains
 };
 
 Figures furnace_figures(const PatchScene& ps, const Solution& sol, double expected, int frame = 0) {
     Figures f;
-    double a = 0.0, var = 0.0;
+    double a = 0.0;
     for (std::size_t p = 0; p < ps.patch_count(); ++p) {
         const double b = sol.radiosity_at(frame, p, 0);
         a += ps.area[p];
         f.mean += ps.area[p] * b;
         f.worst = std::max(f.worst, std::fabs(b - expected) / expected);
         f.highest = std::max(f.highest, b);
-        if (!sol.standard_error.empty()) {
-            const double se = sol.standard_error[(std::size_t(frame) * ps.patch_count() + p) * 3];
-            var += double(ps.area[p]) * ps.area[p] * se * se;
-        }
     }
     f.mean /= a;
-    f.sigma = std::sqrt(var) / a;  // chains' estimate, patches taken as independent
     return f;
 }
 

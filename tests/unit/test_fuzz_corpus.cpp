@@ -3,26 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-
 #include "fuzz/fuzz_targets.h"
+#include "io/binary_file.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<unsigned char> bytes_of(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // Replays every file of the corpus folder; returns {accepted, refused}.
 std::pair<int, int> replay(const std::string& folder, bool (*target)(const std::uint8_t*, std::size_t)) {
     int accepted = 0, refused = 0;
     for (const auto& e : fs::directory_iterator(fs::path(MFLM_FUZZ_CORPUS) / folder)) {
         SCOPED_TRACE(e.path().string());
-        const auto b = bytes_of(e.path());
+        const auto b = mflm::read_whole_file(e.path().string(), "corpus input");
         bool ok = false;
         EXPECT_NO_THROW(ok = target(b.data(), b.size()));
         (ok ? accepted : refused)++;
