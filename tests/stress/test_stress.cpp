@@ -46,17 +46,23 @@ SolveOptions lines(std::uint64_t n) {
 // --- reflectance up to 0.99 -------------------------------------------------------------------
 
 TEST(Stress, ClosedRoomConvergesToTheFurnaceAnswerUpToReflectance099) {
-    std::printf("%6s %12s %12s %10s %10s %10s\n", "rho", "expected", "mean", "rel.err", "worst",
-                "lost");
-    for (float rho : {0.5f, 0.9f, 0.99f}) {
-        const float le = float(1.0 / kPi);  // E = 1
-        PatchScene ps = prepared(furnace_room(1.0f, rho, le), "stress_furnace.gltf", 0.5f);
+    // the last column: the same solve without the chain-end flush (the bias the flush removes)
+    std::printf("%6s %8s %12s %12s %10s %10s %10s %12s\n", "rho", "patches", "expected", "mean",
+                "rel.err", "worst", "lost", "no flush");
+    struct Case { float rho, patch; };
+    for (Case c : {Case{0.5f, 0.5f}, Case{0.9f, 0.5f}, Case{0.99f, 0.5f}, Case{0.8f, 1.0f / 16.0f}}) {
+        const float rho = c.rho, le = float(1.0 / kPi);  // E = 1
+        PatchScene ps = prepared(furnace_room(1.0f, rho, le), "stress_furnace.gltf", c.patch);
         Solution sol = solve(test_cl(), ps, lines(1000000));
+        SolveOptions unflushed = lines(1000000);
+        unflushed.flush = 0.0;
+        const double raw = furnace_figures(ps, solve(test_cl(), ps, unflushed), 1.0).mean;
         const double expected = 1.0 / (1.0 - double(rho));
         const Figures f = furnace_figures(ps, sol, expected);
-        std::printf("%6.2f %12.4f %12.4f %9.3f%% %9.2f%% %10llu\n", double(rho), expected, f.mean,
-                    100.0 * (f.mean - expected) / expected, 100.0 * f.worst,
-                    static_cast<unsigned long long>(sol.counts.lost_sends));
+        std::printf("%6.2f %8zu %12.4f %12.4f %9.3f%% %9.2f%% %10llu %11.3f%%\n", double(rho),
+                    ps.patch_count(), expected, f.mean, 100.0 * (f.mean - expected) / expected,
+                    100.0 * f.worst, static_cast<unsigned long long>(sol.counts.lost_sends),
+                    100.0 * (raw - expected) / expected);
         // no power created: the mean stays under the bound but for the noise of the crossings
         EXPECT_LT(f.mean, expected * (1.0 + 0.01)) << "rho " << rho;
         // and nothing lost: the flush at the end of each chain leaves little unshot
