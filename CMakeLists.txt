@@ -38,7 +38,7 @@ add_library(mflm_flags INTERFACE)
 target_compile_options(mflm_flags INTERFACE -Wall -Wextra -ffp-contract=off)
 
 # Kernels embedded at build time, shared headers inlined.
-set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl)
+set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl intersect_bundles.cl)
 set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/all_hits.clh)
 foreach(k IN LISTS MFLM_KERNELS)
   list(APPEND MFLM_KERNEL_DEPS kernels/${k})

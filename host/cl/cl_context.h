@@ -7,6 +7,7 @@
 #include <CL/opencl.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,25 @@ public:
     void upload(const std::vector<T>& v) { upload(v.data(), v.size()); }
     void download(T* data, std::size_t n) {
         if (n > 0) cl_->queue().enqueueReadBuffer(buffer_, CL_TRUE, 0, n * sizeof(T), data);
+    }
+    // Zeroes the first n elements.
+    void zero(std::size_t n) {
+        reserve(n);
+        if (n > 0) cl_->queue().enqueueFillBuffer(buffer_, std::uint8_t(0), 0, n * sizeof(T));
+    }
+    // Maps the first n elements for reading (no copy on a CPU device), gives them to f(const T*)
+    // and unmaps, also when f throws.
+    template <class F>
+    void read_mapped(std::size_t n, F&& f) {
+        if (n == 0) return f(static_cast<const T*>(nullptr));
+        void* p = cl_->queue().enqueueMapBuffer(buffer_, CL_TRUE, CL_MAP_READ, 0, n * sizeof(T));
+        struct Unmap {
+            cl::CommandQueue& q;
+            const cl::Buffer& b;
+            void* p;
+            ~Unmap() { clEnqueueUnmapMemObject(q(), b(), p, 0, nullptr, nullptr); }
+        } unmap{cl_->queue(), buffer_, p};
+        f(static_cast<const T*>(p));
     }
     const cl::Buffer& get() const { return buffer_; }
     std::size_t capacity() const { return capacity_; }

@@ -1,10 +1,14 @@
-// line_batch.cpp — drives intersect_static.cl and intersect_dynamic.cl over a batch of lines and
-// turns their output into sorted per-line hit lists; lines with more hits than the kernels' caps
-// are redone exactly by the C++ reference, so no hit is ever dropped.
+// line_batch.cpp — drives intersect_static.cl and intersect_dynamic.cl (lines through the
+// sphere, and first-shot rays) or intersect_bundles.cl (parallel bundles) over a batch of lines
+// and turns their output into sorted per-line hit lists; lines with more hits than the kernels'
+// caps are redone exactly by the C++ reference, so no hit is ever dropped.
 #include "engine/line_batch.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstring>
+#include <cstdlib>
 
 #include "util/error.h"
 
@@ -12,6 +16,10 @@ namespace mflm {
 namespace {
 
 constexpr std::uint32_t kStaticCap = 32;
+// bundle lines: hits kept per line by the kernel (one cache line each, so the scattered writes of
+// a rasterized triangle touch one line apiece); the rare line with more is redone on the host
+constexpr std::uint32_t kBundleCap = 8;
+static const std::size_t WG = std::getenv("WG") ? std::atoi(std::getenv("WG")) : 4;
 constexpr std::uint32_t kDynamicCap = 8;
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) slots per launch
 
@@ -21,9 +29,19 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
+bool frame_hit_before(const FrameHit& a, const FrameHit& b) {
+    if (a.frame != b.frame) return a.frame < b.frame;
+    return hit_before(a.hit, b.hit);
+}
+
 }  // namespace
 
-MfLineParams line_params(const PatchScene& ps, std::uint64_t seed) {
+double bundle_line_share(const PatchScene& ps) {
+    const double r = ps.radius;
+    return ps.box_area() / (16.0 * r * r);
+}
+
+MfLineParams line_params(const PatchScene& ps, std::uint64_t seed, std::uint32_t bundle_side) {
     MfLineParams p{};
     for (int a = 0; a < 3; ++a) {
         p.centre[a] = ps.centre[a];
@@ -33,6 +51,7 @@ MfLineParams line_params(const PatchScene& ps, std::uint64_t seed) {
     p.radius = ps.radius;
     p.seed_lo = static_cast<mf_u32>(seed & 0xffffffffu);
     p.seed_hi = static_cast<mf_u32>(seed >> 32);
+    p.bundle_side = bundle_side;
     return p;
 }
 
@@ -42,13 +61,19 @@ struct LineBatcher::Impl {
     MfLineParams prm;
     int frame_offset, n_frames;
     std::uint32_t n_words;
-    cl::Kernel k_static, k_dynamic;
+    cl::Kernel k_static, k_dynamic, k_bundle_static, k_bundle_dynamic;
     DeviceBuffer<MfLineParams> d_prm;
     DeviceBuffer<MfWideNode> d_static_nodes, d_group_nodes;
     std::size_t n_static_nodes = 0;
     DeviceBuffer<MfTriangle> d_static_tris, d_group_tris;
     DeviceBuffer<MfMotionGroup> d_groups;
-    DeviceBuffer<MfAffine> d_inverse;
+    DeviceBuffer<MfAffine> d_forward, d_inverse;
+    DeviceBuffer<MfBundle> d_bundles;
+    DeviceBuffer<float> d_static_soa;  // bundles: the static triangles as structure of arrays
+    DeviceBuffer<MfFrameHit> d_frame_hits;
+    DeviceBuffer<std::uint32_t> d_n_frame_hits;
+    float margin = 0.0f;  // bundles: world distance by which candidate cells are widened
+    std::size_t soa_stride = 0;  // length of each array of d_static_soa (padded to 64)
     DeviceBuffer<float> d_frame_boxes;
     DeviceBuffer<MfHit> d_hits, d_dyn_hits;
     DeviceBuffer<std::uint32_t> d_counts, d_masks, d_dyn_counts;
@@ -60,20 +85,49 @@ struct LineBatcher::Impl {
     std::vector<std::uint32_t> counts, masks, dyn_counts;
     std::vector<MfHit> hits, dyn_hits, scratch;
     std::vector<MfDynamicTask> tasks;
+    std::vector<MfBundle> bundles;
+    std::vector<MfFrameHit> frame_hits;
+    std::vector<std::uint32_t> slot_start;
 
-    Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, int fo, int nf)
-        : cl(c), ps(p), prm(line_params(p, seed)), frame_offset(fo), n_frames(nf),
+    Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, int fo, int nf, std::uint32_t side)
+        : cl(c), ps(p), prm(line_params(p, seed, side)), frame_offset(fo), n_frames(nf),
           n_words(static_cast<std::uint32_t>((p.groups.size() + 31) / 32)),
           d_prm(c, 1, CL_MEM_READ_ONLY), d_static_nodes(c, 1, CL_MEM_READ_ONLY),
           d_group_nodes(c, 1, CL_MEM_READ_ONLY), d_static_tris(c, 1, CL_MEM_READ_ONLY),
           d_group_tris(c, 1, CL_MEM_READ_ONLY), d_groups(c, 1, CL_MEM_READ_ONLY),
-          d_inverse(c, 1, CL_MEM_READ_ONLY), d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
+          d_forward(c, 1, CL_MEM_READ_ONLY), d_inverse(c, 1, CL_MEM_READ_ONLY),
+          d_bundles(c, 1, CL_MEM_READ_ONLY), d_static_soa(c, 1, CL_MEM_READ_ONLY),
+          d_frame_hits(c, 1), d_n_frame_hits(c, 1),
+          d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
           d_hits(c, 1), d_dyn_hits(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_counts(c, 1),
           d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY) {
         MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
                    "frames " << fo << "+" << nf << " of " << ps.frames.count());
         k_static = cl::Kernel(cl.program("intersect_static"), "intersect_static");
         k_dynamic = cl::Kernel(cl.program("intersect_dynamic"), "intersect_dynamic");
+        if (side > 0) {
+            MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
+            k_bundle_static = cl::Kernel(cl.program("intersect_bundles"), "intersect_bundles_static");
+            k_bundle_dynamic = cl::Kernel(cl.program("intersect_bundles"), "intersect_bundles_dynamic");
+            // rounding moves a line or a projected vertex by a few ulps of the coordinates; the
+            // exact test then decides, so the margin only has to exceed that
+            float extent = ps.radius;
+            for (int a = 0; a < 3; ++a) extent = std::max(extent, ps.radius + std::fabs(ps.centre[a]));
+            margin = 1e-5f * extent;
+            // the static triangles as structure of arrays: x0 y0 z0 x1 y1 z1 x2 y2 z2 patch,
+            // padded to 64 with vertices far outside every grid
+            const auto& tris = ps.static_bvh.triangles;
+            const std::size_t T = tris.size();
+            soa_stride = round_up(std::max<std::size_t>(T, 1), 64);
+            const std::size_t S = soa_stride;
+            std::vector<float> soa(10 * S, 1e30f);
+            for (std::size_t t = 0; t < T; ++t) {
+                const float* v[3] = {tris[t].v0, tris[t].v1, tris[t].v2};
+                for (int a = 0; a < 9; ++a) soa[std::size_t(a) * S + t] = v[a / 3][a % 3];
+                std::memcpy(&soa[9 * S + t], &tris[t].patch, sizeof(float));
+            }
+            d_static_soa.upload(soa);
+        }
         d_prm.upload(&prm, 1);
         {
             const std::vector<MfWideNode> wide = widen_bvh(ps.static_bvh);
@@ -83,7 +137,7 @@ struct LineBatcher::Impl {
         d_static_tris.upload(ps.static_bvh.triangles);
         std::vector<MfWideNode> gnodes;
         std::vector<MfTriangle> gtris;
-        std::vector<MfAffine> inv;
+        std::vector<MfAffine> fwd, inv;
         std::vector<float> boxes;
         for (const auto& g : ps.groups) {
             MfMotionGroup mg{};
@@ -97,6 +151,7 @@ struct LineBatcher::Impl {
             const std::vector<MfWideNode> wide = widen_bvh(g.bvh);
             gnodes.insert(gnodes.end(), wide.begin(), wide.end());
             gtris.insert(gtris.end(), g.bvh.triangles.begin(), g.bvh.triangles.end());
+            fwd.insert(fwd.end(), g.forward.begin(), g.forward.end());
             inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
             boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());
             groups.push_back(mg);
@@ -104,15 +159,145 @@ struct LineBatcher::Impl {
         d_groups.upload(groups);
         d_group_nodes.upload(gnodes);
         d_group_tris.upload(gtris);
+        d_forward.upload(fwd);
         d_inverse.upload(inv);
         d_frame_boxes.upload(boxes);
     }
 
     MfLine line_of(std::uint64_t first, std::uint32_t i) const {
-        return given ? (*given)[i] : mf_global_line(&prm, first + i);
+        return given ? (*given)[i] : mf_line(&prm, first + i);
+    }
+
+    // Lines with more hits than the kernel kept: every hit again from the C++ reference.
+    void redo_static(std::uint64_t first, std::uint32_t i, std::uint32_t count, BatchHits& out) {
+        MfLine line = line_of(first, i);
+        scratch.clear();
+        reference_all_hits(ps.static_bvh, line.o, line.d, scratch);
+        MFLM_CHECK(scratch.size() == count, "line " << first + i << ": kernel counted " << count
+                                                    << " static hits, reference found "
+                                                    << scratch.size());
+        out.static_hits.insert(out.static_hits.end(), scratch.begin(), scratch.end());
+        ++out.overflow_lines;
+    }
+
+    // Bundle lines: each triangle rasterized onto the grids of the batch's bundles.
+    void run_bundles(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
+        auto t0 = std::chrono::steady_clock::now();
+        out.first_line = first;
+        out.n = n;
+        out.overflow_lines = 0;
+        const std::uint64_t cells = std::uint64_t(prm.bundle_side) * prm.bundle_side;
+        bundles.clear();
+        for (std::uint64_t b = first / cells; b <= (first + n - 1) / cells; ++b)
+            bundles.push_back(mf_bundle(&prm, b));
+        d_bundles.upload(bundles);
+        d_counts.zero(n);
+        d_hits.reserve(std::size_t(n) * kBundleCap);
+        const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
+        if (n_tris > 0) {
+            cl::Kernel& k = k_bundle_static;
+            k.setArg(0, d_prm.get());
+            k.setArg(1, static_cast<cl_ulong>(first));
+            k.setArg(2, n);
+            k.setArg(3, d_bundles.get());
+            k.setArg(4, static_cast<cl_uint>(bundles.size()));
+            k.setArg(5, d_static_soa.get());
+            k.setArg(6, static_cast<cl_uint>(soa_stride));
+            k.setArg(7, n_tris);
+            k.setArg(8, margin);
+            k.setArg(9, kBundleCap);
+            k.setArg(10, d_hits.get());
+            k.setArg(11, d_counts.get());
+            cl.queue().enqueueNDRangeKernel(k, cl::NullRange,
+                                            cl::NDRange(round_up(soa_stride / 16, WG)),
+                                            cl::NDRange(WG));
+        }
+        counts.resize(n);
+        d_counts.download(counts.data(), n);
+        times.intersect += seconds_since(t0);
+
+        auto t1 = std::chrono::steady_clock::now();
+        double redo = 0.0;
+        out.static_offsets.assign(n + 1, 0);
+        out.static_hits.clear();
+        d_hits.read_mapped(std::size_t(n) * kBundleCap, [&](const MfHit* h) {
+            for (std::uint32_t i = 0; i < n; ++i) {
+                const std::size_t begin = out.static_hits.size();
+                if (counts[i] <= kBundleCap) {
+                    out.static_hits.insert(out.static_hits.end(), h + std::size_t(i) * kBundleCap,
+                                           h + std::size_t(i) * kBundleCap + counts[i]);
+                } else {
+                    auto r0 = std::chrono::steady_clock::now();
+                    redo_static(first, i, counts[i], out);
+                    redo += seconds_since(r0);
+                }
+                std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
+                          out.static_hits.end(), hit_before);
+                out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
+            }
+        });
+        times.merge += seconds_since(t1) - redo;
+        times.intersect += redo;
+
+        // dynamic hits: every motion group's triangles at every frame, appended with their
+        // slot and frame; a full buffer is grown and the launches repeated
+        out.dynamic_offsets.assign(n + 1, 0);
+        out.dynamic_hits.clear();
+        if (groups.empty()) return;
+        auto t2 = std::chrono::steady_clock::now();
+        std::uint32_t found = 0;
+        for (std::size_t capacity = std::max<std::size_t>(d_frame_hits.capacity(), 4096);;) {
+            d_frame_hits.reserve(capacity);
+            d_n_frame_hits.zero(1);
+            for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+                const auto n_group_tris = static_cast<cl_uint>(ps.groups[gi].bvh.triangles.size());
+                if (n_group_tris == 0) continue;
+                cl::Kernel& k = k_bundle_dynamic;
+                k.setArg(0, d_prm.get());
+                k.setArg(1, static_cast<cl_ulong>(first));
+                k.setArg(2, n);
+                k.setArg(3, d_bundles.get());
+                k.setArg(4, static_cast<cl_uint>(bundles.size()));
+                k.setArg(5, d_group_tris.get());
+                k.setArg(6, static_cast<cl_uint>(groups[gi].tri_base));
+                k.setArg(7, n_group_tris);
+                k.setArg(8, d_forward.get());
+                k.setArg(9, d_inverse.get());
+                k.setArg(10, static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
+                k.setArg(11, static_cast<cl_uint>(n_frames));
+                k.setArg(12, margin);
+                k.setArg(13, static_cast<cl_uint>(d_frame_hits.capacity()));
+                k.setArg(14, d_frame_hits.get());
+                k.setArg(15, d_n_frame_hits.get());
+                cl.queue().enqueueNDRangeKernel(
+                    k, cl::NullRange, cl::NDRange(round_up(n_group_tris, 16), std::size_t(n_frames)),
+                    cl::NDRange(16, 1));
+            }
+            d_n_frame_hits.download(&found, 1);
+            if (found <= d_frame_hits.capacity()) break;
+            capacity = std::size_t(found) + found / 4;
+        }
+        frame_hits.resize(found);
+        d_frame_hits.download(frame_hits.data(), found);
+        times.intersect += seconds_since(t2);
+
+        // by line (a counting sort), then by frame and along the line
+        auto t3 = std::chrono::steady_clock::now();
+        slot_start.assign(std::size_t(n) + 1, 0);
+        for (const MfFrameHit& h : frame_hits) ++slot_start[h.slot + 1];
+        for (std::uint32_t i = 0; i < n; ++i) slot_start[i + 1] += slot_start[i];
+        out.dynamic_offsets = slot_start;
+        out.dynamic_hits.resize(found);
+        for (const MfFrameHit& h : frame_hits)
+            out.dynamic_hits[slot_start[h.slot]++] = FrameHit{h.frame, h.hit};
+        for (std::uint32_t i = 0; i < n; ++i)
+            std::sort(out.dynamic_hits.begin() + out.dynamic_offsets[i],
+                      out.dynamic_hits.begin() + out.dynamic_offsets[i + 1], frame_hit_before);
+        times.merge += seconds_since(t3);
     }
 
     void run(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
+        if (!given && prm.bundle_side > 0) return run_bundles(first, n, out, times);
         auto t0 = std::chrono::steady_clock::now();
         const cl_uint use_given = given ? 1u : 0u;
         if (given) d_given.upload(*given);
@@ -159,14 +344,7 @@ struct LineBatcher::Impl {
                                        hits.begin() + std::size_t(i) * kStaticCap + counts[i]);
             } else {
                 auto r0 = std::chrono::steady_clock::now();
-                MfLine line = line_of(first, i);
-                scratch.clear();
-                reference_all_hits(ps.static_bvh, line.o, line.d, scratch);
-                MFLM_CHECK(scratch.size() == counts[i],
-                           "line " << first + i << ": kernel counted " << counts[i]
-                                   << " static hits, reference found " << scratch.size());
-                out.static_hits.insert(out.static_hits.end(), scratch.begin(), scratch.end());
-                ++out.overflow_lines;
+                redo_static(first, i, counts[i], out);
                 redo += seconds_since(r0);
             }
             std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
@@ -193,10 +371,7 @@ struct LineBatcher::Impl {
         std::vector<FrameHit> line_hits;
         std::uint32_t current_line = tasks.front().line;
         auto close_line = [&](std::uint32_t line) {
-            std::sort(line_hits.begin(), line_hits.end(), [](const FrameHit& a, const FrameHit& b) {
-                if (a.frame != b.frame) return a.frame < b.frame;
-                return hit_before(a.hit, b.hit);
-            });
+            std::sort(line_hits.begin(), line_hits.end(), frame_hit_before);
             for (; next_line <= line; ++next_line)
                 out.dynamic_offsets[next_line] = static_cast<std::uint32_t>(out.dynamic_hits.size());
             out.dynamic_hits.insert(out.dynamic_hits.end(), line_hits.begin(), line_hits.end());
@@ -278,8 +453,8 @@ struct LineBatcher::Impl {
 };
 
 LineBatcher::LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed,
-                         int frame_offset, int n_frames)
-    : impl_(std::make_unique<Impl>(cl, ps, seed, frame_offset, n_frames)) {}
+                         int frame_offset, int n_frames, std::uint32_t bundle_side)
+    : impl_(std::make_unique<Impl>(cl, ps, seed, frame_offset, n_frames, bundle_side)) {}
 LineBatcher::~LineBatcher() = default;
 void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
                       StageTimes& times) {

@@ -36,8 +36,15 @@ inline bool hit_before(const MfHit& a, const MfHit& b) {
     return (a.patch_side & MF_PATCH_MASK) < (b.patch_side & MF_PATCH_MASK);
 }
 
-// The bounding sphere and box of a scene with a seed, as the kernels take it.
-MfLineParams line_params(const PatchScene& ps, std::uint64_t seed);
+// The bounding sphere and box of a scene with a seed and the line construction, as the kernels
+// take it: bundle_side 0 = lines through two uniform points on the sphere, M = parallel bundles
+// of M x M lines (mf_bundle_line).
+MfLineParams line_params(const PatchScene& ps, std::uint64_t seed, std::uint32_t bundle_side = 0);
+
+// Bundle lines: the expected share of a bundle's M x M lines that meet the scene's box (Cauchy:
+// a convex body's mean projected area is S/4; the grid covers the square (2R)^2), so that many
+// lines of the sphere construction have the same density.
+double bundle_line_share(const PatchScene& ps);
 
 struct StageTimes {
     double line_generation = 0.0;  // first-shot rays made on the host (global lines are made
@@ -51,10 +58,12 @@ struct StageTimes {
 class LineBatcher {
 public:
     // Frames [frame_offset, frame_offset + n_frames) of the scene's range are intersected.
+    // bundle_side as for line_params.
     LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed, int frame_offset,
-                int n_frames);
+                int n_frames, std::uint32_t bundle_side = 0);
     ~LineBatcher();
-    // Global lines first_line .. first_line + n - 1.
+    // Global lines first_line .. first_line + n - 1 (bundle lines: the bundles' triangles
+    // rasterized, see intersect_bundles.cl).
     void run(std::uint64_t first_line, std::uint32_t n, BatchHits& out, StageTimes& times);
     // Given lines (first-shot rays from emitters), intersected the same way.
     void run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times);

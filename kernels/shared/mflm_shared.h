@@ -80,7 +80,9 @@ typedef struct {
     float d[3];
 } MfLine;
 
-/* Parameters of line generation: the bounding sphere and the box every line must meet. */
+/* Parameters of line generation: the bounding sphere and the box every line must meet, and the
+   construction: bundle_side 0 = lines through two uniform points on the sphere (mf_global_line);
+   M > 0 = parallel bundles of M x M lines (mf_bundle_line). */
 typedef struct {
     float centre[3];
     float radius;
@@ -88,7 +90,28 @@ typedef struct {
     mf_u32 seed_lo;
     float box_max[3];
     mf_u32 seed_hi;
+    mf_u32 bundle_side;
+    mf_u32 pad[3];
 } MfLineParams;
+
+/* One parallel bundle (the paper's second construction): a uniform direction d, an orthonormal
+   basis (u, v) of the plane across it, and a square grid of M x M lines over the sphere's disk,
+   cell size h = 2R / M, shifted by (jx, jy) cells, a uniform offset in [0, 1)^2. */
+typedef struct {
+    float d[3];
+    float u[3];
+    float v[3];
+    float jx, jy;
+    float h;
+} MfBundle;
+
+/* A hit of a bundle line with a moving object at one frame: `slot` is the line's index within
+   the batch. */
+typedef struct {
+    mf_u32 slot;
+    mf_u32 frame;
+    MfHit hit;
+} MfFrameHit;
 
 /* An affine transform, rows of a 3x4 matrix. */
 typedef struct {
@@ -237,6 +260,57 @@ MF_INLINE MfLine mf_global_line(const MfLineParams* prm, mf_u64 index) {
     }
 }
 
+/* Bundle `index` of the seed: its direction from Philox stream 1 (global lines use stream 0),
+   the basis of Duff et al. 2017 ("Building an orthonormal basis, revisited"), then its offset. */
+MF_INLINE MfBundle mf_bundle(const MfLineParams* prm, mf_u64 index) {
+    MfRandom r;
+    mf_random_init(&r, index, 1u, prm->seed_lo, prm->seed_hi);
+    MfBundle b;
+    mf_random_sphere(&r, b.d);
+    const float sign = b.d[2] >= 0.0f ? 1.0f : -1.0f;
+    const float a = -1.0f / (sign + b.d[2]);
+    const float c = b.d[0] * b.d[1] * a;
+    b.u[0] = 1.0f + sign * b.d[0] * b.d[0] * a;
+    b.u[1] = sign * c;
+    b.u[2] = -sign * b.d[0];
+    b.v[0] = c;
+    b.v[1] = sign + b.d[1] * b.d[1] * a;
+    b.v[2] = -b.d[1];
+    b.jx = mf_random_uniform(&r);
+    b.jy = mf_random_uniform(&r);
+    b.h = (2.0f * prm->radius) / (float)prm->bundle_side;
+    return b;
+}
+
+/* The line of cell (row, col) of bundle b: it crosses the grid plane (through the sphere's
+   centre) at x = (col + jx) h - R, y = (row + jy) h - R, and runs from -R to +R along d, so
+   every point of the sphere on it lies on the segment. Cells outside the disk give lines that
+   miss the sphere: empty lines, never hit. */
+MF_INLINE MfLine mf_bundle_cell_line(const MfLineParams* prm, const MfBundle* b, mf_u32 row,
+                                     mf_u32 col) {
+    const float x = ((float)col + b->jx) * b->h - prm->radius;
+    const float y = ((float)row + b->jy) * b->h - prm->radius;
+    MfLine line;
+    for (int k = 0; k < 3; ++k) {
+        line.o[k] = prm->centre[k] + (x * b->u[k] + y * b->v[k]) - prm->radius * b->d[k];
+        line.d[k] = (2.0f * prm->radius) * b->d[k];
+    }
+    return line;
+}
+
+/* Line `index` of the bundle construction: bundle index / M^2, cell index % M^2 row by row. */
+MF_INLINE MfLine mf_bundle_line(const MfLineParams* prm, mf_u64 index) {
+    const mf_u64 side = prm->bundle_side, cells = side * side;
+    const MfBundle b = mf_bundle(prm, index / cells);
+    const mf_u64 c = index % cells;
+    return mf_bundle_cell_line(prm, &b, (mf_u32)(c / side), (mf_u32)(c % side));
+}
+
+/* Line `index` of whichever construction prm names. */
+MF_INLINE MfLine mf_line(const MfLineParams* prm, mf_u64 index) {
+    return prm->bundle_side > 0u ? mf_bundle_line(prm, index) : mf_global_line(prm, index);
+}
+
 /* ---------------------------------------------------------------------------------------------
    Watertight line/triangle test (Woop, Benthin, Wald 2013) with a top-left ownership rule, so a
    line through a shared edge or vertex of consistently wound triangles hits exactly one of them. */
@@ -352,7 +426,9 @@ static_assert(sizeof(mflm::MfWideNode) == 256, "MfWideNode layout");
 static_assert(sizeof(mflm::MfTriangle) == 40, "MfTriangle layout");
 static_assert(sizeof(mflm::MfHit) == 8, "MfHit layout");
 static_assert(sizeof(mflm::MfLine) == 24, "MfLine layout");
-static_assert(sizeof(mflm::MfLineParams) == 48, "MfLineParams layout");
+static_assert(sizeof(mflm::MfLineParams) == 64, "MfLineParams layout");
+static_assert(sizeof(mflm::MfBundle) == 48, "MfBundle layout");
+static_assert(sizeof(mflm::MfFrameHit) == 16, "MfFrameHit layout");
 static_assert(sizeof(mflm::MfAffine) == 48, "MfAffine layout");
 static_assert(sizeof(mflm::MfMotionGroup) == 48, "MfMotionGroup layout");
 static_assert(sizeof(mflm::MfDynamicTask) == 8, "MfDynamicTask layout");

@@ -2,11 +2,16 @@
 // global lines, every hit collected, on T threads: lines/s, hits/s and their ratio. Prints
 // figures, asserts nothing. Built only when libembree-dev is installed.
 //   bench_embree [SCENE...] [--lines N] [--threads T] [--device SPEC]
+//                [--lines-from sphere|bundles] [--bundle-side M] [--batch LINES] [--repeats R]
+// Ours and Embree run one after the other R times (default 3); the best time of each counts.
+// With bundles, N counts the lines that meet the scene's box (the grid cells outside it are
+// empty lines our kernel never touches); Embree is given those lines only.
 #include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -113,57 +118,92 @@ void count_work(const Bvh& bvh, unsigned ni, const float o[3], const float inv_d
     }
 }
 
-void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl) {
+void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
+           std::uint32_t bundle_side, std::uint32_t batch, int repeats) {
     Scene scene = load_gltf_scene(path);
     // a patch size past the scene's extent: the patches are the file's polygons, so both tracers
     // see the same triangles
     PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), 1e6f);
     ps.frames.last = ps.frames.first;  // the static scene at frame 0
     const auto& tris = ps.static_bvh.triangles;
-    std::printf("\n%s: %zu triangles, %llu lines, %d threads\n", path.c_str(), tris.size(),
-                static_cast<unsigned long long>(n_lines), threads);
+    // the line space: lines through the sphere 0 .. N-1, or bundle slots of which the ones
+    // meeting the box are the lines
+    const std::uint64_t seed = 1;
+    const MfLineParams prm = line_params(ps, seed, bundle_side);
+    std::uint64_t slots = n_lines;
+    if (bundle_side > 0) {
+        const std::uint64_t cells = std::uint64_t(bundle_side) * bundle_side;
+        slots = static_cast<std::uint64_t>(std::ceil(double(n_lines) / bundle_line_share(ps)));
+        slots = (slots + cells - 1) / cells * cells;
+    }
+    std::vector<MfLine> lines;
+    for (std::uint64_t i = 0; i < slots; ++i) {
+        const MfLine l = mf_line(&prm, i);
+        if (bundle_side == 0 || mf_segment_meets_box(l.o, l.d, prm.box_min, prm.box_max))
+            lines.push_back(l);
+    }
+    n_lines = lines.size();
+    std::printf("\n%s: %zu triangles, %llu lines", path.c_str(), tris.size(),
+                static_cast<unsigned long long>(n_lines));
+    if (bundle_side > 0)
+        std::printf(" in %llu bundles of %u x %u (%.1f%% of the grid meets the box)",
+                    static_cast<unsigned long long>(slots / (std::uint64_t(bundle_side) * bundle_side)),
+                    bundle_side, bundle_side, 100.0 * double(n_lines) / double(slots));
+    std::printf(", %d threads\n", threads);
 
     // ours: the intersection stage of a solve (lines made inside the kernel, all hits, sorted)
-    const std::uint64_t seed = 1;
-    LineBatcher batcher(cl, ps, seed, 0, 1);
+    LineBatcher batcher(cl, ps, seed, 0, 1, bundle_side);
     BatchHits bh;
     StageTimes warm;
     batcher.run(0, 4096, bh, warm);  // kernel build and first launch are not the cost of a line
-    StageTimes times;
-    std::uint64_t ours_hits = 0;
-    const double t0 = now();
-    for (std::uint64_t first = 0; first < n_lines; first += 65536) {
-        const auto n = static_cast<std::uint32_t>(std::min<std::uint64_t>(65536, n_lines - first));
-        batcher.run(first, n, bh, times);
-        ours_hits += bh.static_hits.size();
-    }
-    const double ours_s = now() - t0;
-
-    // Embree: the same lines, made on the host (not timed), every hit through the filter
-    const MfLineParams prm = line_params(ps, seed);
-    std::vector<MfLine> lines(n_lines);
-    for (std::uint64_t i = 0; i < n_lines; ++i) lines[i] = mf_global_line(&prm, i);
     const double tb = now();
     EmbreeScene es(tris, threads);
     const double build_s = now() - tb;
-    std::atomic<std::uint64_t> embree_hits{0};
-    const double t1 = now();
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-        pool.emplace_back([&, t] {
-            HitCollector c;
-            for (std::uint64_t i = n_lines * t / threads; i < n_lines * (t + 1) / threads; ++i)
-                es.intersect(lines[i], c);
-            embree_hits += c.hits;
-        });
-    for (auto& th : pool) th.join();
-    const double embree_s = now() - t1;
+
+    // ours (the intersection stage of a solve: lines made inside the kernel, all hits, sorted)
+    // and Embree (the same lines, made on the host beforehand, every hit through the filter),
+    // one after the other `repeats` times; the best time of each counts
+    StageTimes times;
+    std::uint64_t ours_hits = 0, embree_hits = 0;
+    double ours_s = 1e30, embree_s = 1e30;
+    for (int rep = 0; rep < repeats; ++rep) {
+        StageTimes t_rep;
+        std::uint64_t h = 0;
+        const double t0 = now();
+        for (std::uint64_t first = 0; first < slots; first += batch) {
+            const auto n = static_cast<std::uint32_t>(std::min<std::uint64_t>(batch, slots - first));
+            batcher.run(first, n, bh, t_rep);
+            h += bh.static_hits.size();
+        }
+        const double s = now() - t0;
+        if (s < ours_s) {
+            ours_s = s;
+            times = t_rep;
+        }
+        ours_hits = h;
+
+        std::atomic<std::uint64_t> e_hits{0};
+        const double t1 = now();
+        std::vector<std::thread> pool;
+        for (int t = 0; t < threads; ++t)
+            pool.emplace_back([&, t] {
+                HitCollector c;
+                for (std::uint64_t i = n_lines * t / threads; i < n_lines * (t + 1) / threads; ++i)
+                    es.intersect(lines[i], c);
+                e_hits += c.hits;
+            });
+        for (auto& th : pool) th.join();
+        embree_s = std::min(embree_s, now() - t1);
+        embree_hits = e_hits;
+    }
+    std::printf("  ours: intersect stage %.3f s, merge (sorting the lists) %.3f s\n",
+                times.intersect, times.merge);
 
     // the same traversal as the kernel, compiled by the host compiler (tells the kernel's code
     // generation apart from its algorithm)
     std::atomic<std::uint64_t> ref_hits{0};
     const double t2 = now();
-    pool.clear();
+    std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
         pool.emplace_back([&, t] {
             std::vector<MfHit> h;
@@ -186,15 +226,15 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
             count_work(ps.static_bvh, 0, lines[i].o, inv_d, &nodes, &tests);
     }
 
-    // the hits of the first lines, compared (Embree's test is not ours: a few may differ)
+    // the hits of the first slots' lines, compared (Embree's test is not ours: a few may differ)
     std::uint64_t differ = 0;
-    const std::uint64_t check = std::min<std::uint64_t>(n_lines, 20000);
+    const std::uint64_t check = std::min<std::uint64_t>(slots, 20000);
     batcher.run(0, static_cast<std::uint32_t>(check), bh, warm);
     for (std::uint64_t i = 0; i < check; ++i) {
         HitCollector c;
         std::vector<std::pair<float, std::uint32_t>> rec;
         c.record = &rec;
-        es.intersect(lines[i], c);
+        es.intersect(mf_line(&prm, i), c);
         differ += rec.size() != bh.static_offsets[i + 1] - bh.static_offsets[i];
     }
 
@@ -204,7 +244,7 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
                 static_cast<unsigned long long>(ours_hits));
     std::printf("  Embree (%s, build %.2f s): %7.3f s  %7.3f M lines/s  %8.3f M hits/s  (%llu hits)\n",
                 RTC_VERSION_STRING, build_s, embree_s, embree_lps / 1e6,
-                double(embree_hits) / embree_s / 1e6, static_cast<unsigned long long>(embree_hits.load()));
+                double(embree_hits) / embree_s / 1e6, static_cast<unsigned long long>(embree_hits));
     std::printf("  our C++ reference traversal (host compiler): %7.3f s  %7.3f M lines/s  (%llu hits)\n",
                 ref_s, double(n_lines) / ref_s / 1e6, static_cast<unsigned long long>(ref_hits.load()));
     std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes)\n",
@@ -224,8 +264,32 @@ int main(int argc, char** argv) {
     std::uint64_t lines = 1000000;
     int threads = 2;
     std::string device;
+    std::uint32_t bundle_side = 0, batch = 65536;
+    int repeats = 3;
+    bool bundles = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
+        if (a == "--lines-from" && i + 1 < argc) {
+            const std::string v = argv[++i];
+            if (v != "sphere" && v != "bundles") {
+                std::fprintf(stderr, "bench_embree: --lines-from sphere|bundles\n");
+                return 2;
+            }
+            bundles = v == "bundles";
+            continue;
+        }
+        if (a == "--batch" && i + 1 < argc) {
+            batch = static_cast<std::uint32_t>(std::max(1, std::atoi(argv[++i])));
+            continue;
+        }
+        if (a == "--repeats" && i + 1 < argc) {
+            repeats = std::max(1, std::atoi(argv[++i]));
+            continue;
+        }
+        if (a == "--bundle-side" && i + 1 < argc) {
+            bundle_side = static_cast<std::uint32_t>(std::atoi(argv[++i]));
+            continue;
+        }
         if (a == "--lines" && i + 1 < argc) lines = parse_count(argv[++i], "--lines");
         else if (a == "--threads" && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
         else if (a == "--device" && i + 1 < argc) device = argv[++i];
@@ -238,7 +302,9 @@ int main(int argc, char** argv) {
     ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(threads).c_str(), 0);
     try {
         ClContext cl(device);
-        for (const auto& s : scenes) bench(s, lines, threads, cl);
+        for (const auto& s : scenes)
+            bench(s, lines, threads, cl, bundles ? (bundle_side > 0 ? bundle_side : 128u) : 0u,
+                  batch, repeats);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_embree: %s\n", e.what());
         return 1;
