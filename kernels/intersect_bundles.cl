@@ -33,7 +33,7 @@ inline int mf_project_to_grid(const float r0[3], const float r1[3], const float 
 /* The columns [*lo, *hi] of row `row` (clamped to [0, side - 1]) that the projected triangle
    (x[k], y[k]) in grid units (cell (row, col) at (col, row)) may cover: the triangle's x-extent
    within the band row +- m, widened by m. Returns 0 when the row holds no such cell. */
-inline int mf_row_span(const float x[3], const float y[3], float row, float m, uint side,
+inline __attribute__((always_inline)) int mf_row_span(const float x[3], const float y[3], float row, float m, uint side,
                        int* lo, int* hi) {
     const float b0 = row - m, b1 = row + m;
     float xl = INFINITY, xr = -INFINITY;
@@ -78,11 +78,11 @@ inline void mf_bundle_rows(ulong first, uint n, ulong b, uint side, int* r0, int
    moved by `inv` into the triangle's own space when inv is not null. A static hit goes to slot
    s's list (hits[s * cap ...], counts[s] the true number); a dynamic one (inv set) is appended
    to `out` with its slot and frame. */
-inline void mf_rasterize(const MfLineParams* p, ulong first, uint n, const MfBundle* bd, ulong b,
+inline __attribute__((always_inline)) void mf_rasterize(const MfLineParams* p, ulong first, uint n, const MfBundle* bd, ulong b,
                          const float v0[3], const float v1[3], const float v2[3], uint patch,
                          const float gx[3], const float gy[3], float m, int w0, int w1,
                          __global const MfAffine* inv, uint frame, uint cap, __global MfHit* hits,
-                         volatile __global uint* counts, uint capacity, __global MfFrameHit* out,
+                         __global uint* counts, uint capacity, __global MfFrameHit* out,
                          volatile __global uint* n_out) {
     const uint side = p->bundle_side;
     const ulong cells = (ulong)side * side;
@@ -123,7 +123,9 @@ inline void mf_rasterize(const MfLineParams* p, ulong first, uint n, const MfBun
                     out[at].hit.patch_side = ps;
                 }
             } else {
-                const uint at = atomic_inc(counts + s);
+                /* the work-item owns the line: no atomic */
+                const uint at = counts[s];
+                counts[s] = at + 1u;
                 if (at < cap) {
                     hits[(size_t)s * cap + at].t = th;
                     hits[(size_t)s * cap + at].patch_side = ps;
@@ -133,70 +135,127 @@ inline void mf_rasterize(const MfLineParams* p, ulong first, uint n, const MfBun
     }
 }
 
-/* Work-item j: static triangles 16j .. 16j + 15 against every bundle of the batch (bundles[k] is
-   bundle first / M^2 + k). The triangles come as structure of arrays (`soa`: x0 y0 z0 x1 y1 z1
-   x2 y2 z2, then the patch words, each array `stride` long, padded past n_tris with far-away
-   vertices), loaded once as float16 vectors; for each bundle one vector pass projects all sixteen
-   and sets aside those whose projected bounds hold no grid point -- most small triangles of most
-   bundles end there; the others are rasterized. counts[] is zero before the launch and ends as
-   each line's true number of hits, so an overflowing line is redone by the host. */
+/* Does the sphere sp (centre, radius) project onto bundle bd's grid within rows [flo, fhi]? */
+inline int mf_sphere_meets_rows(float4 sp, const MfLineParams* p, __global const MfBundle* bd,
+                                float margin, float flo, float fhi, float top) {
+    const float inv_h = 1.0f / bd->h;
+    const float sx = sp.x - p->centre[0], sy = sp.y - p->centre[1], sz = sp.z - p->centre[2];
+    const float gx = (sx * bd->u[0] + sy * bd->u[1] + sz * bd->u[2] + p->radius) * inv_h - bd->jx;
+    const float gy = (sx * bd->v[0] + sy * bd->v[1] + sz * bd->v[2] + p->radius) * inv_h - bd->jy;
+    const float r = (sp.w + margin) * inv_h;
+    return gy + r >= flo && gy - r <= fhi && gx + r >= 0.0f && gx - r <= top;
+}
+
+/* Work-item q: rows [q * rows_per_item, (q + 1) * rows_per_item) of every bundle of the batch
+   (bundles[k] is bundle first / M^2 + k, at most MF_MAX_BUNDLES of them) against every static
+   triangle. The work-item owns its rows' lines, so their counts and lists are written without
+   atomics and stay in its cache. The triangles come in blocks of sixteen neighbours (the
+   hierarchy's order), each with a bounding sphere (`spheres`: centre, radius; then one sphere
+   per group of sixteen blocks): a group or block whose sphere misses the rows of every bundle is
+   skipped at the cost of its projections. A block that is not is loaded once as structure of
+   arrays (`soa`: x0 y0 z0 x1 y1 z1 x2 y2 z2, then the patch words, each array `stride` long,
+   padded past n_tris with far-away vertices) and projected sixteen at a time onto each bundle
+   its sphere meets; the triangles whose bounds hold a grid point of the rows are rasterized.
+   counts[] is zero before the launch and ends as each line's true number of hits, so an
+   overflowing line is redone by the host. */
+#define MF_MAX_BUNDLES 32
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* bundles, uint n_bundles,
-                                       __global const float* soa, uint stride, uint n_tris,
-                                       float margin, uint cap, __global MfHit* hits,
-                                       volatile __global uint* counts) {
-    const uint j = get_global_id(0);
-    if (16u * j >= n_tris) return;
+                                       uint rows_per_item, __global const float* soa, uint stride,
+                                       uint n_tris, __global const float4* spheres, float margin,
+                                       uint cap, __global MfHit* hits, __global uint* counts) {
+    const uint q = get_global_id(0);
     const MfLineParams p = *prm;
-    float16 rx[3], ry[3], rz[3];
-    for (int v = 0; v < 3; ++v) {
-        rx[v] = vload16(j, soa + (3u * v + 0u) * stride) - p.centre[0];
-        ry[v] = vload16(j, soa + (3u * v + 1u) * stride) - p.centre[1];
-        rz[v] = vload16(j, soa + (3u * v + 2u) * stride) - p.centre[2];
-    }
-    const float top = (float)(p.bundle_side - 1u);
-    const ulong b0 = first / ((ulong)p.bundle_side * p.bundle_side);
+    const uint side = p.bundle_side;
+    if (q * rows_per_item >= side) return;
+    const ulong b0 = first / ((ulong)side * side);
+    const float top = (float)(side - 1u);
+    /* the rows of each bundle this work-item owns (none: flo > fhi) */
+    float flo[MF_MAX_BUNDLES], fhi[MF_MAX_BUNDLES];
+    uint live = 0u;
     for (uint k = 0; k < n_bundles; ++k) {
-        const MfBundle bd = bundles[k];
-        const float inv_h = 1.0f / bd.h, m = margin * inv_h;
-        float16 gx[3], gy[3];
-        for (int v = 0; v < 3; ++v) {
-            gx[v] = (rx[v] * bd.u[0] + ry[v] * bd.u[1] + rz[v] * bd.u[2] + p.radius) * inv_h - bd.jx;
-            gy[v] = (rx[v] * bd.v[0] + ry[v] * bd.v[1] + rz[v] * bd.v[2] + p.radius) * inv_h - bd.jy;
+        int rf, rl;
+        mf_bundle_rows(first, n, b0 + k, side, &rf, &rl);
+        const int lo = max(rf, (int)(q * rows_per_item));
+        const int hi = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
+        flo[k] = (float)lo;
+        fhi[k] = (float)hi;
+        if (lo <= hi) live |= 1u << k;
+    }
+    const uint n_blocks = (n_tris + 15u) / 16u;
+    uint group_mask = 0u;
+    for (uint j = 0; j < n_blocks; ++j) {
+        /* spheres[n_blocks + g] bounds blocks 16g .. 16g + 15 */
+        if ((j & 15u) == 0u) {
+            group_mask = 0u;
+            const float4 sp = spheres[n_blocks + j / 16u];
+            for (uint w = live; w != 0u; w &= w - 1u) {
+                const uint k = 31u - clz(w & (0u - w));
+                if (mf_sphere_meets_rows(sp, &p, bundles + k, margin, flo[k], fhi[k], top))
+                    group_mask |= 1u << k;
+            }
+            if (group_mask == 0u) {
+                j += 15u;
+                continue;
+            }
         }
-        const float16 x0 = fmax(fmin(gx[0], fmin(gx[1], gx[2])) - m, 0.0f);
-        const float16 x1 = fmin(fmax(gx[0], fmax(gx[1], gx[2])) + m, top);
-        const float16 y0 = fmax(fmin(gy[0], fmin(gy[1], gy[2])) - m, 0.0f);
-        const float16 y1 = fmin(fmax(gy[0], fmax(gy[1], gy[2])) + m, top);
-        const float16 row0 = ceil(y0), row1 = floor(y1);
-        const int16 in = islessequal(ceil(x0), floor(x1)) & islessequal(row0, row1);
-        const int16 bit = in & (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096,
-                                       8192, 16384, 32768);
-        const int8 b8 = bit.lo | bit.hi;
-        const int4 b4 = b8.lo | b8.hi;
-        const int2 b2 = b4.lo | b4.hi;
-        uint mask = (uint)(b2.x | b2.y);
-        if (mask == 0u) continue;
-        /* the lanes, addressable one by one */
-        float lx[3][16], ly[3][16], lr0[16], lr1[16];
-        for (int v = 0; v < 3; ++v) {
-            vstore16(gx[v], 0, lx[v]);
-            vstore16(gy[v], 0, ly[v]);
+        const float4 sp = spheres[j];
+        uint block_mask = 0u;
+        for (uint w = group_mask; w != 0u; w &= w - 1u) {
+            const uint k = 31u - clz(w & (0u - w));
+            if (mf_sphere_meets_rows(sp, &p, bundles + k, margin, flo[k], fhi[k], top))
+                block_mask |= 1u << k;
         }
-        vstore16(row0, 0, lr0);
-        vstore16(row1, 0, lr1);
-        while (mask != 0u) {
-            const uint low = mask & (0u - mask);
-            mask ^= low;
-            const uint lane = 31u - clz(low), t = 16u * j + lane;
-            if (t >= n_tris) break;
-            float v[3][3];
-            for (int a = 0; a < 9; ++a) v[a / 3][a % 3] = soa[(uint)a * stride + t];
-            const uint patch = as_uint(soa[9u * stride + t]);
-            const float tx[3] = {lx[0][lane], lx[1][lane], lx[2][lane]};
-            const float ty[3] = {ly[0][lane], ly[1][lane], ly[2][lane]};
-            mf_rasterize(&p, first, n, &bd, b0 + k, v[0], v[1], v[2], patch, tx, ty, m,
-                         (int)lr0[lane], (int)lr1[lane], 0, 0u, cap, hits, counts, 0u, 0, 0);
+        if (block_mask == 0u) continue;
+        float16 rx[3], ry[3], rz[3];
+        for (int v = 0; v < 3; ++v) {
+            rx[v] = vload16(j, soa + (3u * v + 0u) * stride) - p.centre[0];
+            ry[v] = vload16(j, soa + (3u * v + 1u) * stride) - p.centre[1];
+            rz[v] = vload16(j, soa + (3u * v + 2u) * stride) - p.centre[2];
+        }
+        for (uint w = block_mask; w != 0u; w &= w - 1u) {
+            const uint k = 31u - clz(w & (0u - w));
+            const MfBundle bd = bundles[k];
+            const float inv_h = 1.0f / bd.h, m = margin * inv_h;
+            float16 gx[3], gy[3];
+            for (int v = 0; v < 3; ++v) {
+                gx[v] = (rx[v] * bd.u[0] + ry[v] * bd.u[1] + rz[v] * bd.u[2] + p.radius) * inv_h - bd.jx;
+                gy[v] = (rx[v] * bd.v[0] + ry[v] * bd.v[1] + rz[v] * bd.v[2] + p.radius) * inv_h - bd.jy;
+            }
+            const float16 x0 = fmax(fmin(gx[0], fmin(gx[1], gx[2])) - m, 0.0f);
+            const float16 x1 = fmin(fmax(gx[0], fmax(gx[1], gx[2])) + m, top);
+            const float16 y0 = fmax(fmin(gy[0], fmin(gy[1], gy[2])) - m, flo[k]);
+            const float16 y1 = fmin(fmax(gy[0], fmax(gy[1], gy[2])) + m, fhi[k]);
+            const float16 row0 = ceil(y0), row1 = floor(y1);
+            const int16 in = islessequal(ceil(x0), floor(x1)) & islessequal(row0, row1);
+            const int16 bit = in & (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096,
+                                           8192, 16384, 32768);
+            const int8 b8 = bit.lo | bit.hi;
+            const int4 b4 = b8.lo | b8.hi;
+            const int2 b2 = b4.lo | b4.hi;
+            uint mask = (uint)(b2.x | b2.y);
+            if (mask == 0u) continue;
+            /* the lanes, addressable one by one */
+            float lx[3][16], ly[3][16], lr0[16], lr1[16];
+            for (int v = 0; v < 3; ++v) {
+                vstore16(gx[v], 0, lx[v]);
+                vstore16(gy[v], 0, ly[v]);
+            }
+            vstore16(row0, 0, lr0);
+            vstore16(row1, 0, lr1);
+            while (mask != 0u) {
+                const uint low = mask & (0u - mask);
+                mask ^= low;
+                const uint lane = 31u - clz(low), t = 16u * j + lane;
+                if (t >= n_tris) break;
+                float v[3][3];
+                for (int a = 0; a < 9; ++a) v[a / 3][a % 3] = soa[(uint)a * stride + t];
+                const uint patch = as_uint(soa[9u * stride + t]);
+                const float tx[3] = {lx[0][lane], lx[1][lane], lx[2][lane]};
+                const float ty[3] = {ly[0][lane], ly[1][lane], ly[2][lane]};
+                mf_rasterize(&p, first, n, &bd, b0 + k, v[0], v[1], v[2], patch, tx, ty, m,
+                             (int)lr0[lane], (int)lr1[lane], 0, 0u, cap, hits, counts, 0u, 0, 0);
+            }
         }
     }
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <cstdlib>
 
@@ -19,7 +20,10 @@ constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (one cache line each, so the scattered writes of
 // a rasterized triangle touch one line apiece); the rare line with more is redone on the host
 constexpr std::uint32_t kBundleCap = 8;
-static const std::size_t WG = std::getenv("WG") ? std::atoi(std::getenv("WG")) : 4;
+// bundles one launch of intersect_bundles_static takes (MF_MAX_BUNDLES)
+constexpr std::size_t kMaxBundlesPerBatch = 32;
+// bundle rows of one work-item of intersect_bundles_static (it owns their lines)
+static const std::uint32_t kBundleRowsPerItem = std::getenv("RPI") ? std::atoi(std::getenv("RPI")) : 16;
 constexpr std::uint32_t kDynamicCap = 8;
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) slots per launch
 
@@ -70,6 +74,7 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfAffine> d_forward, d_inverse;
     DeviceBuffer<MfBundle> d_bundles;
     DeviceBuffer<float> d_static_soa;  // bundles: the static triangles as structure of arrays
+    DeviceBuffer<float> d_block_spheres;  // bundles: a sphere around each block of 16 triangles
     DeviceBuffer<MfFrameHit> d_frame_hits;
     DeviceBuffer<std::uint32_t> d_n_frame_hits;
     float margin = 0.0f;  // bundles: world distance by which candidate cells are widened
@@ -97,6 +102,7 @@ struct LineBatcher::Impl {
           d_group_tris(c, 1, CL_MEM_READ_ONLY), d_groups(c, 1, CL_MEM_READ_ONLY),
           d_forward(c, 1, CL_MEM_READ_ONLY), d_inverse(c, 1, CL_MEM_READ_ONLY),
           d_bundles(c, 1, CL_MEM_READ_ONLY), d_static_soa(c, 1, CL_MEM_READ_ONLY),
+          d_block_spheres(c, 4, CL_MEM_READ_ONLY),
           d_frame_hits(c, 1), d_n_frame_hits(c, 1),
           d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
           d_hits(c, 1), d_dyn_hits(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_counts(c, 1),
@@ -127,6 +133,26 @@ struct LineBatcher::Impl {
                 std::memcpy(&soa[9 * S + t], &tris[t].patch, sizeof(float));
             }
             d_static_soa.upload(soa);
+            // a bounding sphere per block of sixteen triangles, then one per group of sixteen
+            // blocks (centre of the box, radius to the farthest vertex)
+            std::vector<float> spheres;
+            auto add_sphere = [&](std::size_t t0, std::size_t t1) {
+                glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+                for (std::size_t t = t0; t < t1; ++t)
+                    for (const float* v : {tris[t].v0, tris[t].v1, tris[t].v2}) {
+                        lo = glm::min(lo, glm::vec3(v[0], v[1], v[2]));
+                        hi = glm::max(hi, glm::vec3(v[0], v[1], v[2]));
+                    }
+                const glm::vec3 c = 0.5f * (lo + hi);
+                float r = 0.0f;
+                for (std::size_t t = t0; t < t1; ++t)
+                    for (const float* v : {tris[t].v0, tris[t].v1, tris[t].v2})
+                        r = std::max(r, glm::length(glm::vec3(v[0], v[1], v[2]) - c));
+                spheres.insert(spheres.end(), {c.x, c.y, c.z, r * (1.0f + 1e-5f)});
+            };
+            for (std::size_t t = 0; t < T; t += 16) add_sphere(t, std::min(T, t + 16));
+            for (std::size_t t = 0; t < T; t += 256) add_sphere(t, std::min(T, t + 256));
+            d_block_spheres.upload(spheres);
         }
         d_prm.upload(&prm, 1);
         {
@@ -195,22 +221,25 @@ struct LineBatcher::Impl {
         d_hits.reserve(std::size_t(n) * kBundleCap);
         const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
         if (n_tris > 0) {
+            MFLM_CHECK(bundles.size() <= kMaxBundlesPerBatch,
+                       bundles.size() << " bundles in one batch of " << n << " lines");
             cl::Kernel& k = k_bundle_static;
             k.setArg(0, d_prm.get());
             k.setArg(1, static_cast<cl_ulong>(first));
             k.setArg(2, n);
             k.setArg(3, d_bundles.get());
             k.setArg(4, static_cast<cl_uint>(bundles.size()));
-            k.setArg(5, d_static_soa.get());
-            k.setArg(6, static_cast<cl_uint>(soa_stride));
-            k.setArg(7, n_tris);
-            k.setArg(8, margin);
-            k.setArg(9, kBundleCap);
-            k.setArg(10, d_hits.get());
-            k.setArg(11, d_counts.get());
-            cl.queue().enqueueNDRangeKernel(k, cl::NullRange,
-                                            cl::NDRange(round_up(soa_stride / 16, WG)),
-                                            cl::NDRange(WG));
+            k.setArg(5, kBundleRowsPerItem);
+            k.setArg(6, d_static_soa.get());
+            k.setArg(7, static_cast<cl_uint>(soa_stride));
+            k.setArg(8, n_tris);
+            k.setArg(9, d_block_spheres.get());
+            k.setArg(10, margin);
+            k.setArg(11, kBundleCap);
+            k.setArg(12, d_hits.get());
+            k.setArg(13, d_counts.get());
+            const std::size_t items = (prm.bundle_side + kBundleRowsPerItem - 1) / kBundleRowsPerItem;
+            cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items), cl::NDRange(1));
         }
         counts.resize(n);
         d_counts.download(counts.data(), n);
@@ -232,7 +261,7 @@ struct LineBatcher::Impl {
                     redo += seconds_since(r0);
                 }
                 std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
-                          out.static_hits.end(), hit_before);
+                          out.static_hits.end(), [](const MfHit& a, const MfHit& b) { return hit_before(a, b); });
                 out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
             }
         });
@@ -292,7 +321,8 @@ struct LineBatcher::Impl {
             out.dynamic_hits[slot_start[h.slot]++] = FrameHit{h.frame, h.hit};
         for (std::uint32_t i = 0; i < n; ++i)
             std::sort(out.dynamic_hits.begin() + out.dynamic_offsets[i],
-                      out.dynamic_hits.begin() + out.dynamic_offsets[i + 1], frame_hit_before);
+                      out.dynamic_hits.begin() + out.dynamic_offsets[i + 1],
+                      [](const FrameHit& a, const FrameHit& b) { return frame_hit_before(a, b); });
         times.merge += seconds_since(t3);
     }
 
@@ -348,7 +378,7 @@ struct LineBatcher::Impl {
                 redo += seconds_since(r0);
             }
             std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
-                      out.static_hits.end(), hit_before);
+                      out.static_hits.end(), [](const MfHit& a, const MfHit& b) { return hit_before(a, b); });
             out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
         }
         tasks.clear();

@@ -10,6 +10,8 @@
 typedef uint mf_u32;
 typedef ulong mf_u64;
 #define MF_INLINE inline
+/* for the tests of the rasterizer's inner loop: a call there spills the line to memory */
+#define MF_HOT inline __attribute__((always_inline))
 #define MF_GLOBAL __global
 #define MF_CONST __constant
 #define MF_SQRT(x) sqrt(x)
@@ -19,6 +21,7 @@ typedef ulong mf_u64;
 typedef std::uint32_t mf_u32;
 typedef std::uint64_t mf_u64;
 #define MF_INLINE inline
+#define MF_HOT inline
 #define MF_GLOBAL
 #define MF_CONST
 #define MF_SQRT(x) std::sqrt(x)
@@ -286,7 +289,7 @@ MF_INLINE MfBundle mf_bundle(const MfLineParams* prm, mf_u64 index) {
    centre) at x = (col + jx) h - R, y = (row + jy) h - R, and runs from -R to +R along d, so
    every point of the sphere on it lies on the segment. Cells outside the disk give lines that
    miss the sphere: empty lines, never hit. */
-MF_INLINE MfLine mf_bundle_cell_line(const MfLineParams* prm, const MfBundle* b, mf_u32 row,
+MF_HOT MfLine mf_bundle_cell_line(const MfLineParams* prm, const MfBundle* b, mf_u32 row,
                                      mf_u32 col) {
     const float x = ((float)col + b->jx) * b->h - prm->radius;
     const float y = ((float)row + b->jy) * b->h - prm->radius;
@@ -351,13 +354,13 @@ MF_INLINE MfLinePrep mf_prepare_line(const float o[3], const float d[3]) {
 /* Ownership of a boundary case: the edge (ex, ey), oriented so the inside is where the edge
    functions are positive, owns its points when it is a "top" or "left" edge. Two triangles that
    share an edge traverse it in opposite directions, so exactly one owns it. */
-MF_INLINE int mf_edge_owns(float ex, float ey) {
+MF_HOT int mf_edge_owns(float ex, float ey) {
     return ey < 0.0f || (ey == 0.0f && ex > 0.0f);
 }
 
 /* Returns 1 and fills *t (line parameter) and *front (the line meets the side the triangle's
    counter-clockwise winding faces) on a hit. */
-MF_INLINE int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const float v1[3],
+MF_HOT int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const float v1[3],
                                     const float v2[3], float* t, int* front) {
     float ax = v0[p->kx] - p->o[p->kx], ay = v0[p->ky] - p->o[p->ky], az = v0[p->kz] - p->o[p->kz];
     float bx = v1[p->kx] - p->o[p->kx], by = v1[p->ky] - p->o[p->ky], bz = v1[p->kz] - p->o[p->kz];
@@ -412,7 +415,7 @@ MF_INLINE int mf_line_meets_node(const float o[3], const float inv_d[3], const M
     return t0 * 0.9999996f <= t1 * 1.0000004f;
 }
 
-MF_INLINE void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], float w,
+MF_HOT void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], float w,
                                float out[3]) {
     for (int r = 0; r < 3; ++r)
         out[r] = a->m[4 * r + 0] * p[0] + a->m[4 * r + 1] * p[1] + a->m[4 * r + 2] * p[2] +
