@@ -62,8 +62,24 @@ int main(int argc, char** argv) {
     double checkpoint_every = 60.0;
     bool resume = false;
     std::vector<CLI::Option*> frames_options;  // given at all (an empty range is an error)
+    std::string lines_from_text = "sphere";
+    std::uint32_t bundle_side = SolveOptions{}.bundle_side;
+    auto parse_lines_from = [&]() {
+        if (lines_from_text == "sphere") return LineSource::Sphere;
+        if (lines_from_text != "bundles")
+            throw UsageError("--lines-from '" + lines_from_text + "': use sphere or bundles");
+        if (bundle_side < 2 || bundle_side > 4096)
+            throw UsageError("--bundle-side must be from 2 to 4096");
+        return LineSource::Bundles;
+    };
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
+        cmd->add_option("--lines-from", lines_from_text,
+                        "how the lines are made: sphere (through two uniform points on the "
+                        "bounding sphere) or bundles (parallel lines on a grid, one random "
+                        "direction per bundle)");
+        cmd->add_option("--bundle-side", bundle_side,
+                        "bundles: lines per side of each bundle's square grid");
         cmd->add_option("--seed", seed, "random seed");
         frames_options.push_back(
             cmd->add_option("--frames", frames_text, "frames A-B or a single frame"));
@@ -149,6 +165,10 @@ int main(int argc, char** argv) {
     study_cmd->add_option("--first-shot", first_shot, "first-shot rays as a fraction of --lines");
     study_cmd->add_option("--device", device, "OpenCL device");
     study_cmd->add_option("--fps", fps, "frames per second");
+    study_cmd->add_option("--lines-from", lines_from_text,
+                          "the sweep's lines: sphere or bundles (a converged reference always "
+                          "uses sphere lines)");
+    study_cmd->add_option("--bundle-side", bundle_side, "bundles: lines per side of each grid");
 
     // stats
     auto* stats_cmd = app.add_subcommand("stats", "print the figures of a .radani file");
@@ -195,6 +215,8 @@ int main(int argc, char** argv) {
             job.patch_size = patch_size;
             job.device = device;
             job.solve.lines = parse_count(lines_text, "--lines");
+            job.solve.lines_from = parse_lines_from();
+            job.solve.bundle_side = bundle_side;
             job.solve.seed = seed;
             job.solve.independent = independent;
             if (threads < 0) throw UsageError("--threads must be 0 or more");
@@ -318,6 +340,8 @@ int main(int argc, char** argv) {
             so.first_shot = first_shot;
             so.device = device;
             so.fps = fps;
+            so.lines_from = parse_lines_from();
+            so.bundle_side = bundle_side;
             StudyResult res = run_study(so);
             std::fprintf(stderr,
                          "study: %zu runs against the %s reference; error slope against lines "

@@ -35,7 +35,7 @@ std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps) {
 }
 
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
-                           std::uint64_t first_ray, std::uint64_t rays, std::uint64_t global_lines,
+                           std::uint64_t first_ray, std::uint64_t rays, double global_lines,
                            const std::vector<std::uint8_t>& emitters,
                            MultipathCounters& counters, std::uint32_t batch, StageTimes& times,
                            const std::function<void(std::uint64_t)>& progress) {
@@ -60,7 +60,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     const std::uint64_t n_rays = start.back();
     out.rays = n_rays;
     const float reach = 2.0f * ps.radius;
-    const double crossing_area = ps.box_area() / (2.0 * double(global_lines));  // S / (2N)
+    const double crossing_area = ps.box_area() / (2.0 * global_lines);  // S / (2N)
     const int k = counters.frames();
 
     std::vector<MfLine> lines;

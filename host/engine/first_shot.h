@@ -22,11 +22,12 @@ struct FirstShotCounts {
 };
 
 // Shoots `rays` rays (split among the emitters by power) and deposits what the first hit of each
-// frame receives (MultipathCounters::deposit); `global_lines` is the N of the pass that follows.
+// frame receives (MultipathCounters::deposit); `global_lines` is the N of the pass that follows
+// (bundles: the lines expected to meet the box).
 // Ray r is drawn from the counter-based generator (stream 1, index first_ray + r), so the same
 // rays come out for any frame subset, and disjoint ranges are independent.
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
-                           std::uint64_t first_ray, std::uint64_t rays, std::uint64_t global_lines,
+                           std::uint64_t first_ray, std::uint64_t rays, double global_lines,
                            const std::vector<std::uint8_t>& emitters,
                            MultipathCounters& counters, std::uint32_t batch, StageTimes& times,
                            const std::function<void(std::uint64_t)>& progress = {});

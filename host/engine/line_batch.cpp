@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <cstring>
-#include <cstdlib>
 
 #include "util/error.h"
 
@@ -17,13 +16,14 @@ namespace mflm {
 namespace {
 
 constexpr std::uint32_t kStaticCap = 32;
-// bundle lines: hits kept per line by the kernel (one cache line each, so the scattered writes of
-// a rasterized triangle touch one line apiece); the rare line with more is redone on the host
-constexpr std::uint32_t kBundleCap = 8;
+// bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
+// is redone on the host
+constexpr std::uint32_t kBundleCap = 16;
 // bundles one launch of intersect_bundles_static takes (MF_MAX_BUNDLES)
 constexpr std::size_t kMaxBundlesPerBatch = 32;
-// bundle rows of one work-item of intersect_bundles_static (it owns their lines)
-static const std::uint32_t kBundleRowsPerItem = std::getenv("RPI") ? std::atoi(std::getenv("RPI")) : 16;
+// work-items of intersect_bundles_static: each owns side / 8 rows of every bundle of the launch
+// (8 per 2 cores: fewer leave a core idle behind a floor-heavy strip; more repeat the culling)
+constexpr std::uint32_t kBundleStrips = 8;
 constexpr std::uint32_t kDynamicCap = 8;
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) slots per launch
 
@@ -229,7 +229,8 @@ struct LineBatcher::Impl {
             k.setArg(2, n);
             k.setArg(3, d_bundles.get());
             k.setArg(4, static_cast<cl_uint>(bundles.size()));
-            k.setArg(5, kBundleRowsPerItem);
+            const std::uint32_t rows = (prm.bundle_side + kBundleStrips - 1) / kBundleStrips;
+            k.setArg(5, rows);
             k.setArg(6, d_static_soa.get());
             k.setArg(7, static_cast<cl_uint>(soa_stride));
             k.setArg(8, n_tris);
@@ -238,8 +239,9 @@ struct LineBatcher::Impl {
             k.setArg(11, kBundleCap);
             k.setArg(12, d_hits.get());
             k.setArg(13, d_counts.get());
-            const std::size_t items = (prm.bundle_side + kBundleRowsPerItem - 1) / kBundleRowsPerItem;
-            cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items), cl::NDRange(1));
+            cl.queue().enqueueNDRangeKernel(k, cl::NullRange,
+                                            cl::NDRange((prm.bundle_side + rows - 1) / rows),
+                                            cl::NDRange(1));
         }
         counts.resize(n);
         d_counts.download(counts.data(), n);

@@ -29,6 +29,31 @@ std::uint64_t chain_count(const SolveOptions& opt) {
         1, std::min<std::uint64_t>(std::uint64_t(opt.error_batches), opt.lines / kMinChainLines));
 }
 
+// The line space of a solve: indices 0 .. size - 1, each a line (sphere) or a grid cell of a
+// bundle; `share` is the expected fraction of indices whose line meets the box, so that size x
+// share lines of the sphere construction have the same density. (Bundles: a chain may begin
+// inside a bundle, whose direction two chains then share -- one of dozens in each.)
+struct LineSpace {
+    std::uint32_t bundle_side = 0;  // 0: lines through the sphere
+    std::uint64_t size = 0;
+    double share = 1.0;
+    std::uint64_t cells() const { return std::uint64_t(bundle_side) * bundle_side; }
+};
+
+LineSpace line_space(const PatchScene& ps, const SolveOptions& opt) {
+    LineSpace ls;
+    ls.size = opt.lines;
+    if (opt.lines_from == LineSource::Sphere) return ls;
+    if (opt.bundle_side < 2 || opt.bundle_side > 4096)
+        throw UsageError("--bundle-side must be from 2 to 4096");
+    ls.bundle_side = opt.bundle_side;
+    ls.share = bundle_line_share(ps);
+    const double slots = std::ceil(double(opt.lines) / ls.share);
+    if (!(slots < 1e18)) throw UsageError("--lines is too large for bundles");
+    ls.size = static_cast<std::uint64_t>(slots);
+    return ls;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -122,23 +147,32 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 int n_frames, Solution& sol, int pass, int passes, std::vector<double>& sum,
                 std::vector<double>& sumsq, const SolverCheckpoint* resume) {
     const std::size_t P = ps.patch_count();
-    const std::uint64_t N = opt.lines;
-    const std::uint64_t shots_total = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(N)));
+    const std::uint64_t M = chain_count(opt);
+    const LineSpace space = line_space(ps, opt);
+    const std::uint64_t N = space.size;  // line indices (bundles: grid cells)
+    const std::uint64_t shots_total =
+        static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
     // progress counts first-shot rays and global lines alike, over every pass
     const std::uint64_t work_before = std::uint64_t(pass) * (shots_total + N);
     const std::uint64_t work_total = std::uint64_t(passes) * (shots_total + N);
     std::vector<std::uint8_t> shot_emitters =
         shots_total > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     const PatchRoles roles = patch_roles(ps);
-    LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames);
+    LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames, space.bundle_side);
     int threads = opt.threads > 0 ? opt.threads
                                   : std::max(1, int(std::thread::hardware_concurrency()));
     threads = std::min(threads, n_frames);
-    const std::uint64_t M = chain_count(opt);
     // a batch's per-frame hits grow with lines x frames: many frames take smaller batches, so
-    // memory stays bounded (the result does not depend on the batch size)
+    // memory stays bounded (the result does not depend on the batch size). Bundles: whole
+    // bundles, up to 16 (a launch rasterizes every static triangle once per bundle)
     const std::uint32_t batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(
         opt.batch, std::max<std::uint64_t>(1024, kLineFramesPerBatch / std::uint64_t(n_frames))));
+    std::uint32_t line_batch = batch;  // (first-shot rays go in batches of `batch`)
+    if (space.bundle_side > 0) {
+        const std::uint64_t per = std::clamp<std::uint64_t>(
+            kLineFramesPerBatch / std::uint64_t(n_frames) / space.cells(), 1, 16);
+        line_batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(per * space.cells(), 1u << 30));
+    }
     const bool jacobi = opt.transfer == TransferRule::Jacobi;
     std::uint64_t work_done = 0;
     BatchHits bh;
@@ -172,7 +206,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             jacobi ? 0 : static_cast<std::uint64_t>(double(lines) * opt.flush);
         const std::uint64_t inject = lines - flush;
         const std::uint64_t flush_from = first_line + inject;
-        const double per_crossing = ps.box_area() / (2.0 * double(inject));  // E * S / (2N)
+        // E * S / (2N), N the lines meeting the box (bundles: in expectation)
+        const double per_crossing = ps.box_area() / (2.0 * double(inject) * space.share);
         std::vector<float> exit(3 * P), rho(3 * P);
         for (std::size_t p = 0; p < P; ++p)
             for (int c = 0; c < 3; ++c) {
@@ -204,7 +239,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 if (opt.progress)
                     opt.progress(double(work_before + work_done + done) / double(work_total));
             };
-            FirstShotCounts fs = first_shot(ps, batcher, opt.seed, first_ray, shots, inject,
+            FirstShotCounts fs = first_shot(ps, batcher, opt.seed, first_ray, shots,
+                                            double(inject) * space.share,
                                             shot_emitters, counters, batch, sol.times,
                                             shot_progress);
             if (pass == 0) sol.counts.first_shot_rays += fs.rays;
@@ -215,7 +251,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             if (first >= flush_from) counters.stop_emission();  // (idempotent)
             // a batch ends where the flush begins
             const std::uint64_t stop = first < flush_from ? flush_from : first_line + lines;
-            n = std::min<std::uint64_t>(batch, stop - first);
+            n = std::min<std::uint64_t>(line_batch, stop - first);
             batcher.run(first, static_cast<std::uint32_t>(n), bh, sol.times);
             auto t0 = std::chrono::steady_clock::now();
             static_sends.clear();
@@ -272,7 +308,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             opt.at_boundary([&] { return snapshot(chain + 1, N * (chain + 1) / M, nullptr); });
         resume = nullptr;
     }
-    sol.counts.lines += N;
+    sol.counts.lines += static_cast<std::uint64_t>(std::llround(double(N) * space.share));
     // the next pass starts afresh
     if (pass + 1 < passes && opt.at_boundary) {
         opt.at_boundary([&] {

@@ -15,8 +15,18 @@ namespace mflm {
 
 struct SolverCheckpoint;
 
+// How the global lines are made (DESIGN "Global lines"): through two uniform points on the
+// bounding sphere, or as parallel bundles -- a uniform direction and a regular grid of
+// bundle_side x bundle_side lines across the sphere -- intersected by rasterizing the triangles
+// onto each bundle's grid (intersect_bundles.cl).
+enum class LineSource { Sphere, Bundles };
+
 struct SolveOptions {
+    // lines that meet the scene's box (bundles: that many in expectation; the grid cells whose
+    // lines miss it are empty lines, which cost nothing)
     std::uint64_t lines = 1000000;
+    LineSource lines_from = LineSource::Sphere;
+    std::uint32_t bundle_side = 256;
     std::uint64_t seed = 1;
     bool independent = false;
     int threads = 0;               // transfer threads; 0 = hardware concurrency

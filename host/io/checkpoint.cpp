@@ -44,6 +44,8 @@ std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& fram
     mix(h, group);
     mix(h, static_cast<std::uint32_t>(opt.transfer));
     mix(h, opt.max_iterations);
+    mix(h, static_cast<std::uint32_t>(opt.lines_from));
+    if (opt.lines_from == LineSource::Bundles) mix(h, opt.bundle_side);
     return h;
 }
 

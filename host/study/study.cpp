@@ -222,6 +222,8 @@ StudyResult run_study(const StudyOptions& opt) {
                 o.lines = lines;
                 o.seed = std::uint64_t(s) + 1;
                 o.transfer = transfer == "jacobi" ? TransferRule::Jacobi : TransferRule::MultiPath;
+                o.lines_from = opt.lines_from;
+                o.bundle_side = opt.bundle_side;
                 auto t0 = std::chrono::steady_clock::now();
                 Solution sol = solve(cl, ps, o);
                 StudyRow row;
@@ -308,13 +310,15 @@ StudyResult run_study(const StudyOptions& opt) {
     {
         std::ofstream out(csv + ".tmp");
         out << "scene,transfer,lines,frames_together,seed,wall_s,time_per_frame_s,first_shot_s,intersect_s,"
-               "merge_s,transfer_s,peak_mib,counters_mib,rms_error,worst_error,flicker,reference\n";
+               "merge_s,transfer_s,peak_mib,counters_mib,rms_error,worst_error,flicker,reference,"
+               "lines_from\n";
         for (const auto& r : result.rows)
             out << scene.name << "," << r.rule << "," << r.lines << "," << r.frames_together << "," << r.seed << ","
                 << r.wall << "," << r.per_frame << "," << r.first_shot << "," << r.intersect << ","
                 << r.merge << "," << r.transfer << "," << r.peak_mib << "," << r.counters_mib << ","
                 << (r.rms >= 0 ? std::to_string(r.rms) : "") << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
-                << ",\"" << result.reference_kind << "\"\n";
+                << ",\"" << result.reference_kind << "\","
+                << (opt.lines_from == LineSource::Bundles ? "bundles" : "sphere") << "\n";
         if (!out) throw EnvironmentError(csv + ": cannot write the study table");
     }
     fs::rename(csv + ".tmp", csv, ec);

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/solver.h"
+
 namespace mflm {
 
 struct StudyOptions {
@@ -20,6 +22,9 @@ struct StudyOptions {
     float patch_size = 0.0f;
     double first_shot = 1.0;
     std::vector<std::string> transfers{"multipath"};  // multipath and/or jacobi
+    // the construction of the sweep's lines (a converged reference always uses the sphere's)
+    LineSource lines_from = LineSource::Sphere;
+    std::uint32_t bundle_side = SolveOptions{}.bundle_side;
     std::string device;
     bool quiet = false;
 };

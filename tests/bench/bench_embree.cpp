@@ -22,6 +22,7 @@
 #include "accel/bvh.h"
 #include "engine/line_batch.h"
 #include "engine/patch_scene.h"
+#include "engine/solver.h"
 #include "scene/gltf_scene.h"
 #include "util/parse.h"
 
@@ -136,6 +137,8 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
         slots = static_cast<std::uint64_t>(std::ceil(double(n_lines) / bundle_line_share(ps)));
         slots = (slots + cells - 1) / cells * cells;
     }
+    // batches as the solver makes them for one frame: 65536 lines, or 16 whole bundles
+    if (batch == 0) batch = bundle_side > 0 ? 16u * bundle_side * bundle_side : 65536u;
     std::vector<MfLine> lines;
     for (std::uint64_t i = 0; i < slots; ++i) {
         const MfLine l = mf_line(&prm, i);
@@ -264,7 +267,7 @@ int main(int argc, char** argv) {
     std::uint64_t lines = 1000000;
     int threads = 2;
     std::string device;
-    std::uint32_t bundle_side = 0, batch = 65536;
+    std::uint32_t bundle_side = 0, batch = 0;
     int repeats = 3;
     bool bundles = false;
     for (int i = 1; i < argc; ++i) {
@@ -303,7 +306,8 @@ int main(int argc, char** argv) {
     try {
         ClContext cl(device);
         for (const auto& s : scenes)
-            bench(s, lines, threads, cl, bundles ? (bundle_side > 0 ? bundle_side : 128u) : 0u,
+            bench(s, lines, threads, cl,
+                  bundles ? (bundle_side > 0 ? bundle_side : SolveOptions{}.bundle_side) : 0u,
                   batch, repeats);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_embree: %s\n", e.what());
