@@ -146,9 +146,10 @@ inline int mf_sphere_meets_rows(float4 sp, const MfLineParams* p, __global const
     return gy + r >= flo && gy - r <= fhi && gx + r >= 0.0f && gx - r <= top;
 }
 
-/* Work-item q: rows [q * rows_per_item, (q + 1) * rows_per_item) of every bundle of the batch
-   (bundles[k] is bundle first / M^2 + k, at most MF_MAX_BUNDLES of them) against every static
-   triangle. The work-item owns its rows' lines, so their counts and lists are written without
+/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of bundles
+   [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (all_bundles[k] is bundle
+   first / M^2 + k; at most MF_MAX_BUNDLES per work-item) against every static triangle: large
+   bundles split by rows, small ones grouped, so a launch has a few work-items per core. The work-item owns its rows' lines, so their counts and lists are written without
    atomics and stay in its cache. The triangles come in blocks of sixteen neighbours (the
    hierarchy's order), each with a bounding sphere (`spheres`: centre, radius; then one sphere
    per group of sixteen blocks): a group or block whose sphere misses the rows of every bundle is
@@ -160,15 +161,19 @@ inline int mf_sphere_meets_rows(float4 sp, const MfLineParams* p, __global const
    overflowing line is redone by the host. */
 #define MF_MAX_BUNDLES 32
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
-                                       __global const MfBundle* bundles, uint n_bundles,
-                                       uint rows_per_item, __global const float* soa, uint stride,
-                                       uint n_tris, __global const float4* spheres, float margin,
-                                       uint cap, __global MfHit* hits, __global uint* counts) {
-    const uint q = get_global_id(0);
+                                       __global const MfBundle* all_bundles, uint n_all,
+                                       uint bundles_per_item, uint rows_per_item,
+                                       __global const float* soa, uint stride, uint n_tris,
+                                       __global const float4* spheres, float margin, uint cap,
+                                       __global MfHit* hits, __global uint* counts) {
+    const uint q = get_global_id(0), c = get_global_id(1);
     const MfLineParams p = *prm;
     const uint side = p.bundle_side;
-    if (q * rows_per_item >= side) return;
-    const ulong b0 = first / ((ulong)side * side);
+    if (q * rows_per_item >= side || c * bundles_per_item >= n_all) return;
+    /* this work-item's bundles: bundles_per_item of them from the c-th */
+    __global const MfBundle* bundles = all_bundles + c * bundles_per_item;
+    const uint n_bundles = min(bundles_per_item, n_all - c * bundles_per_item);
+    const ulong b0 = first / ((ulong)side * side) + c * bundles_per_item;
     const float top = (float)(side - 1u);
     /* the rows of each bundle this work-item owns (none: flo > fhi) */
     float flo[MF_MAX_BUNDLES], fhi[MF_MAX_BUNDLES];

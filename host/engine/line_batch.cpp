@@ -19,10 +19,11 @@ constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
 constexpr std::uint32_t kBundleCap = 16;
-// bundles one launch of intersect_bundles_static takes (MF_MAX_BUNDLES)
-constexpr std::size_t kMaxBundlesPerBatch = 32;
-// work-items of intersect_bundles_static: each owns side / 8 rows of every bundle of the launch
-// (8 per 2 cores: fewer leave a core idle behind a floor-heavy strip; more repeat the culling)
+// bundles one work-item of intersect_bundles_static takes (MF_MAX_BUNDLES)
+constexpr std::size_t kMaxBundlesPerItem = 32;
+// work-items of a launch of intersect_bundles_static (8 for 2 cores: fewer leave a core idle
+// behind a floor-heavy strip; more repeat the culling): a bundle of side M is split into
+// min(8, M / 32) strips of rows, and the bundles are grouped so strips x groups make about 8
 constexpr std::uint32_t kBundleStrips = 8;
 constexpr std::uint32_t kDynamicCap = 8;
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) slots per launch
@@ -221,27 +222,31 @@ struct LineBatcher::Impl {
         d_hits.reserve(std::size_t(n) * kBundleCap);
         const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
         if (n_tris > 0) {
-            MFLM_CHECK(bundles.size() <= kMaxBundlesPerBatch,
-                       bundles.size() << " bundles in one batch of " << n << " lines");
+            // work-items: strips of rows of large bundles, groups of small ones, eight a launch
+            const std::uint32_t strips = std::max<std::uint32_t>(1, std::min(kBundleStrips, prm.bundle_side / 32));
+            const std::uint32_t rows = (prm.bundle_side + strips - 1) / strips;
+            const std::size_t per_item = std::min<std::size_t>(
+                kMaxBundlesPerItem, std::max<std::size_t>(1, bundles.size() * strips / kBundleStrips));
             cl::Kernel& k = k_bundle_static;
             k.setArg(0, d_prm.get());
             k.setArg(1, static_cast<cl_ulong>(first));
             k.setArg(2, n);
             k.setArg(3, d_bundles.get());
             k.setArg(4, static_cast<cl_uint>(bundles.size()));
-            const std::uint32_t rows = (prm.bundle_side + kBundleStrips - 1) / kBundleStrips;
-            k.setArg(5, rows);
-            k.setArg(6, d_static_soa.get());
-            k.setArg(7, static_cast<cl_uint>(soa_stride));
-            k.setArg(8, n_tris);
-            k.setArg(9, d_block_spheres.get());
-            k.setArg(10, margin);
-            k.setArg(11, kBundleCap);
-            k.setArg(12, d_hits.get());
-            k.setArg(13, d_counts.get());
-            cl.queue().enqueueNDRangeKernel(k, cl::NullRange,
-                                            cl::NDRange((prm.bundle_side + rows - 1) / rows),
-                                            cl::NDRange(1));
+            k.setArg(5, static_cast<cl_uint>(per_item));
+            k.setArg(6, rows);
+            k.setArg(7, d_static_soa.get());
+            k.setArg(8, static_cast<cl_uint>(soa_stride));
+            k.setArg(9, n_tris);
+            k.setArg(10, d_block_spheres.get());
+            k.setArg(11, margin);
+            k.setArg(12, kBundleCap);
+            k.setArg(13, d_hits.get());
+            k.setArg(14, d_counts.get());
+            cl.queue().enqueueNDRangeKernel(
+                k, cl::NullRange,
+                cl::NDRange((prm.bundle_side + rows - 1) / rows, (bundles.size() + per_item - 1) / per_item),
+                cl::NDRange(1, 1));
         }
         counts.resize(n);
         d_counts.download(counts.data(), n);

@@ -62,21 +62,24 @@ std::vector<std::vector<std::uint32_t>> sorted_ids(const std::vector<MfHit>& h,
 }
 }  // namespace
 
-TEST(Kernels, StaticAndDynamicHitsEqualTheReference) {
+namespace {
+// The kernels' static and frame-labelled dynamic hits of lines first .. first + n - 1 of the
+// construction bundle_side names, against the C++ reference on the same lines: the same hits
+// (patch, side, t) in the same order.
+void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first, std::uint32_t n) {
     ClContext& cl = test_cl();
     const int frames = 6;
     PatchScene ps = prepared(test1_room(frames), "k_hits.gltf", 0.4f);
     ASSERT_EQ(ps.groups.size(), 1u);
-    LineBatcher batcher(cl, ps, 99, 0, frames);
+    LineBatcher batcher(cl, ps, 99, 0, frames, bundle_side);
     BatchHits bh;
     StageTimes times;
-    const std::uint32_t n = 30000;
-    batcher.run(0, n, bh, times);
-    MfLineParams prm = line_params(ps, 99);
+    batcher.run(first, n, bh, times);
+    MfLineParams prm = line_params(ps, 99, bundle_side);
     std::size_t dyn_lines = 0, t_mismatch = 0;
     std::vector<MfHit> ref;
     for (std::uint32_t i = 0; i < n; ++i) {
-        MfLine line = mf_global_line(&prm, i);
+        MfLine line = mf_line(&prm, first + i);
         ref.clear();
         reference_all_hits(ps.static_bvh, line.o, line.d, ref);
         std::sort(ref.begin(), ref.end(), hit_before);
@@ -109,20 +112,64 @@ TEST(Kernels, StaticAndDynamicHitsEqualTheReference) {
     }
     EXPECT_EQ(t_mismatch, 0u) << "hit parameters differ from the reference";
     EXPECT_GT(dyn_lines, 100u) << "the test must exercise the dynamic kernel";
-    EXPECT_GT(bh.static_hits.size(), std::size_t(n));
+    if (bundle_side == 0) EXPECT_GT(bh.static_hits.size(), std::size_t(n));
+    else EXPECT_GT(bh.static_hits.size(), std::size_t(n) / 4);  // most grid cells miss the box
+}
+}  // namespace
+
+TEST(Kernels, StaticAndDynamicHitsEqualTheReference) { expect_hits_equal_reference(0, 0, 30000); }
+
+// Bundles of 64 x 64 lines: a batch that starts and ends inside a bundle and spans eleven
+TEST(Kernels, BundleHitsEqualTheReference) {
+    expect_hits_equal_reference(64, 3 * 4096 + 1000, 40000);
+}
+
+TEST(Kernels, BundleLinesAreParallelGridsOverTheSphere) {
+    PatchScene ps = prepared(test1_room(2), "k_bundle.gltf", 1.0f);
+    const std::uint32_t side = 32;
+    MfLineParams prm = line_params(ps, 7, side);
+    std::uint64_t meet = 0, total = 0;
+    for (std::uint64_t b = 0; b < 400; ++b) {
+        const MfBundle bd = mf_bundle(&prm, b);
+        const float n = std::sqrt(bd.d[0] * bd.d[0] + bd.d[1] * bd.d[1] + bd.d[2] * bd.d[2]);
+        ASSERT_NEAR(n, 1.0f, 1e-5f);
+        ASSERT_NEAR(bd.u[0] * bd.d[0] + bd.u[1] * bd.d[1] + bd.u[2] * bd.d[2], 0.0f, 1e-5f);
+        ASSERT_NEAR(bd.v[0] * bd.d[0] + bd.v[1] * bd.d[1] + bd.v[2] * bd.d[2], 0.0f, 1e-5f);
+        ASSERT_NEAR(bd.u[0] * bd.v[0] + bd.u[1] * bd.v[1] + bd.u[2] * bd.v[2], 0.0f, 1e-5f);
+        ASSERT_TRUE(bd.jx >= 0.0f && bd.jx < 1.0f && bd.jy >= 0.0f && bd.jy < 1.0f);
+        const MfLine l0 = mf_bundle_line(&prm, b * side * side);
+        for (std::uint32_t c = 0; c < side * side; ++c) {
+            const MfLine l = mf_bundle_line(&prm, b * side * side + c);
+            for (int a = 0; a < 3; ++a) ASSERT_EQ(l.d[a], l0.d[a]);  // one direction
+            // neighbours one cell apart along u
+            if (c % side > 0) {
+                const MfLine p = mf_bundle_line(&prm, b * side * side + c - 1);
+                float step = 0.0f;
+                for (int a = 0; a < 3; ++a) step += (l.o[a] - p.o[a]) * bd.u[a];
+                ASSERT_NEAR(step, bd.h, 1e-4f * prm.radius);
+            }
+            meet += mf_segment_meets_box(l.o, l.d, prm.box_min, prm.box_max);
+            ++total;
+        }
+    }
+    // the share of grid lines meeting the box is the one the solver counts them by (Cauchy)
+    EXPECT_NEAR(double(meet) / double(total), bundle_line_share(ps), 0.02);
 }
 
 TEST(Kernels, BatchSizeDoesNotChangeTheHits) {
     ClContext& cl = test_cl();
     PatchScene ps = prepared(test1_room(4), "k_batch.gltf", 0.5f);
-    LineBatcher batcher(cl, ps, 5, 0, 4);
-    BatchHits whole, part;
-    StageTimes times;
-    batcher.run(0, 5000, whole, times);
-    batcher.run(3000, 2000, part, times);
-    auto a = sorted_ids(whole.static_hits, whole.static_offsets);
-    auto b = sorted_ids(part.static_hits, part.static_offsets);
-    for (std::size_t i = 0; i < 2000; ++i) ASSERT_EQ(a[3000 + i], b[i]);
+    for (std::uint32_t side : {0u, 40u}) {
+        LineBatcher batcher(cl, ps, 5, 0, 4, side);
+        BatchHits whole, part;
+        StageTimes times;
+        batcher.run(0, 5000, whole, times);
+        batcher.run(3000, 2000, part, times);
+        auto a = sorted_ids(whole.static_hits, whole.static_offsets);
+        auto b = sorted_ids(part.static_hits, part.static_offsets);
+        for (std::size_t i = 0; i < 2000; ++i) ASSERT_EQ(a[3000 + i], b[i]) << "side " << side;
+        EXPECT_GT(whole.static_hits.size(), 500u);
+    }
 }
 
 TEST(WideBvh, EveryTriangleIsInExactlyOneLeafInsideItsParentsBoxes) {

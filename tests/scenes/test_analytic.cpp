@@ -25,9 +25,13 @@ double first_shot_sigma(const Solution& sol, double F) {
 }
 
 Solution run(const PatchScene& ps, std::uint64_t lines, double first_shot = SolveOptions{}.first_shot,
-             std::uint64_t seed = 1) {
+             std::uint64_t seed = 1, std::uint32_t bundle_side = 0) {
     SolveOptions o;
     o.lines = lines;
+    if (bundle_side > 0) {
+        o.lines_from = LineSource::Bundles;
+        o.bundle_side = bundle_side;
+    }
     o.seed = seed;
     o.first_shot = first_shot;
     return solve(test_cl(), ps, o);
@@ -55,6 +59,46 @@ TEST(Analytic, ParallelSquares) {
                     shot, got, exact, 100 * (got / exact - 1), 100 * sigma);
         EXPECT_NEAR(got / exact, 1.0, 4 * sigma);
         EXPECT_NEAR(got / exact, 1.0, 0.02);  // the bar at one million lines
+        EXPECT_NEAR(mesh_radiosity(ps, sol, "emitter", 0), kPi * le, 1e-5);
+    }
+}
+
+// Parallel bundles carry the same density (the solver counts their lines by the box's share of
+// the grid): without the first shot the global lines carry the direct light too, and the mean of
+// sixteen seeds meets the answer within four of its standard errors; with the first shot (the
+// default) one solve meets the 2% bar for small and large bundles. Bundles sample few
+// directions, so one bundle solve is far noisier than lines through the sphere here (printed).
+TEST(Analytic, ParallelSquaresWithBundles) {
+    const float rho = 0.5f, le = 1.0f;
+    PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par_b.gltf", 0.25f);
+    const double F = parallel_view_factor(1, 1, 1);
+    const double exact = rho * kPi * le * F;
+    {
+        const std::uint64_t N = 100000;
+        std::vector<double> r;
+        for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+            Solution sol = run(ps, N, 0.0, seed, 16);
+            EXPECT_EQ(sol.counts.lines, N) << "the expected count of lines meeting the box";
+            r.push_back(mesh_radiosity(ps, sol, "receiver", 0) / exact);
+        }
+        double mean = 0.0, var = 0.0;
+        for (double x : r) mean += x / double(r.size());
+        for (double x : r) var += (x - mean) * (x - mean) / double(r.size() - 1);
+        const double se = std::sqrt(var / double(r.size()));
+        std::printf("parallel squares, bundles of 16 x 16, no first shot, 16 seeds of %llu lines: "
+                    "mean error %.2f%%, its standard error %.2f%% (one solve: %.2f%%; lines "
+                    "through the sphere: %.2f%%)\n",
+                    static_cast<unsigned long long>(N), 100 * (mean - 1), 100 * se,
+                    100 * std::sqrt(var), 100 * relative_sigma(ps, N, 1.0, F));
+        EXPECT_NEAR(mean, 1.0, 4 * se + 1e-3);
+        EXPECT_LT(se, 0.03) << "too noisy to tell a bias";
+    }
+    for (std::uint32_t side : {32u, 256u}) {
+        Solution sol = run(ps, 1000000, SolveOptions{}.first_shot, 1, side);
+        const double got = mesh_radiosity(ps, sol, "receiver", 0);
+        std::printf("parallel squares, bundles of %u x %u, first shot: B = %.5f, exact %.5f, "
+                    "error %.2f%%\n", side, side, got, exact, 100 * (got / exact - 1));
+        EXPECT_NEAR(got / exact, 1.0, 0.02);
         EXPECT_NEAR(mesh_radiosity(ps, sol, "emitter", 0), kPi * le, 1e-5);
     }
 }
