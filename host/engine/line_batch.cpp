@@ -207,6 +207,31 @@ struct LineBatcher::Impl {
         ++out.overflow_lines;
     }
 
+    // The sorted static lists of lines first .. first + n - 1 from the kernel's hits (h: `cap`
+    // per line, counts[] the true numbers); overflowing lines are redone by the reference.
+    // Returns the seconds the redoing took.
+    double assemble_static(std::uint64_t first, std::uint32_t n, const MfHit* h, std::uint32_t cap,
+                           BatchHits& out) {
+        double redo = 0.0;
+        out.static_offsets.assign(n + 1, 0);
+        out.static_hits.clear();
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const std::size_t begin = out.static_hits.size();
+            if (counts[i] <= cap) {
+                out.static_hits.insert(out.static_hits.end(), h + std::size_t(i) * cap,
+                                       h + std::size_t(i) * cap + counts[i]);
+            } else {
+                auto r0 = std::chrono::steady_clock::now();
+                redo_static(first, i, counts[i], out);
+                redo += seconds_since(r0);
+            }
+            std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin), out.static_hits.end(),
+                      [](const MfHit& a, const MfHit& b) { return hit_before(a, b); });
+            out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
+        }
+        return redo;
+    }
+
     // Bundle lines: each triangle rasterized onto the grids of the batch's bundles.
     void run_bundles(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
         auto t0 = std::chrono::steady_clock::now();
@@ -254,24 +279,8 @@ struct LineBatcher::Impl {
 
         auto t1 = std::chrono::steady_clock::now();
         double redo = 0.0;
-        out.static_offsets.assign(n + 1, 0);
-        out.static_hits.clear();
-        d_hits.read_mapped(std::size_t(n) * kBundleCap, [&](const MfHit* h) {
-            for (std::uint32_t i = 0; i < n; ++i) {
-                const std::size_t begin = out.static_hits.size();
-                if (counts[i] <= kBundleCap) {
-                    out.static_hits.insert(out.static_hits.end(), h + std::size_t(i) * kBundleCap,
-                                           h + std::size_t(i) * kBundleCap + counts[i]);
-                } else {
-                    auto r0 = std::chrono::steady_clock::now();
-                    redo_static(first, i, counts[i], out);
-                    redo += seconds_since(r0);
-                }
-                std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
-                          out.static_hits.end(), [](const MfHit& a, const MfHit& b) { return hit_before(a, b); });
-                out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
-            }
-        });
+        d_hits.read_mapped(std::size_t(n) * kBundleCap,
+                           [&](const MfHit* h) { redo = assemble_static(first, n, h, kBundleCap, out); });
         times.merge += seconds_since(t1) - redo;
         times.intersect += redo;
 
@@ -371,23 +380,7 @@ struct LineBatcher::Impl {
 
         // static lists, sorted; overflowing lines redone by the reference
         auto t1 = std::chrono::steady_clock::now();
-        double redo = 0.0;
-        out.static_offsets.assign(n + 1, 0);
-        out.static_hits.clear();
-        for (std::uint32_t i = 0; i < n; ++i) {
-            std::size_t begin = out.static_hits.size();
-            if (counts[i] <= kStaticCap) {
-                out.static_hits.insert(out.static_hits.end(), hits.begin() + std::size_t(i) * kStaticCap,
-                                       hits.begin() + std::size_t(i) * kStaticCap + counts[i]);
-            } else {
-                auto r0 = std::chrono::steady_clock::now();
-                redo_static(first, i, counts[i], out);
-                redo += seconds_since(r0);
-            }
-            std::sort(out.static_hits.begin() + static_cast<std::ptrdiff_t>(begin),
-                      out.static_hits.end(), [](const MfHit& a, const MfHit& b) { return hit_before(a, b); });
-            out.static_offsets[i + 1] = static_cast<std::uint32_t>(out.static_hits.size());
-        }
+        const double redo = assemble_static(first, n, hits.data(), kStaticCap, out);
         tasks.clear();
         for (std::uint32_t i = 0; i < n; ++i)
             for (std::uint32_t w = 0; w < n_words; ++w)
