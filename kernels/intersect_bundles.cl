@@ -135,15 +135,32 @@ inline __attribute__((always_inline)) void mf_rasterize(const MfLineParams* p, u
     }
 }
 
-/* Does the sphere sp (centre, radius) project onto bundle bd's grid within rows [flo, fhi]? */
-inline int mf_sphere_meets_rows(float4 sp, const MfLineParams* p, __global const MfBundle* bd,
-                                float margin, float flo, float fhi, float top) {
-    const float inv_h = 1.0f / bd->h;
+/* The lanes of `in` that are set, as bits 0..15. */
+inline uint mf_lane_mask(int16 in) {
+    const int16 bit = in & (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192,
+                                   16384, 32768);
+    const int8 b8 = bit.lo | bit.hi;
+    const int4 b4 = b8.lo | b8.hi;
+    const int2 b2 = b4.lo | b4.hi;
+    return (uint)(b2.x | b2.y);
+}
+
+/* Sixteen bundles side by side, for the sphere tests: their grid axes, offsets, 1 / h and the
+   rows the work-item owns of each (lanes past the work-item's bundles own none). */
+typedef struct {
+    float16 u0, u1, u2, v0, v1, v2, jx, jy, inv_h, flo, fhi;
+} MfBundleLanes;
+
+/* The bundles (bits) on whose grid the sphere sp (centre, radius) may cover a line of the owned
+   rows: the square around its projected disk holds a grid point of them. */
+inline uint mf_sphere_mask(float4 sp, const MfLineParams* p, const MfBundleLanes* L, float margin,
+                           float top) {
     const float sx = sp.x - p->centre[0], sy = sp.y - p->centre[1], sz = sp.z - p->centre[2];
-    const float gx = (sx * bd->u[0] + sy * bd->u[1] + sz * bd->u[2] + p->radius) * inv_h - bd->jx;
-    const float gy = (sx * bd->v[0] + sy * bd->v[1] + sz * bd->v[2] + p->radius) * inv_h - bd->jy;
-    const float r = (sp.w + margin) * inv_h;
-    return gy + r >= flo && gy - r <= fhi && gx + r >= 0.0f && gx - r <= top;
+    const float16 gx = (sx * L->u0 + sy * L->u1 + sz * L->u2 + p->radius) * L->inv_h - L->jx;
+    const float16 gy = (sx * L->v0 + sy * L->v1 + sz * L->v2 + p->radius) * L->inv_h - L->jy;
+    const float16 r = (sp.w + margin) * L->inv_h;
+    return mf_lane_mask(islessequal(ceil(fmax(gx - r, 0.0f)), floor(fmin(gx + r, top))) &
+                        islessequal(ceil(fmax(gy - r, L->flo)), floor(fmin(gy + r, L->fhi))));
 }
 
 /* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of bundles
@@ -159,7 +176,7 @@ inline int mf_sphere_meets_rows(float4 sp, const MfLineParams* p, __global const
    its sphere meets; the triangles whose bounds hold a grid point of the rows are rasterized.
    counts[] is zero before the launch and ends as each line's true number of hits, so an
    overflowing line is redone by the host. */
-#define MF_MAX_BUNDLES 32
+#define MF_MAX_BUNDLES 16
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* all_bundles, uint n_all,
                                        uint bundles_per_item, uint rows_per_item,
@@ -175,10 +192,15 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     const uint n_bundles = min(bundles_per_item, n_all - c * bundles_per_item);
     const ulong b0 = first / ((ulong)side * side) + c * bundles_per_item;
     const float top = (float)(side - 1u);
-    /* the rows of each bundle this work-item owns (none: flo > fhi) */
+    /* the rows of each bundle this work-item owns (none: flo > fhi), and the bundles as lanes */
     float flo[MF_MAX_BUNDLES], fhi[MF_MAX_BUNDLES];
+    float lane[9][MF_MAX_BUNDLES];
     uint live = 0u;
-    for (uint k = 0; k < n_bundles; ++k) {
+    for (uint k = 0; k < MF_MAX_BUNDLES; ++k) {
+        flo[k] = 1.0f;
+        fhi[k] = 0.0f;
+        for (int a = 0; a < 9; ++a) lane[a][k] = 0.0f;
+        if (k >= n_bundles) continue;
         int rf, rl;
         mf_bundle_rows(first, n, b0 + k, side, &rf, &rl);
         const int lo = max(rf, (int)(q * rows_per_item));
@@ -186,31 +208,35 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         flo[k] = (float)lo;
         fhi[k] = (float)hi;
         if (lo <= hi) live |= 1u << k;
+        const MfBundle bd = bundles[k];
+        const float fields[9] = {bd.u[0], bd.u[1], bd.u[2], bd.v[0], bd.v[1], bd.v[2],
+                                 bd.jx, bd.jy, 1.0f / bd.h};
+        for (int a = 0; a < 9; ++a) lane[a][k] = fields[a];
     }
+    MfBundleLanes L;
+    L.u0 = vload16(0, lane[0]);
+    L.u1 = vload16(0, lane[1]);
+    L.u2 = vload16(0, lane[2]);
+    L.v0 = vload16(0, lane[3]);
+    L.v1 = vload16(0, lane[4]);
+    L.v2 = vload16(0, lane[5]);
+    L.jx = vload16(0, lane[6]);
+    L.jy = vload16(0, lane[7]);
+    L.inv_h = vload16(0, lane[8]);
+    L.flo = vload16(0, flo);
+    L.fhi = vload16(0, fhi);
     const uint n_blocks = (n_tris + 15u) / 16u;
     uint group_mask = 0u;
     for (uint j = 0; j < n_blocks; ++j) {
         /* spheres[n_blocks + g] bounds blocks 16g .. 16g + 15 */
         if ((j & 15u) == 0u) {
-            group_mask = 0u;
-            const float4 sp = spheres[n_blocks + j / 16u];
-            for (uint w = live; w != 0u; w &= w - 1u) {
-                const uint k = 31u - clz(w & (0u - w));
-                if (mf_sphere_meets_rows(sp, &p, bundles + k, margin, flo[k], fhi[k], top))
-                    group_mask |= 1u << k;
-            }
+            group_mask = mf_sphere_mask(spheres[n_blocks + j / 16u], &p, &L, margin, top) & live;
             if (group_mask == 0u) {
                 j += 15u;
                 continue;
             }
         }
-        const float4 sp = spheres[j];
-        uint block_mask = 0u;
-        for (uint w = group_mask; w != 0u; w &= w - 1u) {
-            const uint k = 31u - clz(w & (0u - w));
-            if (mf_sphere_meets_rows(sp, &p, bundles + k, margin, flo[k], fhi[k], top))
-                block_mask |= 1u << k;
-        }
+        const uint block_mask = mf_sphere_mask(spheres[j], &p, &L, margin, top) & group_mask;
         if (block_mask == 0u) continue;
         float16 rx[3], ry[3], rz[3];
         for (int v = 0; v < 3; ++v) {
@@ -232,13 +258,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
             const float16 y0 = fmax(fmin(gy[0], fmin(gy[1], gy[2])) - m, flo[k]);
             const float16 y1 = fmin(fmax(gy[0], fmax(gy[1], gy[2])) + m, fhi[k]);
             const float16 row0 = ceil(y0), row1 = floor(y1);
-            const int16 in = islessequal(ceil(x0), floor(x1)) & islessequal(row0, row1);
-            const int16 bit = in & (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096,
-                                           8192, 16384, 32768);
-            const int8 b8 = bit.lo | bit.hi;
-            const int4 b4 = b8.lo | b8.hi;
-            const int2 b2 = b4.lo | b4.hi;
-            uint mask = (uint)(b2.x | b2.y);
+            uint mask = mf_lane_mask(islessequal(ceil(x0), floor(x1)) & islessequal(row0, row1));
             if (mask == 0u) continue;
             /* the lanes, addressable one by one */
             float lx[3][16], ly[3][16], lr0[16], lr1[16];

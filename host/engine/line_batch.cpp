@@ -20,7 +20,7 @@ constexpr std::uint32_t kStaticCap = 32;
 // is redone on the host
 constexpr std::uint32_t kBundleCap = 16;
 // bundles one work-item of intersect_bundles_static takes (MF_MAX_BUNDLES)
-constexpr std::size_t kMaxBundlesPerItem = 32;
+constexpr std::size_t kMaxBundlesPerItem = 16;
 // work-items of a launch of intersect_bundles_static (8 for 2 cores: fewer leave a core idle
 // behind a floor-heavy strip; more repeat the culling): a bundle of side M is split into
 // min(8, M / 32) strips of rows, and the bundles are grouped so strips x groups make about 8

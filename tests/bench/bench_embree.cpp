@@ -138,9 +138,9 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
         slots = (slots + cells - 1) / cells * cells;
     }
     // batches as the solver makes them for one frame: 65536 lines, or 16 whole bundles (or
-    // 65536 lines' worth of small ones)
+    // 131072 lines' worth of small ones)
     if (batch == 0)
-        batch = bundle_side > 0 ? std::max(16u, 65536u / (bundle_side * bundle_side)) * bundle_side * bundle_side
+        batch = bundle_side > 0 ? std::max(16u, 131072u / (bundle_side * bundle_side)) * bundle_side * bundle_side
                                 : 65536u;
     std::vector<MfLine> lines;
     for (std::uint64_t i = 0; i < slots; ++i) {
