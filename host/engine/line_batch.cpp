@@ -89,7 +89,7 @@ struct LineBatcher::Impl {
     std::vector<MfMotionGroup> groups;
     // host scratch
     std::vector<std::uint32_t> counts, masks, dyn_counts;
-    std::vector<MfHit> hits, dyn_hits, scratch;
+    std::vector<MfHit> scratch;
     std::vector<MfDynamicTask> tasks;
     std::vector<MfBundle> bundles;
     std::vector<MfFrameHit> frame_hits;
@@ -371,16 +371,17 @@ struct LineBatcher::Impl {
         cl.queue().enqueueNDRangeKernel(k_static, cl::NullRange, cl::NDRange(round_up(n, 64)),
                                         cl::NDRange(64));
         counts.resize(n);
-        hits.resize(std::size_t(n) * kStaticCap);
         masks.resize(std::size_t(n) * n_words);
         d_counts.download(counts.data(), n);
-        d_hits.download(hits.data(), hits.size());
         d_masks.download(masks.data(), masks.size());
         times.intersect += seconds_since(t0);
 
         // static lists, sorted; overflowing lines redone by the reference
         auto t1 = std::chrono::steady_clock::now();
-        const double redo = assemble_static(first, n, hits.data(), kStaticCap, out);
+        // the hits read where the kernel wrote them: only each line's own (no copy on a CPU)
+        double redo = 0.0;
+        d_hits.read_mapped(std::size_t(n) * kStaticCap,
+                           [&](const MfHit* h) { redo = assemble_static(first, n, h, kStaticCap, out); });
         tasks.clear();
         for (std::uint32_t i = 0; i < n; ++i)
             for (std::uint32_t w = 0; w < n_words; ++w)
@@ -434,45 +435,46 @@ struct LineBatcher::Impl {
                                             cl::NDRange(round_up(nt, 16), std::size_t(n_frames)),
                                             cl::NDRange(16, 1));
             dyn_counts.resize(slots);
-            dyn_hits.resize(slots * kDynamicCap);
             d_dyn_counts.download(dyn_counts.data(), slots);
-            d_dyn_hits.download(dyn_hits.data(), dyn_hits.size());
             times.intersect += seconds_since(t2);
 
+            // the hits read where the kernel wrote them: only the slots that have some
             auto t3 = std::chrono::steady_clock::now();
-            for (std::size_t tk = 0; tk < nt; ++tk) {
-                const MfDynamicTask& task = tasks[t_begin + tk];
-                if (task.line != current_line) {
-                    close_line(current_line);
-                    current_line = task.line;
-                }
-                for (int f = 0; f < n_frames; ++f) {
-                    std::size_t slot = tk * std::size_t(n_frames) + std::size_t(f);
-                    std::uint32_t c = dyn_counts[slot];
-                    if (c == 0) continue;
-                    if (c <= kDynamicCap) {
-                        for (std::uint32_t h = 0; h < c; ++h)
-                            line_hits.push_back(
-                                FrameHit{static_cast<std::uint32_t>(f), dyn_hits[slot * kDynamicCap + h]});
-                        continue;
+            d_dyn_hits.read_mapped(slots * kDynamicCap, [&](const MfHit* dyn_hits) {
+                for (std::size_t tk = 0; tk < nt; ++tk) {
+                    const MfDynamicTask& task = tasks[t_begin + tk];
+                    if (task.line != current_line) {
+                        close_line(current_line);
+                        current_line = task.line;
                     }
-                    const MotionGroup& g = ps.groups[task.group];
-                    const MfAffine& inv = g.inverse[std::size_t(frame_offset + f)];
-                    MfLine line = line_of(first, task.line);
-                    float o[3], d[3];
-                    mf_apply_affine(&inv, line.o, 1.0f, o);
-                    mf_apply_affine(&inv, line.d, 0.0f, d);
-                    scratch.clear();
-                    reference_all_hits(g.bvh, o, d, scratch);
-                    MFLM_CHECK(scratch.size() == c, "line " << first + task.line << " frame " << f
-                                                            << ": kernel counted " << c
-                                                            << " dynamic hits, reference "
-                                                            << scratch.size());
-                    for (const auto& h : scratch)
-                        line_hits.push_back(FrameHit{static_cast<std::uint32_t>(f), h});
-                    ++out.overflow_lines;
+                    for (int f = 0; f < n_frames; ++f) {
+                        std::size_t slot = tk * std::size_t(n_frames) + std::size_t(f);
+                        std::uint32_t c = dyn_counts[slot];
+                        if (c == 0) continue;
+                        if (c <= kDynamicCap) {
+                            for (std::uint32_t h = 0; h < c; ++h)
+                                line_hits.push_back(
+                                    FrameHit{static_cast<std::uint32_t>(f), dyn_hits[slot * kDynamicCap + h]});
+                            continue;
+                        }
+                        const MotionGroup& g = ps.groups[task.group];
+                        const MfAffine& inv = g.inverse[std::size_t(frame_offset + f)];
+                        MfLine line = line_of(first, task.line);
+                        float o[3], d[3];
+                        mf_apply_affine(&inv, line.o, 1.0f, o);
+                        mf_apply_affine(&inv, line.d, 0.0f, d);
+                        scratch.clear();
+                        reference_all_hits(g.bvh, o, d, scratch);
+                        MFLM_CHECK(scratch.size() == c, "line " << first + task.line << " frame " << f
+                                                                << ": kernel counted " << c
+                                                                << " dynamic hits, reference "
+                                                                << scratch.size());
+                        for (const auto& h : scratch)
+                            line_hits.push_back(FrameHit{static_cast<std::uint32_t>(f), h});
+                        ++out.overflow_lines;
+                    }
                 }
-            }
+            });
             merge += seconds_since(t3);
         }
         close_line(current_line);

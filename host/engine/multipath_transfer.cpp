@@ -18,6 +18,22 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
 
+void MultipathCounters::restart(std::vector<float> exit) {
+    MFLM_CHECK(exit.size() == exit_.size(), exit.size() << " exit values for " << patches_);
+    exit_ = std::move(exit);
+    std::fill(unshot_.begin(), unshot_.end(), 0.0f);
+    std::fill(acc_.begin(), acc_.end(), 0.0f);
+    std::fill(total_.begin(), total_.end(), 0.0);
+    shot_exit_.clear();
+    deposit_.clear();
+    deposit_per_crossing_.clear();
+    mirror_deposit_.clear();
+    deposited_ = false;
+    emitting_ = true;
+    crossings_.clear();
+    counting_ = true;
+}
+
 void MultipathCounters::restore(State s) {
     const std::size_t n = patches_ * std::size_t(frames_) * 3;
     if (s.unshot.size() != n || s.accumulated.size() != n ||
@@ -176,12 +192,15 @@ void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
     const double p0 = double(rho_[3 * j] * phi.x), p1 = double(rho_[3 * j + 1] * phi.y),
                  p2 = double(rho_[3 * j + 2] * phi.z);
     if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
-    if (deposit_.empty()) {
-        deposit_.assign(acc_.size(), 0.0);
+    // the multi-path rule sums into total_, still zero: the first shot opens a chain
+    std::vector<double>& into = rule_ == TransferRule::MultiPath ? total_ : deposit_;
+    if (!deposited_) {
+        if (rule_ != TransferRule::MultiPath) deposit_.assign(acc_.size(), 0.0);
         deposit_per_crossing_.assign(patches_, 0.0f);
+        deposited_ = true;
     }
     deposit_per_crossing_[j] = per_crossing;
-    double* a = deposit_.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    double* a = into.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
     for (int f = fa; f < fb; ++f, a += 3) {
         a[0] += p0;
         a[1] += p1;
@@ -190,6 +209,24 @@ void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
 }
 
 void MultipathCounters::end_deposits() {
+    if (deposited_) {
+        if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
+        const std::size_t stride = std::size_t(frames_) * 3;
+        const bool multipath = rule_ == TransferRule::MultiPath;
+        for (std::size_t p = 0; p < patches_; ++p)
+            for (std::size_t k = 0; k < stride; ++k) {
+                const std::size_t i = p * stride + k;
+                // the multi-path rule has it banked already; Jacobi's next_iteration takes it
+                // from acc_
+                const double d = multipath ? total_[i] : deposit_[i];
+                shot_exit_[i] += static_cast<float>(d * double(deposit_per_crossing_[p]));
+                if (!multipath) acc_[i] += static_cast<float>(d);
+            }
+        deposit_.clear();
+        deposit_.shrink_to_fit();
+        deposit_per_crossing_.clear();
+        deposited_ = false;
+    }
     if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
         for (std::size_t i = 0; i < acc_.size(); ++i) {
             if (rule_ == TransferRule::MultiPath) total_[i] += mirror_deposit_[i];
@@ -198,21 +235,6 @@ void MultipathCounters::end_deposits() {
         mirror_deposit_.clear();
         mirror_deposit_.shrink_to_fit();
     }
-    if (deposit_.empty()) return;
-    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
-    const std::size_t stride = std::size_t(frames_) * 3;
-    for (std::size_t p = 0; p < patches_; ++p)
-        for (std::size_t k = 0; k < stride; ++k) {
-            const std::size_t i = p * stride + k;
-            const double d = deposit_[i];
-            shot_exit_[i] += static_cast<float>(d * double(deposit_per_crossing_[p]));
-            // the multi-path rule banks it; Jacobi's next_iteration takes it from acc_
-            if (rule_ == TransferRule::MultiPath) total_[i] += d;
-            else acc_[i] += static_cast<float>(d);
-        }
-    deposit_.clear();
-    deposit_.shrink_to_fit();
-    deposit_per_crossing_.clear();
 }
 
 void MultipathCounters::stop_emission() {

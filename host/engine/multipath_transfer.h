@@ -22,6 +22,9 @@ public:
     // reflectance: 3 per patch.
     MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
                       std::vector<float> reflectance);
+    // As if new, with this exit (the next chain of a solve), keeping the memory: fresh counters
+    // of a many-frame solve cost more in page faults than their transfer.
+    void restart(std::vector<float> exit);
 
     // Applies one line's sends to frames [fa, fb): all sends are computed from the counters as
     // they were before the line, then delivered (DESIGN: transfer rule 2). `scratch` is the
@@ -99,7 +102,9 @@ private:
     std::vector<float> shot_exit_;  // [patch][frame][rgb], first-shot exit; empty until used
     TransferRule rule_ = TransferRule::MultiPath;
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
-    std::vector<double> deposit_;   // first-shot power received, until end_deposits()
+    std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
+                                    // (the multi-path rule deposits straight into total_)
+    bool deposited_ = false;
     std::vector<float> deposit_per_crossing_;
     std::vector<double> mirror_deposit_;
     bool emitting_ = true;

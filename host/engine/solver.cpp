@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "engine/first_shot.h"
@@ -193,6 +194,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         cp.times = sol.times;
         return cp;
     };
+    std::optional<MultipathCounters> chain_counters;  // one chain's, then restarted for the next
     for (std::uint64_t chain = resume ? resume->chain : 0; chain < M; ++chain) {
         const std::uint64_t first_line = N * chain / M, lines = N * (chain + 1) / M - first_line;
         const bool resumed = resume && resume->in_chain && chain == resume->chain;
@@ -217,7 +219,9 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                     shot_emitters[p] ? 0.0f : static_cast<float>(double(ps.emission[p][c]) * per_crossing);
                 rho[3 * p + std::size_t(c)] = ps.reflectance[p][c];
             }
-        MultipathCounters counters(P, n_frames, std::move(exit), std::move(rho));
+        if (chain_counters) chain_counters->restart(std::move(exit));
+        else chain_counters.emplace(P, n_frames, std::move(exit), std::move(rho));
+        MultipathCounters& counters = *chain_counters;
         counters.set_rule(opt.transfer);
         if (resumed) {
             if (jacobi || start_line < first_line || start_line > first_line + lines)
