@@ -3,9 +3,10 @@
    its frame by the slot it is written to. */
 #include "shared/all_hits.clh"
 
-/* Work-item (task, frame): task = (line of the batch, motion group crossed). Frame f of this solve
-   is frame frame_offset + f of the group's transform tables. Hits go to slot (task * n_frames + f),
-   at most `cap` each; counts hold the true numbers. */
+/* Work-item task = (line of the batch, motion group crossed), for every frame f of this solve
+   (frame frame_offset + f of the group's transform tables): the line is made once and each
+   frame costs a box test unless the group's box at that frame is met. Hits go to slot
+   (task * n_frames + f), at most `cap` each; counts hold the true numbers. */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfDynamicTask* tasks, uint n_tasks,
                                 uint n_frames, uint frame_offset,
@@ -15,8 +16,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 uint cap, __global MfHit* hits, __global uint* counts,
                                 __global const MfLine* given, uint use_given) {
     uint task_id = get_global_id(0);
-    uint f = get_global_id(1);
-    if (task_id >= n_tasks || f >= n_frames) return;
+    if (task_id >= n_tasks) return;
     MfDynamicTask task = tasks[task_id];
     MfLine line;
     if (use_given) {
@@ -26,17 +26,18 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         line = mf_global_line(&p, first_line + task.line);
     }
     MfMotionGroup g = groups[task.group];
-    uint fi = g.frame_base + frame_offset + f;
-    size_t slot = (size_t)task_id * n_frames + f;
-
-    uint count = 0u;
-    float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
-    float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};
-    if (mf_segment_meets_box(line.o, line.d, lo, hi)) {
-        float o[3], d[3];
-        mf_apply_affine(inverse + fi, line.o, 1.0f, o);
-        mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-        count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, hits + slot * cap);
+    for (uint f = 0; f < n_frames; ++f) {
+        const uint fi = g.frame_base + frame_offset + f;
+        const size_t slot = (size_t)task_id * n_frames + f;
+        uint count = 0u;
+        float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
+        float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};
+        if (mf_segment_meets_box(line.o, line.d, lo, hi)) {
+            float o[3], d[3];
+            mf_apply_affine(inverse + fi, line.o, 1.0f, o);
+            mf_apply_affine(inverse + fi, line.d, 0.0f, d);
+            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, hits + slot * cap);
+        }
+        counts[slot] = count;
     }
-    counts[slot] = count;
 }

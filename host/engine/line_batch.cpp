@@ -431,9 +431,8 @@ struct LineBatcher::Impl {
             k_dynamic.setArg(13, d_dyn_counts.get());
             k_dynamic.setArg(14, d_given.get());
             k_dynamic.setArg(15, use_given);
-            cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
-                                            cl::NDRange(round_up(nt, 16), std::size_t(n_frames)),
-                                            cl::NDRange(16, 1));
+            cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange, cl::NDRange(round_up(nt, 16)),
+                                            cl::NDRange(16));
             dyn_counts.resize(slots);
             d_dyn_counts.download(dyn_counts.data(), slots);
             times.intersect += seconds_since(t2);
