@@ -9,7 +9,8 @@ export POCL_CACHE_DIR="$PWD/build/pocl-cache"
 echo "== Table 1: time per frame against frames solved together (test 1)"
 ./build/mflm study data/test1_room.gltf -o out/table1 --lines "$LINES" \
   --frames-together 1,2,4,8,16,32,60,120
-cut -d, -f2,3,6,13 out/table1/study.csv
+# frames_together, time_per_frame_s, rms_error
+cut -d, -f4,7,14 out/table1/study.csv
 echo "== Table 2: a 180-frame sequence in six groups of 30 frames (test 1 sequence)"
 for g in 0 30 60 90 120 150; do
   ./build/tests/bench_multiframe data/test1_sequence.gltf --lines "$LINES" --first "$g" --frames 30
