@@ -13,6 +13,7 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
     : patches_(patches), frames_(frames), exit_(std::move(exit)), rho_(std::move(reflectance)),
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
       acc_(patches * std::size_t(frames) * 3, 0.0f),
+      prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
       total_(patches * std::size_t(frames) * 3, 0.0) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
@@ -112,6 +113,38 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
             a[x + 1] += p1;
             a[x + 2] += p2;
         }
+    }
+}
+
+namespace {
+// the cache lines of floats [p, p + n)
+inline void prefetch_row(const float* p, std::size_t n, int write) {
+    const char* b = reinterpret_cast<const char*>(p);
+    const char* e = reinterpret_cast<const char*>(p + n);
+    for (const char* c = b; c < e; c += 64) {
+        if (write) __builtin_prefetch(c, 1, 3);
+        else __builtin_prefetch(c, 0, 3);
+    }
+    if (n && ((reinterpret_cast<std::uintptr_t>(e - 1) ^ reinterpret_cast<std::uintptr_t>(b)) >= 64))
+        __builtin_prefetch(e - 1, write, 3);
+}
+}  // namespace
+
+void MultipathCounters::prefetch(const Send* sends, std::size_t n, int fa, int fb) const {
+    if (!prefetching_ || fb <= fa || rule_ != TransferRule::MultiPath) return;
+    const std::size_t w = std::size_t(fb - fa) * 3;
+    const std::size_t stride = std::size_t(frames_) * 3;
+    const std::size_t off = std::size_t(fa) * 3;
+    const bool shot = !shot_exit_.empty() && emitting_;
+    for (std::size_t s = 0; s < n; ++s) {
+        const std::size_t i = std::size_t(sends[s].from) * stride + off;
+        prefetch_row(unshot_.data() + i, w, 1);
+        if (shot) prefetch_row(shot_exit_.data() + i, w, 0);
+        std::uint32_t j = sends[s].to;
+        if (j == kNoReceiver) continue;
+        const std::size_t r = std::size_t(j & ~kMirrorBit) * stride + off;
+        if (!(j & kMirrorBit)) prefetch_row(unshot_.data() + r, w, 1);
+        prefetch_row(acc_.data() + r, w, 1);
     }
 }
 

@@ -30,6 +30,12 @@ public:
     // they were before the line, then delivered (DESIGN: transfer rule 2). `scratch` is the
     // caller's buffer, so threads working on disjoint frame ranges share nothing.
     void apply(const Send* sends, std::size_t n, int fa, int fb, std::vector<float>& scratch);
+    // Asks the caches for the counters these sends will touch at frames [fa, fb): a line's
+    // patches lie scattered over the counters, so the transfer waits on memory, not on
+    // arithmetic, unless the next line's rows are on their way while this one is applied.
+    // Counters that fit in a core's cache (kPrefetchAbove bytes) are not worth the asking.
+    void prefetch(const Send* sends, std::size_t n, int fa, int fb) const;
+    static constexpr std::size_t kPrefetchAbove = std::size_t(1) << 20;
 
     // First shot: patch j receives power `phi` (before its reflectance) at frames [fa, fb).
     // The reflected part is accumulated, and becomes patch j's emission on the global lines:
@@ -46,14 +52,15 @@ public:
     // Ends the first shot: its reflected power joins the accumulated total and, per crossing,
     // the exit the global lines carry.
     void end_deposits();
-    // Multi-path: moves the float accumulators into the double totals. The solver banks every
-    // kBankEvery lines, so no float sum takes more than that many small additions (a float sum
+    // Multi-path: moves the float accumulators into the double totals. The solver banks often
+    // enough that a float sum takes about kBankAdditions small additions at most (a float sum
     // of 1e8 crossings stalls once the increments fall under half its last digit).
     void bank_accumulated();
     // The same for frames [fa, fb) only: threads owning disjoint frames bank their own.
     void bank_accumulated(int fa, int fb);
-    // lines between banks within a batch (a float sum then takes at most this many additions)
-    static constexpr std::uint32_t kBankEvery = 4096;
+    // additions a float sum takes between banks: the solver banks every kBankAdditions / c
+    // lines, c the crossings per line of the scene's largest patch (bank_period in solver.cpp)
+    static constexpr std::uint32_t kBankAdditions = 4096;
 
     // Global transfer: ends an iteration. What was received becomes the next iteration's source,
     // carried by the patch's crossings counted in the first pass (S_i / n_i, so the estimated
@@ -101,6 +108,7 @@ private:
     std::vector<float> unshot_, acc_;
     std::vector<float> shot_exit_;  // [patch][frame][rgb], first-shot exit; empty until used
     TransferRule rule_ = TransferRule::MultiPath;
+    bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)

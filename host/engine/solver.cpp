@@ -73,8 +73,27 @@ PatchRoles patch_roles(const PatchScene& ps) {
     return r;
 }
 
-// Transfers the lines of one batch for frames [fa, fb) of the counters.
-void transfer_batch(std::uint64_t first_line, const BatchHits& bh,
+// Lines between banks of the float accumulators (MultipathCounters::bank_accumulated): the
+// scene's largest patch takes about kBankAdditions crossings in that many lines. A line meeting
+// the box crosses a flat patch of area A with probability 2A/S (Cauchy); `share` is the share of
+// line indices that meet the box (bundles). Banking touches every counter, so banking at a fixed
+// 4096 lines cost 5% of a 30-frame solve where the largest patch took 4 crossings between banks.
+std::uint64_t bank_period(const PatchScene& ps, double share) {
+    float a_max = 0.0f;
+    for (float a : ps.area) a_max = std::max(a_max, a);
+    const double per_line = 2.0 * double(a_max) / ps.box_area() * share;
+    const double k = MultipathCounters::kBankAdditions;
+    if (!(per_line > k / double(std::uint64_t(1) << 24))) return std::uint64_t(1) << 24;
+    return std::max<std::uint64_t>(MultipathCounters::kBankAdditions,
+                                   static_cast<std::uint64_t>(k / per_line));
+}
+
+// lines ahead whose counters are fetched while a line is applied
+constexpr std::uint32_t kPrefetchAhead = 2;
+
+// Transfers the lines of one batch for frames [fa, fb) of the counters, banking every
+// `bank_every` line indices.
+void transfer_batch(std::uint64_t first_line, std::uint64_t bank_every, const BatchHits& bh,
                     const std::vector<std::uint32_t>& send_offsets,
                     const std::vector<Send>& static_sends, const PatchRoles& roles,
                     MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
@@ -84,9 +103,14 @@ void transfer_batch(std::uint64_t first_line, const BatchHits& bh,
     std::uint64_t count = 0;
     for (std::uint32_t i = 0; i < bh.n; ++i) {
         // banked at fixed line indices, so batch sizes and checkpoints change no rounding
-        if ((first_line + i) % MultipathCounters::kBankEvery == 0) counters.bank_accumulated(fa, fb);
+        if ((first_line + i) % bank_every == 0) counters.bank_accumulated(fa, fb);
         const Send* ss = static_sends.data() + send_offsets[i];
         const std::size_t ns = send_offsets[i + 1] - send_offsets[i];
+        if (i + kPrefetchAhead < bh.n) {
+            const std::uint32_t a = send_offsets[i + kPrefetchAhead];
+            counters.prefetch(static_sends.data() + a, send_offsets[i + kPrefetchAhead + 1] - a,
+                              fa, fb);
+        }
         const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[i];
         const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[i + 1];
         // frames with no dynamic hit on this line share the static visibility list
@@ -117,19 +141,20 @@ void transfer_batch(std::uint64_t first_line, const BatchHits& bh,
 }
 
 // Transfers one batch with the frames split over `threads` threads; returns the sends applied.
-std::uint64_t transfer_on_threads(std::uint64_t first_line, const BatchHits& bh,
+std::uint64_t transfer_on_threads(std::uint64_t first_line, std::uint64_t bank_every,
+                                  const BatchHits& bh,
                                   const std::vector<std::uint32_t>& offsets,
                                   const std::vector<Send>& static_sends, const PatchRoles& roles,
                                   MultipathCounters& counters, int n_frames, int threads) {
     std::vector<std::uint64_t> sends(std::size_t(threads), 0);
     if (threads == 1) {
-        transfer_batch(first_line, bh, offsets, static_sends, roles, counters, 0, n_frames,
+        transfer_batch(first_line, bank_every, bh, offsets, static_sends, roles, counters, 0, n_frames,
                        &sends[0]);
     } else {
         std::vector<std::thread> pool;
         for (int t = 0; t < threads; ++t) {
             const int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-            pool.emplace_back(transfer_batch, first_line, std::cref(bh), std::cref(offsets),
+            pool.emplace_back(transfer_batch, first_line, bank_every, std::cref(bh), std::cref(offsets),
                               std::cref(static_sends), std::cref(roles), std::ref(counters), fa, fb,
                               &sends[std::size_t(t)]);
         }
@@ -151,6 +176,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     const std::uint64_t M = chain_count(opt);
     const LineSpace space = line_space(ps, opt);
     const std::uint64_t N = space.size;  // line indices (bundles: grid cells)
+    const std::uint64_t bank_every = bank_period(ps, space.share);
     const std::uint64_t shots_total =
         static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
     // progress counts first-shot rays and global lines alike, over every pass
@@ -275,7 +301,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             sol.counts.overflow_lines += bh.overflow_lines;
 
             auto t1 = std::chrono::steady_clock::now();
-            sol.counts.sends += transfer_on_threads(first, bh, send_offsets, static_sends, roles,
+            sol.counts.sends += transfer_on_threads(first, bank_every, bh, send_offsets, static_sends, roles,
                                                     counters, n_frames, threads);
             sol.times.transfer += seconds_since(t1);
             work_done += n;
@@ -294,7 +320,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 if (!(received > 1e-5 * first_bounce)) break;
                 auto t1 = std::chrono::steady_clock::now();
                 for (const auto& sb : stored)
-                    sol.counts.sends += transfer_on_threads(sb.first, sb.hits, sb.offsets, sb.sends, roles,
+                    sol.counts.sends += transfer_on_threads(sb.first, bank_every, sb.hits, sb.offsets, sb.sends, roles,
                                                             counters, n_frames, threads);
                 sol.times.transfer += seconds_since(t1);
                 ++sol.counts.iterations;

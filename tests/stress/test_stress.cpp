@@ -223,8 +223,9 @@ TEST(Stress, NoLeakThroughSharedEdgesTJunctionsOrCoincidentFaces) {
 
 TEST(Stress, AccumulationOverAHundredMillionCrossingsStaysExact) {
     // two patches sending to each other, one line after another, 1e8 crossings: the accumulated
-    // power against the same recursion in double, with the counters banked every kBankEvery
-    // lines (as the solver does) and, for comparison, never banked.
+    // power against the same recursion in double, with the counters banked every kBankAdditions
+    // lines (the solver's period when a patch is crossed by every line) and, for comparison,
+    // never banked.
     const std::uint64_t n = 100000000;
     const float e = 1e-3f, rho = 0.5f;
     auto run = [&](bool bank, double* reference) {
@@ -239,7 +240,7 @@ TEST(Stress, AccumulationOverAHundredMillionCrossingsStaysExact) {
             u0 = double(rho) * t1;
             u1 = double(rho) * t0;
             acc += double(rho) * t1;
-            if (bank && (i + 1) % MultipathCounters::kBankEvery == 0) c.bank_accumulated();
+            if (bank && (i + 1) % MultipathCounters::kBankAdditions == 0) c.bank_accumulated();
         }
         *reference = acc;
         return double(c.accumulated(0, 0, 0));
@@ -253,7 +254,7 @@ TEST(Stress, AccumulationOverAHundredMillionCrossingsStaysExact) {
     const double drift_plain = std::fabs(plain - ref_plain) / ref_plain;
     std::printf("1e8 crossings (%.1fs): float sums banked into double every %u lines drift %.2e, "
                 "one float sum drifts %.2e (double reference %.6g)\n",
-                secs, MultipathCounters::kBankEvery, drift_banked, drift_plain, ref_banked);
+                secs, MultipathCounters::kBankAdditions, drift_banked, drift_plain, ref_banked);
     // a patch crossed by every line is the worst case; 1e8 lines leave a noise of about 1e-4
     EXPECT_LT(drift_banked, 3e-5);
     EXPECT_LT(drift_banked, drift_plain);
