@@ -1,19 +1,25 @@
 /* intersect_dynamic.cl — hits of global lines with a motion group at every frame: the line is
-   moved by the frame's inverse matrix into the group's own space, and each hit is labelled with
-   its frame by the slot it is written to. */
+   moved by the frame's inverse matrix into the group's own space, and each hit is appended with
+   its frame label. */
 #include "shared/all_hits.clh"
 
 /* Work-item task = (line of the batch, motion group crossed), for every frame f of this solve
    (frame frame_offset + f of the group's transform tables): the line is made once and each
-   frame costs a box test unless the group's box at that frame is met. Hits go to slot
-   (task * n_frames + f), at most `cap` each; counts hold the true numbers. */
+   frame costs a box test unless the group's box at that frame is met. A met frame's hits are
+   traversed into the work-item's own `cap` slots of `scratch` (one cache line, reused frame after
+   frame), then appended to `out` as (task, frame, hit) behind the counter n_out: a hit costs one
+   write to a compact buffer instead of a slot per (task, frame) scattered over megabytes. A frame
+   with more than `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past
+   `capacity` are not written; n_out still counts them, so the host can grow the buffer and
+   launch again. */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfDynamicTask* tasks, uint n_tasks,
                                 uint n_frames, uint frame_offset,
                                 __global const MfMotionGroup* groups,
                                 __global const MfAffine* inverse, __global const float* frame_boxes,
                                 __global const MfWideNode* nodes, __global const MfTriangle* tris,
-                                uint cap, __global MfHit* hits, __global uint* counts,
+                                uint cap, __global MfHit* scratch, uint capacity,
+                                __global MfFrameHit* out, __global uint* n_out,
                                 __global const MfLine* given, uint use_given) {
     uint task_id = get_global_id(0);
     if (task_id >= n_tasks) return;
@@ -26,18 +32,33 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         line = mf_global_line(&p, first_line + task.line);
     }
     MfMotionGroup g = groups[task.group];
+    __global MfHit* mine = scratch + (size_t)task_id * cap;
     for (uint f = 0; f < n_frames; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
-        const size_t slot = (size_t)task_id * n_frames + f;
-        uint count = 0u;
         float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
         float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};
-        if (mf_segment_meets_box(line.o, line.d, lo, hi)) {
-            float o[3], d[3];
-            mf_apply_affine(inverse + fi, line.o, 1.0f, o);
-            mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, hits + slot * cap);
+        if (!mf_segment_meets_box(line.o, line.d, lo, hi)) continue;
+        float o[3], d[3];
+        mf_apply_affine(inverse + fi, line.o, 1.0f, o);
+        mf_apply_affine(inverse + fi, line.d, 0.0f, d);
+        const uint count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, mine);
+        if (count == 0u) continue;
+        if (count > cap) {
+            const uint at = atomic_inc(n_out);
+            if (at < capacity) {
+                out[at].slot = task_id | MF_OVERFLOW_SLOT;
+                out[at].frame = f;
+                out[at].hit.t = 0.0f;
+                out[at].hit.patch_side = count;
+            }
+            continue;
         }
-        counts[slot] = count;
+        const uint at = atomic_add(n_out, count);
+        for (uint h = 0; h < count; ++h) {
+            if (at + h >= capacity) break;
+            out[at + h].slot = task_id;
+            out[at + h].frame = f;
+            out[at + h].hit = mine[h];
+        }
     }
 }

@@ -26,7 +26,7 @@ constexpr std::size_t kMaxBundlesPerItem = 16;
 // min(8, M / 32) strips of rows, and the bundles are grouped so strips x groups make about 8
 constexpr std::uint32_t kBundleStrips = 8;
 constexpr std::uint32_t kDynamicCap = 8;
-constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) slots per launch
+constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) pairs per launch
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -81,14 +81,16 @@ struct LineBatcher::Impl {
     float margin = 0.0f;  // bundles: world distance by which candidate cells are widened
     std::size_t soa_stride = 0;  // length of each array of d_static_soa (padded to 64)
     DeviceBuffer<float> d_frame_boxes;
-    DeviceBuffer<MfHit> d_hits, d_dyn_hits;
-    DeviceBuffer<std::uint32_t> d_counts, d_masks, d_dyn_counts;
+    DeviceBuffer<MfHit> d_hits, d_dyn_scratch;
+    DeviceBuffer<std::uint32_t> d_counts, d_masks;
+    DeviceBuffer<MfFrameHit> d_dyn_out;  // intersect_dynamic's appended hits
+    DeviceBuffer<std::uint32_t> d_n_dyn_out;
     DeviceBuffer<MfDynamicTask> d_tasks;
     DeviceBuffer<MfLine> d_given;
     const std::vector<MfLine>* given = nullptr;  // set while run_given works
     std::vector<MfMotionGroup> groups;
     // host scratch
-    std::vector<std::uint32_t> counts, masks, dyn_counts;
+    std::vector<std::uint32_t> counts, masks;
     std::vector<MfHit> scratch;
     std::vector<MfDynamicTask> tasks;
     std::vector<MfBundle> bundles;
@@ -106,7 +108,8 @@ struct LineBatcher::Impl {
           d_block_spheres(c, 4, CL_MEM_READ_ONLY),
           d_frame_hits(c, 1), d_n_frame_hits(c, 1),
           d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
-          d_hits(c, 1), d_dyn_hits(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_counts(c, 1),
+          d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_out(c, 1),
+          d_n_dyn_out(c, 1),
           d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY) {
         MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
                    "frames " << fo << "+" << nf << " of " << ps.frames.count());
@@ -411,69 +414,78 @@ struct LineBatcher::Impl {
         for (std::size_t t_begin = 0; t_begin < tasks.size(); t_begin += per_launch) {
             auto t2 = std::chrono::steady_clock::now();
             const std::size_t nt = std::min(per_launch, tasks.size() - t_begin);
-            const std::size_t slots = nt * std::size_t(n_frames);
             d_tasks.upload(tasks.data() + t_begin, nt);
-            d_dyn_counts.reserve(slots);
-            d_dyn_hits.reserve(slots * kDynamicCap);
-            k_dynamic.setArg(0, d_prm.get());
-            k_dynamic.setArg(1, static_cast<cl_ulong>(first));
-            k_dynamic.setArg(2, d_tasks.get());
-            k_dynamic.setArg(3, static_cast<cl_uint>(nt));
-            k_dynamic.setArg(4, static_cast<cl_uint>(n_frames));
-            k_dynamic.setArg(5, static_cast<cl_uint>(frame_offset));
-            k_dynamic.setArg(6, d_groups.get());
-            k_dynamic.setArg(7, d_inverse.get());
-            k_dynamic.setArg(8, d_frame_boxes.get());
-            k_dynamic.setArg(9, d_group_nodes.get());
-            k_dynamic.setArg(10, d_group_tris.get());
-            k_dynamic.setArg(11, kDynamicCap);
-            k_dynamic.setArg(12, d_dyn_hits.get());
-            k_dynamic.setArg(13, d_dyn_counts.get());
-            k_dynamic.setArg(14, d_given.get());
-            k_dynamic.setArg(15, use_given);
-            cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange, cl::NDRange(round_up(nt, 16)),
-                                            cl::NDRange(16));
-            dyn_counts.resize(slots);
-            d_dyn_counts.download(dyn_counts.data(), slots);
+            d_dyn_scratch.reserve(nt * kDynamicCap);
+            std::uint32_t found = 0;
+            // a full buffer is grown and the launch repeated
+            for (std::size_t capacity = std::max<std::size_t>(d_dyn_out.capacity(), 4096);;) {
+                d_dyn_out.reserve(capacity);
+                d_n_dyn_out.zero(1);
+                k_dynamic.setArg(0, d_prm.get());
+                k_dynamic.setArg(1, static_cast<cl_ulong>(first));
+                k_dynamic.setArg(2, d_tasks.get());
+                k_dynamic.setArg(3, static_cast<cl_uint>(nt));
+                k_dynamic.setArg(4, static_cast<cl_uint>(n_frames));
+                k_dynamic.setArg(5, static_cast<cl_uint>(frame_offset));
+                k_dynamic.setArg(6, d_groups.get());
+                k_dynamic.setArg(7, d_inverse.get());
+                k_dynamic.setArg(8, d_frame_boxes.get());
+                k_dynamic.setArg(9, d_group_nodes.get());
+                k_dynamic.setArg(10, d_group_tris.get());
+                k_dynamic.setArg(11, kDynamicCap);
+                k_dynamic.setArg(12, d_dyn_scratch.get());
+                k_dynamic.setArg(13, static_cast<cl_uint>(d_dyn_out.capacity()));
+                k_dynamic.setArg(14, d_dyn_out.get());
+                k_dynamic.setArg(15, d_n_dyn_out.get());
+                k_dynamic.setArg(16, d_given.get());
+                k_dynamic.setArg(17, use_given);
+                cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
+                                                cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
+                d_n_dyn_out.download(&found, 1);
+                if (found <= d_dyn_out.capacity()) break;
+                capacity = std::size_t(found) + found / 4;
+            }
             times.intersect += seconds_since(t2);
 
-            // the hits read where the kernel wrote them: only the slots that have some
+            // by task (a counting sort: the tasks are in line order), then by line
             auto t3 = std::chrono::steady_clock::now();
-            d_dyn_hits.read_mapped(slots * kDynamicCap, [&](const MfHit* dyn_hits) {
-                for (std::size_t tk = 0; tk < nt; ++tk) {
-                    const MfDynamicTask& task = tasks[t_begin + tk];
-                    if (task.line != current_line) {
-                        close_line(current_line);
-                        current_line = task.line;
-                    }
-                    for (int f = 0; f < n_frames; ++f) {
-                        std::size_t slot = tk * std::size_t(n_frames) + std::size_t(f);
-                        std::uint32_t c = dyn_counts[slot];
-                        if (c == 0) continue;
-                        if (c <= kDynamicCap) {
-                            for (std::uint32_t h = 0; h < c; ++h)
-                                line_hits.push_back(
-                                    FrameHit{static_cast<std::uint32_t>(f), dyn_hits[slot * kDynamicCap + h]});
-                            continue;
-                        }
-                        const MotionGroup& g = ps.groups[task.group];
-                        const MfAffine& inv = g.inverse[std::size_t(frame_offset + f)];
-                        MfLine line = line_of(first, task.line);
-                        float o[3], d[3];
-                        mf_apply_affine(&inv, line.o, 1.0f, o);
-                        mf_apply_affine(&inv, line.d, 0.0f, d);
-                        scratch.clear();
-                        reference_all_hits(g.bvh, o, d, scratch);
-                        MFLM_CHECK(scratch.size() == c, "line " << first + task.line << " frame " << f
-                                                                << ": kernel counted " << c
-                                                                << " dynamic hits, reference "
-                                                                << scratch.size());
-                        for (const auto& h : scratch)
-                            line_hits.push_back(FrameHit{static_cast<std::uint32_t>(f), h});
-                        ++out.overflow_lines;
-                    }
-                }
+            slot_start.assign(nt + 1, 0);
+            frame_hits.resize(found);
+            d_dyn_out.read_mapped(found, [&](const MfFrameHit* h) {
+                for (std::uint32_t x = 0; x < found; ++x) ++slot_start[(h[x].slot & ~MF_OVERFLOW_SLOT) + 1];
+                for (std::size_t tk = 0; tk < nt; ++tk) slot_start[tk + 1] += slot_start[tk];
+                for (std::uint32_t x = 0; x < found; ++x)
+                    frame_hits[slot_start[h[x].slot & ~MF_OVERFLOW_SLOT]++] = h[x];
             });
+            for (std::size_t tk = 0, x = 0; tk < nt; ++tk) {
+                const MfDynamicTask& task = tasks[t_begin + tk];
+                if (task.line != current_line) {
+                    close_line(current_line);
+                    current_line = task.line;
+                }
+                for (; x < slot_start[tk]; ++x) {
+                    const MfFrameHit& fh = frame_hits[x];
+                    if (!(fh.slot & MF_OVERFLOW_SLOT)) {
+                        line_hits.push_back(FrameHit{fh.frame, fh.hit});
+                        continue;
+                    }
+                    // more hits at this frame than the kernel keeps: the reference's
+                    const MotionGroup& g = ps.groups[task.group];
+                    const MfAffine& inv = g.inverse[std::size_t(frame_offset) + fh.frame];
+                    MfLine line = line_of(first, task.line);
+                    float o[3], d[3];
+                    mf_apply_affine(&inv, line.o, 1.0f, o);
+                    mf_apply_affine(&inv, line.d, 0.0f, d);
+                    scratch.clear();
+                    reference_all_hits(g.bvh, o, d, scratch);
+                    MFLM_CHECK(scratch.size() == fh.hit.patch_side,
+                               "line " << first + task.line << " frame " << fh.frame
+                                       << ": kernel counted " << fh.hit.patch_side
+                                       << " dynamic hits, reference " << scratch.size());
+                    for (const auto& hh : scratch) line_hits.push_back(FrameHit{fh.frame, hh});
+                    ++out.overflow_lines;
+                }
+            }
             merge += seconds_since(t3);
         }
         close_line(current_line);

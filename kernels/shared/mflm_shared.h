@@ -108,13 +108,16 @@ typedef struct {
     float h;
 } MfBundle;
 
-/* A hit of a bundle line with a moving object at one frame: `slot` is the line's index within
-   the batch. */
+/* A hit of a line with a moving object at one frame, appended by a kernel: `slot` is the line's
+   index within the batch (bundles) or the task's within the launch (intersect_dynamic). With
+   MF_OVERFLOW_SLOT set in `slot`, the frame had more hits than the kernel keeps: hit.patch_side
+   holds how many, and the host redoes them. */
 typedef struct {
     mf_u32 slot;
     mf_u32 frame;
     MfHit hit;
 } MfFrameHit;
+#define MF_OVERFLOW_SLOT 0x80000000u
 
 /* An affine transform, rows of a 3x4 matrix. */
 typedef struct {
