@@ -202,6 +202,7 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh) {
         for (int k = 0; k < MF_WIDTH; ++k) {
             w.child[k] = MF_NO_CHILD;
             w.count[k] = 0;
+            w.lo_x[k] = w.lo_y[k] = w.lo_z[k] = w.hi_x[k] = w.hi_y[k] = w.hi_z[k] = MF_FAR_BOX;
         }
         for (std::size_t k = 0; k < kids.size(); ++k) {
             const MfBvhNode& b = bvh.nodes[kids[k]];

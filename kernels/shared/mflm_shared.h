@@ -44,9 +44,11 @@ typedef struct {
 /* A node of the 8-wide hierarchy the kernels traverse (made from the binary one by widen_bvh):
    eight child boxes side by side per coordinate, so one SIMD step tests them all. A child is an
    inner node (count 0, child = its node index), a leaf (count triangles from child) or empty
-   (child = MF_NO_CHILD). */
+   (child = MF_NO_CHILD), whose box lies at MF_FAR_BOX on every axis: beyond any segment in the
+   scene's sphere, so the slab test never meets it and traversal needs no check. */
 #define MF_WIDTH 8
 #define MF_NO_CHILD 0xffffffffu
+#define MF_FAR_BOX 3.0e38f
 typedef struct {
     float lo_x[MF_WIDTH];
     float lo_y[MF_WIDTH];
