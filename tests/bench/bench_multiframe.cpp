@@ -1,6 +1,9 @@
 // bench_multiframe.cpp — multi-frame against independent solving on the same lines: times, their
 // ratio, time per stage, lines per second and peak memory. Prints figures, asserts nothing.
 //   bench_multiframe [SCENE] [--lines N] [--frames K] [--first F] [--device SPEC] [--patch-size L]
+//                    [--repeats R] [--multi-only]
+// --repeats R: each solve R times, multi-frame and independent alternating, best of R reported
+// (the machines are noisy); --multi-only: no independent solves (for profiling).
 #include <sys/resource.h>
 
 #include <cstdio>
@@ -39,6 +42,8 @@ int main(int argc, char** argv) {
     std::uint64_t lines = 1000000;
     int frames = 60, first = -1;
     float patch_size = 0.0f;
+    int repeats = 1;
+    bool multi_only = false;
     std::string device;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -47,6 +52,8 @@ int main(int argc, char** argv) {
         else if (a == "--first" && i + 1 < argc) first = std::atoi(argv[++i]);
         else if (a == "--device" && i + 1 < argc) device = argv[++i];
         else if (a == "--patch-size" && i + 1 < argc) patch_size = float(std::atof(argv[++i]));
+        else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--multi-only") multi_only = true;
         else scene_path = a;
     }
     Scene scene = load_gltf_scene(scene_path);
@@ -74,13 +81,25 @@ int main(int argc, char** argv) {
     solve(cl, ps, o);  // warm-up: kernel builds and first launches
 
     o.lines = lines;
-    auto t0 = std::chrono::steady_clock::now();
-    Solution multi = solve(cl, ps, o);
-    double t_multi = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    o.independent = true;
-    t0 = std::chrono::steady_clock::now();
-    Solution indep = solve(cl, ps, o);
-    double t_indep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Solution multi, indep;
+    double t_multi = 1e300, t_indep = 1e300;
+    for (int r = 0; r < repeats; ++r) {
+        o.independent = false;
+        auto t0 = std::chrono::steady_clock::now();
+        Solution m = solve(cl, ps, o);
+        double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (t < t_multi) t_multi = t, multi = std::move(m);
+        if (multi_only) continue;
+        o.independent = true;
+        t0 = std::chrono::steady_clock::now();
+        Solution s = solve(cl, ps, o);
+        t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (t < t_indep) t_indep = t, indep = std::move(s);
+    }
+    if (multi_only) {
+        print("multi-frame", multi, t_multi, fr.count());
+        return 0;
+    }
 
     double worst = 0;
     for (std::size_t i = 0; i < multi.radiosity.size(); ++i) {
