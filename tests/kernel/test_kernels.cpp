@@ -65,18 +65,39 @@ std::vector<std::vector<std::uint32_t>> sorted_ids(const std::vector<MfHit>& h,
 namespace {
 // The kernels' static and frame-labelled dynamic hits of lines first .. first + n - 1 of the
 // construction bundle_side names, against the C++ reference on the same lines: the same hits
-// (patch, side, t) in the same order.
-void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first, std::uint32_t n) {
+// (patch, side, t) in the same order. `stacked`: the arrow is a stack of 12 parallel squares and
+// a static stack of 40 stands in the room, so lines through them have more hits than the kernels
+// keep (8 per frame dynamic, 32 static) and the host must redo them.
+void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first, std::uint32_t n,
+                                 bool stacked = false) {
     ClContext& cl = test_cl();
     const int frames = 6;
-    PatchScene ps = prepared(test1_room(frames), "k_hits.gltf", 0.4f);
+    GScene scene = test1_room(frames);
+    if (stacked) {
+        GMesh& arrow = scene.meshes.back();
+        arrow.positions.clear();
+        arrow.indices.clear();
+        for (int k = 0; k < 12; ++k) {
+            const float x = -0.3f + 0.05f * float(k);
+            arrow.quad({x, -0.6f, -0.6f}, {x, 0.6f, -0.6f}, {x, 0.6f, 0.6f}, {x, -0.6f, 0.6f});
+        }
+        GMesh book;
+        book.name = "book";
+        book.material = 2;
+        for (int k = 0; k < 40; ++k) {
+            const float y = 2.0f + 0.02f * float(k);
+            book.quad({2.0f, y, 0.5f}, {2.0f, y, 3.5f}, {8.0f, y, 3.5f}, {8.0f, y, 0.5f});
+        }
+        scene.meshes.insert(scene.meshes.begin(), book);
+    }
+    PatchScene ps = prepared(scene, stacked ? "k_hits_stacked.gltf" : "k_hits.gltf", 0.4f);
     ASSERT_EQ(ps.groups.size(), 1u);
     LineBatcher batcher(cl, ps, 99, 0, frames, bundle_side);
     BatchHits bh;
     StageTimes times;
     batcher.run(first, n, bh, times);
     MfLineParams prm = line_params(ps, 99, bundle_side);
-    std::size_t dyn_lines = 0, t_mismatch = 0;
+    std::size_t dyn_lines = 0, t_mismatch = 0, static_over = 0, dynamic_over = 0;
     std::vector<MfHit> ref;
     for (std::uint32_t i = 0; i < n; ++i) {
         MfLine line = mf_line(&prm, first + i);
@@ -85,6 +106,7 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         std::sort(ref.begin(), ref.end(), hit_before);
         const std::size_t b = bh.static_offsets[i], e = bh.static_offsets[i + 1];
         ASSERT_EQ(e - b, ref.size()) << "line " << i;
+        static_over += ref.size() > 32;  // the static kernel keeps 32 a line
         for (std::size_t k = 0; k < ref.size(); ++k) {
             ASSERT_EQ(bh.static_hits[b + k].patch_side, ref[k].patch_side) << "line " << i;
             t_mismatch += bh.static_hits[b + k].t != ref[k].t;
@@ -99,6 +121,7 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
             ref.clear();
             reference_all_hits(g.bvh, o, d, ref);
             std::sort(ref.begin(), ref.end(), hit_before);
+            dynamic_over += ref.size() > 8;  // the dynamic kernel keeps 8 a frame
             for (auto h : ref) dref.push_back(FrameHit{std::uint32_t(f), h});
         }
         const std::size_t db = bh.dynamic_offsets[i], de = bh.dynamic_offsets[i + 1];
@@ -111,6 +134,11 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         dyn_lines += de > db;
     }
     EXPECT_EQ(t_mismatch, 0u) << "hit parameters differ from the reference";
+    if (stacked) {
+        EXPECT_GT(static_over, 10u) << "the static stack must overflow the static kernel's cap";
+        EXPECT_GT(dynamic_over, 10u) << "the moving stack must overflow the dynamic kernel's cap";
+        EXPECT_GE(bh.overflow_lines, static_over + dynamic_over);
+    }
     EXPECT_GT(dyn_lines, 100u) << "the test must exercise the dynamic kernel";
     if (bundle_side == 0) EXPECT_GT(bh.static_hits.size(), std::size_t(n));
     else EXPECT_GT(bh.static_hits.size(), std::size_t(n) / 4);  // most grid cells miss the box
@@ -118,6 +146,8 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
 }  // namespace
 
 TEST(Kernels, StaticAndDynamicHitsEqualTheReference) { expect_hits_equal_reference(0, 0, 30000); }
+
+TEST(Kernels, HitsBeyondTheKernelsCapsAreRedoneExactly) { expect_hits_equal_reference(0, 0, 20000, true); }
 
 // Bundles of 64 x 64 lines: a batch that starts and ends inside a bundle and spans eleven
 TEST(Kernels, BundleHitsEqualTheReference) {
