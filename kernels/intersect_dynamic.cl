@@ -3,15 +3,23 @@
    its frame label. */
 #include "shared/all_hits.clh"
 
+/* Appends n hits behind the counter; those past `capacity` are counted, not written. */
+inline void mf_append_frame_hits(const MfFrameHit* h, uint n, uint capacity,
+                                 __global MfFrameHit* out, __global uint* n_out) {
+    if (n == 0u) return;
+    const uint at = atomic_add(n_out, n);
+    for (uint i = 0; i < n && at + i < capacity; ++i) out[at + i] = h[i];
+}
+
 /* Work-item task = (line of the batch, motion group crossed), for every frame f of this solve
    (frame frame_offset + f of the group's transform tables): the line is made once and each
    frame costs a box test unless the group's box at that frame is met. A met frame's hits are
    traversed into the work-item's own `cap` slots of `scratch` (one cache line, reused frame after
-   frame), then appended to `out` as (task, frame, hit) behind the counter n_out: a hit costs one
-   write to a compact buffer instead of a slot per (task, frame) scattered over megabytes. A frame
-   with more than `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past
-   `capacity` are not written; n_out still counts them, so the host can grow the buffer and
-   launch again. */
+   frame), gathered privately (MF_DYN_PENDING) and appended to `out` as (task, frame, hit) behind
+   the counter n_out: a hit costs one write to a compact buffer instead of a slot per
+   (task, frame) scattered over megabytes, and a task mostly one atomic. A frame with more than
+   `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past `capacity` are
+   not written; n_out still counts them, so the host can grow the buffer and launch again. */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfDynamicTask* tasks, uint n_tasks,
                                 uint n_frames, uint frame_offset,
@@ -33,6 +41,8 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
     }
     MfMotionGroup g = groups[task.group];
     __global MfHit* mine = scratch + (size_t)task_id * cap;
+    MfFrameHit pending[MF_DYN_PENDING];
+    uint n_pending = 0u;
     for (uint f = 0; f < n_frames; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
         float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
@@ -43,22 +53,25 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         mf_apply_affine(inverse + fi, line.d, 0.0f, d);
         const uint count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, mine);
         if (count == 0u) continue;
+        const uint k = count > cap ? 1u : count;
+        if (n_pending + k > MF_DYN_PENDING) {
+            mf_append_frame_hits(pending, n_pending, capacity, out, n_out);
+            n_pending = 0u;
+        }
         if (count > cap) {
-            const uint at = atomic_inc(n_out);
-            if (at < capacity) {
-                out[at].slot = task_id | MF_OVERFLOW_SLOT;
-                out[at].frame = f;
-                out[at].hit.t = 0.0f;
-                out[at].hit.patch_side = count;
-            }
+            pending[n_pending].slot = task_id | MF_OVERFLOW_SLOT;
+            pending[n_pending].frame = f;
+            pending[n_pending].hit.t = 0.0f;
+            pending[n_pending].hit.patch_side = count;
+            n_pending += 1u;
             continue;
         }
-        const uint at = atomic_add(n_out, count);
         for (uint h = 0; h < count; ++h) {
-            if (at + h >= capacity) break;
-            out[at + h].slot = task_id;
-            out[at + h].frame = f;
-            out[at + h].hit = mine[h];
+            pending[n_pending].slot = task_id;
+            pending[n_pending].frame = f;
+            pending[n_pending].hit = mine[h];
+            n_pending += 1u;
         }
     }
+    mf_append_frame_hits(pending, n_pending, capacity, out, n_out);
 }

@@ -26,6 +26,7 @@ constexpr std::size_t kMaxBundlesPerItem = 16;
 // min(8, M / 32) strips of rows, and the bundles are grouped so strips x groups make about 8
 constexpr std::uint32_t kBundleStrips = 8;
 constexpr std::uint32_t kDynamicCap = 8;
+static_assert(kDynamicCap <= MF_DYN_PENDING, "intersect_dynamic gathers a frame's hits whole");
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) pairs per launch
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {

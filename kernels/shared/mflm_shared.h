@@ -120,6 +120,9 @@ typedef struct {
     MfHit hit;
 } MfFrameHit;
 #define MF_OVERFLOW_SLOT 0x80000000u
+/* hits a work-item of intersect_dynamic gathers before appending them: at least the cap it is
+   given (kDynamicCap), so one frame's hits always fit */
+#define MF_DYN_PENDING 32
 
 /* An affine transform, rows of a 3x4 matrix. */
 typedef struct {
