@@ -54,7 +54,15 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
         apply_jacobi(sends, n, fa, fb);
         return;
     }
-    const std::size_t w = std::size_t(fb - fa) * 3;
+    // one frame (independent solves, frames with their own visibility list): the sweeps unrolled
+    if (fb - fa == 1) apply_sweeps<3>(sends, n, fa, 3, scratch);
+    else apply_sweeps<0>(sends, n, fa, std::size_t(fb - fa) * 3, scratch);
+}
+
+template <std::size_t W>
+void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w_run,
+                                     std::vector<float>& scratch) {
+    const std::size_t w = W > 0 ? W : w_run;
     const std::size_t stride = std::size_t(frames_) * 3;
     const std::size_t off = std::size_t(fa) * 3;
     if (scratch.size() < n * w) scratch.resize(n * w);
@@ -119,14 +127,11 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
 namespace {
 // the cache lines of floats [p, p + n)
 inline void prefetch_row(const float* p, std::size_t n, int write) {
-    const char* b = reinterpret_cast<const char*>(p);
-    const char* e = reinterpret_cast<const char*>(p + n);
-    for (const char* c = b; c < e; c += 64) {
-        if (write) __builtin_prefetch(c, 1, 3);
-        else __builtin_prefetch(c, 0, 3);
+    const std::uintptr_t e = reinterpret_cast<std::uintptr_t>(p + n);
+    for (std::uintptr_t c = reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t(63); c < e; c += 64) {
+        if (write) __builtin_prefetch(reinterpret_cast<const void*>(c), 1, 3);
+        else __builtin_prefetch(reinterpret_cast<const void*>(c), 0, 3);
     }
-    if (n && ((reinterpret_cast<std::uintptr_t>(e - 1) ^ reinterpret_cast<std::uintptr_t>(b)) >= 64))
-        __builtin_prefetch(e - 1, write, 3);
 }
 }  // namespace
 

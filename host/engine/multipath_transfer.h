@@ -100,6 +100,9 @@ public:
     }
 
 private:
+    // apply()'s three sweeps over frames [fa, fa + w / 3); W > 0 fixes the width at compile time
+    template <std::size_t W>
+    void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
 
     std::size_t patches_;

@@ -101,9 +101,14 @@ void transfer_batch(std::uint64_t first_line, std::uint64_t bank_every, const Ba
     std::vector<MfHit> merged, frame_dyn;
     std::vector<Send> sends;
     std::uint64_t count = 0;
+    // banked at fixed line indices (multiples of bank_every), so batch sizes and checkpoints
+    // change no rounding
+    std::uint64_t next_bank = (first_line + bank_every - 1) / bank_every * bank_every;
     for (std::uint32_t i = 0; i < bh.n; ++i) {
-        // banked at fixed line indices, so batch sizes and checkpoints change no rounding
-        if ((first_line + i) % bank_every == 0) counters.bank_accumulated(fa, fb);
+        if (first_line + i == next_bank) {
+            counters.bank_accumulated(fa, fb);
+            next_bank += bank_every;
+        }
         const Send* ss = static_sends.data() + send_offsets[i];
         const std::size_t ns = send_offsets[i + 1] - send_offsets[i];
         if (i + kPrefetchAhead < bh.n) {
