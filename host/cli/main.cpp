@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
                       "solve every frame on its own with the same lines (the baseline)");
         cmd->add_option("--device", device, "OpenCL device: cpu, gpu, P:D or a name part");
         cmd->add_option("--threads", threads,
-                        "threads for the transfer, the renderer and PoCL's CPU device (0 = all)");
+                        "threads for the transfer, the renderer and PoCL's CPU device (0 = all; "
+                        "the transfer then takes one per 24 frames solved together)");
         cmd->add_option("--first-shot", first_shot,
                         "rays shot from static emitters first, as a fraction of --lines (0 = none)");
         cmd->add_option("--group", group_text,

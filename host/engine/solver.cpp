@@ -88,6 +88,9 @@ std::uint64_t bank_period(const PatchScene& ps, double share) {
                                    static_cast<std::uint64_t>(k / per_line));
 }
 
+// frames a transfer thread should own at least (solve_pass)
+constexpr int kFramesPerTransferThread = 24;
+
 // lines ahead whose counters are fetched while a line is applied
 constexpr std::uint32_t kPrefetchAhead = 2;
 
@@ -191,8 +194,14 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         shots_total > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     const PatchRoles roles = patch_roles(ps);
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames, space.bundle_side);
-    int threads = opt.threads > 0 ? opt.threads
-                                  : std::max(1, int(std::thread::hardware_concurrency()));
+    // Transfer threads own disjoint frames of every patch's counters, so they share the cache
+    // lines where their frames meet: below kFramesPerTransferThread frames each, that sharing
+    // costs more than the second thread gains (30 frames, 1M lines: 0.45 s on two threads,
+    // 0.32 s on one; 2 frames: 0.09 s against 0.06 s). An explicit thread count is obeyed.
+    int threads = opt.threads > 0
+                      ? opt.threads
+                      : std::clamp(n_frames / kFramesPerTransferThread, 1,
+                                   std::max(1, int(std::thread::hardware_concurrency())));
     threads = std::min(threads, n_frames);
     // a batch's per-frame hits grow with lines x frames: many frames take smaller batches, so
     // memory stays bounded (the result does not depend on the batch size). Bundles: whole

@@ -31,7 +31,7 @@ struct SolveOptions {
     std::uint32_t bundle_side = 32;
     std::uint64_t seed = 1;
     bool independent = false;
-    int threads = 0;               // transfer threads; 0 = hardware concurrency
+    int threads = 0;               // transfer threads; 0 = one per 24 frames, at most one per core
     std::uint32_t batch = 65536;   // lines per kernel launch
     // first-shot rays from static emitters, as a fraction of `lines` (0: emission travels on the
     // global lines only). 1 was the best error at equal time on the test-1 room
