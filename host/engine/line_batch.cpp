@@ -35,6 +35,19 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
+// A kernel's appended hits by slot (a counting sort, MF_OVERFLOW_SLOT masked off): out[start[s]
+// .. start[s + 1]) are slot s's, in the order they were appended.
+template <class Out, class Convert>
+void bucket_by_slot(const MfFrameHit* h, std::size_t n, std::size_t slots,
+                    std::vector<std::uint32_t>& start, std::vector<Out>& out, Convert convert) {
+    start.assign(slots + 1, 0);
+    for (std::size_t x = 0; x < n; ++x) ++start[(h[x].slot & ~MF_OVERFLOW_SLOT) + 1];
+    for (std::size_t k = 0; k < slots; ++k) start[k + 1] += start[k];
+    out.resize(n);
+    std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
+    for (std::size_t x = 0; x < n; ++x) out[at[h[x].slot & ~MF_OVERFLOW_SLOT]++] = convert(h[x]);
+}
+
 bool frame_hit_before(const FrameHit& a, const FrameHit& b) {
     if (a.frame != b.frame) return a.frame < b.frame;
     return hit_before(a.hit, b.hit);
@@ -326,19 +339,14 @@ struct LineBatcher::Impl {
             if (found <= d_frame_hits.capacity()) break;
             capacity = std::size_t(found) + found / 4;
         }
-        frame_hits.resize(found);
-        d_frame_hits.download(frame_hits.data(), found);
         times.intersect += seconds_since(t2);
 
-        // by line (a counting sort), then by frame and along the line
+        // by line (read where the kernel wrote them), then by frame and along the line
         auto t3 = std::chrono::steady_clock::now();
-        slot_start.assign(std::size_t(n) + 1, 0);
-        for (const MfFrameHit& h : frame_hits) ++slot_start[h.slot + 1];
-        for (std::uint32_t i = 0; i < n; ++i) slot_start[i + 1] += slot_start[i];
-        out.dynamic_offsets = slot_start;
-        out.dynamic_hits.resize(found);
-        for (const MfFrameHit& h : frame_hits)
-            out.dynamic_hits[slot_start[h.slot]++] = FrameHit{h.frame, h.hit};
+        d_frame_hits.read_mapped(found, [&](const MfFrameHit* h) {
+            bucket_by_slot(h, found, n, out.dynamic_offsets, out.dynamic_hits,
+                           [](const MfFrameHit& x) { return FrameHit{x.frame, x.hit}; });
+        });
         for (std::uint32_t i = 0; i < n; ++i)
             std::sort(out.dynamic_hits.begin() + out.dynamic_offsets[i],
                       out.dynamic_hits.begin() + out.dynamic_offsets[i + 1],
@@ -450,21 +458,17 @@ struct LineBatcher::Impl {
 
             // by task (a counting sort: the tasks are in line order), then by line
             auto t3 = std::chrono::steady_clock::now();
-            slot_start.assign(nt + 1, 0);
-            frame_hits.resize(found);
             d_dyn_out.read_mapped(found, [&](const MfFrameHit* h) {
-                for (std::uint32_t x = 0; x < found; ++x) ++slot_start[(h[x].slot & ~MF_OVERFLOW_SLOT) + 1];
-                for (std::size_t tk = 0; tk < nt; ++tk) slot_start[tk + 1] += slot_start[tk];
-                for (std::uint32_t x = 0; x < found; ++x)
-                    frame_hits[slot_start[h[x].slot & ~MF_OVERFLOW_SLOT]++] = h[x];
+                bucket_by_slot(h, found, nt, slot_start, frame_hits,
+                               [](const MfFrameHit& x) { return x; });
             });
-            for (std::size_t tk = 0, x = 0; tk < nt; ++tk) {
+            for (std::size_t tk = 0; tk < nt; ++tk) {
                 const MfDynamicTask& task = tasks[t_begin + tk];
                 if (task.line != current_line) {
                     close_line(current_line);
                     current_line = task.line;
                 }
-                for (; x < slot_start[tk]; ++x) {
+                for (std::uint32_t x = slot_start[tk]; x < slot_start[tk + 1]; ++x) {
                     const MfFrameHit& fh = frame_hits[x];
                     if (!(fh.slot & MF_OVERFLOW_SLOT)) {
                         line_hits.push_back(FrameHit{fh.frame, fh.hit});

@@ -82,10 +82,10 @@ std::uint64_t bank_period(const PatchScene& ps, double share) {
     float a_max = 0.0f;
     for (float a : ps.area) a_max = std::max(a_max, a);
     const double per_line = 2.0 * double(a_max) / ps.box_area() * share;
-    const double k = MultipathCounters::kBankAdditions;
-    if (!(per_line > k / double(std::uint64_t(1) << 24))) return std::uint64_t(1) << 24;
-    return std::max<std::uint64_t>(MultipathCounters::kBankAdditions,
-                                   static_cast<std::uint64_t>(k / per_line));
+    if (!(per_line > 0.0)) return std::uint64_t(1) << 24;
+    const double lines = double(MultipathCounters::kBankAdditions) / per_line;
+    return static_cast<std::uint64_t>(
+        std::clamp(lines, double(MultipathCounters::kBankAdditions), double(1 << 24)));
 }
 
 // frames a transfer thread should own at least (solve_pass)
