@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <optional>
 #include <thread>
 
@@ -292,12 +293,35 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             work_done += shots;
             if (jacobi) counters.next_iteration(crossing_scale, false);  // bank the first shot
         }
+        // a batch ends where the flush begins
+        auto batch_lines = [&](std::uint64_t first) {
+            const std::uint64_t stop = first < flush_from ? flush_from : first_line + lines;
+            return std::min<std::uint64_t>(line_batch, stop - first);
+        };
+        // The next batch is intersected (kernels, then its hits sorted on the host) on a worker
+        // while this one's sends are made and transferred: the transfer and the sorting run on
+        // one core each, and would leave the other idle. Only the worker touches the batcher
+        // until it is joined; its times are its own until then.
+        BatchHits bh_next;
+        StageTimes times_next;
+        std::future<void> intersecting;
+        auto intersect_ahead = [&](std::uint64_t first) {
+            times_next = StageTimes{};
+            intersecting = std::async(std::launch::async, [&batcher, &bh_next, &times_next, first,
+                                                           n = batch_lines(first)] {
+                batcher.run(first, static_cast<std::uint32_t>(n), bh_next, times_next);
+            });
+        };
+        if (start_line < first_line + lines) intersect_ahead(start_line);
         for (std::uint64_t first = start_line, n = 0; first < first_line + lines; first += n) {
             if (first >= flush_from) counters.stop_emission();  // (idempotent)
-            // a batch ends where the flush begins
-            const std::uint64_t stop = first < flush_from ? flush_from : first_line + lines;
-            n = std::min<std::uint64_t>(line_batch, stop - first);
-            batcher.run(first, static_cast<std::uint32_t>(n), bh, sol.times);
+            n = batch_lines(first);
+            intersecting.get();  // rethrows what the worker threw
+            std::swap(bh, bh_next);
+            sol.times.intersect += times_next.intersect;
+            sol.times.merge += times_next.merge;
+            sol.times.line_generation += times_next.line_generation;
+            if (first + n < first_line + lines) intersect_ahead(first + n);
             auto t0 = std::chrono::steady_clock::now();
             static_sends.clear();
             send_offsets.assign(n + 1, 0);
@@ -320,7 +344,10 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
             sol.times.transfer += seconds_since(t1);
             work_done += n;
             if (opt.progress) opt.progress(double(work_before + work_done) / double(work_total));
-            if (jacobi) stored.push_back({std::move(bh), static_sends, send_offsets, first});
+            if (jacobi) {
+                stored.push_back({std::move(bh), static_sends, send_offsets, first});
+                bh = BatchHits{};
+            }
             else if (opt.at_boundary && first + n < first_line + lines)
                 opt.at_boundary([&] { return snapshot(chain, first + n, &counters); });
         }
