@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 
 #include "util/error.h"
 
@@ -63,16 +64,26 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     const double crossing_area = ps.box_area() / (2.0 * global_lines);  // S / (2N)
     const int k = counters.frames();
 
-    std::vector<MfLine> lines;
-    std::vector<std::uint32_t> from;
-    BatchHits bh;
-    std::vector<MfHit> frame_dyn;
-    std::size_t em = 0;
-    for (std::uint64_t first = 0; first < n_rays; first += batch) {
+    // A batch of rays: made on the host, then intersected. The next batch is made and
+    // intersected on a worker while this one's power is deposited (the deposit and the making
+    // run on one core each); only the worker touches the batcher until it is joined.
+    struct RayBatch {
+        std::uint64_t first = 0, n = 0;
+        std::vector<MfLine> lines;
+        std::vector<std::uint32_t> from;
+        BatchHits bh;
+        StageTimes inner;
+        double making = 0.0;
+    };
+    auto make_batch = [&](RayBatch& rb, std::uint64_t first) {
+        const auto t0 = std::chrono::steady_clock::now();
         const std::uint64_t n = std::min<std::uint64_t>(batch, n_rays - first);
-        auto t0 = std::chrono::steady_clock::now();
-        lines.resize(n);
-        from.resize(n);
+        rb.first = first;
+        rb.n = n;
+        std::size_t em = static_cast<std::size_t>(
+            std::upper_bound(start.begin(), start.end(), first) - start.begin() - 1);
+        rb.lines.resize(n);
+        rb.from.resize(n);
         for (std::uint64_t r = 0; r < n; ++r) {
             const std::uint64_t ray = first + r;
             while (start[em + 1] <= ray) ++em;
@@ -101,16 +112,30 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             float u1 = mf_random_uniform(&rng), phi = kTwoPi * mf_random_uniform(&rng);
             float r_ = std::sqrt(u1);
             glm::vec3 d = t_ * (r_ * std::cos(phi)) + b_ * (r_ * std::sin(phi)) + n_ * std::sqrt(1.0f - u1);
-            MfLine& l = lines[r];
+            MfLine& l = rb.lines[r];
             for (int ax = 0; ax < 3; ++ax) {
                 l.o[ax] = o[ax];
                 l.d[ax] = reach * d[ax];
             }
-            from[r] = p;
+            rb.from[r] = p;
         }
-        times.line_generation += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        StageTimes inner;
-        batcher.run_given(lines, bh, inner);
+        rb.making = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        rb.inner = StageTimes{};
+        batcher.run_given(rb.lines, rb.bh, rb.inner);
+    };
+    RayBatch cur, next;
+    std::vector<MfHit> frame_dyn;
+    std::future<void> ahead;  // (declared last: destroyed, so joined, first)
+    ahead = std::async(std::launch::async, make_batch, std::ref(next), std::uint64_t(0));
+    for (std::uint64_t first = 0; first < n_rays; first += batch) {
+        ahead.get();  // rethrows what the worker threw
+        std::swap(cur, next);
+        if (first + batch < n_rays)
+            ahead = std::async(std::launch::async, make_batch, std::ref(next), first + batch);
+        const std::uint64_t n = cur.n;
+        const std::vector<std::uint32_t>& from = cur.from;
+        const BatchHits& bh = cur.bh;
+        times.line_generation += cur.making;
         auto t1 = std::chrono::steady_clock::now();
         for (std::uint64_t r = 0; r < n; ++r) {
             const std::uint32_t e = from[r];
@@ -159,7 +184,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 ++f;
             }
         }
-        times.first_shot += inner.intersect + inner.merge +
+        times.first_shot += cur.inner.intersect + cur.inner.merge +
                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
         if (progress) progress(first + n);
     }

@@ -211,13 +211,23 @@ StudyResult run_study(const StudyOptions& opt) {
                         std::size_t(opt.seeds),
                 done = 0;
     Progress pr("study");
-    for (const auto& transfer : opt.transfers)
+    // Seeds outermost: the machine's speed drifts over minutes, so each round of seeds meets the
+    // drift at every point alike, and a point's best time over the seeds does not depend on
+    // when in the sweep it ran.
+    std::vector<PatchScene> scenes;
     for (int k : opt.frames_together) {
         FrameRange fr = all;
         fr.last = fr.first + k - 1;
-        PatchScene ps = prepare_patch_scene(scene, fr, opt.patch_size);
-        for (std::uint64_t lines : opt.lines)
-            for (int s = 0; s < opt.seeds; ++s) {
+        scenes.push_back(prepare_patch_scene(scene, fr, opt.patch_size));
+    }
+    for (int s = 0; s < opt.seeds; ++s)
+    for (const auto& transfer : opt.transfers)
+    for (std::size_t ki = 0; ki < opt.frames_together.size(); ++ki) {
+        const int k = opt.frames_together[ki];
+        FrameRange fr = all;
+        fr.last = fr.first + k - 1;
+        const PatchScene& ps = scenes[ki];
+        for (std::uint64_t lines : opt.lines) {
                 SolveOptions o = so;
                 o.lines = lines;
                 o.seed = std::uint64_t(s) + 1;
