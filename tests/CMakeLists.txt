@@ -34,6 +34,8 @@ add_dependencies(cli_tests mflm)
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)
 target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(bench_transfer bench/bench_transfer.cpp)
+target_link_libraries(bench_transfer PRIVATE mflm_core mflm_flags)
 
 # against Embree 3, only where libembree-dev is installed
 find_package(embree 3 QUIET)
