@@ -103,6 +103,8 @@ StudyResult run_study(const StudyOptions& opt) {
         int frame;
         std::uint32_t first, count;  // the mesh's patches
         glm::dvec3 radiosity;
+        double scale;  // what the error is relative to: |radiosity|, or for a black answer (a
+                       // shadowed receiver) the frame's brightest answer
     };
     std::vector<Answer> answers;
     const fs::path answers_path = fs::path(opt.scene_path).replace_extension(".answers.json");
@@ -111,7 +113,13 @@ StudyResult run_study(const StudyOptions& opt) {
         try {
             std::ifstream in(answers_path);
             doc = nlohmann::json::parse(in);
-            for (const auto& fr : doc.at("frames"))
+            for (const auto& fr : doc.at("frames")) {
+                double brightest = 0.0;
+                for (const auto& [name, m] : fr.at("meshes").items()) {
+                    const auto& r = m.at("radiosity");
+                    brightest = std::max(brightest, glm::length(glm::dvec3(
+                        r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>())));
+                }
                 for (const auto& [name, m] : fr.at("meshes").items()) {
                     const MeshPatches* mp = nullptr;
                     for (const auto& mm : ps_span.meshes)
@@ -122,9 +130,11 @@ StudyResult run_study(const StudyOptions& opt) {
                         reflects = reflects || glm::any(glm::greaterThan(ps_span.reflectance[p], glm::vec3(0.0f)));
                     const auto& r = m.at("radiosity");
                     const glm::dvec3 v(r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>());
-                    if (reflects && glm::length(v) > 0.0)
-                        answers.push_back({fr.at("frame").get<int>(), mp->first, mp->count, v});
+                    const double scale = glm::length(v) > 0.0 ? glm::length(v) : brightest;
+                    if (reflects && scale > 0.0)
+                        answers.push_back({fr.at("frame").get<int>(), mp->first, mp->count, v, scale});
                 }
+            }
         } catch (const nlohmann::json::exception& e) {
             throw InputError(answers_path.string() + ": " + e.what());
         }
@@ -264,7 +274,7 @@ StudyResult run_study(const StudyOptions& opt) {
                             area += ar;
                             for (int c = 0; c < 3; ++c) b[c] += ar * double(sol.radiosity_at(f, p, c));
                         }
-                        const double rel = glm::length(b / area - a.radiosity) / glm::length(a.radiosity);
+                        const double rel = glm::length(b / area - a.radiosity) / a.scale;
                         sum2 += rel * rel;
                         row.worst = std::max(row.worst, rel);
                         ++n;

@@ -81,3 +81,26 @@ TEST(Study, AnswersFileIsTheReference) {
     std::printf("parallel squares study: slope %.3f (standard error %.3f)\n", r.slope, sigma);
     EXPECT_NEAR(r.slope, -0.5, 4 * sigma);
 }
+
+// A mesh whose answer is black (sliding_plate's receiver at frame 0, shadowed by the plate) has
+// no relative error: it is measured against the frame's brightest answer, so every run gets a
+// finite error, and a small one at enough lines.
+TEST(Study, BlackAnswersAreMeasuredAgainstTheBrightest) {
+    StudyOptions o;
+    o.scene_path = std::string(MFLM_DATA_DIR) + "/sliding_plate.gltf";
+    o.output_dir = temp_path("s_black_study");
+    std::filesystem::remove_all(o.output_dir);
+    o.lines = {50000};
+    o.frames_together = {1, 2};
+    o.seeds = 1;
+    o.quiet = true;
+    StudyResult r = run_study(o);
+    EXPECT_NE(r.reference_kind.find("answers"), std::string::npos) << r.reference_kind;
+    ASSERT_EQ(r.rows.size(), 2u);
+    for (const auto& row : r.rows) {
+        EXPECT_TRUE(std::isfinite(row.rms)) << row.frames_together << " frames";
+        EXPECT_GE(row.rms, 0.0);
+        EXPECT_LT(row.rms, 0.05);
+        EXPECT_TRUE(std::isfinite(row.worst));
+    }
+}
