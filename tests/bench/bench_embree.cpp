@@ -253,9 +253,11 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
                 double(embree_hits) / embree_s / 1e6, static_cast<unsigned long long>(embree_hits));
     std::printf("  our C++ reference traversal (host compiler): %7.3f s  %7.3f M lines/s  (%llu hits)\n",
                 ref_s, double(n_lines) / ref_s / 1e6, static_cast<unsigned long long>(ref_hits.load()));
-    std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes)\n",
+    const std::size_t wide = widen_bvh(ps.static_bvh).size();
+    std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes; the "
+                "kernels' 8-wide one: %zu nodes, %.1f MB)\n",
                 double(nodes) / double(sample), double(tests) / double(sample),
-                ps.static_bvh.nodes.size());
+                ps.static_bvh.nodes.size(), wide, double(wide * sizeof(MfWideNode)) / 1e6);
     std::printf("  ours / Embree: %.2f of Embree's lines per second; hit counts differ on %llu of "
                 "the first %llu lines\n",
                 ours_lps / embree_lps, static_cast<unsigned long long>(differ),
