@@ -68,7 +68,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     // intersected on a worker while this one's power is deposited (the deposit and the making
     // run on one core each); only the worker touches the batcher until it is joined.
     struct RayBatch {
-        std::uint64_t first = 0, n = 0;
+        std::uint64_t n = 0;
         std::vector<MfLine> lines;
         std::vector<std::uint32_t> from;
         BatchHits bh;
@@ -78,7 +78,6 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     auto make_batch = [&](RayBatch& rb, std::uint64_t first) {
         const auto t0 = std::chrono::steady_clock::now();
         const std::uint64_t n = std::min<std::uint64_t>(batch, n_rays - first);
-        rb.first = first;
         rb.n = n;
         std::size_t em = static_cast<std::size_t>(
             std::upper_bound(start.begin(), start.end(), first) - start.begin() - 1);

@@ -90,6 +90,8 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfBundle> d_bundles;
     DeviceBuffer<float> d_static_soa;  // bundles: the static triangles as structure of arrays
     DeviceBuffer<float> d_block_spheres;  // bundles: a sphere around each block of 16 triangles
+    // the dynamic kernels' appended hits (intersect_bundles_dynamic, intersect_dynamic) behind
+    // their counter
     DeviceBuffer<MfFrameHit> d_frame_hits;
     DeviceBuffer<std::uint32_t> d_n_frame_hits;
     float margin = 0.0f;  // bundles: world distance by which candidate cells are widened
@@ -97,8 +99,6 @@ struct LineBatcher::Impl {
     DeviceBuffer<float> d_frame_boxes;
     DeviceBuffer<MfHit> d_hits, d_dyn_scratch;
     DeviceBuffer<std::uint32_t> d_counts, d_masks;
-    DeviceBuffer<MfFrameHit> d_dyn_out;  // intersect_dynamic's appended hits
-    DeviceBuffer<std::uint32_t> d_n_dyn_out;
     DeviceBuffer<MfDynamicTask> d_tasks;
     DeviceBuffer<MfLine> d_given;
     const std::vector<MfLine>* given = nullptr;  // set while run_given works
@@ -122,8 +122,7 @@ struct LineBatcher::Impl {
           d_block_spheres(c, 4, CL_MEM_READ_ONLY),
           d_frame_hits(c, 1), d_n_frame_hits(c, 1),
           d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
-          d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1), d_dyn_out(c, 1),
-          d_n_dyn_out(c, 1),
+          d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
           d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY) {
         MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
                    "frames " << fo << "+" << nf << " of " << ps.frames.count());
@@ -206,6 +205,22 @@ struct LineBatcher::Impl {
         d_forward.upload(fwd);
         d_inverse.upload(inv);
         d_frame_boxes.upload(boxes);
+    }
+
+    // Runs `launch(capacity)` (the kernels appending to d_frame_hits, at most `capacity` written)
+    // until everything fits: a full buffer is grown and the launches repeated. Returns how many
+    // hits were appended.
+    template <class Launch>
+    std::uint32_t append_frame_hits(Launch launch) {
+        std::uint32_t found = 0;
+        for (std::size_t capacity = std::max<std::size_t>(d_frame_hits.capacity(), 4096);;) {
+            d_frame_hits.reserve(capacity);
+            d_n_frame_hits.zero(1);
+            launch(static_cast<cl_uint>(d_frame_hits.capacity()));
+            d_n_frame_hits.download(&found, 1);
+            if (found <= d_frame_hits.capacity()) return found;
+            capacity = std::size_t(found) + found / 4;
+        }
     }
 
     MfLine line_of(std::uint64_t first, std::uint32_t i) const {
@@ -307,10 +322,7 @@ struct LineBatcher::Impl {
         out.dynamic_hits.clear();
         if (groups.empty()) return;
         auto t2 = std::chrono::steady_clock::now();
-        std::uint32_t found = 0;
-        for (std::size_t capacity = std::max<std::size_t>(d_frame_hits.capacity(), 4096);;) {
-            d_frame_hits.reserve(capacity);
-            d_n_frame_hits.zero(1);
+        const std::uint32_t found = append_frame_hits([&](cl_uint capacity) {
             for (std::size_t gi = 0; gi < groups.size(); ++gi) {
                 const auto n_group_tris = static_cast<cl_uint>(ps.groups[gi].bvh.triangles.size());
                 if (n_group_tris == 0) continue;
@@ -328,17 +340,14 @@ struct LineBatcher::Impl {
                 k.setArg(10, static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
                 k.setArg(11, static_cast<cl_uint>(n_frames));
                 k.setArg(12, margin);
-                k.setArg(13, static_cast<cl_uint>(d_frame_hits.capacity()));
+                k.setArg(13, capacity);
                 k.setArg(14, d_frame_hits.get());
                 k.setArg(15, d_n_frame_hits.get());
                 cl.queue().enqueueNDRangeKernel(
                     k, cl::NullRange, cl::NDRange(round_up(n_group_tris, 16), std::size_t(n_frames)),
                     cl::NDRange(16, 1));
             }
-            d_n_frame_hits.download(&found, 1);
-            if (found <= d_frame_hits.capacity()) break;
-            capacity = std::size_t(found) + found / 4;
-        }
+        });
         times.intersect += seconds_since(t2);
 
         // by line (read where the kernel wrote them), then by frame and along the line
@@ -425,11 +434,7 @@ struct LineBatcher::Impl {
             const std::size_t nt = std::min(per_launch, tasks.size() - t_begin);
             d_tasks.upload(tasks.data() + t_begin, nt);
             d_dyn_scratch.reserve(nt * kDynamicCap);
-            std::uint32_t found = 0;
-            // a full buffer is grown and the launch repeated
-            for (std::size_t capacity = std::max<std::size_t>(d_dyn_out.capacity(), 4096);;) {
-                d_dyn_out.reserve(capacity);
-                d_n_dyn_out.zero(1);
+            const std::uint32_t found = append_frame_hits([&](cl_uint capacity) {
                 k_dynamic.setArg(0, d_prm.get());
                 k_dynamic.setArg(1, static_cast<cl_ulong>(first));
                 k_dynamic.setArg(2, d_tasks.get());
@@ -443,22 +448,19 @@ struct LineBatcher::Impl {
                 k_dynamic.setArg(10, d_group_tris.get());
                 k_dynamic.setArg(11, kDynamicCap);
                 k_dynamic.setArg(12, d_dyn_scratch.get());
-                k_dynamic.setArg(13, static_cast<cl_uint>(d_dyn_out.capacity()));
-                k_dynamic.setArg(14, d_dyn_out.get());
-                k_dynamic.setArg(15, d_n_dyn_out.get());
+                k_dynamic.setArg(13, capacity);
+                k_dynamic.setArg(14, d_frame_hits.get());
+                k_dynamic.setArg(15, d_n_frame_hits.get());
                 k_dynamic.setArg(16, d_given.get());
                 k_dynamic.setArg(17, use_given);
                 cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
                                                 cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
-                d_n_dyn_out.download(&found, 1);
-                if (found <= d_dyn_out.capacity()) break;
-                capacity = std::size_t(found) + found / 4;
-            }
+            });
             times.intersect += seconds_since(t2);
 
             // by task (a counting sort: the tasks are in line order), then by line
             auto t3 = std::chrono::steady_clock::now();
-            d_dyn_out.read_mapped(found, [&](const MfFrameHit* h) {
+            d_frame_hits.read_mapped(found, [&](const MfFrameHit* h) {
                 bucket_by_slot(h, found, nt, slot_start, frame_hits,
                                [](const MfFrameHit& x) { return x; });
             });

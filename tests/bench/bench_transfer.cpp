@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/multipath_transfer.h"
+#include "study/study.h"
 #include "util/error.h"
 #include "util/parse.h"
 
@@ -65,13 +66,7 @@ int main(int argc, char** argv) {
             else if (a == "--patches") patches = parse_count(value(), "--patches");
             else if (a == "--repeats") repeats = int(parse_count(value(), "--repeats"));
             else if (a == "--frames") {
-                frames.clear();
-                const std::string list = value();
-                for (std::size_t b = 0; b <= list.size();) {
-                    const std::size_t e = std::min(list.find(',', b), list.size());
-                    frames.push_back(int(parse_count(list.substr(b, e - b), "--frames")));
-                    b = e + 1;
-                }
+                frames = parse_int_list(value(), "--frames");
             } else throw UsageError("unknown option " + a);
         }
         if (patches == 0 || lines == 0 || repeats < 1 || frames.empty())
