@@ -135,153 +135,202 @@ inline __attribute__((always_inline)) void mf_rasterize(const MfLineParams* p, u
     }
 }
 
-/* The lanes of `in` that are set, as bits 0..15. */
-inline uint mf_lane_mask(int16 in) {
-    const int16 bit = in & (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192,
-                                   16384, 32768);
-    const int8 b8 = bit.lo | bit.hi;
-    const int4 b4 = b8.lo | b8.hi;
-    const int2 b2 = b4.lo | b4.hi;
-    return (uint)(b2.x | b2.y);
-}
-
-/* Sixteen bundles side by side, for the sphere tests: their grid axes, offsets, 1 / h and the
-   rows the work-item owns of each (lanes past the work-item's bundles own none). */
+/* One bundle of a packet, as the static kernel uses it: the bundle, the shear of its direction
+   (lp, shared by all its lines), its grid as a linear map of points (a point p lies at column
+   p . ux + ox and row p . vy + oy, cell units, the line of cell (row, col) through (col, row);
+   ax ay are |ux| |vy|), the margin m in cells, the rows [own0, own1] the work-item owns, and
+   its index b in the line space. */
 typedef struct {
-    float16 u0, u1, u2, v0, v1, v2, jx, jy, inv_h, flo, fhi;
-} MfBundleLanes;
+    MfBundle bd;
+    MfLinePrep lp;
+    float ux[3], vy[3], ax[3], ay[3];
+    float ox, oy, m;
+    int own0, own1;
+    ulong b;
+} MfPacketBundle;
 
-/* The bundles (bits) on whose grid the sphere sp (centre, radius) may cover a line of the owned
-   rows: the square around its projected disk holds a grid point of them. */
-inline uint mf_sphere_mask(float4 sp, const MfLineParams* p, const MfBundleLanes* L, float margin,
-                           float top) {
-    const float sx = sp.x - p->centre[0], sy = sp.y - p->centre[1], sz = sp.z - p->centre[2];
-    const float16 gx = (sx * L->u0 + sy * L->u1 + sz * L->u2 + p->radius) * L->inv_h - L->jx;
-    const float16 gy = (sx * L->v0 + sy * L->v1 + sz * L->v2 + p->radius) * L->inv_h - L->jy;
-    const float16 r = (sp.w + margin) * L->inv_h;
-    return mf_lane_mask(islessequal(ceil(fmax(gx - r, 0.0f)), floor(fmin(gx + r, top))) &
-                        islessequal(ceil(fmax(gy - r, L->flo)), floor(fmin(gy + r, L->fhi))));
+/* A static triangle (v0 v1 v2, its patch word `patch`) rasterized onto bundle P's rows: its
+   vertices projected by the grid map, every grid line of slots [first, first + n) within its
+   bounds widened by m cells gets the reference's exact test. A triangle whose bounds hold at most
+   2 x 2 grid points (most, once cells are about a patch wide) has those lines tested directly; a
+   larger one is walked row by row over its span (mf_row_span). Hits go to their line's list,
+   which the work-item owns. */
+inline __attribute__((always_inline)) void mf_raster_static(
+    const MfLineParams* p, ulong first, uint n, MfPacketBundle* P, const float v0[3],
+    const float v1[3], const float v2[3], uint patch, uint cap, __global MfHit* hits,
+    __global uint* counts) {
+    const uint side = p->bundle_side;
+    const float m = P->m;
+    const float gx[3] = {v0[0] * P->ux[0] + v0[1] * P->ux[1] + v0[2] * P->ux[2] + P->ox,
+                         v1[0] * P->ux[0] + v1[1] * P->ux[1] + v1[2] * P->ux[2] + P->ox,
+                         v2[0] * P->ux[0] + v2[1] * P->ux[1] + v2[2] * P->ux[2] + P->ox};
+    const float gy[3] = {v0[0] * P->vy[0] + v0[1] * P->vy[1] + v0[2] * P->vy[2] + P->oy,
+                         v1[0] * P->vy[0] + v1[1] * P->vy[1] + v1[2] * P->vy[2] + P->oy,
+                         v2[0] * P->vy[0] + v2[1] * P->vy[1] + v2[2] * P->vy[2] + P->oy};
+    const int x0 = max((int)ceil(fmin(gx[0], fmin(gx[1], gx[2])) - m), 0);
+    const int x1 = min((int)floor(fmax(gx[0], fmax(gx[1], gx[2])) + m), (int)side - 1);
+    const int y0 = max((int)ceil(fmin(gy[0], fmin(gy[1], gy[2])) - m), P->own0);
+    const int y1 = min((int)floor(fmax(gy[0], fmax(gy[1], gy[2])) + m), P->own1);
+    if (x0 > x1 || y0 > y1) return;
+    const int small = x1 - x0 <= 1 && y1 - y0 <= 1;
+    const ulong base = P->b * (ulong)side * side;
+    for (int row = y0; row <= y1; ++row) {
+        int c0 = x0, c1 = x1;
+        if (!small && !mf_row_span(gx, gy, (float)row, m, side, &c0, &c1)) continue;
+        for (int col = c0; col <= c1; ++col) {
+            const ulong slot = base + (ulong)row * side + (ulong)col;
+            if (slot < first || slot >= first + n) continue;
+            const MfLine line = mf_bundle_cell_line(p, &P->bd, (uint)row, (uint)col);
+            P->lp.o[0] = line.o[0];
+            P->lp.o[1] = line.o[1];
+            P->lp.o[2] = line.o[2];
+            float th;
+            int front;
+            if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
+            const uint s = (uint)(slot - first);
+            const uint at = counts[s];
+            counts[s] = at + 1u;
+            if (at < cap) {
+                hits[(size_t)s * cap + at].t = th;
+                hits[(size_t)s * cap + at].patch_side = patch | (front ? MF_FRONT_BIT : 0u);
+            }
+        }
+    }
 }
 
-/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of bundles
-   [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (all_bundles[k] is bundle
-   first / M^2 + k; at most MF_MAX_BUNDLES per work-item) against every static triangle: large
-   bundles split by rows, small ones grouped, so a launch has a few work-items per core. The work-item owns its rows' lines, so their counts and lists are written without
-   atomics and stay in its cache. The triangles come in blocks of sixteen neighbours (the
-   hierarchy's order), each with a bounding sphere (`spheres`: centre, radius; then one sphere
-   per group of sixteen blocks): a group or block whose sphere misses the rows of every bundle is
-   skipped at the cost of its projections. A block that is not is loaded once as structure of
-   arrays (`soa`: x0 y0 z0 x1 y1 z1 x2 y2 z2, then the patch words, each array `stride` long,
-   padded past n_tris with far-away vertices) and projected sixteen at a time onto each bundle
-   its sphere meets; the triangles whose bounds hold a grid point of the rows are rasterized.
-   counts[] is zero before the launch and ends as each line's true number of hits, so an
-   overflowing line is redone by the host. */
-#define MF_MAX_BUNDLES 16
+/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 16
+   bundles, bundles [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (bundles[k]
+   is bundle first / M^2 + k), against the static scene. A bundle's lines are parallel, so the
+   hierarchy is traversed once for all of them, and once for the whole packet: a node is visited
+   with the set of bundles whose grids may meet it, each of its children is tested against each
+   of them (the child's box projected onto the bundle's grid, widened by the margin, must hold a
+   grid point of the owned rows) and entered with the bundles that passed; a leaf's triangle is
+   read once and rasterized onto each (mf_raster_static). The node is fetched once for all the
+   bundles that visit it. The work-item owns its rows' lines, so their counts and lists are
+   written without atomics; counts[] is zero before the launch and ends as each line's true
+   number of hits, so an overflowing line is redone by the host. */
+#define MF_PACKET 16
+#define MF_GRID_STACK 256
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
-                                       __global const MfBundle* all_bundles, uint n_all,
+                                       __global const MfBundle* bundles, uint n_bundles,
                                        uint bundles_per_item, uint rows_per_item,
-                                       __global const float* soa, uint stride, uint n_tris,
-                                       __global const float4* spheres, float margin, uint cap,
+                                       __global const MfWideNode* nodes,
+                                       __global const MfTriangle* tris, float margin, uint cap,
                                        __global MfHit* hits, __global uint* counts) {
     const uint q = get_global_id(0), c = get_global_id(1);
     const MfLineParams p = *prm;
     const uint side = p.bundle_side;
-    if (q * rows_per_item >= side || c * bundles_per_item >= n_all) return;
-    /* this work-item's bundles: bundles_per_item of them from the c-th */
-    __global const MfBundle* bundles = all_bundles + c * bundles_per_item;
-    const uint n_bundles = min(bundles_per_item, n_all - c * bundles_per_item);
-    const ulong b0 = first / ((ulong)side * side) + c * bundles_per_item;
-    const float top = (float)(side - 1u);
-    /* the rows of each bundle this work-item owns (none: flo > fhi), and the bundles as lanes */
-    float flo[MF_MAX_BUNDLES], fhi[MF_MAX_BUNDLES];
-    float lane[9][MF_MAX_BUNDLES];
+    const uint k0 = c * bundles_per_item;
+    if (k0 >= n_bundles || q * rows_per_item >= side) return;
+    const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
+    MfPacketBundle pk[MF_PACKET];
     uint live = 0u;
-    for (uint k = 0; k < MF_MAX_BUNDLES; ++k) {
-        flo[k] = 1.0f;
-        fhi[k] = 0.0f;
-        for (int a = 0; a < 9; ++a) lane[a][k] = 0.0f;
-        if (k >= n_bundles) continue;
+    for (uint j = 0; j < nb; ++j) {
+        MfPacketBundle* P = &pk[j];
+        P->b = first / ((ulong)side * side) + k0 + j;
         int rf, rl;
-        mf_bundle_rows(first, n, b0 + k, side, &rf, &rl);
-        const int lo = max(rf, (int)(q * rows_per_item));
-        const int hi = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
-        flo[k] = (float)lo;
-        fhi[k] = (float)hi;
-        if (lo <= hi) live |= 1u << k;
-        const MfBundle bd = bundles[k];
-        const float fields[9] = {bd.u[0], bd.u[1], bd.u[2], bd.v[0], bd.v[1], bd.v[2],
-                                 bd.jx, bd.jy, 1.0f / bd.h};
-        for (int a = 0; a < 9; ++a) lane[a][k] = fields[a];
+        mf_bundle_rows(first, n, P->b, side, &rf, &rl);
+        P->own0 = max(rf, (int)(q * rows_per_item));
+        P->own1 = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
+        if (P->own0 > P->own1) continue;
+        live |= 1u << j;
+        P->bd = bundles[k0 + j];
+        const float inv_h = 1.0f / P->bd.h;
+        float cu = 0.0f, cv = 0.0f;
+        for (int a = 0; a < 3; ++a) {
+            P->ux[a] = P->bd.u[a] * inv_h;
+            P->vy[a] = P->bd.v[a] * inv_h;
+            P->ax[a] = fabs(P->ux[a]);
+            P->ay[a] = fabs(P->vy[a]);
+            cu += p.centre[a] * P->bd.u[a];
+            cv += p.centre[a] * P->bd.v[a];
+        }
+        P->ox = (p.radius - cu) * inv_h - P->bd.jx;
+        P->oy = (p.radius - cv) * inv_h - P->bd.jy;
+        P->m = margin * inv_h;
+        const MfLine any = mf_bundle_cell_line(&p, &P->bd, 0u, 0u);
+        P->lp = mf_prepare_line(any.o, any.d);
     }
-    MfBundleLanes L;
-    L.u0 = vload16(0, lane[0]);
-    L.u1 = vload16(0, lane[1]);
-    L.u2 = vload16(0, lane[2]);
-    L.v0 = vload16(0, lane[3]);
-    L.v1 = vload16(0, lane[4]);
-    L.v2 = vload16(0, lane[5]);
-    L.jx = vload16(0, lane[6]);
-    L.jy = vload16(0, lane[7]);
-    L.inv_h = vload16(0, lane[8]);
-    L.flo = vload16(0, flo);
-    L.fhi = vload16(0, fhi);
-    const uint n_blocks = (n_tris + 15u) / 16u;
-    uint group_mask = 0u;
-    for (uint j = 0; j < n_blocks; ++j) {
-        /* spheres[n_blocks + g] bounds blocks 16g .. 16g + 15 */
-        if ((j & 15u) == 0u) {
-            group_mask = mf_sphere_mask(spheres[n_blocks + j / 16u], &p, &L, margin, top) & live;
-            if (group_mask == 0u) {
-                j += 15u;
+    if (live == 0u) return;
+    /* the grid tests run on coordinates shifted by +4 cells, so that truncation is floor for
+       every box that reaches the grid */
+    const float col_hi4 = (float)(side - 1u) + 4.0f;
+    uint stack_node[MF_GRID_STACK];
+    ushort stack_mask[MF_GRID_STACK];
+    int sp = 0;
+    uint node = 0u, mask = live;
+    for (;;) {
+        __global const MfWideNode* nd = nodes + node;
+        const float8 lx = vload8(0, nd->lo_x), ly = vload8(0, nd->lo_y), lz = vload8(0, nd->lo_z);
+        const float8 hx = vload8(0, nd->hi_x), hy = vload8(0, nd->hi_y), hz = vload8(0, nd->hi_z);
+        const float8 cx = (lx + hx) * 0.5f, cy = (ly + hy) * 0.5f, cz = (lz + hz) * 0.5f;
+        const float8 ex = (hx - lx) * 0.5f, ey = (hy - ly) * 0.5f, ez = (hz - lz) * 0.5f;
+        /* per child, the bundles that meet it (bit j: bundle j of the packet) */
+        ushort8 met = (ushort8)(0);
+        for (uint w = mask; w != 0u; w &= w - 1u) {
+            const uint j = 31u - clz(w & (0u - w));
+            const MfPacketBundle* P = &pk[j];
+            const float8 gx = cx * P->ux[0] + cy * P->ux[1] + cz * P->ux[2] + (P->ox + 4.0f);
+            const float8 rx = ex * P->ax[0] + ey * P->ax[1] + ez * P->ax[2] + P->m;
+            const float8 gy = cx * P->vy[0] + cy * P->vy[1] + cz * P->vy[2] + (P->oy + 4.0f);
+            const float8 ry = ex * P->ay[0] + ey * P->ay[1] + ez * P->ay[2] + P->m;
+            const float8 x0 = gx - rx, x1 = convert_float8(convert_int8(gx + rx));
+            const float8 y0 = gy - ry, y1 = convert_float8(convert_int8(gy + ry));
+            /* [x0, x1] holds an integer of [4, col_hi4] (x1 is the floor of the interval's
+               end), and [y0, y1] one of the owned rows; NaN compares false */
+            const int8 in = isgreaterequal(x1, x0) & isgreaterequal(x1, (float8)(4.0f)) &
+                            islessequal(x0, (float8)(col_hi4)) & isgreaterequal(y1, y0) &
+                            isgreaterequal(y1, (float8)((float)P->own0 + 4.0f)) &
+                            islessequal(y0, (float8)((float)P->own1 + 4.0f));
+            met |= convert_ushort8(in) & (ushort8)(1u << j);
+        }
+        /* empty children: their far-away boxes may still project anywhere */
+        met &= convert_ushort8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD));
+        ushort per_child[8];
+        vstore8(met, 0, per_child);
+        ulong todo = as_ulong(convert_uchar8(met != (ushort8)(0)) & (uchar8)(1));
+        uint next = MF_NO_CHILD, next_mask = 0u;
+        while (todo != 0ul) {
+            const uint k = (uint)(63 - clz(todo & (0ul - todo))) >> 3;
+            todo &= todo - 1ul;
+            const uint child = nd->child[k], count = nd->count[k], cm = per_child[k];
+            if (count == 0u) {
+                if (next == MF_NO_CHILD) {
+                    next = child;
+                    next_mask = cm;
+                } else {
+                    /* its fetch overlaps the subtree visited first */
+                    __global const char* at = (__global const char*)(nodes + child);
+                    __builtin_prefetch(at);
+                    __builtin_prefetch(at + 64);
+                    __builtin_prefetch(at + 128);
+                    __builtin_prefetch(at + 192);
+                    stack_node[sp] = child;
+                    stack_mask[sp] = (ushort)cm;
+                    ++sp;
+                }
                 continue;
             }
-        }
-        const uint block_mask = mf_sphere_mask(spheres[j], &p, &L, margin, top) & group_mask;
-        if (block_mask == 0u) continue;
-        float16 rx[3], ry[3], rz[3];
-        for (int v = 0; v < 3; ++v) {
-            rx[v] = vload16(j, soa + (3u * v + 0u) * stride) - p.centre[0];
-            ry[v] = vload16(j, soa + (3u * v + 1u) * stride) - p.centre[1];
-            rz[v] = vload16(j, soa + (3u * v + 2u) * stride) - p.centre[2];
-        }
-        for (uint w = block_mask; w != 0u; w &= w - 1u) {
-            const uint k = 31u - clz(w & (0u - w));
-            const MfBundle bd = bundles[k];
-            const float inv_h = 1.0f / bd.h, m = margin * inv_h;
-            float16 gx[3], gy[3];
-            for (int v = 0; v < 3; ++v) {
-                gx[v] = (rx[v] * bd.u[0] + ry[v] * bd.u[1] + rz[v] * bd.u[2] + p.radius) * inv_h - bd.jx;
-                gy[v] = (rx[v] * bd.v[0] + ry[v] * bd.v[1] + rz[v] * bd.v[2] + p.radius) * inv_h - bd.jy;
-            }
-            const float16 x0 = fmax(fmin(gx[0], fmin(gx[1], gx[2])) - m, 0.0f);
-            const float16 x1 = fmin(fmax(gx[0], fmax(gx[1], gx[2])) + m, top);
-            const float16 y0 = fmax(fmin(gy[0], fmin(gy[1], gy[2])) - m, flo[k]);
-            const float16 y1 = fmin(fmax(gy[0], fmax(gy[1], gy[2])) + m, fhi[k]);
-            const float16 row0 = ceil(y0), row1 = floor(y1);
-            uint mask = mf_lane_mask(islessequal(ceil(x0), floor(x1)) & islessequal(row0, row1));
-            if (mask == 0u) continue;
-            /* the lanes, addressable one by one */
-            float lx[3][16], ly[3][16], lr0[16], lr1[16];
-            for (int v = 0; v < 3; ++v) {
-                vstore16(gx[v], 0, lx[v]);
-                vstore16(gy[v], 0, ly[v]);
-            }
-            vstore16(row0, 0, lr0);
-            vstore16(row1, 0, lr1);
-            while (mask != 0u) {
-                const uint low = mask & (0u - mask);
-                mask ^= low;
-                const uint lane = 31u - clz(low), t = 16u * j + lane;
-                if (t >= n_tris) break;
-                float v[3][3];
-                for (int a = 0; a < 9; ++a) v[a / 3][a % 3] = soa[(uint)a * stride + t];
-                const uint patch = as_uint(soa[9u * stride + t]);
-                const float tx[3] = {lx[0][lane], lx[1][lane], lx[2][lane]};
-                const float ty[3] = {ly[0][lane], ly[1][lane], ly[2][lane]};
-                mf_rasterize(&p, first, n, &bd, b0 + k, v[0], v[1], v[2], patch, tx, ty, m,
-                             (int)lr0[lane], (int)lr1[lane], 0, 0u, cap, hits, counts, 0u, 0, 0);
+            for (uint t = 0; t < count; ++t) {
+                __global const MfTriangle* tr = tris + child + t;
+                const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
+                const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
+                const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
+                const uint patch = tr->patch;
+                for (uint w = cm; w != 0u; w &= w - 1u) {
+                    const uint j = 31u - clz(w & (0u - w));
+                    mf_raster_static(&p, first, n, &pk[j], v0, v1, v2, patch, cap, hits, counts);
+                }
             }
         }
+        if (next == MF_NO_CHILD) {
+            if (sp == 0) break;
+            --sp;
+            next = stack_node[sp];
+            next_mask = stack_mask[sp];
+        }
+        node = next;
+        mask = next_mask;
     }
 }
 

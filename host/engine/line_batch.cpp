@@ -5,6 +5,7 @@
 #include "engine/line_batch.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -19,12 +20,13 @@ constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
 constexpr std::uint32_t kBundleCap = 16;
-// bundles one work-item of intersect_bundles_static takes (MF_MAX_BUNDLES)
-constexpr std::size_t kMaxBundlesPerItem = 16;
-// work-items of a launch of intersect_bundles_static (8 for 2 cores: fewer leave a core idle
-// behind a floor-heavy strip; more repeat the culling): a bundle of side M is split into
-// min(8, M / 32) strips of rows, and the bundles are grouped so strips x groups make about 8
+// intersect_bundles_static splits a bundle of side M into min(8, M / 32) strips of rows, one
+// work-item each (each strip traverses the hierarchy again, so no more than the cores need)
 constexpr std::uint32_t kBundleStrips = 8;
+// bundles a work-item of intersect_bundles_static traverses together (MF_PACKET), and the
+// work-items a launch aims at (more share less of each node fetch between bundles)
+constexpr std::size_t kMaxBundlesPerItem = 16;
+std::size_t kBundleItems = std::getenv("MFLM_ITEMS") ? std::atoi(std::getenv("MFLM_ITEMS")) : 8;
 constexpr std::uint32_t kDynamicCap = 8;
 static_assert(kDynamicCap <= MF_DYN_PENDING, "intersect_dynamic gathers a frame's hits whole");
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) pairs per launch
@@ -88,14 +90,11 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfMotionGroup> d_groups;
     DeviceBuffer<MfAffine> d_forward, d_inverse;
     DeviceBuffer<MfBundle> d_bundles;
-    DeviceBuffer<float> d_static_soa;  // bundles: the static triangles as structure of arrays
-    DeviceBuffer<float> d_block_spheres;  // bundles: a sphere around each block of 16 triangles
     // the dynamic kernels' appended hits (intersect_bundles_dynamic, intersect_dynamic) behind
     // their counter
     DeviceBuffer<MfFrameHit> d_frame_hits;
     DeviceBuffer<std::uint32_t> d_n_frame_hits;
     float margin = 0.0f;  // bundles: world distance by which candidate cells are widened
-    std::size_t soa_stride = 0;  // length of each array of d_static_soa (padded to 64)
     DeviceBuffer<float> d_frame_boxes;
     DeviceBuffer<MfHit> d_hits, d_dyn_scratch;
     DeviceBuffer<std::uint32_t> d_counts, d_masks;
@@ -118,8 +117,7 @@ struct LineBatcher::Impl {
           d_group_nodes(c, 1, CL_MEM_READ_ONLY), d_static_tris(c, 1, CL_MEM_READ_ONLY),
           d_group_tris(c, 1, CL_MEM_READ_ONLY), d_groups(c, 1, CL_MEM_READ_ONLY),
           d_forward(c, 1, CL_MEM_READ_ONLY), d_inverse(c, 1, CL_MEM_READ_ONLY),
-          d_bundles(c, 1, CL_MEM_READ_ONLY), d_static_soa(c, 1, CL_MEM_READ_ONLY),
-          d_block_spheres(c, 4, CL_MEM_READ_ONLY),
+          d_bundles(c, 1, CL_MEM_READ_ONLY),
           d_frame_hits(c, 1), d_n_frame_hits(c, 1),
           d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
           d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
@@ -137,39 +135,6 @@ struct LineBatcher::Impl {
             float extent = ps.radius;
             for (int a = 0; a < 3; ++a) extent = std::max(extent, ps.radius + std::fabs(ps.centre[a]));
             margin = 1e-5f * extent;
-            // the static triangles as structure of arrays: x0 y0 z0 x1 y1 z1 x2 y2 z2 patch,
-            // padded to 64 with vertices far outside every grid
-            const auto& tris = ps.static_bvh.triangles;
-            const std::size_t T = tris.size();
-            soa_stride = round_up(std::max<std::size_t>(T, 1), 64);
-            const std::size_t S = soa_stride;
-            std::vector<float> soa(10 * S, 1e30f);
-            for (std::size_t t = 0; t < T; ++t) {
-                const float* v[3] = {tris[t].v0, tris[t].v1, tris[t].v2};
-                for (int a = 0; a < 9; ++a) soa[std::size_t(a) * S + t] = v[a / 3][a % 3];
-                std::memcpy(&soa[9 * S + t], &tris[t].patch, sizeof(float));
-            }
-            d_static_soa.upload(soa);
-            // a bounding sphere per block of sixteen triangles, then one per group of sixteen
-            // blocks (centre of the box, radius to the farthest vertex)
-            std::vector<float> spheres;
-            auto add_sphere = [&](std::size_t t0, std::size_t t1) {
-                glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-                for (std::size_t t = t0; t < t1; ++t)
-                    for (const float* v : {tris[t].v0, tris[t].v1, tris[t].v2}) {
-                        lo = glm::min(lo, glm::vec3(v[0], v[1], v[2]));
-                        hi = glm::max(hi, glm::vec3(v[0], v[1], v[2]));
-                    }
-                const glm::vec3 c = 0.5f * (lo + hi);
-                float r = 0.0f;
-                for (std::size_t t = t0; t < t1; ++t)
-                    for (const float* v : {tris[t].v0, tris[t].v1, tris[t].v2})
-                        r = std::max(r, glm::length(glm::vec3(v[0], v[1], v[2]) - c));
-                spheres.insert(spheres.end(), {c.x, c.y, c.z, r * (1.0f + 1e-5f)});
-            };
-            for (std::size_t t = 0; t < T; t += 16) add_sphere(t, std::min(T, t + 16));
-            for (std::size_t t = 0; t < T; t += 256) add_sphere(t, std::min(T, t + 256));
-            d_block_spheres.upload(spheres);
         }
         d_prm.upload(&prm, 1);
         {
@@ -279,11 +244,12 @@ struct LineBatcher::Impl {
         d_hits.reserve(std::size_t(n) * kBundleCap);
         const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
         if (n_tris > 0) {
-            // work-items: strips of rows of large bundles, groups of small ones, eight a launch
+            // work-items: packets of up to 16 bundles, large bundles split into strips of rows,
+            // about kBundleItems a launch
             const std::uint32_t strips = std::max<std::uint32_t>(1, std::min(kBundleStrips, prm.bundle_side / 32));
             const std::uint32_t rows = (prm.bundle_side + strips - 1) / strips;
             const std::size_t per_item = std::min<std::size_t>(
-                kMaxBundlesPerItem, std::max<std::size_t>(1, bundles.size() * strips / kBundleStrips));
+                kMaxBundlesPerItem, std::max<std::size_t>(1, bundles.size() * strips / kBundleItems));
             cl::Kernel& k = k_bundle_static;
             k.setArg(0, d_prm.get());
             k.setArg(1, static_cast<cl_ulong>(first));
@@ -292,14 +258,12 @@ struct LineBatcher::Impl {
             k.setArg(4, static_cast<cl_uint>(bundles.size()));
             k.setArg(5, static_cast<cl_uint>(per_item));
             k.setArg(6, rows);
-            k.setArg(7, d_static_soa.get());
-            k.setArg(8, static_cast<cl_uint>(soa_stride));
-            k.setArg(9, n_tris);
-            k.setArg(10, d_block_spheres.get());
-            k.setArg(11, margin);
-            k.setArg(12, kBundleCap);
-            k.setArg(13, d_hits.get());
-            k.setArg(14, d_counts.get());
+            k.setArg(7, d_static_nodes.get());
+            k.setArg(8, d_static_tris.get());
+            k.setArg(9, margin);
+            k.setArg(10, kBundleCap);
+            k.setArg(11, d_hits.get());
+            k.setArg(12, d_counts.get());
             cl.queue().enqueueNDRangeKernel(
                 k, cl::NullRange,
                 cl::NDRange((prm.bundle_side + rows - 1) / rows, (bundles.size() + per_item - 1) / per_item),

@@ -119,6 +119,24 @@ void count_work(const Bvh& bvh, unsigned ni, const float o[3], const float inv_d
     }
 }
 
+// The same count over the 8-wide hierarchy: wide nodes the line enters (its box met) and child
+// boxes it tests (eight a node entered).
+void count_wide_work(const std::vector<MfWideNode>& wide, const float o[3], const float inv_d[3],
+                     std::uint64_t* nodes) {
+    std::vector<std::uint32_t> stack{0u};
+    while (!stack.empty()) {
+        const MfWideNode& n = wide[stack.back()];
+        stack.pop_back();
+        ++*nodes;
+        for (int k = 0; k < MF_WIDTH; ++k) {
+            if (n.child[k] == MF_NO_CHILD || n.count[k] != 0) continue;
+            const float lo[3] = {n.lo_x[k], n.lo_y[k], n.lo_z[k]};
+            const float hi[3] = {n.hi_x[k], n.hi_y[k], n.hi_z[k]};
+            if (mf_line_meets_node(o, inv_d, lo, hi)) stack.push_back(n.child[k]);
+        }
+    }
+}
+
 void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
            std::uint32_t bundle_side, std::uint32_t batch, int repeats) {
     Scene scene = load_gltf_scene(path);
@@ -224,13 +242,19 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
     for (auto& th : pool) th.join();
     const double ref_s = now() - t2;
 
-    std::uint64_t nodes = 0, tests = 0;
+    std::uint64_t nodes = 0, tests = 0, wide_nodes = 0;
+    const std::vector<MfWideNode> wide = widen_bvh(ps.static_bvh);
     const std::uint64_t sample = std::min<std::uint64_t>(n_lines, 20000);
     for (std::uint64_t i = 0; i < sample; ++i) {
         const float inv_d[3] = {1.0f / lines[i].d[0], 1.0f / lines[i].d[1], 1.0f / lines[i].d[2]};
-        if (!ps.static_bvh.nodes.empty())
+        if (!ps.static_bvh.nodes.empty()) {
             count_work(ps.static_bvh, 0, lines[i].o, inv_d, &nodes, &tests);
+            count_wide_work(wide, lines[i].o, inv_d, &wide_nodes);
+        }
     }
+    std::uint64_t lanes = 0;
+    for (const MfWideNode& w : wide)
+        for (int k = 0; k < MF_WIDTH; ++k) lanes += w.child[k] != MF_NO_CHILD;
 
     // the hits of the first slots' lines, compared (Embree's test is not ours: a few may differ)
     std::uint64_t differ = 0;
@@ -253,11 +277,13 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
                 double(embree_hits) / embree_s / 1e6, static_cast<unsigned long long>(embree_hits));
     std::printf("  our C++ reference traversal (host compiler): %7.3f s  %7.3f M lines/s  (%llu hits)\n",
                 ref_s, double(n_lines) / ref_s / 1e6, static_cast<unsigned long long>(ref_hits.load()));
-    const std::size_t wide = widen_bvh(ps.static_bvh).size();
-    std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes; the "
-                "kernels' 8-wide one: %zu nodes, %.1f MB)\n",
+    std::printf("  per line: %.1f nodes entered, %.1f triangles tested (hierarchy of %zu nodes); "
+                "%.1f wide nodes entered (the kernels' 8-wide hierarchy: %zu nodes, %.1f of 8 "
+                "lanes used, %.1f MB)\n",
                 double(nodes) / double(sample), double(tests) / double(sample),
-                ps.static_bvh.nodes.size(), wide, double(wide * sizeof(MfWideNode)) / 1e6);
+                ps.static_bvh.nodes.size(), double(wide_nodes) / double(sample), wide.size(),
+                double(lanes) / double(std::max<std::size_t>(1, wide.size())),
+                double(wide.size() * sizeof(MfWideNode)) / 1e6);
     std::printf("  ours / Embree: %.2f of Embree's lines per second; hit counts differ on %llu of "
                 "the first %llu lines\n",
                 ours_lps / embree_lps, static_cast<unsigned long long>(differ),
