@@ -153,12 +153,12 @@ typedef struct {
    vertices projected by the grid map, every grid line of slots [first, first + n) within its
    bounds widened by m cells gets the reference's exact test. A triangle whose bounds hold at most
    2 x 2 grid points (most, once cells are about a patch wide) has those lines tested directly; a
-   larger one is walked row by row over its span (mf_row_span). Hits go to their line's list,
-   which the work-item owns. */
+   larger one is walked row by row over its span (mf_row_span). Hits are appended to the
+   work-item's region (at most region_cap kept, *n_region counts them all). */
 inline __attribute__((always_inline)) void mf_raster_static(
     const MfLineParams* p, ulong first, uint n, MfPacketBundle* P, const float v0[3],
-    const float v1[3], const float v2[3], uint patch, uint cap, __global MfHit* hits,
-    __global uint* counts) {
+    const float v1[3], const float v2[3], uint patch, uint region_cap, __global MfFrameHit* region,
+    uint* n_region) {
     const uint side = p->bundle_side;
     const float m = P->m;
     const float gx[3] = {v0[0] * P->ux[0] + v0[1] * P->ux[1] + v0[2] * P->ux[2] + P->ox,
@@ -172,14 +172,32 @@ inline __attribute__((always_inline)) void mf_raster_static(
     const int y0 = max((int)ceil(fmin(gy[0], fmin(gy[1], gy[2])) - m), P->own0);
     const int y1 = min((int)floor(fmax(gy[0], fmax(gy[1], gy[2])) + m), P->own1);
     if (x0 > x1 || y0 > y1) return;
-    const int small = x1 - x0 <= 1 && y1 - y0 <= 1;
+    const int small = (x1 - x0 + 1) * (y1 - y0 + 1) <= 16;
+    /* The edge functions of the projected triangle: a grid point outside an edge by more than
+       tol (on either winding) skips the exact test; a point near every edge (a triangle seen
+       edge-on) always gets it. Moving a vertex or the point by d changes an edge function by at
+       most d times three times the triangle's extent W + H, and rounding moves them by far less
+       than the margin m, so tol = 3 m (W + H) never drops a hit. */
+    const float ex[3] = {gx[1] - gx[0], gx[2] - gx[1], gx[0] - gx[2]};
+    const float ey[3] = {gy[1] - gy[0], gy[2] - gy[1], gy[0] - gy[2]};
+    const float tol = 3.0f * m *
+                      (fmax(gx[0], fmax(gx[1], gx[2])) - fmin(gx[0], fmin(gx[1], gx[2])) +
+                       fmax(gy[0], fmax(gy[1], gy[2])) - fmin(gy[0], fmin(gy[1], gy[2])));
     const ulong base = P->b * (ulong)side * side;
     for (int row = y0; row <= y1; ++row) {
         int c0 = x0, c1 = x1;
         if (!small && !mf_row_span(gx, gy, (float)row, m, side, &c0, &c1)) continue;
+        const float fy = (float)row;
         for (int col = c0; col <= c1; ++col) {
             const ulong slot = base + (ulong)row * side + (ulong)col;
             if (slot < first || slot >= first + n) continue;
+            const float fx = (float)col;
+            const float e0 = (fx - gx[0]) * ey[0] - (fy - gy[0]) * ex[0];
+            const float e1 = (fx - gx[1]) * ey[1] - (fy - gy[1]) * ex[1];
+            const float e2 = (fx - gx[2]) * ey[2] - (fy - gy[2]) * ex[2];
+            const int inside_pos = e0 >= -tol && e1 >= -tol && e2 >= -tol;
+            const int inside_neg = e0 <= tol && e1 <= tol && e2 <= tol;
+            if (!inside_pos && !inside_neg) continue;
             const MfLine line = mf_bundle_cell_line(p, &P->bd, (uint)row, (uint)col);
             P->lp.o[0] = line.o[0];
             P->lp.o[1] = line.o[1];
@@ -187,12 +205,12 @@ inline __attribute__((always_inline)) void mf_raster_static(
             float th;
             int front;
             if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
-            const uint s = (uint)(slot - first);
-            const uint at = counts[s];
-            counts[s] = at + 1u;
-            if (at < cap) {
-                hits[(size_t)s * cap + at].t = th;
-                hits[(size_t)s * cap + at].patch_side = patch | (front ? MF_FRONT_BIT : 0u);
+            const uint at = (*n_region)++;
+            if (at < region_cap) {
+                region[at].slot = (uint)(slot - first);
+                region[at].frame = 0u;
+                region[at].hit.t = th;
+                region[at].hit.patch_side = patch | (front ? MF_FRONT_BIT : 0u);
             }
         }
     }
@@ -206,22 +224,30 @@ inline __attribute__((always_inline)) void mf_raster_static(
    of them (the child's box projected onto the bundle's grid, widened by the margin, must hold a
    grid point of the owned rows) and entered with the bundles that passed; a leaf's triangle is
    read once and rasterized onto each (mf_raster_static). The node is fetched once for all the
-   bundles that visit it. The work-item owns its rows' lines, so their counts and lists are
-   written without atomics; counts[] is zero before the launch and ends as each line's true
-   number of hits, so an overflowing line is redone by the host. */
+   bundles that visit it. Hits go, in the order found, to the work-item's own region of `out`
+   (region_cap of them, as MfFrameHit with the line's slot in the batch and frame 0; the host
+   sorts them into lists), and n_out[item] gets their true number: a region that overflowed is
+   grown by the host and the launch repeated. */
 #define MF_PACKET 16
 #define MF_GRID_STACK 256
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* bundles, uint n_bundles,
                                        uint bundles_per_item, uint rows_per_item,
                                        __global const MfWideNode* nodes,
-                                       __global const MfTriangle* tris, float margin, uint cap,
-                                       __global MfHit* hits, __global uint* counts) {
+                                       __global const MfTriangle* tris, float margin,
+                                       uint region_cap, __global MfFrameHit* out,
+                                       __global uint* n_out) {
     const uint q = get_global_id(0), c = get_global_id(1);
+    const size_t item = (size_t)c * get_global_size(0) + q;
+    __global MfFrameHit* region = out + item * region_cap;
+    uint n_region = 0u;
     const MfLineParams p = *prm;
     const uint side = p.bundle_side;
     const uint k0 = c * bundles_per_item;
-    if (k0 >= n_bundles || q * rows_per_item >= side) return;
+    if (k0 >= n_bundles || q * rows_per_item >= side) {
+        n_out[item] = 0u;
+        return;
+    }
     const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
     MfPacketBundle pk[MF_PACKET];
     uint live = 0u;
@@ -251,7 +277,10 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         const MfLine any = mf_bundle_cell_line(&p, &P->bd, 0u, 0u);
         P->lp = mf_prepare_line(any.o, any.d);
     }
-    if (live == 0u) return;
+    if (live == 0u) {
+        n_out[item] = 0u;
+        return;
+    }
     /* the grid tests run on coordinates shifted by +4 cells, so that truncation is floor for
        every box that reaches the grid */
     const float col_hi4 = (float)(side - 1u) + 4.0f;
@@ -289,28 +318,35 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         ushort per_child[8];
         vstore8(met, 0, per_child);
         ulong todo = as_ulong(convert_uchar8(met != (ushort8)(0)) & (uchar8)(1));
+        /* the leaves among them: rasterized once the inner children are pushed and every
+           fetch they need has been asked for, so the misses overlap the work */
+        ulong leaves = 0ul;
         uint next = MF_NO_CHILD, next_mask = 0u;
-        while (todo != 0ul) {
-            const uint k = (uint)(63 - clz(todo & (0ul - todo))) >> 3;
-            todo &= todo - 1ul;
-            const uint child = nd->child[k], count = nd->count[k], cm = per_child[k];
-            if (count == 0u) {
-                if (next == MF_NO_CHILD) {
-                    next = child;
-                    next_mask = cm;
-                } else {
-                    /* its fetch overlaps the subtree visited first */
-                    __global const char* at = (__global const char*)(nodes + child);
-                    __builtin_prefetch(at);
-                    __builtin_prefetch(at + 64);
-                    __builtin_prefetch(at + 128);
-                    __builtin_prefetch(at + 192);
-                    stack_node[sp] = child;
-                    stack_mask[sp] = (ushort)cm;
-                    ++sp;
-                }
+        for (ulong w = todo; w != 0ul; w &= w - 1ul) {
+            const uint k = (uint)(63 - clz(w & (0ul - w))) >> 3;
+            const uint child = nd->child[k];
+            if (nd->count[k] != 0u) {
+                leaves |= w & (0ul - w);
+                __builtin_prefetch((__global const char*)(tris + child));
                 continue;
             }
+            __global const char* at = (__global const char*)(nodes + child);
+            __builtin_prefetch(at);
+            __builtin_prefetch(at + 64);
+            __builtin_prefetch(at + 128);
+            __builtin_prefetch(at + 192);
+            if (next == MF_NO_CHILD) {
+                next = child;
+                next_mask = per_child[k];
+            } else {
+                stack_node[sp] = child;
+                stack_mask[sp] = per_child[k];
+                ++sp;
+            }
+        }
+        for (; leaves != 0ul; leaves &= leaves - 1ul) {
+            const uint k = (uint)(63 - clz(leaves & (0ul - leaves))) >> 3;
+            const uint child = nd->child[k], count = nd->count[k], cm = per_child[k];
             for (uint t = 0; t < count; ++t) {
                 __global const MfTriangle* tr = tris + child + t;
                 const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
@@ -319,7 +355,8 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                 const uint patch = tr->patch;
                 for (uint w = cm; w != 0u; w &= w - 1u) {
                     const uint j = 31u - clz(w & (0u - w));
-                    mf_raster_static(&p, first, n, &pk[j], v0, v1, v2, patch, cap, hits, counts);
+                    mf_raster_static(&p, first, n, &pk[j], v0, v1, v2, patch, region_cap, region,
+                                     &n_region);
                 }
             }
         }
@@ -332,6 +369,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         node = next;
         mask = next_mask;
     }
+    n_out[item] = n_region;
 }
 
 /* Work-item (t, f): triangle tri_base + t (of one motion group) at frame f of the solve (frame

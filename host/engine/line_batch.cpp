@@ -19,7 +19,7 @@ namespace {
 constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
-constexpr std::uint32_t kBundleCap = 16;
+constexpr std::size_t kBundleHitsPerLine = 4;
 // intersect_bundles_static splits a bundle of side M into min(8, M / 32) strips of rows, one
 // work-item each (each strip traverses the hierarchy again, so no more than the cores need)
 constexpr std::uint32_t kBundleStrips = 8;
@@ -48,6 +48,20 @@ void bucket_by_slot(const MfFrameHit* h, std::size_t n, std::size_t slots,
     out.resize(n);
     std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
     for (std::size_t x = 0; x < n; ++x) out[at[h[x].slot & ~MF_OVERFLOW_SLOT]++] = convert(h[x]);
+}
+
+// Sorts one line's hits along it: insertion sort for the few a line has, std::sort past 16.
+void sort_along_line(MfHit* b, MfHit* e) {
+    if (e - b > 16) {
+        std::sort(b, e, [](const MfHit& x, const MfHit& y) { return hit_before(x, y); });
+        return;
+    }
+    for (MfHit* i = b + 1; i < e; ++i) {
+        const MfHit v = *i;
+        MfHit* j = i;
+        for (; j > b && hit_before(v, *(j - 1)); --j) *j = *(j - 1);
+        *j = v;
+    }
 }
 
 bool frame_hit_before(const FrameHit& a, const FrameHit& b) {
@@ -90,6 +104,11 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfMotionGroup> d_groups;
     DeviceBuffer<MfAffine> d_forward, d_inverse;
     DeviceBuffer<MfBundle> d_bundles;
+    // bundles: each work-item's static hits in its own region, and how many it found
+    DeviceBuffer<MfFrameHit> d_region_hits;
+    DeviceBuffer<std::uint32_t> d_item_counts;
+    std::size_t region_cap = 0;
+    std::vector<std::uint32_t> item_counts;
     // the dynamic kernels' appended hits (intersect_bundles_dynamic, intersect_dynamic) behind
     // their counter
     DeviceBuffer<MfFrameHit> d_frame_hits;
@@ -117,7 +136,7 @@ struct LineBatcher::Impl {
           d_group_nodes(c, 1, CL_MEM_READ_ONLY), d_static_tris(c, 1, CL_MEM_READ_ONLY),
           d_group_tris(c, 1, CL_MEM_READ_ONLY), d_groups(c, 1, CL_MEM_READ_ONLY),
           d_forward(c, 1, CL_MEM_READ_ONLY), d_inverse(c, 1, CL_MEM_READ_ONLY),
-          d_bundles(c, 1, CL_MEM_READ_ONLY),
+          d_bundles(c, 1, CL_MEM_READ_ONLY), d_region_hits(c, 1), d_item_counts(c, 1),
           d_frame_hits(c, 1), d_n_frame_hits(c, 1),
           d_frame_boxes(c, 1, CL_MEM_READ_ONLY),
           d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
@@ -240,8 +259,8 @@ struct LineBatcher::Impl {
         for (std::uint64_t b = first / cells; b <= (first + n - 1) / cells; ++b)
             bundles.push_back(mf_bundle(&prm, b));
         d_bundles.upload(bundles);
-        d_counts.zero(n);
-        d_hits.reserve(std::size_t(n) * kBundleCap);
+        out.static_offsets.assign(n + 1, 0);
+        out.static_hits.clear();
         const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
         if (n_tris > 0) {
             // work-items: packets of up to 16 bundles, large bundles split into strips of rows,
@@ -250,35 +269,67 @@ struct LineBatcher::Impl {
             const std::uint32_t rows = (prm.bundle_side + strips - 1) / strips;
             const std::size_t per_item = std::min<std::size_t>(
                 kMaxBundlesPerItem, std::max<std::size_t>(1, bundles.size() * strips / kBundleItems));
-            cl::Kernel& k = k_bundle_static;
-            k.setArg(0, d_prm.get());
-            k.setArg(1, static_cast<cl_ulong>(first));
-            k.setArg(2, n);
-            k.setArg(3, d_bundles.get());
-            k.setArg(4, static_cast<cl_uint>(bundles.size()));
-            k.setArg(5, static_cast<cl_uint>(per_item));
-            k.setArg(6, rows);
-            k.setArg(7, d_static_nodes.get());
-            k.setArg(8, d_static_tris.get());
-            k.setArg(9, margin);
-            k.setArg(10, kBundleCap);
-            k.setArg(11, d_hits.get());
-            k.setArg(12, d_counts.get());
-            cl.queue().enqueueNDRangeKernel(
-                k, cl::NullRange,
-                cl::NDRange((prm.bundle_side + rows - 1) / rows, (bundles.size() + per_item - 1) / per_item),
-                cl::NDRange(1, 1));
-        }
-        counts.resize(n);
-        d_counts.download(counts.data(), n);
-        times.intersect += seconds_since(t0);
+            const std::size_t items_x = (prm.bundle_side + rows - 1) / rows;
+            const std::size_t items_y = (bundles.size() + per_item - 1) / per_item;
+            const std::size_t items = items_x * items_y;
+            // each work-item's region: room for kBundleHitsPerLine hits a line of its rows to
+            // begin with, then what the busiest region of an earlier launch needed
+            if (region_cap == 0)
+                region_cap = std::max<std::size_t>(
+                    1024, std::size_t(rows) * prm.bundle_side * per_item * kBundleHitsPerLine);
+            item_counts.resize(items);
+            for (;;) {
+                d_region_hits.reserve(items * region_cap);
+                d_item_counts.reserve(items);
+                cl::Kernel& k = k_bundle_static;
+                k.setArg(0, d_prm.get());
+                k.setArg(1, static_cast<cl_ulong>(first));
+                k.setArg(2, n);
+                k.setArg(3, d_bundles.get());
+                k.setArg(4, static_cast<cl_uint>(bundles.size()));
+                k.setArg(5, static_cast<cl_uint>(per_item));
+                k.setArg(6, rows);
+                k.setArg(7, d_static_nodes.get());
+                k.setArg(8, d_static_tris.get());
+                k.setArg(9, margin);
+                k.setArg(10, static_cast<cl_uint>(region_cap));
+                k.setArg(11, d_region_hits.get());
+                k.setArg(12, d_item_counts.get());
+                cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items_x, items_y),
+                                                cl::NDRange(1, 1));
+                d_item_counts.download(item_counts.data(), items);
+                const std::size_t most = *std::max_element(item_counts.begin(), item_counts.end());
+                if (most <= region_cap) break;
+                region_cap = most + most / 4;
+            }
+            times.intersect += seconds_since(t0);
 
-        auto t1 = std::chrono::steady_clock::now();
-        double redo = 0.0;
-        d_hits.read_mapped(std::size_t(n) * kBundleCap,
-                           [&](const MfHit* h) { redo = assemble_static(first, n, h, kBundleCap, out); });
-        times.merge += seconds_since(t1) - redo;
-        times.intersect += redo;
+            // the lists: hits counted by line, placed, then sorted along each line
+            auto t1 = std::chrono::steady_clock::now();
+            d_region_hits.read_mapped(items * region_cap, [&](const MfFrameHit* h) {
+                std::vector<std::uint32_t>& start = out.static_offsets;
+                std::size_t total = 0;
+                for (std::size_t it = 0; it < items; ++it) {
+                    const MfFrameHit* r = h + it * region_cap;
+                    for (std::uint32_t x = 0; x < item_counts[it]; ++x) ++start[r[x].slot + 1];
+                    total += item_counts[it];
+                }
+                for (std::uint32_t i = 0; i < n; ++i) start[i + 1] += start[i];
+                out.static_hits.resize(total);
+                slot_start.assign(start.begin(), start.end() - 1);
+                for (std::size_t it = 0; it < items; ++it) {
+                    const MfFrameHit* r = h + it * region_cap;
+                    for (std::uint32_t x = 0; x < item_counts[it]; ++x)
+                        out.static_hits[slot_start[r[x].slot]++] = r[x].hit;
+                }
+            });
+            for (std::uint32_t i = 0; i < n; ++i)
+                sort_along_line(out.static_hits.data() + out.static_offsets[i],
+                                out.static_hits.data() + out.static_offsets[i + 1]);
+            times.merge += seconds_since(t1);
+        } else {
+            times.intersect += seconds_since(t0);
+        }
 
         // dynamic hits: every motion group's triangles at every frame, appended with their
         // slot and frame; a full buffer is grown and the launches repeated
