@@ -20,13 +20,17 @@ constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
 constexpr std::size_t kBundleHitsPerLine = 4;
-// intersect_bundles_static splits a bundle of side M into min(8, M / 32) strips of rows, one
-// work-item each (each strip traverses the hierarchy again, so no more than the cores need)
+// intersect_bundles_static: a work-item traverses the hierarchy once for a packet of up to 16
+// bundles (MF_PACKET; more bundles share each node fetch) over one strip of their rows; a bundle
+// of side M has min(8, M / 32) strips, and a launch aims at eight work-items (two cores: fewer
+// leave one idle behind a heavy packet, more repeat the traversal)
 constexpr std::uint32_t kBundleStrips = 8;
-// bundles a work-item of intersect_bundles_static traverses together (MF_PACKET), and the
-// work-items a launch aims at (more share less of each node fetch between bundles)
 constexpr std::size_t kMaxBundlesPerItem = 16;
-std::size_t kBundleItems = std::getenv("MFLM_ITEMS") ? std::atoi(std::getenv("MFLM_ITEMS")) : 8;
+constexpr std::size_t kBundleItems = 8;
+
+std::uint32_t bundle_strips(std::uint32_t side) {
+    return std::max<std::uint32_t>(1, std::min(kBundleStrips, side / 32));
+}
 constexpr std::uint32_t kDynamicCap = 8;
 static_assert(kDynamicCap <= MF_DYN_PENDING, "intersect_dynamic gathers a frame's hits whole");
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) pairs per launch
@@ -70,6 +74,11 @@ bool frame_hit_before(const FrameHit& a, const FrameHit& b) {
 }
 
 }  // namespace
+
+std::uint32_t bundles_per_batch(std::uint32_t bundle_side) {
+    const std::size_t packets = std::max<std::size_t>(1, kBundleItems / bundle_strips(bundle_side));
+    return static_cast<std::uint32_t>(packets * kMaxBundlesPerItem);
+}
 
 double bundle_line_share(const PatchScene& ps) {
     const double r = ps.radius;
@@ -265,7 +274,7 @@ struct LineBatcher::Impl {
         if (n_tris > 0) {
             // work-items: packets of up to 16 bundles, large bundles split into strips of rows,
             // about kBundleItems a launch
-            const std::uint32_t strips = std::max<std::uint32_t>(1, std::min(kBundleStrips, prm.bundle_side / 32));
+            const std::uint32_t strips = bundle_strips(prm.bundle_side);
             const std::uint32_t rows = (prm.bundle_side + strips - 1) / strips;
             const std::size_t per_item = std::min<std::size_t>(
                 kMaxBundlesPerItem, std::max<std::size_t>(1, bundles.size() * strips / kBundleItems));

@@ -206,14 +206,14 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     threads = std::min(threads, n_frames);
     // a batch's per-frame hits grow with lines x frames: many frames take smaller batches, so
     // memory stays bounded (the result does not depend on the batch size). Bundles: whole
-    // bundles, 16 or 131072 lines' worth (a launch rasterizes every static triangle once per bundle)
+    // bundles, as many as the static kernel's packets want (bundles_per_batch)
     const std::uint32_t batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(
         opt.batch, std::max<std::uint64_t>(1024, kLineFramesPerBatch / std::uint64_t(n_frames))));
     std::uint32_t line_batch = batch;  // (first-shot rays go in batches of `batch`)
     if (space.bundle_side > 0) {
         const std::uint64_t per = std::clamp<std::uint64_t>(
             kLineFramesPerBatch / std::uint64_t(n_frames) / space.cells(), 1,
-            std::max<std::uint64_t>(16, (std::uint64_t(1) << 17) / space.cells()));
+            bundles_per_batch(space.bundle_side));
         line_batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(per * space.cells(), 1u << 30));
     }
     const bool jacobi = opt.transfer == TransferRule::Jacobi;

@@ -155,11 +155,10 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
         slots = static_cast<std::uint64_t>(std::ceil(double(n_lines) / bundle_line_share(ps)));
         slots = (slots + cells - 1) / cells * cells;
     }
-    // batches as the solver makes them for one frame: 65536 lines, or 16 whole bundles (or
-    // 131072 lines' worth of small ones)
+    // batches as the solver makes them for one frame: 65536 lines, or whole bundles
+    // (bundles_per_batch)
     if (batch == 0)
-        batch = bundle_side > 0 ? std::max(16u, 131072u / (bundle_side * bundle_side)) * bundle_side * bundle_side
-                                : 65536u;
+        batch = bundle_side > 0 ? bundles_per_batch(bundle_side) * bundle_side * bundle_side : 65536u;
     std::vector<MfLine> lines;
     for (std::uint64_t i = 0; i < slots; ++i) {
         const MfLine l = mf_line(&prm, i);
