@@ -139,27 +139,38 @@ inline __attribute__((always_inline)) void mf_rasterize(const MfLineParams* p, u
    (lp, shared by all its lines), its grid as a linear map of points (a point p lies at column
    p . ux + ox and row p . vy + oy, cell units, the line of cell (row, col) through (col, row);
    ax ay are |ux| |vy|), the margin m in cells, the rows [own0, own1] the work-item owns, and
-   its index b in the line space. */
+   where its cells lie in the batch: cell i (row * M + col) is line shift + i of the batch, for
+   i in [cell_lo, cell_hi). */
 typedef struct {
     MfBundle bd;
     MfLinePrep lp;
     float ux[3], vy[3], ax[3], ay[3];
     float ox, oy, m;
     int own0, own1;
-    ulong b;
+    long shift;
+    int cell_lo, cell_hi;
 } MfPacketBundle;
 
+/* floor and ceil of a grid coordinate (> -8: every point in the sphere projects above -2) by
+   truncation, cheaper than the library's; a sum that rounds up to an integer only widens the
+   range by one cell */
+inline int mf_grid_floor(float a) { return (int)(a + 8.0f) - 8; }
+inline int mf_grid_ceil(float a) {
+    const float t = a + 8.0f;
+    const int i = (int)t;
+    return i + ((float)i < t ? 1 : 0) - 8;
+}
+
 /* A static triangle (v0 v1 v2, its patch word `patch`) rasterized onto bundle P's rows: its
-   vertices projected by the grid map, every grid line of slots [first, first + n) within its
-   bounds widened by m cells gets the reference's exact test. A triangle whose bounds hold at most
-   2 x 2 grid points (most, once cells are about a patch wide) has those lines tested directly; a
-   larger one is walked row by row over its span (mf_row_span). Hits are appended to the
-   work-item's region (at most region_cap kept, *n_region counts them all). */
+   vertices projected by the grid map, every grid line of the batch within its bounds widened by
+   m cells gets the reference's exact test, unless a 2D pretest puts the line's grid point
+   clearly outside the projected triangle. A triangle whose bounds hold more than 64 grid points
+   is walked row by row over its span (mf_row_span). Hits are appended to the work-item's region
+   (at most region_cap kept, *n_region counts them all). */
 inline __attribute__((always_inline)) void mf_raster_static(
-    const MfLineParams* p, ulong first, uint n, MfPacketBundle* P, const float v0[3],
-    const float v1[3], const float v2[3], uint patch, uint region_cap, __global MfFrameHit* region,
-    uint* n_region) {
-    const uint side = p->bundle_side;
+    const MfLineParams* p, MfPacketBundle* P, const float v0[3], const float v1[3],
+    const float v2[3], uint patch, uint region_cap, __global MfFrameHit* region, uint* n_region) {
+    const int side = (int)p->bundle_side;
     const float m = P->m;
     const float gx[3] = {v0[0] * P->ux[0] + v0[1] * P->ux[1] + v0[2] * P->ux[2] + P->ox,
                          v1[0] * P->ux[0] + v1[1] * P->ux[1] + v1[2] * P->ux[2] + P->ox,
@@ -167,12 +178,12 @@ inline __attribute__((always_inline)) void mf_raster_static(
     const float gy[3] = {v0[0] * P->vy[0] + v0[1] * P->vy[1] + v0[2] * P->vy[2] + P->oy,
                          v1[0] * P->vy[0] + v1[1] * P->vy[1] + v1[2] * P->vy[2] + P->oy,
                          v2[0] * P->vy[0] + v2[1] * P->vy[1] + v2[2] * P->vy[2] + P->oy};
-    const int x0 = max((int)ceil(fmin(gx[0], fmin(gx[1], gx[2])) - m), 0);
-    const int x1 = min((int)floor(fmax(gx[0], fmax(gx[1], gx[2])) + m), (int)side - 1);
-    const int y0 = max((int)ceil(fmin(gy[0], fmin(gy[1], gy[2])) - m), P->own0);
-    const int y1 = min((int)floor(fmax(gy[0], fmax(gy[1], gy[2])) + m), P->own1);
+    const float gx_lo = fmin(gx[0], fmin(gx[1], gx[2])), gx_hi = fmax(gx[0], fmax(gx[1], gx[2]));
+    const float gy_lo = fmin(gy[0], fmin(gy[1], gy[2])), gy_hi = fmax(gy[0], fmax(gy[1], gy[2]));
+    const int x0 = max(mf_grid_ceil(gx_lo - m), 0), x1 = min(mf_grid_floor(gx_hi + m), side - 1);
+    const int y0 = max(mf_grid_ceil(gy_lo - m), P->own0), y1 = min(mf_grid_floor(gy_hi + m), P->own1);
     if (x0 > x1 || y0 > y1) return;
-    const int small = (x1 - x0 + 1) * (y1 - y0 + 1) <= 16;
+    const int small = (x1 - x0 + 1) * (y1 - y0 + 1) <= 64;
     /* The edge functions of the projected triangle: a grid point outside an edge by more than
        tol (on either winding) skips the exact test; a point near every edge (a triangle seen
        edge-on) always gets it. Moving a vertex or the point by d changes an edge function by at
@@ -180,21 +191,20 @@ inline __attribute__((always_inline)) void mf_raster_static(
        than the margin m, so tol = 3 m (W + H) never drops a hit. */
     const float ex[3] = {gx[1] - gx[0], gx[2] - gx[1], gx[0] - gx[2]};
     const float ey[3] = {gy[1] - gy[0], gy[2] - gy[1], gy[0] - gy[2]};
-    const float tol = 3.0f * m *
-                      (fmax(gx[0], fmax(gx[1], gx[2])) - fmin(gx[0], fmin(gx[1], gx[2])) +
-                       fmax(gy[0], fmax(gy[1], gy[2])) - fmin(gy[0], fmin(gy[1], gy[2])));
-    const ulong base = P->b * (ulong)side * side;
+    const float tol = 3.0f * m * (gx_hi - gx_lo + gy_hi - gy_lo);
     for (int row = y0; row <= y1; ++row) {
         int c0 = x0, c1 = x1;
-        if (!small && !mf_row_span(gx, gy, (float)row, m, side, &c0, &c1)) continue;
+        if (!small && !mf_row_span(gx, gy, (float)row, m, (uint)side, &c0, &c1)) continue;
         const float fy = (float)row;
+        const float r0 = (fy - gy[0]) * ex[0], r1 = (fy - gy[1]) * ex[1], r2 = (fy - gy[2]) * ex[2];
+        const int cell_row = row * side;
+        c0 = max(c0, P->cell_lo - cell_row);
+        c1 = min(c1, P->cell_hi - 1 - cell_row);
         for (int col = c0; col <= c1; ++col) {
-            const ulong slot = base + (ulong)row * side + (ulong)col;
-            if (slot < first || slot >= first + n) continue;
             const float fx = (float)col;
-            const float e0 = (fx - gx[0]) * ey[0] - (fy - gy[0]) * ex[0];
-            const float e1 = (fx - gx[1]) * ey[1] - (fy - gy[1]) * ex[1];
-            const float e2 = (fx - gx[2]) * ey[2] - (fy - gy[2]) * ex[2];
+            const float e0 = (fx - gx[0]) * ey[0] - r0;
+            const float e1 = (fx - gx[1]) * ey[1] - r1;
+            const float e2 = (fx - gx[2]) * ey[2] - r2;
             const int inside_pos = e0 >= -tol && e1 >= -tol && e2 >= -tol;
             const int inside_neg = e0 <= tol && e1 <= tol && e2 <= tol;
             if (!inside_pos && !inside_neg) continue;
@@ -207,7 +217,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
             if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
             const uint at = (*n_region)++;
             if (at < region_cap) {
-                region[at].slot = (uint)(slot - first);
+                region[at].slot = (uint)(P->shift + (long)(cell_row + col));
                 region[at].frame = 0u;
                 region[at].hit.t = th;
                 region[at].hit.patch_side = patch | (front ? MF_FRONT_BIT : 0u);
@@ -216,7 +226,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
     }
 }
 
-/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 16
+/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 32
    bundles, bundles [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (bundles[k]
    is bundle first / M^2 + k), against the static scene. A bundle's lines are parallel, so the
    hierarchy is traversed once for all of them, and once for the whole packet: a node is visited
@@ -228,7 +238,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
    (region_cap of them, as MfFrameHit with the line's slot in the batch and frame 0; the host
    sorts them into lists), and n_out[item] gets their true number: a region that overflowed is
    grown by the host and the launch repeated. */
-#define MF_PACKET 16
+#define MF_PACKET 32
 #define MF_GRID_STACK 256
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* bundles, uint n_bundles,
@@ -253,9 +263,13 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     uint live = 0u;
     for (uint j = 0; j < nb; ++j) {
         MfPacketBundle* P = &pk[j];
-        P->b = first / ((ulong)side * side) + k0 + j;
+        const ulong b = first / ((ulong)side * side) + k0 + j;
         int rf, rl;
-        mf_bundle_rows(first, n, P->b, side, &rf, &rl);
+        mf_bundle_rows(first, n, b, side, &rf, &rl);
+        const ulong base = b * (ulong)side * side;
+        P->shift = (long)base - (long)first;
+        P->cell_lo = first > base ? (int)(first - base) : 0;
+        P->cell_hi = (int)min((ulong)side * side, first + n - base);
         P->own0 = max(rf, (int)(q * rows_per_item));
         P->own1 = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
         if (P->own0 > P->own1) continue;
@@ -285,7 +299,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
        every box that reaches the grid */
     const float col_hi4 = (float)(side - 1u) + 4.0f;
     uint stack_node[MF_GRID_STACK];
-    ushort stack_mask[MF_GRID_STACK];
+    uint stack_mask[MF_GRID_STACK];
     int sp = 0;
     uint node = 0u, mask = live;
     for (;;) {
@@ -295,7 +309,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         const float8 cx = (lx + hx) * 0.5f, cy = (ly + hy) * 0.5f, cz = (lz + hz) * 0.5f;
         const float8 ex = (hx - lx) * 0.5f, ey = (hy - ly) * 0.5f, ez = (hz - lz) * 0.5f;
         /* per child, the bundles that meet it (bit j: bundle j of the packet) */
-        ushort8 met = (ushort8)(0);
+        uint8 met = (uint8)(0);
         for (uint w = mask; w != 0u; w &= w - 1u) {
             const uint j = 31u - clz(w & (0u - w));
             const MfPacketBundle* P = &pk[j];
@@ -311,13 +325,13 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                             islessequal(x0, (float8)(col_hi4)) & isgreaterequal(y1, y0) &
                             isgreaterequal(y1, (float8)((float)P->own0 + 4.0f)) &
                             islessequal(y0, (float8)((float)P->own1 + 4.0f));
-            met |= convert_ushort8(in) & (ushort8)(1u << j);
+            met |= as_uint8(in) & (uint8)(1u << j);
         }
         /* empty children: their far-away boxes may still project anywhere */
-        met &= convert_ushort8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD));
-        ushort per_child[8];
+        met &= as_uint8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD));
+        uint per_child[8];
         vstore8(met, 0, per_child);
-        ulong todo = as_ulong(convert_uchar8(met != (ushort8)(0)) & (uchar8)(1));
+        ulong todo = as_ulong(convert_uchar8(met != (uint8)(0)) & (uchar8)(1));
         /* the leaves among them: rasterized once the inner children are pushed and every
            fetch they need has been asked for, so the misses overlap the work */
         ulong leaves = 0ul;
@@ -355,8 +369,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                 const uint patch = tr->patch;
                 for (uint w = cm; w != 0u; w &= w - 1u) {
                     const uint j = 31u - clz(w & (0u - w));
-                    mf_raster_static(&p, first, n, &pk[j], v0, v1, v2, patch, region_cap, region,
-                                     &n_region);
+                    mf_raster_static(&p, &pk[j], v0, v1, v2, patch, region_cap, region, &n_region);
                 }
             }
         }

@@ -3,6 +3,8 @@
 // figures, asserts nothing. Built only when libembree-dev is installed.
 //   bench_embree [SCENE...] [--lines N] [--threads T] [--device SPEC]
 //                [--lines-from sphere|bundles] [--bundle-side M] [--batch LINES] [--repeats R]
+//                [--quick]
+// --quick prints the figures of ours and Embree only (no host reference, no work counts).
 // Ours and Embree run one after the other R times (default 3); the best time of each counts.
 // With bundles, N counts the lines that meet the scene's box (the grid cells outside it are
 // empty lines our kernel never touches); Embree is given those lines only.
@@ -138,7 +140,7 @@ void count_wide_work(const std::vector<MfWideNode>& wide, const float o[3], cons
 }
 
 void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
-           std::uint32_t bundle_side, std::uint32_t batch, int repeats) {
+           std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick) {
     Scene scene = load_gltf_scene(path);
     // a patch size past the scene's extent: the patches are the file's polygons, so both tracers
     // see the same triangles
@@ -225,6 +227,15 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
     // the same traversal as the kernel, compiled by the host compiler (tells the kernel's code
     // generation apart from its algorithm)
     std::atomic<std::uint64_t> ref_hits{0};
+    if (quick) {
+        const double ours_lps = double(n_lines) / ours_s, embree_lps = double(n_lines) / embree_s;
+        const double stage_lps = double(n_lines) / times.intersect;
+        std::printf("  ours %.3f M lines/s (intersect stage %.3f), Embree %.3f: %.2f of Embree's "
+                    "(intersect stage alone %.2f)\n",
+                    ours_lps / 1e6, stage_lps / 1e6, embree_lps / 1e6, ours_lps / embree_lps,
+                    stage_lps / embree_lps);
+        return;
+    }
     const double t2 = now();
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
@@ -299,9 +310,13 @@ int main(int argc, char** argv) {
     std::string device;
     std::uint32_t bundle_side = 0, batch = 0;
     int repeats = 3;
-    bool bundles = false;
+    bool bundles = false, quick = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
+        if (a == "--quick") {
+            quick = true;
+            continue;
+        }
         if (a == "--lines-from" && i + 1 < argc) {
             const std::string v = argv[++i];
             if (v != "sphere" && v != "bundles") {
@@ -338,7 +353,7 @@ int main(int argc, char** argv) {
         for (const auto& s : scenes)
             bench(s, lines, threads, cl,
                   bundles ? (bundle_side > 0 ? bundle_side : SolveOptions{}.bundle_side) : 0u,
-                  batch, repeats);
+                  batch, repeats, quick);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_embree: %s\n", e.what());
         return 1;
