@@ -226,7 +226,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
     }
 }
 
-/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 32
+/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 64
    bundles, bundles [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (bundles[k]
    is bundle first / M^2 + k), against the static scene. A bundle's lines are parallel, so the
    hierarchy is traversed once for all of them, and once for the whole packet: a node is visited
@@ -238,7 +238,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
    (region_cap of them, as MfFrameHit with the line's slot in the batch and frame 0; the host
    sorts them into lists), and n_out[item] gets their true number: a region that overflowed is
    grown by the host and the launch repeated. */
-#define MF_PACKET 32
+#define MF_PACKET 64
 #define MF_GRID_STACK 256
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* bundles, uint n_bundles,
@@ -260,7 +260,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     }
     const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
     MfPacketBundle pk[MF_PACKET];
-    uint live = 0u;
+    ulong live = 0ul;
     for (uint j = 0; j < nb; ++j) {
         MfPacketBundle* P = &pk[j];
         const ulong b = first / ((ulong)side * side) + k0 + j;
@@ -273,7 +273,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         P->own0 = max(rf, (int)(q * rows_per_item));
         P->own1 = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
         if (P->own0 > P->own1) continue;
-        live |= 1u << j;
+        live |= 1ul << j;
         P->bd = bundles[k0 + j];
         const float inv_h = 1.0f / P->bd.h;
         float cu = 0.0f, cv = 0.0f;
@@ -291,7 +291,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         const MfLine any = mf_bundle_cell_line(&p, &P->bd, 0u, 0u);
         P->lp = mf_prepare_line(any.o, any.d);
     }
-    if (live == 0u) {
+    if (live == 0ul) {
         n_out[item] = 0u;
         return;
     }
@@ -299,9 +299,10 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
        every box that reaches the grid */
     const float col_hi4 = (float)(side - 1u) + 4.0f;
     uint stack_node[MF_GRID_STACK];
-    uint stack_mask[MF_GRID_STACK];
+    ulong stack_mask[MF_GRID_STACK];
     int sp = 0;
-    uint node = 0u, mask = live;
+    uint node = 0u;
+    ulong mask = live;
     for (;;) {
         __global const MfWideNode* nd = nodes + node;
         const float8 lx = vload8(0, nd->lo_x), ly = vload8(0, nd->lo_y), lz = vload8(0, nd->lo_z);
@@ -309,9 +310,9 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         const float8 cx = (lx + hx) * 0.5f, cy = (ly + hy) * 0.5f, cz = (lz + hz) * 0.5f;
         const float8 ex = (hx - lx) * 0.5f, ey = (hy - ly) * 0.5f, ez = (hz - lz) * 0.5f;
         /* per child, the bundles that meet it (bit j: bundle j of the packet) */
-        uint8 met = (uint8)(0);
-        for (uint w = mask; w != 0u; w &= w - 1u) {
-            const uint j = 31u - clz(w & (0u - w));
+        ulong8 met = (ulong8)(0);
+        for (ulong w = mask; w != 0ul; w &= w - 1ul) {
+            const uint j = (uint)(63 - clz(w & (0ul - w)));
             const MfPacketBundle* P = &pk[j];
             const float8 gx = cx * P->ux[0] + cy * P->ux[1] + cz * P->ux[2] + (P->ox + 4.0f);
             const float8 rx = ex * P->ax[0] + ey * P->ax[1] + ez * P->ax[2] + P->m;
@@ -325,17 +326,18 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                             islessequal(x0, (float8)(col_hi4)) & isgreaterequal(y1, y0) &
                             isgreaterequal(y1, (float8)((float)P->own0 + 4.0f)) &
                             islessequal(y0, (float8)((float)P->own1 + 4.0f));
-            met |= as_uint8(in) & (uint8)(1u << j);
+            met |= as_ulong8(convert_long8(in)) & (ulong8)(1ul << j);
         }
         /* empty children: their far-away boxes may still project anywhere */
-        met &= as_uint8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD));
-        uint per_child[8];
+        met &= as_ulong8(convert_long8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD)));
+        ulong per_child[8];
         vstore8(met, 0, per_child);
-        ulong todo = as_ulong(convert_uchar8(met != (uint8)(0)) & (uchar8)(1));
+        ulong todo = as_ulong(convert_uchar8(met != (ulong8)(0)) & (uchar8)(1));
         /* the leaves among them: rasterized once the inner children are pushed and every
            fetch they need has been asked for, so the misses overlap the work */
         ulong leaves = 0ul;
-        uint next = MF_NO_CHILD, next_mask = 0u;
+        uint next = MF_NO_CHILD;
+        ulong next_mask = 0ul;
         for (ulong w = todo; w != 0ul; w &= w - 1ul) {
             const uint k = (uint)(63 - clz(w & (0ul - w))) >> 3;
             const uint child = nd->child[k];
@@ -360,15 +362,16 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         }
         for (; leaves != 0ul; leaves &= leaves - 1ul) {
             const uint k = (uint)(63 - clz(leaves & (0ul - leaves))) >> 3;
-            const uint child = nd->child[k], count = nd->count[k], cm = per_child[k];
+            const uint child = nd->child[k], count = nd->count[k];
+            const ulong cm = per_child[k];
             for (uint t = 0; t < count; ++t) {
                 __global const MfTriangle* tr = tris + child + t;
                 const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
                 const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
                 const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
                 const uint patch = tr->patch;
-                for (uint w = cm; w != 0u; w &= w - 1u) {
-                    const uint j = 31u - clz(w & (0u - w));
+                for (ulong w = cm; w != 0ul; w &= w - 1ul) {
+                    const uint j = (uint)(63 - clz(w & (0ul - w)));
                     mf_raster_static(&p, &pk[j], v0, v1, v2, patch, region_cap, region, &n_region);
                 }
             }

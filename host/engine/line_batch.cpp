@@ -20,12 +20,12 @@ constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
 constexpr std::size_t kBundleHitsPerLine = 4;
-// intersect_bundles_static: a work-item traverses the hierarchy once for a packet of up to 32
+// intersect_bundles_static: a work-item traverses the hierarchy once for a packet of up to 64
 // bundles (MF_PACKET; more bundles share each node fetch) over one strip of their rows; a bundle
 // of side M has min(8, M / 32) strips, and a launch aims at eight work-items (two cores: fewer
 // leave one idle behind a heavy packet, more repeat the traversal)
 constexpr std::uint32_t kBundleStrips = 8;
-constexpr std::size_t kMaxBundlesPerItem = 32;
+constexpr std::size_t kMaxBundlesPerItem = 64;
 constexpr std::size_t kBundleItems = 8;
 
 std::uint32_t bundle_strips(std::uint32_t side) {
@@ -272,7 +272,7 @@ struct LineBatcher::Impl {
         out.static_hits.clear();
         const auto n_tris = static_cast<cl_uint>(ps.static_bvh.triangles.size());
         if (n_tris > 0) {
-            // work-items: packets of up to 32 bundles, large bundles split into strips of rows,
+            // work-items: packets of up to 64 bundles, large bundles split into strips of rows,
             // about kBundleItems a launch
             const std::uint32_t strips = bundle_strips(prm.bundle_side);
             const std::uint32_t rows = (prm.bundle_side + strips - 1) / strips;

@@ -47,7 +47,7 @@ MfLineParams line_params(const PatchScene& ps, std::uint64_t seed, std::uint32_t
 double bundle_line_share(const PatchScene& ps);
 
 // Bundles of side M: how many a batch should hold for the static kernel, which traverses the
-// hierarchy once per packet of 32 and wants about eight packets (or strips of them) a launch.
+// hierarchy once per packet of 64 and wants about eight packets (or strips of them) a launch.
 std::uint32_t bundles_per_batch(std::uint32_t bundle_side);
 
 struct StageTimes {
