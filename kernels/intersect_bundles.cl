@@ -240,6 +240,7 @@ inline __attribute__((always_inline)) void mf_raster_static(
    grown by the host and the launch repeated. */
 #define MF_PACKET 64
 #define MF_GRID_STACK 256
+#define MF_LEAF_QUEUE 24
 __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
                                        __global const MfBundle* bundles, uint n_bundles,
                                        uint bundles_per_item, uint rows_per_item,
@@ -297,12 +298,13 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     }
     /* the grid tests run on coordinates shifted by +4 cells, so that truncation is floor for
        every box that reaches the grid */
-    const float col_hi4 = (float)(side - 1u) + 4.0f;
     uint stack_node[MF_GRID_STACK];
     ulong stack_mask[MF_GRID_STACK];
     int sp = 0;
     uint node = 0u;
     ulong mask = live;
+    uint queue_first[MF_LEAF_QUEUE], queue_count[MF_LEAF_QUEUE], nq = 0u;
+    ulong queue_mask[MF_LEAF_QUEUE];
     for (;;) {
         __global const MfWideNode* nd = nodes + node;
         const float8 lx = vload8(0, nd->lo_x), ly = vload8(0, nd->lo_y), lz = vload8(0, nd->lo_z);
@@ -314,16 +316,18 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         for (ulong w = mask; w != 0ul; w &= w - 1ul) {
             const uint j = (uint)(63 - clz(w & (0ul - w)));
             const MfPacketBundle* P = &pk[j];
-            const float8 gx = cx * P->ux[0] + cy * P->ux[1] + cz * P->ux[2] + (P->ox + 4.0f);
-            const float8 rx = ex * P->ax[0] + ey * P->ax[1] + ez * P->ax[2] + P->m;
-            const float8 gy = cx * P->vy[0] + cy * P->vy[1] + cz * P->vy[2] + (P->oy + 4.0f);
-            const float8 ry = ex * P->ay[0] + ey * P->ay[1] + ez * P->ay[2] + P->m;
+            /* fused multiply-adds: these bounds only select candidates (the margin covers
+               any rounding), so they need not match the reference's arithmetic */
+            const float8 gx = mad(cx, P->ux[0], mad(cy, P->ux[1], mad(cz, P->ux[2], (float8)(P->ox + 4.0f))));
+            const float8 rx = mad(ex, P->ax[0], mad(ey, P->ax[1], mad(ez, P->ax[2], (float8)(P->m))));
+            const float8 gy = mad(cx, P->vy[0], mad(cy, P->vy[1], mad(cz, P->vy[2], (float8)(P->oy + 4.0f))));
+            const float8 ry = mad(ex, P->ay[0], mad(ey, P->ay[1], mad(ez, P->ay[2], (float8)(P->m))));
             const float8 x0 = gx - rx, x1 = convert_float8(convert_int8(gx + rx));
             const float8 y0 = gy - ry, y1 = convert_float8(convert_int8(gy + ry));
-            /* [x0, x1] holds an integer of [4, col_hi4] (x1 is the floor of the interval's
-               end), and [y0, y1] one of the owned rows; NaN compares false */
-            const int8 in = isgreaterequal(x1, x0) & isgreaterequal(x1, (float8)(4.0f)) &
-                            islessequal(x0, (float8)(col_hi4)) & isgreaterequal(y1, y0) &
+            /* [x0, x1] holds an integer (x1 is the floor of the interval's end; a box in the
+               sphere projects inside the grid's columns, so they need no check) and [y0, y1]
+               one of the owned rows; NaN compares false */
+            const int8 in = isgreaterequal(x1, x0) & isgreaterequal(y1, y0) &
                             isgreaterequal(y1, (float8)((float)P->own0 + 4.0f)) &
                             islessequal(y0, (float8)((float)P->own1 + 4.0f));
             met |= as_ulong8(convert_long8(in)) & (ulong8)(1ul << j);
@@ -333,17 +337,20 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         ulong per_child[8];
         vstore8(met, 0, per_child);
         ulong todo = as_ulong(convert_uchar8(met != (ulong8)(0)) & (uchar8)(1));
-        /* the leaves among them: rasterized once the inner children are pushed and every
-           fetch they need has been asked for, so the misses overlap the work */
-        ulong leaves = 0ul;
+        /* inner children: the first met is visited next, the others pushed, each fetch asked
+           for now; leaves: queued with their bundles, their triangles asked for, and
+           rasterized MF_LEAF_QUEUE at a time, so the fetches have landed by then */
         uint next = MF_NO_CHILD;
         ulong next_mask = 0ul;
         for (ulong w = todo; w != 0ul; w &= w - 1ul) {
             const uint k = (uint)(63 - clz(w & (0ul - w))) >> 3;
             const uint child = nd->child[k];
             if (nd->count[k] != 0u) {
-                leaves |= w & (0ul - w);
                 __builtin_prefetch((__global const char*)(tris + child));
+                queue_first[nq] = child;
+                queue_count[nq] = nd->count[k];
+                queue_mask[nq] = per_child[k];
+                ++nq;
                 continue;
             }
             __global const char* at = (__global const char*)(nodes + child);
@@ -360,21 +367,22 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                 ++sp;
             }
         }
-        for (; leaves != 0ul; leaves &= leaves - 1ul) {
-            const uint k = (uint)(63 - clz(leaves & (0ul - leaves))) >> 3;
-            const uint child = nd->child[k], count = nd->count[k];
-            const ulong cm = per_child[k];
-            for (uint t = 0; t < count; ++t) {
-                __global const MfTriangle* tr = tris + child + t;
-                const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
-                const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
-                const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
-                const uint patch = tr->patch;
-                for (ulong w = cm; w != 0ul; w &= w - 1ul) {
-                    const uint j = (uint)(63 - clz(w & (0ul - w)));
-                    mf_raster_static(&p, &pk[j], v0, v1, v2, patch, region_cap, region, &n_region);
+        const int last = next == MF_NO_CHILD && sp == 0;
+        if (nq > MF_LEAF_QUEUE - 8 || last) {
+            for (uint e = 0; e < nq; ++e) {
+                for (uint t = 0; t < queue_count[e]; ++t) {
+                    __global const MfTriangle* tr = tris + queue_first[e] + t;
+                    const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
+                    const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
+                    const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
+                    const uint patch = tr->patch;
+                    for (ulong w = queue_mask[e]; w != 0ul; w &= w - 1ul) {
+                        const uint j = (uint)(63 - clz(w & (0ul - w)));
+                        mf_raster_static(&p, &pk[j], v0, v1, v2, patch, region_cap, region, &n_region);
+                    }
                 }
             }
+            nq = 0u;
         }
         if (next == MF_NO_CHILD) {
             if (sp == 0) break;
