@@ -68,8 +68,8 @@ int main(int argc, char** argv) {
         if (lines_from_text == "sphere") return LineSource::Sphere;
         if (lines_from_text != "bundles")
             throw UsageError("--lines-from '" + lines_from_text + "': use sphere or bundles");
-        if (bundle_side < 2 || bundle_side > 4096)
-            throw UsageError("--bundle-side must be from 2 to 4096");
+        if (bundle_side == 1 || bundle_side > 4096)
+            throw UsageError("--bundle-side must be from 2 to 4096 (0: about a patch a cell)");
         return LineSource::Bundles;
     };
     auto add_solve_options = [&](CLI::App* cmd) {
@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
                         "bounding sphere) or bundles (parallel lines on a grid, one random "
                         "direction per bundle)");
         cmd->add_option("--bundle-side", bundle_side,
-                        "bundles: lines per side of each bundle's square grid");
+                        "bundles: lines per side of each bundle's square grid (0, the default: "
+                        "cells about a patch wide)");
         cmd->add_option("--seed", seed, "random seed");
         frames_options.push_back(
             cmd->add_option("--frames", frames_text, "frames A-B or a single frame"));
@@ -169,7 +170,8 @@ int main(int argc, char** argv) {
     study_cmd->add_option("--lines-from", lines_from_text,
                           "the sweep's lines: sphere or bundles (a converged reference always "
                           "uses sphere lines)");
-    study_cmd->add_option("--bundle-side", bundle_side, "bundles: lines per side of each grid");
+    study_cmd->add_option("--bundle-side", bundle_side,
+                          "bundles: lines per side of each grid (0: cells about a patch wide)");
 
     // stats
     auto* stats_cmd = app.add_subcommand("stats", "print the figures of a .radani file");

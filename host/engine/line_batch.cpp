@@ -75,6 +75,11 @@ bool frame_hit_before(const FrameHit& a, const FrameHit& b) {
 
 }  // namespace
 
+std::uint32_t bundle_side_for(double radius, double patch_size) {
+    const double side = patch_size > 0.0 ? std::floor(2.0 * radius / patch_size) : 2.0;
+    return static_cast<std::uint32_t>(std::clamp(side, 2.0, 4096.0));
+}
+
 std::uint32_t bundles_per_batch(std::uint32_t bundle_side) {
     const std::size_t packets = std::max<std::size_t>(1, kBundleItems / bundle_strips(bundle_side));
     return static_cast<std::uint32_t>(packets * kMaxBundlesPerItem);

@@ -46,6 +46,12 @@ MfLineParams line_params(const PatchScene& ps, std::uint64_t seed, std::uint32_t
 // lines of the sphere construction have the same density.
 double bundle_line_share(const PatchScene& ps);
 
+// The bundle side that makes a bundle's cells about a patch wide, 2R / patch_size rounded down
+// (within 2 .. 4096): as accurate per line as the sphere's lines, or more, on every scene of data/
+// measured (docs/benchmarks.md); narrower cells put several lines of one direction on a patch
+// and lose accuracy, wider ones waste nothing but speed.
+std::uint32_t bundle_side_for(double radius, double patch_size);
+
 // Bundles of side M: how many a batch should hold for the static kernel, which traverses the
 // hierarchy once per packet of 64 and wants about eight packets (or strips of them) a launch.
 std::uint32_t bundles_per_batch(std::uint32_t bundle_side);

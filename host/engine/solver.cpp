@@ -46,9 +46,9 @@ LineSpace line_space(const PatchScene& ps, const SolveOptions& opt) {
     LineSpace ls;
     ls.size = opt.lines;
     if (opt.lines_from == LineSource::Sphere) return ls;
-    if (opt.bundle_side < 2 || opt.bundle_side > 4096)
-        throw UsageError("--bundle-side must be from 2 to 4096");
-    ls.bundle_side = opt.bundle_side;
+    if (opt.bundle_side == 1 || opt.bundle_side > 4096)
+        throw UsageError("--bundle-side must be from 2 to 4096 (0: about a patch a cell)");
+    ls.bundle_side = opt.bundle_side > 0 ? opt.bundle_side : bundle_side_for(ps.radius, ps.patch_size);
     ls.share = bundle_line_share(ps);
     const double slots = std::ceil(double(opt.lines) / ls.share);
     if (!(slots < 1e18)) throw UsageError("--lines is too large for bundles");

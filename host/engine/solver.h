@@ -26,9 +26,9 @@ struct SolveOptions {
     // lines miss it are empty lines, which cost nothing)
     std::uint64_t lines = 1000000;
     LineSource lines_from = LineSource::Sphere;
-    // 32 x 32 lines a bundle: as accurate per line as the sphere's on the test-1 room; larger
-    // ones are faster and noisier (docs/benchmarks.md)
-    std::uint32_t bundle_side = 32;
+    // lines per side of a bundle; 0: cells about a patch wide (bundle_side_for), as accurate per
+    // line as the sphere's; larger ones are faster and noisier (docs/benchmarks.md)
+    std::uint32_t bundle_side = 0;
     std::uint64_t seed = 1;
     bool independent = false;
     int threads = 0;               // transfer threads; 0 = one per 24 frames, at most one per core

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
+#include "engine/line_batch.h"
 #include "engine/patch_scene.h"
 #include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
@@ -109,6 +110,13 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                      scene.name.c_str(), ps.patch_count(), double(ps.patch_size),
                      job.patch_size > 0.0f ? "" : ", default from the scene size",
                      ps.groups.size(), frames.first, frames.last);
+        if (job.solve.lines_from == LineSource::Bundles) {
+            const std::uint32_t side = job.solve.bundle_side > 0
+                                           ? job.solve.bundle_side
+                                           : bundle_side_for(ps.radius, ps.patch_size);
+            std::fprintf(stderr, "lines: parallel bundles of %u x %u%s\n", side, side,
+                         job.solve.bundle_side > 0 ? "" : " (cells about a patch wide)");
+        }
     }
     ClContext cl(job.device);
     SolveJobResult res;

@@ -3,6 +3,7 @@
 // reference of that frame.
 #include "study/study.h"
 
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <sstream>
 
 #include "cl/cl_context.h"
+#include "engine/line_batch.h"
 #include "engine/patch_scene.h"
 #include "engine/solver.h"
 #include "io/radani.h"
@@ -325,7 +327,14 @@ StudyResult run_study(const StudyOptions& opt) {
         result.group_jump = worst;
     }
 
-    // the CSV
+    // the CSV (bundles: with the side used)
+    std::string lines_from = "sphere";
+    if (opt.lines_from == LineSource::Bundles) {
+        const std::uint32_t side = opt.bundle_side > 0
+                                       ? opt.bundle_side
+                                       : bundle_side_for(scenes.front().radius, scenes.front().patch_size);
+        lines_from = "bundles " + std::to_string(side) + "x" + std::to_string(side);
+    }
     const std::string csv = (fs::path(opt.output_dir) / "study.csv").string();
     {
         std::ofstream out(csv + ".tmp");
@@ -338,7 +347,7 @@ StudyResult run_study(const StudyOptions& opt) {
                 << r.merge << "," << r.transfer << "," << r.peak_mib << "," << r.counters_mib << ","
                 << (r.rms >= 0 ? std::to_string(r.rms) : "") << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
                 << ",\"" << result.reference_kind << "\","
-                << (opt.lines_from == LineSource::Bundles ? "bundles" : "sphere") << "\n";
+                << lines_from << "\n";
         if (!out) throw EnvironmentError(csv + ": cannot write the study table");
     }
     fs::rename(csv + ".tmp", csv, ec);

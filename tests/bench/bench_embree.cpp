@@ -2,8 +2,10 @@
 // global lines, every hit collected, on T threads: lines/s, hits/s and their ratio. Prints
 // figures, asserts nothing. Built only when libembree-dev is installed.
 //   bench_embree [SCENE...] [--lines N] [--threads T] [--device SPEC]
-//                [--lines-from sphere|bundles] [--bundle-side M] [--batch LINES] [--repeats R]
-//                [--quick]
+//                [--lines-from sphere|bundles|both] [--bundle-side M] [--batch LINES]
+//                [--repeats R] [--quick]
+// Both constructions by default: lines through the sphere, then parallel bundles of the side a
+// default solve of the scene uses (cells about a default patch wide; --bundle-side overrides).
 // --quick prints the figures of ours and Embree only (no host reference, no work counts).
 // Ours and Embree run one after the other R times (default 3); the best time of each counts.
 // With bundles, N counts the lines that meet the scene's box (the grid cells outside it are
@@ -140,12 +142,15 @@ void count_wide_work(const std::vector<MfWideNode>& wide, const float o[3], cons
 }
 
 void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
-           std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick) {
+           bool bundles, std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick) {
     Scene scene = load_gltf_scene(path);
     // a patch size past the scene's extent: the patches are the file's polygons, so both tracers
     // see the same triangles
     PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), 1e6f);
     ps.frames.last = ps.frames.first;  // the static scene at frame 0
+    // bundles of the side a default solve of this scene uses: cells about a default patch wide
+    if (bundles && bundle_side == 0) bundle_side = bundle_side_for(ps.radius, default_patch_size(scene));
+    if (!bundles) bundle_side = 0;
     const auto& tris = ps.static_bvh.triangles;
     // the line space: lines through the sphere 0 .. N-1, or bundle slots of which the ones
     // meeting the box are the lines
@@ -294,10 +299,10 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
                 ps.static_bvh.nodes.size(), double(wide_nodes) / double(sample), wide.size(),
                 double(lanes) / double(std::max<std::size_t>(1, wide.size())),
                 double(wide.size() * sizeof(MfWideNode)) / 1e6);
-    std::printf("  ours / Embree: %.2f of Embree's lines per second; hit counts differ on %llu of "
-                "the first %llu lines\n",
-                ours_lps / embree_lps, static_cast<unsigned long long>(differ),
-                static_cast<unsigned long long>(check));
+    std::printf("  ours / Embree: %.2f of Embree's lines per second in the intersect stage, %.2f with "
+                "the lists sorted too; hit counts differ on %llu of the first %llu lines\n",
+                double(n_lines) / times.intersect / embree_lps, ours_lps / embree_lps,
+                static_cast<unsigned long long>(differ), static_cast<unsigned long long>(check));
 }
 
 }  // namespace
@@ -310,7 +315,8 @@ int main(int argc, char** argv) {
     std::string device;
     std::uint32_t bundle_side = 0, batch = 0;
     int repeats = 3;
-    bool bundles = false, quick = false;
+    std::vector<bool> constructions = {false, true};  // sphere lines, then bundles
+    bool quick = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") {
@@ -319,11 +325,12 @@ int main(int argc, char** argv) {
         }
         if (a == "--lines-from" && i + 1 < argc) {
             const std::string v = argv[++i];
-            if (v != "sphere" && v != "bundles") {
-                std::fprintf(stderr, "bench_embree: --lines-from sphere|bundles\n");
+            if (v != "sphere" && v != "bundles" && v != "both") {
+                std::fprintf(stderr, "bench_embree: --lines-from sphere|bundles|both\n");
                 return 2;
             }
-            bundles = v == "bundles";
+            if (v == "sphere") constructions = {false};
+            if (v == "bundles") constructions = {true};
             continue;
         }
         if (a == "--batch" && i + 1 < argc) {
@@ -351,9 +358,8 @@ int main(int argc, char** argv) {
     try {
         ClContext cl(device);
         for (const auto& s : scenes)
-            bench(s, lines, threads, cl,
-                  bundles ? (bundle_side > 0 ? bundle_side : SolveOptions{}.bundle_side) : 0u,
-                  batch, repeats, quick);
+            for (bool bundles : constructions)
+                bench(s, lines, threads, cl, bundles, bundle_side, batch, repeats, quick);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_embree: %s\n", e.what());
         return 1;
