@@ -1,34 +1,7 @@
-/* intersect_bundles.cl — parallel bundles intersected by rasterizing each triangle onto the
-   bundle's grid: a triangle costs its projection, then one exact line test per grid line its
-   projected bounds cover, so the work is per hit instead of per traversal step. */
+/* intersect_bundles.cl — parallel bundles: packets of bundles traverse a hierarchy together,
+   a node's boxes projected onto each bundle's grid, and the triangles reached are rasterized onto
+   the grids, so a bundle's many parallel lines share every traversal step. */
 #include "shared/mflm_shared.h"
-
-/* The triangle r0 r1 r2 (world coordinates less the sphere's centre) projected onto bundle
-   bd's grid in cell units (the line of cell (row, col) passes through (col, row)), *m the margin
-   (a world distance that covers rounding) in cell units, and the rows [*w0, *w1] it may cover.
-   Returns 0 when it covers none. */
-inline int mf_project_to_grid(const float r0[3], const float r1[3], const float r2[3],
-                              const MfBundle* bd, float radius, float margin, uint side,
-                              float gx[3], float gy[3], float* m, int* w0, int* w1) {
-    const float inv_h = 1.0f / bd->h;
-    gx[0] = (r0[0] * bd->u[0] + r0[1] * bd->u[1] + r0[2] * bd->u[2] + radius) * inv_h - bd->jx;
-    gx[1] = (r1[0] * bd->u[0] + r1[1] * bd->u[1] + r1[2] * bd->u[2] + radius) * inv_h - bd->jx;
-    gx[2] = (r2[0] * bd->u[0] + r2[1] * bd->u[1] + r2[2] * bd->u[2] + radius) * inv_h - bd->jx;
-    gy[0] = (r0[0] * bd->v[0] + r0[1] * bd->v[1] + r0[2] * bd->v[2] + radius) * inv_h - bd->jy;
-    gy[1] = (r1[0] * bd->v[0] + r1[1] * bd->v[1] + r1[2] * bd->v[2] + radius) * inv_h - bd->jy;
-    gy[2] = (r2[0] * bd->v[0] + r2[1] * bd->v[1] + r2[2] * bd->v[2] + radius) * inv_h - bd->jy;
-    *m = margin * inv_h;
-    const float top = (float)(side - 1u);
-    const float x0 = fmax(fmin(gx[0], fmin(gx[1], gx[2])) - *m, 0.0f);
-    const float x1 = fmin(fmax(gx[0], fmax(gx[1], gx[2])) + *m, top);
-    const float y0 = fmax(fmin(gy[0], fmin(gy[1], gy[2])) - *m, 0.0f);
-    const float y1 = fmin(fmax(gy[0], fmax(gy[1], gy[2])) + *m, top);
-    /* no cell centre inside the bounds (most small triangles): nothing to test */
-    if (!(x0 <= x1) || !(y0 <= y1) || ceil(x0) > floor(x1)) return 0;
-    *w0 = (int)ceil(y0);
-    *w1 = (int)floor(y1);
-    return *w0 <= *w1;
-}
 
 /* The columns [*lo, *hi] of row `row` (clamped to [0, side - 1]) that the projected triangle
    (x[k], y[k]) in grid units (cell (row, col) at (col, row)) may cover: the triangle's x-extent
@@ -72,75 +45,13 @@ inline void mf_bundle_rows(ulong first, uint n, ulong b, uint side, int* r0, int
     *r1 = (int)(hi / side);
 }
 
-/* One triangle (v0 v1 v2 as the exact test takes it; gx gy where it lies on the grid of bundle
-   `b` (bd), rows w0..w1 and margin m as mf_project_to_grid gives them): each grid line of slots
-   [first, first + n) its projection may cover is tested exactly, as the C++ reference tests mf_line(prm, first + s) --
-   moved by `inv` into the triangle's own space when inv is not null. A static hit goes to slot
-   s's list (hits[s * cap ...], counts[s] the true number); a dynamic one (inv set) is appended
-   to `out` with its slot and frame. */
-inline __attribute__((always_inline)) void mf_rasterize(const MfLineParams* p, ulong first, uint n, const MfBundle* bd, ulong b,
-                         const float v0[3], const float v1[3], const float v2[3], uint patch,
-                         const float gx[3], const float gy[3], float m, int w0, int w1,
-                         __global const MfAffine* inv, uint frame, uint cap, __global MfHit* hits,
-                         __global uint* counts, uint capacity, __global MfFrameHit* out,
-                         volatile __global uint* n_out) {
-    const uint side = p->bundle_side;
-    const ulong cells = (ulong)side * side;
-    int rf, rl;
-    mf_bundle_rows(first, n, b, side, &rf, &rl);
-    w0 = max(w0, rf);
-    w1 = min(w1, rl);
-    /* the shear of the bundle's direction, shared by all its lines */
-    const MfLine any = mf_bundle_cell_line(p, bd, 0u, 0u);
-    float d[3] = {any.d[0], any.d[1], any.d[2]};
-    if (inv) mf_apply_affine(inv, any.d, 0.0f, d);
-    MfLinePrep lp = mf_prepare_line(any.o, d);
-    for (int row = w0; row <= w1; ++row) {
-        int c0, c1;
-        if (!mf_row_span(gx, gy, (float)row, m, side, &c0, &c1)) continue;
-        for (int col = c0; col <= c1; ++col) {
-            const ulong slot = b * cells + (ulong)row * side + (ulong)col;
-            if (slot < first || slot >= first + n) continue;
-            const MfLine line = mf_bundle_cell_line(p, bd, (uint)row, (uint)col);
-            if (inv) {
-                mf_apply_affine(inv, line.o, 1.0f, lp.o);
-            } else {
-                lp.o[0] = line.o[0];
-                lp.o[1] = line.o[1];
-                lp.o[2] = line.o[2];
-            }
-            float th;
-            int front;
-            if (!mf_intersect_triangle(&lp, v0, v1, v2, &th, &front)) continue;
-            const uint s = (uint)(slot - first);
-            const uint ps = patch | (front ? MF_FRONT_BIT : 0u);
-            if (inv) {
-                const uint at = atomic_inc(n_out);
-                if (at < capacity) {
-                    out[at].slot = s;
-                    out[at].frame = frame;
-                    out[at].hit.t = th;
-                    out[at].hit.patch_side = ps;
-                }
-            } else {
-                /* the work-item owns the line: no atomic */
-                const uint at = counts[s];
-                counts[s] = at + 1u;
-                if (at < cap) {
-                    hits[(size_t)s * cap + at].t = th;
-                    hits[(size_t)s * cap + at].patch_side = ps;
-                }
-            }
-        }
-    }
-}
-
-/* One bundle of a packet, as the static kernel uses it: the bundle, the shear of its direction
-   (lp, shared by all its lines), its grid as a linear map of points (a point p lies at column
+/* One bundle of a packet, as the kernels use it: the bundle, the shear of its direction (lp,
+   shared by all its lines; for a motion group, the direction moved into the group's space), its
+   grid as a linear map of points of the hierarchy traversed (a point p lies at column
    p . ux + ox and row p . vy + oy, cell units, the line of cell (row, col) through (col, row);
-   ax ay are |ux| |vy|), the margin m in cells, the rows [own0, own1] the work-item owns, and
-   where its cells lie in the batch: cell i (row * M + col) is line shift + i of the batch, for
-   i in [cell_lo, cell_hi). */
+   for a motion group, composed with the frame's forward transform; ax ay are |ux| |vy|), the
+   margin m in cells, the rows [own0, own1] the work-item owns, and where its cells lie in the
+   batch: cell i (row * M + col) is line shift + i of the batch, for i in [cell_lo, cell_hi). */
 typedef struct {
     MfBundle bd;
     MfLinePrep lp;
@@ -150,6 +61,64 @@ typedef struct {
     long shift;
     int cell_lo, cell_hi;
 } MfPacketBundle;
+
+/* Sets P up for bundle b of the line space (bd), rows [row_lo, row_hi] of it within slots
+   [first, first + n); fwd and inv (both null for the static scene) move a motion group's points
+   to the world and the lines back. Returns 0 when the work-item owns none of its lines. */
+inline __attribute__((always_inline)) int mf_packet_bundle(
+    MfPacketBundle* P, const MfLineParams* p, const MfBundle* bd, ulong first, uint n, ulong b,
+    int row_lo, int row_hi, float margin, __global const MfAffine* fwd,
+    __global const MfAffine* inv) {
+    const uint side = p->bundle_side;
+    int rf, rl;
+    mf_bundle_rows(first, n, b, side, &rf, &rl);
+    const ulong base = b * (ulong)side * side;
+    P->shift = (long)base - (long)first;
+    P->cell_lo = first > base ? (int)(first - base) : 0;
+    P->cell_hi = (int)min((ulong)side * side, first + n - base);
+    P->own0 = max(rf, row_lo);
+    P->own1 = min(rl, row_hi);
+    if (P->own0 > P->own1) return 0;
+    P->bd = *bd;
+    const float inv_h = 1.0f / bd->h;
+    float ux[3], vy[3], cu = 0.0f, cv = 0.0f;
+    for (int a = 0; a < 3; ++a) {
+        ux[a] = bd->u[a] * inv_h;
+        vy[a] = bd->v[a] * inv_h;
+        cu += p->centre[a] * bd->u[a];
+        cv += p->centre[a] * bd->v[a];
+    }
+    float ox = (p->radius - cu) * inv_h - bd->jx;
+    float oy = (p->radius - cv) * inv_h - bd->jy;
+    if (fwd) {
+        /* world point = A p + t: column (A p + t) . ux + ox = p . (A^T ux) + (t . ux + ox) */
+        for (int a = 0; a < 3; ++a) {
+            P->ux[a] = fwd->m[a] * ux[0] + fwd->m[4 + a] * ux[1] + fwd->m[8 + a] * ux[2];
+            P->vy[a] = fwd->m[a] * vy[0] + fwd->m[4 + a] * vy[1] + fwd->m[8 + a] * vy[2];
+        }
+        ox += fwd->m[3] * ux[0] + fwd->m[7] * ux[1] + fwd->m[11] * ux[2];
+        oy += fwd->m[3] * vy[0] + fwd->m[7] * vy[1] + fwd->m[11] * vy[2];
+    } else {
+        for (int a = 0; a < 3; ++a) {
+            P->ux[a] = ux[a];
+            P->vy[a] = vy[a];
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        P->ax[a] = fabs(P->ux[a]);
+        P->ay[a] = fabs(P->vy[a]);
+    }
+    P->ox = ox;
+    P->oy = oy;
+    P->m = margin * inv_h;
+    /* every line of a bundle has the same direction, so one shear serves them all; in a
+       group's space it is the direction the reference gets, moved by the same matrix */
+    const MfLine any = mf_bundle_cell_line(p, bd, 0u, 0u);
+    float d[3] = {any.d[0], any.d[1], any.d[2]};
+    if (inv) mf_apply_affine(inv, any.d, 0.0f, d);
+    P->lp = mf_prepare_line(any.o, d);
+    return 1;
+}
 
 /* floor and ceil of a grid coordinate (> -8: every point in the sphere projects above -2) by
    truncation, cheaper than the library's; a sum that rounds up to an integer only widens the
@@ -161,15 +130,27 @@ inline int mf_grid_ceil(float a) {
     return i + ((float)i < t ? 1 : 0) - 8;
 }
 
-/* A static triangle (v0 v1 v2, its patch word `patch`) rasterized onto bundle P's rows: its
-   vertices projected by the grid map, every grid line of the batch within its bounds widened by
-   m cells gets the reference's exact test, unless a 2D pretest puts the line's grid point
-   clearly outside the projected triangle. A triangle whose bounds hold more than 64 grid points
-   is walked row by row over its span (mf_row_span). Hits are appended to the work-item's region
-   (at most region_cap kept, *n_region counts them all). */
-inline __attribute__((always_inline)) void mf_raster_static(
+/* Where a kernel's hits go: the static kernel appends to its work-item's own region (at most
+   region_cap kept, *n_region counts them all); the dynamic one, with inv set, to the shared
+   buffer `out` through the atomic counter *n_out (at most `capacity` kept), with the frame. */
+typedef struct {
+    __global MfFrameHit* region;
+    uint region_cap;
+    uint n_region;
+    __global MfFrameHit* out;
+    volatile __global uint* n_out;
+    uint capacity;
+} MfHitSink;
+
+/* A triangle (v0 v1 v2 in the traversed hierarchy's space, its patch word `patch`) rasterized
+   onto bundle P's rows: its vertices projected by the grid map, every grid line of the batch
+   within its bounds widened by m cells gets the reference's exact test (moved by inv into the
+   group's space when inv is set), unless a 2D pretest puts the line's grid point clearly outside
+   the projected triangle. A triangle whose bounds hold more than 64 grid points is walked row
+   by row over its span (mf_row_span). */
+inline __attribute__((always_inline)) void mf_raster_packet(
     const MfLineParams* p, MfPacketBundle* P, const float v0[3], const float v1[3],
-    const float v2[3], uint patch, uint region_cap, __global MfFrameHit* region, uint* n_region) {
+    const float v2[3], uint patch, __global const MfAffine* inv, uint frame, MfHitSink* sink) {
     const int side = (int)p->bundle_side;
     const float m = P->m;
     const float gx[3] = {v0[0] * P->ux[0] + v0[1] * P->ux[1] + v0[2] * P->ux[2] + P->ox,
@@ -209,95 +190,51 @@ inline __attribute__((always_inline)) void mf_raster_static(
             const int inside_neg = e0 <= tol && e1 <= tol && e2 <= tol;
             if (!inside_pos && !inside_neg) continue;
             const MfLine line = mf_bundle_cell_line(p, &P->bd, (uint)row, (uint)col);
-            P->lp.o[0] = line.o[0];
-            P->lp.o[1] = line.o[1];
-            P->lp.o[2] = line.o[2];
+            if (inv) {
+                mf_apply_affine(inv, line.o, 1.0f, P->lp.o);
+            } else {
+                P->lp.o[0] = line.o[0];
+                P->lp.o[1] = line.o[1];
+                P->lp.o[2] = line.o[2];
+            }
             float th;
             int front;
             if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
-            const uint at = (*n_region)++;
-            if (at < region_cap) {
-                region[at].slot = (uint)(P->shift + (long)(cell_row + col));
-                region[at].frame = 0u;
-                region[at].hit.t = th;
-                region[at].hit.patch_side = patch | (front ? MF_FRONT_BIT : 0u);
+            const uint slot = (uint)(P->shift + (long)(cell_row + col));
+            const uint ps = patch | (front ? MF_FRONT_BIT : 0u);
+            if (inv) {
+                const uint at = atomic_inc(sink->n_out);
+                if (at < sink->capacity) {
+                    sink->out[at].slot = slot;
+                    sink->out[at].frame = frame;
+                    sink->out[at].hit.t = th;
+                    sink->out[at].hit.patch_side = ps;
+                }
+            } else {
+                const uint at = sink->n_region++;
+                if (at < sink->region_cap) {
+                    sink->region[at].slot = slot;
+                    sink->region[at].frame = 0u;
+                    sink->region[at].hit.t = th;
+                    sink->region[at].hit.patch_side = ps;
+                }
             }
         }
     }
 }
 
-/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 64
-   bundles, bundles [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (bundles[k]
-   is bundle first / M^2 + k), against the static scene. A bundle's lines are parallel, so the
-   hierarchy is traversed once for all of them, and once for the whole packet: a node is visited
-   with the set of bundles whose grids may meet it, each of its children is tested against each
-   of them (the child's box projected onto the bundle's grid, widened by the margin, must hold a
-   grid point of the owned rows) and entered with the bundles that passed; a leaf's triangle is
-   read once and rasterized onto each (mf_raster_static). The node is fetched once for all the
-   bundles that visit it. Hits go, in the order found, to the work-item's own region of `out`
-   (region_cap of them, as MfFrameHit with the line's slot in the batch and frame 0; the host
-   sorts them into lists), and n_out[item] gets their true number: a region that overflowed is
-   grown by the host and the launch repeated. */
+/* The hierarchy nodes/tris traversed once for the packet pk (bundles `live`, as bits): a node is
+   visited with the set of bundles whose grids may meet it, each of its children is tested
+   against each of them (the child's box projected onto the bundle's grid, widened by the margin,
+   must hold a grid point of the owned rows) and entered with the bundles that passed; a leaf's
+   triangle is read once and rasterized onto each (mf_raster_packet). The node is fetched once
+   for all the bundles that visit it. */
 #define MF_PACKET 64
 #define MF_GRID_STACK 256
 #define MF_LEAF_QUEUE 24
-__kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
-                                       __global const MfBundle* bundles, uint n_bundles,
-                                       uint bundles_per_item, uint rows_per_item,
-                                       __global const MfWideNode* nodes,
-                                       __global const MfTriangle* tris, float margin,
-                                       uint region_cap, __global MfFrameHit* out,
-                                       __global uint* n_out) {
-    const uint q = get_global_id(0), c = get_global_id(1);
-    const size_t item = (size_t)c * get_global_size(0) + q;
-    __global MfFrameHit* region = out + item * region_cap;
-    uint n_region = 0u;
-    const MfLineParams p = *prm;
-    const uint side = p.bundle_side;
-    const uint k0 = c * bundles_per_item;
-    if (k0 >= n_bundles || q * rows_per_item >= side) {
-        n_out[item] = 0u;
-        return;
-    }
-    const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
-    MfPacketBundle pk[MF_PACKET];
-    ulong live = 0ul;
-    for (uint j = 0; j < nb; ++j) {
-        MfPacketBundle* P = &pk[j];
-        const ulong b = first / ((ulong)side * side) + k0 + j;
-        int rf, rl;
-        mf_bundle_rows(first, n, b, side, &rf, &rl);
-        const ulong base = b * (ulong)side * side;
-        P->shift = (long)base - (long)first;
-        P->cell_lo = first > base ? (int)(first - base) : 0;
-        P->cell_hi = (int)min((ulong)side * side, first + n - base);
-        P->own0 = max(rf, (int)(q * rows_per_item));
-        P->own1 = min(rl, (int)min((q + 1u) * rows_per_item, side) - 1);
-        if (P->own0 > P->own1) continue;
-        live |= 1ul << j;
-        P->bd = bundles[k0 + j];
-        const float inv_h = 1.0f / P->bd.h;
-        float cu = 0.0f, cv = 0.0f;
-        for (int a = 0; a < 3; ++a) {
-            P->ux[a] = P->bd.u[a] * inv_h;
-            P->vy[a] = P->bd.v[a] * inv_h;
-            P->ax[a] = fabs(P->ux[a]);
-            P->ay[a] = fabs(P->vy[a]);
-            cu += p.centre[a] * P->bd.u[a];
-            cv += p.centre[a] * P->bd.v[a];
-        }
-        P->ox = (p.radius - cu) * inv_h - P->bd.jx;
-        P->oy = (p.radius - cv) * inv_h - P->bd.jy;
-        P->m = margin * inv_h;
-        const MfLine any = mf_bundle_cell_line(&p, &P->bd, 0u, 0u);
-        P->lp = mf_prepare_line(any.o, any.d);
-    }
-    if (live == 0ul) {
-        n_out[item] = 0u;
-        return;
-    }
-    /* the grid tests run on coordinates shifted by +4 cells, so that truncation is floor for
-       every box that reaches the grid */
+inline __attribute__((always_inline)) void mf_traverse_packet(
+    const MfLineParams* p, MfPacketBundle* pk, ulong live, __global const MfWideNode* nodes,
+    __global const MfTriangle* tris, __global const MfAffine* inv, uint frame, MfHitSink* sink) {
     uint stack_node[MF_GRID_STACK];
     ulong stack_mask[MF_GRID_STACK];
     int sp = 0;
@@ -311,7 +248,9 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         const float8 hx = vload8(0, nd->hi_x), hy = vload8(0, nd->hi_y), hz = vload8(0, nd->hi_z);
         const float8 cx = (lx + hx) * 0.5f, cy = (ly + hy) * 0.5f, cz = (lz + hz) * 0.5f;
         const float8 ex = (hx - lx) * 0.5f, ey = (hy - ly) * 0.5f, ez = (hz - lz) * 0.5f;
-        /* per child, the bundles that meet it (bit j: bundle j of the packet) */
+        /* per child, the bundles that meet it (bit j: bundle j of the packet); the tests run on
+           coordinates shifted by +4 cells, so that truncation is floor for every box that
+           reaches the grid */
         ulong8 met = (ulong8)(0);
         for (ulong w = mask; w != 0ul; w &= w - 1ul) {
             const uint j = (uint)(63 - clz(w & (0ul - w)));
@@ -336,10 +275,10 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         met &= as_ulong8(convert_long8(vload8(0, nd->child) != (uint8)(MF_NO_CHILD)));
         ulong per_child[8];
         vstore8(met, 0, per_child);
-        ulong todo = as_ulong(convert_uchar8(met != (ulong8)(0)) & (uchar8)(1));
+        const ulong todo = as_ulong(convert_uchar8(met != (ulong8)(0)) & (uchar8)(1));
         /* inner children: the first met is visited next, the others pushed, each fetch asked
            for now; leaves: queued with their bundles, their triangles asked for, and
-           rasterized MF_LEAF_QUEUE at a time, so the fetches have landed by then */
+           rasterized MF_LEAF_QUEUE - 8 or more at a time, so the fetches have landed by then */
         uint next = MF_NO_CHILD;
         ulong next_mask = 0ul;
         for (ulong w = todo; w != 0ul; w &= w - 1ul) {
@@ -378,7 +317,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                     const uint patch = tr->patch;
                     for (ulong w = queue_mask[e]; w != 0ul; w &= w - 1ul) {
                         const uint j = (uint)(63 - clz(w & (0ul - w)));
-                        mf_raster_static(&p, &pk[j], v0, v1, v2, patch, region_cap, region, &n_region);
+                        mf_raster_packet(p, &pk[j], v0, v1, v2, patch, inv, frame, sink);
                     }
                 }
             }
@@ -393,49 +332,93 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
         node = next;
         mask = next_mask;
     }
-    n_out[item] = n_region;
 }
 
-/* Work-item (t, f): triangle tri_base + t (of one motion group) at frame f of the solve (frame
-   index frame_base + f of the transform tables), against every bundle of the batch. The candidate
-   lines come from the triangle moved to the world by forward[]; each is then tested in the
-   group's own space, as the C++ reference does. Hits are appended to `out` through *n_out (zero
-   before the launch); past `capacity` they are only counted, so the host grows the buffer and
-   launches again. */
+/* Work-item (q, c): rows [q * rows_per_item, (q + 1) * rows_per_item) of a packet of up to 64
+   bundles, bundles [c * bundles_per_item, (c + 1) * bundles_per_item) of the batch (bundles[k]
+   is bundle first / M^2 + k), against the static scene: the rows' lines are parallel, so the
+   hierarchy is traversed once for all of them, and once for the whole packet
+   (mf_traverse_packet). Hits go, in the order found, to the work-item's own region of `out`
+   (region_cap of them, as MfFrameHit with the line's slot in the batch and frame 0; the host
+   sorts them into lists), and n_out[item] gets their true number: a region that overflowed is
+   grown by the host and the launch repeated. */
+__kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first, uint n,
+                                       __global const MfBundle* bundles, uint n_bundles,
+                                       uint bundles_per_item, uint rows_per_item,
+                                       __global const MfWideNode* nodes,
+                                       __global const MfTriangle* tris, float margin,
+                                       uint region_cap, __global MfFrameHit* out,
+                                       __global uint* n_out) {
+    const uint q = get_global_id(0), c = get_global_id(1);
+    const size_t item = (size_t)c * get_global_size(0) + q;
+    const MfLineParams p = *prm;
+    const uint side = p.bundle_side;
+    const uint k0 = c * bundles_per_item;
+    if (k0 >= n_bundles || q * rows_per_item >= side) {
+        n_out[item] = 0u;
+        return;
+    }
+    const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
+    const ulong b0 = first / ((ulong)side * side) + k0;
+    const int row_lo = (int)(q * rows_per_item), row_hi = (int)min((q + 1u) * rows_per_item, side) - 1;
+    MfPacketBundle pk[MF_PACKET];
+    ulong live = 0ul;
+    for (uint j = 0; j < nb; ++j) {
+        const MfBundle bd = bundles[k0 + j];
+        if (mf_packet_bundle(&pk[j], &p, &bd, first, n, b0 + j, row_lo, row_hi, margin, 0, 0))
+            live |= 1ul << j;
+    }
+    MfHitSink sink;
+    sink.region = out + item * region_cap;
+    sink.region_cap = region_cap;
+    sink.n_region = 0u;
+    sink.out = 0;
+    sink.n_out = 0;
+    sink.capacity = 0u;
+    if (live != 0ul) mf_traverse_packet(&p, pk, live, nodes, tris, 0, 0u, &sink);
+    n_out[item] = sink.n_region;
+}
+
+/* Work-item (c, f): a packet of up to 64 bundles, bundles [c * bundles_per_item, ...) of the
+   batch, against one motion group (its hierarchy from nodes[node_base] over tris[tri_base ...],
+   in its own space) at frame f
+   of the solve (frame index frame_base + f of the transform tables): the group's hierarchy is
+   traversed once for the packet, each bundle's grid composed with the frame's forward
+   transform, and each candidate line moved into the group's space by the inverse for the
+   reference's exact test, as the C++ reference does. The cost is the group's own coverage of
+   the grids. Hits are appended to `out` through *n_out (zero before the launch); past
+   `capacity` they are only counted, so the host grows the buffer and launches again. */
 __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong first, uint n,
                                         __global const MfBundle* bundles, uint n_bundles,
-                                        __global const MfTriangle* tris, uint tri_base,
-                                        uint n_tris, __global const MfAffine* forward,
+                                        uint bundles_per_item, __global const MfWideNode* nodes,
+                                        uint node_base, __global const MfTriangle* tris,
+                                        uint tri_base, __global const MfAffine* forward,
                                         __global const MfAffine* inverse, uint frame_base,
                                         uint n_frames, float margin, uint capacity,
                                         __global MfFrameHit* out, volatile __global uint* n_out) {
-    const uint t = get_global_id(0);
-    const uint f = get_global_id(1);
-    if (t >= n_tris || f >= n_frames) return;
+    const uint c = get_global_id(0), f = get_global_id(1);
     const MfLineParams p = *prm;
-    __global const MfTriangle* tr = tris + tri_base + t;
-    const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
-    const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
-    const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
+    const uint side = p.bundle_side;
+    const uint k0 = c * bundles_per_item;
+    if (k0 >= n_bundles || f >= n_frames) return;
+    const uint nb = min(min(bundles_per_item, (uint)MF_PACKET), n_bundles - k0);
+    const ulong b0 = first / ((ulong)side * side) + k0;
     __global const MfAffine* fwd = forward + frame_base + f;
-    float r0[3], r1[3], r2[3];
-    mf_apply_affine(fwd, v0, 1.0f, r0);
-    mf_apply_affine(fwd, v1, 1.0f, r1);
-    mf_apply_affine(fwd, v2, 1.0f, r2);
-    for (int k = 0; k < 3; ++k) {
-        r0[k] -= p.centre[k];
-        r1[k] -= p.centre[k];
-        r2[k] -= p.centre[k];
+    __global const MfAffine* inv = inverse + frame_base + f;
+    MfPacketBundle pk[MF_PACKET];
+    ulong live = 0ul;
+    for (uint j = 0; j < nb; ++j) {
+        const MfBundle bd = bundles[k0 + j];
+        if (mf_packet_bundle(&pk[j], &p, &bd, first, n, b0 + j, 0, (int)side - 1, margin, fwd, inv))
+            live |= 1ul << j;
     }
-    const ulong b0 = first / ((ulong)p.bundle_side * p.bundle_side);
-    for (uint k = 0; k < n_bundles; ++k) {
-        const MfBundle bd = bundles[k];
-        float gx[3], gy[3], m;
-        int w0, w1;
-        if (!mf_project_to_grid(r0, r1, r2, &bd, p.radius, margin, p.bundle_side, gx, gy, &m, &w0,
-                                &w1))
-            continue;
-        mf_rasterize(&p, first, n, &bd, b0 + k, v0, v1, v2, tr->patch, gx, gy, m, w0, w1,
-                     inverse + frame_base + f, f, 0u, 0, 0, capacity, out, n_out);
-    }
+    MfHitSink sink;
+    sink.region = 0;
+    sink.region_cap = 0u;
+    sink.n_region = 0u;
+    sink.out = out;
+    sink.n_out = n_out;
+    sink.capacity = capacity;
+    if (live != 0ul)
+        mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, inv, f, &sink);
 }

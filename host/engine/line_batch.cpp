@@ -19,7 +19,10 @@ namespace {
 constexpr std::uint32_t kStaticCap = 32;
 // bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
 // is redone on the host
-constexpr std::size_t kBundleHitsPerLine = 4;
+// bundles: room a work-item's region first gets per grid cell of its rows (a typical scene has
+// about one hit per cell, most cells' lines missing the box); a region that overflows grows to
+// what it needed and the launch is repeated
+constexpr std::size_t kBundleHitsPerCell = 2;
 // intersect_bundles_static: a work-item traverses the hierarchy once for a packet of up to 64
 // bundles (MF_PACKET; more bundles share each node fetch) over one strip of their rows; a bundle
 // of side M has min(8, M / 32) strips, and a launch aims at eight work-items (two cores: fewer
@@ -251,7 +254,7 @@ struct LineBatcher::Impl {
     // until everything fits: a full buffer is grown and the launches repeated. Returns how many
     // hits were appended.
     template <class Launch>
-    std::uint32_t append_frame_hits(Launch launch) {
+    std::uint32_t append_frame_hits(Launch launch, BatchHits& out) {
         std::uint32_t found = 0;
         for (std::size_t capacity = std::max<std::size_t>(d_frame_hits.capacity(), 4096);;) {
             d_frame_hits.reserve(capacity);
@@ -260,6 +263,7 @@ struct LineBatcher::Impl {
             d_n_frame_hits.download(&found, 1);
             if (found <= d_frame_hits.capacity()) return found;
             capacity = std::size_t(found) + found / 4;
+            ++out.relaunches;
         }
     }
 
@@ -310,6 +314,7 @@ struct LineBatcher::Impl {
         out.first_line = first;
         out.n = n;
         out.overflow_lines = 0;
+        out.relaunches = 0;
         const std::uint64_t cells = std::uint64_t(prm.bundle_side) * prm.bundle_side;
         bundles.clear();
         for (std::uint64_t b = first / cells; b <= (first + n - 1) / cells; ++b)
@@ -328,11 +333,11 @@ struct LineBatcher::Impl {
             const std::size_t items_x = (prm.bundle_side + rows - 1) / rows;
             const std::size_t items_y = (bundles.size() + per_item - 1) / per_item;
             const std::size_t items = items_x * items_y;
-            // each work-item's region: room for kBundleHitsPerLine hits a line of its rows to
+            // each work-item's region: room for kBundleHitsPerCell hits a cell of its rows to
             // begin with, then what the busiest region of an earlier launch needed
             if (region_cap == 0)
                 region_cap = std::max<std::size_t>(
-                    1024, std::size_t(rows) * prm.bundle_side * per_item * kBundleHitsPerLine);
+                    1024, std::size_t(rows) * prm.bundle_side * per_item * kBundleHitsPerCell);
             item_counts.resize(items);
             for (;;) {
                 d_region_hits.reserve(items * region_cap);
@@ -357,6 +362,7 @@ struct LineBatcher::Impl {
                 const std::size_t most = *std::max_element(item_counts.begin(), item_counts.end());
                 if (most <= region_cap) break;
                 region_cap = most + most / 4;
+                ++out.relaunches;
             }
             times.intersect += seconds_since(t0);
 
@@ -397,28 +403,33 @@ struct LineBatcher::Impl {
             for (std::size_t gi = 0; gi < groups.size(); ++gi) {
                 const auto n_group_tris = static_cast<cl_uint>(ps.groups[gi].bvh.triangles.size());
                 if (n_group_tris == 0) continue;
+                // work-items: packets of up to 64 bundles, one a frame
+                const std::size_t per_item = std::min<std::size_t>(kMaxBundlesPerItem, bundles.size());
                 cl::Kernel& k = k_bundle_dynamic;
                 k.setArg(0, d_prm.get());
                 k.setArg(1, static_cast<cl_ulong>(first));
                 k.setArg(2, n);
                 k.setArg(3, d_bundles.get());
                 k.setArg(4, static_cast<cl_uint>(bundles.size()));
-                k.setArg(5, d_group_tris.get());
-                k.setArg(6, static_cast<cl_uint>(groups[gi].tri_base));
-                k.setArg(7, n_group_tris);
-                k.setArg(8, d_forward.get());
-                k.setArg(9, d_inverse.get());
-                k.setArg(10, static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
-                k.setArg(11, static_cast<cl_uint>(n_frames));
-                k.setArg(12, margin);
-                k.setArg(13, capacity);
-                k.setArg(14, d_frame_hits.get());
-                k.setArg(15, d_n_frame_hits.get());
+                k.setArg(5, static_cast<cl_uint>(per_item));
+                k.setArg(6, d_group_nodes.get());
+                k.setArg(7, static_cast<cl_uint>(groups[gi].node_base));
+                k.setArg(8, d_group_tris.get());
+                k.setArg(9, static_cast<cl_uint>(groups[gi].tri_base));
+                k.setArg(10, d_forward.get());
+                k.setArg(11, d_inverse.get());
+                k.setArg(12, static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
+                k.setArg(13, static_cast<cl_uint>(n_frames));
+                k.setArg(14, margin);
+                k.setArg(15, capacity);
+                k.setArg(16, d_frame_hits.get());
+                k.setArg(17, d_n_frame_hits.get());
                 cl.queue().enqueueNDRangeKernel(
-                    k, cl::NullRange, cl::NDRange(round_up(n_group_tris, 16), std::size_t(n_frames)),
-                    cl::NDRange(16, 1));
+                    k, cl::NullRange,
+                    cl::NDRange((bundles.size() + per_item - 1) / per_item, std::size_t(n_frames)),
+                    cl::NDRange(1, 1));
             }
-        });
+        }, out);
         times.intersect += seconds_since(t2);
 
         // by line (read where the kernel wrote them), then by frame and along the line
@@ -442,6 +453,7 @@ struct LineBatcher::Impl {
         out.first_line = first;
         out.n = n;
         out.overflow_lines = 0;
+        out.relaunches = 0;
         d_hits.reserve(std::size_t(n) * kStaticCap);
         d_counts.reserve(n);
         d_masks.reserve(std::size_t(n) * std::max(n_words, 1u));
@@ -526,7 +538,7 @@ struct LineBatcher::Impl {
                 k_dynamic.setArg(17, use_given);
                 cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
                                                 cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
-            });
+            }, out);
             times.intersect += seconds_since(t2);
 
             // by task (a counting sort: the tasks are in line order), then by line

@@ -25,6 +25,7 @@ struct BatchHits {
     std::vector<std::uint32_t> dynamic_offsets;  // n + 1
     std::vector<FrameHit> dynamic_hits;          // per line: by frame, then along the line
     std::uint64_t overflow_lines = 0;            // redone on the host (more hits than the cap)
+    std::uint64_t relaunches = 0;  // launches repeated because their hits outgrew the buffer
 };
 
 // Order of hits along a line: by t; at equal t a front hit comes before a back hit (the two

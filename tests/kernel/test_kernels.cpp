@@ -134,7 +134,12 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         dyn_lines += de > db;
     }
     EXPECT_EQ(t_mismatch, 0u) << "hit parameters differ from the reference";
-    if (stacked) {
+    if (stacked && bundle_side > 0) {
+        // bundles keep every hit: a work-item's region (and the dynamic buffer) that fills up
+        // grows and the launch is repeated
+        EXPECT_GT(bh.relaunches, 0u) << "the stacks must outgrow the first buffers";
+        EXPECT_EQ(bh.overflow_lines, 0u);
+    } else if (stacked) {
         EXPECT_GT(static_over, 10u) << "the static stack must overflow the static kernel's cap";
         EXPECT_GT(dynamic_over, 10u) << "the moving stack must overflow the dynamic kernel's cap";
         EXPECT_GE(bh.overflow_lines, static_over + dynamic_over);
@@ -152,6 +157,11 @@ TEST(Kernels, HitsBeyondTheKernelsCapsAreRedoneExactly) { expect_hits_equal_refe
 // Bundles of 64 x 64 lines: a batch that starts and ends inside a bundle and spans eleven
 TEST(Kernels, BundleHitsEqualTheReference) {
     expect_hits_equal_reference(64, 3 * 4096 + 1000, 40000);
+}
+
+// Bundles of 43 x 43 through the stacks: more hits than the buffers first hold, found whole
+TEST(Kernels, BundleHitsBeyondTheFirstBuffersAreExact) {
+    expect_hits_equal_reference(43, 777, 60000, true);
 }
 
 TEST(Kernels, BundleLinesAreParallelGridsOverTheSphere) {
