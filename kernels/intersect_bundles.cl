@@ -130,6 +130,49 @@ inline int mf_grid_ceil(float a) {
     return i + ((float)i < t ? 1 : 0) - 8;
 }
 
+/* mf_intersect_triangle (mflm_shared.h) for eight lines of one direction at once (the shear
+   p, their origins ox oy oz): lane by lane the same operations in the same order, so the same
+   bits (the kernel tests hold it to the reference). Returns the lanes that hit, with t and
+   front (det > 0) in *t and *front. */
+inline int8 mf_intersect_triangle8(const MfLinePrep* p, const float v0[3], const float v1[3],
+                                   const float v2[3], const float8 o[3], float8* t, int8* front) {
+    const float8 okx = o[p->kx], oky = o[p->ky], okz = o[p->kz];
+    float8 ax = v0[p->kx] - okx, ay = v0[p->ky] - oky, az = v0[p->kz] - okz;
+    float8 bx = v1[p->kx] - okx, by = v1[p->ky] - oky, bz = v1[p->kz] - okz;
+    float8 cx = v2[p->kx] - okx, cy = v2[p->ky] - oky, cz = v2[p->kz] - okz;
+    ax = ax - p->sx * az;
+    ay = ay - p->sy * az;
+    bx = bx - p->sx * bz;
+    by = by - p->sy * bz;
+    cx = cx - p->sx * cz;
+    cy = cy - p->sy * cz;
+    const float8 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+    const float8 zero = (float8)(0.0f);
+    int8 hit = ~((isless(u, zero) | isless(v, zero) | isless(w, zero)) &
+                 (isgreater(u, zero) | isgreater(v, zero) | isgreater(w, zero)));
+    const float8 det = u + v + w;
+    hit &= isnotequal(det, zero);
+    const float8 sg = select((float8)(-1.0f), (float8)(1.0f), isgreater(det, zero));
+    /* mf_edge_owns(ex, ey): ey < 0 || (ey == 0 && ex > 0) */
+    float8 ex = sg * (cx - bx), ey = sg * (cy - by);
+    hit &= ~isequal(u, zero) | isless(ey, zero) | (isequal(ey, zero) & isgreater(ex, zero));
+    ex = sg * (ax - cx);
+    ey = sg * (ay - cy);
+    hit &= ~isequal(v, zero) | isless(ey, zero) | (isequal(ey, zero) & isgreater(ex, zero));
+    ex = sg * (bx - ax);
+    ey = sg * (by - ay);
+    hit &= ~isequal(w, zero) | isless(ey, zero) | (isequal(ey, zero) & isgreater(ex, zero));
+    az = p->sz * az;
+    bz = p->sz * bz;
+    cz = p->sz * cz;
+    const float8 tt = u * az + v * bz + w * cz;
+    const int8 pos = isgreater(det, zero);
+    hit &= select(~(isgreater(tt, zero) | isless(tt, det)), ~(isless(tt, zero) | isgreater(tt, det)), pos);
+    *t = tt / det;
+    *front = pos;
+    return hit;
+}
+
 /* Where a kernel's hits go: the static kernel appends to its work-item's own region (at most
    region_cap kept, *n_region counts them all); the dynamic one, with inv set, to the shared
    buffer `out` through the atomic counter *n_out (at most `capacity` kept), with the frame. */
@@ -181,7 +224,64 @@ inline __attribute__((always_inline)) void mf_raster_packet(
         const int cell_row = row * side;
         c0 = max(c0, P->cell_lo - cell_row);
         c1 = min(c1, P->cell_hi - 1 - cell_row);
-        for (int col = c0; col <= c1; ++col) {
+        int col = c0;
+        /* a long span (a large triangle): eight columns at a time */
+        for (; col + 7 <= c1; col += 8) {
+            const float8 fx = convert_float8((int8)(col) + (int8)(0, 1, 2, 3, 4, 5, 6, 7));
+            const float8 e0 = (fx - gx[0]) * ey[0] - r0;
+            const float8 e1 = (fx - gx[1]) * ey[1] - r1;
+            const float8 e2 = (fx - gx[2]) * ey[2] - r2;
+            const int8 pass = (isgreaterequal(e0, -tol) & isgreaterequal(e1, -tol) & isgreaterequal(e2, -tol)) |
+                              (islessequal(e0, tol) & islessequal(e1, tol) & islessequal(e2, tol));
+            if (!any(pass)) continue;
+            /* mf_bundle_cell_line for each column, then (a motion group) mf_apply_affine */
+            const float8 x = (fx + P->bd.jx) * P->bd.h - p->radius;
+            const float y = ((float)row + P->bd.jy) * P->bd.h - p->radius;
+            float8 o[3];
+            for (int k = 0; k < 3; ++k)
+                o[k] = (p->centre[k] + (x * P->bd.u[k] + y * P->bd.v[k])) - p->radius * P->bd.d[k];
+            if (inv) {
+                float8 q[3];
+                for (int r = 0; r < 3; ++r)
+                    q[r] = inv->m[4 * r + 0] * o[0] + inv->m[4 * r + 1] * o[1] +
+                           inv->m[4 * r + 2] * o[2] + inv->m[4 * r + 3] * 1.0f;
+                o[0] = q[0];
+                o[1] = q[1];
+                o[2] = q[2];
+            }
+            float8 th8;
+            int8 front8;
+            const int8 hit = pass & mf_intersect_triangle8(&P->lp, v0, v1, v2, o, &th8, &front8);
+            if (!any(hit)) continue;
+            float th_l[8];
+            int front_l[8], hit_l[8];
+            vstore8(th8, 0, th_l);
+            vstore8(front8, 0, front_l);
+            vstore8(hit, 0, hit_l);
+            for (int l = 0; l < 8; ++l) {
+                if (!hit_l[l]) continue;
+                const uint slot = (uint)(P->shift + (long)(cell_row + col + l));
+                const uint ps = patch | (front_l[l] ? MF_FRONT_BIT : 0u);
+                if (inv) {
+                    const uint at = atomic_inc(sink->n_out);
+                    if (at < sink->capacity) {
+                        sink->out[at].slot = slot;
+                        sink->out[at].frame = frame;
+                        sink->out[at].hit.t = th_l[l];
+                        sink->out[at].hit.patch_side = ps;
+                    }
+                } else {
+                    const uint at = sink->n_region++;
+                    if (at < sink->region_cap) {
+                        sink->region[at].slot = slot;
+                        sink->region[at].frame = 0u;
+                        sink->region[at].hit.t = th_l[l];
+                        sink->region[at].hit.patch_side = ps;
+                    }
+                }
+            }
+        }
+        for (; col <= c1; ++col) {
             const float fx = (float)col;
             const float e0 = (fx - gx[0]) * ey[0] - r0;
             const float e1 = (fx - gx[1]) * ey[1] - r1;

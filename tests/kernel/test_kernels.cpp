@@ -69,7 +69,7 @@ namespace {
 // a static stack of 40 stands in the room, so lines through them have more hits than the kernels
 // keep (8 per frame dynamic, 32 static) and the host must redo them.
 void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first, std::uint32_t n,
-                                 bool stacked = false) {
+                                 bool stacked = false, float patch_size = 0.4f) {
     ClContext& cl = test_cl();
     const int frames = 6;
     GScene scene = test1_room(frames);
@@ -90,7 +90,7 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         }
         scene.meshes.insert(scene.meshes.begin(), book);
     }
-    PatchScene ps = prepared(scene, stacked ? "k_hits_stacked.gltf" : "k_hits.gltf", 0.4f);
+    PatchScene ps = prepared(scene, stacked ? "k_hits_stacked.gltf" : "k_hits.gltf", patch_size);
     ASSERT_EQ(ps.groups.size(), 1u);
     LineBatcher batcher(cl, ps, 99, 0, frames, bundle_side);
     BatchHits bh;
@@ -157,6 +157,12 @@ TEST(Kernels, HitsBeyondTheKernelsCapsAreRedoneExactly) { expect_hits_equal_refe
 // Bundles of 64 x 64 lines: a batch that starts and ends inside a bundle and spans eleven
 TEST(Kernels, BundleHitsEqualTheReference) {
     expect_hits_equal_reference(64, 3 * 4096 + 1000, 40000);
+}
+
+// Bundles of 128 x 128 over unsplit polygons (walls two triangles each): long spans of a row
+// are tested eight lines at a time, and must give the reference's bits too
+TEST(Kernels, BundleHitsOnLargeTrianglesEqualTheReference) {
+    expect_hits_equal_reference(128, 5 * 16384 + 77, 50000, false, 100.0f);
 }
 
 // Bundles of 43 x 43 through the stacks: more hits than the buffers first hold, found whole
