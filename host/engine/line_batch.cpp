@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <cstring>
 
 #include "util/error.h"
@@ -366,28 +367,49 @@ struct LineBatcher::Impl {
             }
             times.intersect += seconds_since(t0);
 
-            // the lists: hits counted by line, placed, then sorted along each line
+            // the lists: hits counted by line, placed, then sorted along each line -- on two
+            // threads, each taking half the packets, whose lines are the batch's first and
+            // second part (slots below and from `split`)
             auto t1 = std::chrono::steady_clock::now();
+            const std::size_t half_packets = items_y / 2, half = half_packets * items_x;
+            const std::uint64_t split_line =
+                (first / cells + half_packets * per_item) * cells;
+            const std::uint32_t split = static_cast<std::uint32_t>(
+                std::min<std::uint64_t>(n, split_line > first ? split_line - first : 0));
             d_region_hits.read_mapped(items * region_cap, [&](const MfFrameHit* h) {
                 std::vector<std::uint32_t>& start = out.static_offsets;
-                std::size_t total = 0;
-                for (std::size_t it = 0; it < items; ++it) {
-                    const MfFrameHit* r = h + it * region_cap;
-                    for (std::uint32_t x = 0; x < item_counts[it]; ++x) ++start[r[x].slot + 1];
-                    total += item_counts[it];
-                }
+                auto count = [&](std::size_t i0, std::size_t i1) {
+                    for (std::size_t it = i0; it < i1; ++it) {
+                        const MfFrameHit* r = h + it * region_cap;
+                        for (std::uint32_t x = 0; x < item_counts[it]; ++x) ++start[r[x].slot + 1];
+                    }
+                };
+                auto place = [&](std::size_t i0, std::size_t i1) {
+                    for (std::size_t it = i0; it < i1; ++it) {
+                        const MfFrameHit* r = h + it * region_cap;
+                        for (std::uint32_t x = 0; x < item_counts[it]; ++x)
+                            out.static_hits[slot_start[r[x].slot]++] = r[x].hit;
+                    }
+                };
+                auto sort = [&](std::uint32_t s0, std::uint32_t s1) {
+                    for (std::uint32_t i = s0; i < s1; ++i)
+                        sort_along_line(out.static_hits.data() + start[i],
+                                        out.static_hits.data() + start[i + 1]);
+                };
+                std::thread helper([&] { count(half, items); });
+                count(0, half);
+                helper.join();
                 for (std::uint32_t i = 0; i < n; ++i) start[i + 1] += start[i];
-                out.static_hits.resize(total);
+                out.static_hits.resize(start[n]);
                 slot_start.assign(start.begin(), start.end() - 1);
-                for (std::size_t it = 0; it < items; ++it) {
-                    const MfFrameHit* r = h + it * region_cap;
-                    for (std::uint32_t x = 0; x < item_counts[it]; ++x)
-                        out.static_hits[slot_start[r[x].slot]++] = r[x].hit;
-                }
+                helper = std::thread([&] {
+                    place(half, items);
+                    sort(split, n);
+                });
+                place(0, half);
+                sort(0, split);
+                helper.join();
             });
-            for (std::uint32_t i = 0; i < n; ++i)
-                sort_along_line(out.static_hits.data() + out.static_offsets[i],
-                                out.static_hits.data() + out.static_offsets[i + 1]);
             times.merge += seconds_since(t1);
         } else {
             times.intersect += seconds_since(t0);
