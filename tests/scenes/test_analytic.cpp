@@ -103,6 +103,58 @@ TEST(Analytic, ParallelSquaresWithBundles) {
     }
 }
 
+// Bundles of the default side (cells about a patch wide, bundle_side_for) are as accurate per
+// line as lines through the sphere, patch by patch: without the first shot, sixteen seeds of
+// each, the receiver's patches spread no more with bundles (their mean variance, within the
+// noise of estimating it). A bundle's lines share one direction, so neighbouring patches' errors
+// go together and a whole mesh's mean is noisier with bundles (printed, docs/benchmarks.md).
+TEST(Analytic, BundlesOfTheDefaultSideAreAsAccuratePerPatch) {
+    const float rho = 0.5f, le = 1.0f;
+    PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par_auto.gltf", 0.25f);
+    const MeshPatches* rec = nullptr;
+    for (const auto& m : ps.meshes)
+        if (m.name == "receiver") rec = &m;
+    ASSERT_NE(rec, nullptr);
+    const std::uint64_t N = 100000;
+    const int seeds = 16;
+    double patch_var[2] = {0, 0}, mesh_sd[2] = {0, 0};
+    for (int b = 0; b < 2; ++b) {
+        std::vector<std::vector<double>> per_patch(rec->count);
+        std::vector<double> mesh;
+        for (int seed = 1; seed <= seeds; ++seed) {
+            SolveOptions o;
+            o.lines = N;
+            o.lines_from = b ? LineSource::Bundles : LineSource::Sphere;  // bundle_side 0: default
+            o.seed = std::uint64_t(seed);
+            o.first_shot = 0.0;
+            const Solution sol = solve(test_cl(), ps, o);
+            for (std::uint32_t k = 0; k < rec->count; ++k)
+                per_patch[k].push_back(sol.radiosity_at(0, rec->first + k, 0));
+            mesh.push_back(mesh_radiosity(ps, sol, "receiver", 0));
+        }
+        auto variance = [](const std::vector<double>& x) {
+            double m = 0, v = 0;
+            for (double y : x) m += y / double(x.size());
+            for (double y : x) v += (y - m) * (y - m) / double(x.size() - 1);
+            return std::pair<double, double>(m, v);
+        };
+        for (const auto& x : per_patch) {
+            const auto [m, v] = variance(x);
+            patch_var[b] += v / (m * m) / double(per_patch.size());
+        }
+        const auto [m, v] = variance(mesh);
+        mesh_sd[b] = std::sqrt(v) / m;
+    }
+    std::printf("parallel squares, %d seeds of %llu lines, no first shot: a receiver patch's "
+                "relative spread %.2f%% (sphere) and %.2f%% (bundles of %u x %u); the receiver's "
+                "mean %.2f%% and %.2f%%\n",
+                seeds, static_cast<unsigned long long>(N), 100 * std::sqrt(patch_var[0]),
+                100 * std::sqrt(patch_var[1]), bundle_side_for(ps.radius, ps.patch_size),
+                bundle_side_for(ps.radius, ps.patch_size), 100 * mesh_sd[0], 100 * mesh_sd[1]);
+    // 16 patches x 15 degrees of freedom each: the variance ratio is known to about 10-15%
+    EXPECT_LT(patch_var[1], 1.3 * patch_var[0]) << "bundles noisier per patch than sphere lines";
+}
+
 TEST(Analytic, PerpendicularSquares) {
     const float rho = 0.5f, le = 1.0f;
     PatchScene ps = prepared(perpendicular_squares(rho, le), "a_perp.gltf", 0.25f);
