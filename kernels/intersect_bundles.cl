@@ -3,6 +3,13 @@
    the grids, so a bundle's many parallel lines share every traversal step. */
 #include "shared/mflm_shared.h"
 
+/* a cache hint for data soon needed (the host sets MF_CPU_PREFETCH for CPU devices) */
+#ifdef MF_CPU_PREFETCH
+#define MF_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define MF_PREFETCH(p) prefetch((p), 64)
+#endif
+
 /* The columns [*lo, *hi] of row `row` (clamped to [0, side - 1]) that the projected triangle
    (x[k], y[k]) in grid units (cell (row, col) at (col, row)) may cover: the triangle's x-extent
    within the band row +- m, widened by m. Returns 0 when the row holds no such cell. */
@@ -385,7 +392,7 @@ inline __attribute__((always_inline)) void mf_traverse_packet(
             const uint k = (uint)(63 - clz(w & (0ul - w))) >> 3;
             const uint child = nd->child[k];
             if (nd->count[k] != 0u) {
-                __builtin_prefetch((__global const char*)(tris + child));
+                MF_PREFETCH((__global const char*)(tris + child));
                 queue_first[nq] = child;
                 queue_count[nq] = nd->count[k];
                 queue_mask[nq] = per_child[k];
@@ -393,10 +400,10 @@ inline __attribute__((always_inline)) void mf_traverse_packet(
                 continue;
             }
             __global const char* at = (__global const char*)(nodes + child);
-            __builtin_prefetch(at);
-            __builtin_prefetch(at + 64);
-            __builtin_prefetch(at + 128);
-            __builtin_prefetch(at + 192);
+            MF_PREFETCH(at);
+            MF_PREFETCH(at + 64);
+            MF_PREFETCH(at + 128);
+            MF_PREFETCH(at + 192);
             if (next == MF_NO_CHILD) {
                 next = child;
                 next_mask = per_child[k];

@@ -141,6 +141,9 @@ cl::Program ClContext::build_program(const std::string& label, const std::string
     cl_device_fp_config fp = device_.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>();
     if (fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT)
         options += " -cl-fp32-correctly-rounded-divide-sqrt";
+    // a CPU device's compiler (PoCL's clang) turns __builtin_prefetch into cache hints, where
+    // OpenCL's own prefetch() compiles to nothing; other devices get prefetch()
+    if (device_.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) options += " -DMF_CPU_PREFETCH=1";
     try {
         program.build({device_}, options.c_str());
     } catch (const cl::Error&) {
