@@ -192,6 +192,27 @@ typedef struct {
     uint capacity;
 } MfHitSink;
 
+/* One hit of the batch's line `slot` into the sink: the shared buffer (a motion group's, with
+   its frame) or the work-item's region. */
+inline void mf_sink_hit(MfHitSink* sink, int dynamic, uint slot, uint frame, float t,
+                        uint patch_side) {
+    if (dynamic) {
+        const uint at = atomic_inc(sink->n_out);
+        if (at >= sink->capacity) return;
+        sink->out[at].slot = slot;
+        sink->out[at].frame = frame;
+        sink->out[at].hit.t = t;
+        sink->out[at].hit.patch_side = patch_side;
+    } else {
+        const uint at = sink->n_region++;
+        if (at >= sink->region_cap) return;
+        sink->region[at].slot = slot;
+        sink->region[at].frame = 0u;
+        sink->region[at].hit.t = t;
+        sink->region[at].hit.patch_side = patch_side;
+    }
+}
+
 /* A triangle (v0 v1 v2 in the traversed hierarchy's space, its patch word `patch`) rasterized
    onto bundle P's rows: its vertices projected by the grid map, every grid line of the batch
    within its bounds widened by m cells gets the reference's exact test (moved by inv into the
@@ -267,25 +288,8 @@ inline __attribute__((always_inline)) void mf_raster_packet(
             vstore8(hit, 0, hit_l);
             for (int l = 0; l < 8; ++l) {
                 if (!hit_l[l]) continue;
-                const uint slot = (uint)(P->shift + (long)(cell_row + col + l));
-                const uint ps = patch | (front_l[l] ? MF_FRONT_BIT : 0u);
-                if (inv) {
-                    const uint at = atomic_inc(sink->n_out);
-                    if (at < sink->capacity) {
-                        sink->out[at].slot = slot;
-                        sink->out[at].frame = frame;
-                        sink->out[at].hit.t = th_l[l];
-                        sink->out[at].hit.patch_side = ps;
-                    }
-                } else {
-                    const uint at = sink->n_region++;
-                    if (at < sink->region_cap) {
-                        sink->region[at].slot = slot;
-                        sink->region[at].frame = 0u;
-                        sink->region[at].hit.t = th_l[l];
-                        sink->region[at].hit.patch_side = ps;
-                    }
-                }
+                mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col + l)), frame,
+                            th_l[l], patch | (front_l[l] ? MF_FRONT_BIT : 0u));
             }
         }
         for (; col <= c1; ++col) {
@@ -307,25 +311,8 @@ inline __attribute__((always_inline)) void mf_raster_packet(
             float th;
             int front;
             if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
-            const uint slot = (uint)(P->shift + (long)(cell_row + col));
-            const uint ps = patch | (front ? MF_FRONT_BIT : 0u);
-            if (inv) {
-                const uint at = atomic_inc(sink->n_out);
-                if (at < sink->capacity) {
-                    sink->out[at].slot = slot;
-                    sink->out[at].frame = frame;
-                    sink->out[at].hit.t = th;
-                    sink->out[at].hit.patch_side = ps;
-                }
-            } else {
-                const uint at = sink->n_region++;
-                if (at < sink->region_cap) {
-                    sink->region[at].slot = slot;
-                    sink->region[at].frame = 0u;
-                    sink->region[at].hit.t = th;
-                    sink->region[at].hit.patch_side = ps;
-                }
-            }
+            mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col)), frame, th,
+                        patch | (front ? MF_FRONT_BIT : 0u));
         }
     }
 }

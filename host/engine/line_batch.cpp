@@ -1,11 +1,11 @@
 // line_batch.cpp — drives intersect_static.cl and intersect_dynamic.cl (lines through the
 // sphere, and first-shot rays) or intersect_bundles.cl (parallel bundles) over a batch of lines
 // and turns their output into sorted per-line hit lists; lines with more hits than the kernels'
-// caps are redone exactly by the C++ reference, so no hit is ever dropped.
+// caps are redone exactly by the C++ reference, and bundle buffers that fill up are grown and
+// the launch repeated, so no hit is ever dropped.
 #include "engine/line_batch.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -18,8 +18,6 @@ namespace mflm {
 namespace {
 
 constexpr std::uint32_t kStaticCap = 32;
-// bundle lines: hits kept per line by the kernel (two cache lines each); the rare line with more
-// is redone on the host
 // bundles: room a work-item's region first gets per grid cell of its rows (a typical scene has
 // about one hit per cell, most cells' lines missing the box); a region that overflows grows to
 // what it needed and the launch is repeated
@@ -58,11 +56,12 @@ void bucket_by_slot(const MfFrameHit* h, std::size_t n, std::size_t slots,
     for (std::size_t x = 0; x < n; ++x) out[at[h[x].slot & ~MF_OVERFLOW_SLOT]++] = convert(h[x]);
 }
 
-// A hit as one integer that orders like hit_before: t (non-negative, so its bits order as the
-// number), then front before back, then the patch.
+// A hit as one integer that orders like hit_before: t (in [0, 1], so its bits order as the
+// number once -0 is +0), then front before back, then the patch.
 inline std::uint64_t hit_key(const MfHit& h) {
+    const float t = h.t + 0.0f;
     std::uint32_t bits;
-    std::memcpy(&bits, &h.t, sizeof bits);
+    std::memcpy(&bits, &t, sizeof bits);
     const std::uint32_t side = (h.patch_side & MF_FRONT_BIT) ? 0u : MF_FRONT_BIT;
     return (std::uint64_t(bits) << 32) | side | (h.patch_side & MF_PATCH_MASK);
 }
@@ -309,7 +308,19 @@ struct LineBatcher::Impl {
         return redo;
     }
 
-    // Bundle lines: each triangle rasterized onto the grids of the batch's bundles.
+    // The arguments both bundle kernels begin with: the line space, the batch's slots, its
+    // bundles and how many a work-item takes.
+    void set_bundle_args(cl::Kernel& k, std::uint64_t first, std::uint32_t n, std::size_t per_item) {
+        k.setArg(0, d_prm.get());
+        k.setArg(1, static_cast<cl_ulong>(first));
+        k.setArg(2, n);
+        k.setArg(3, d_bundles.get());
+        k.setArg(4, static_cast<cl_uint>(bundles.size()));
+        k.setArg(5, static_cast<cl_uint>(per_item));
+    }
+
+    // Bundle lines: packets of bundles traverse each hierarchy, the triangles reached are
+    // rasterized onto their grids (intersect_bundles.cl).
     void run_bundles(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
         auto t0 = std::chrono::steady_clock::now();
         out.first_line = first;
@@ -344,12 +355,7 @@ struct LineBatcher::Impl {
                 d_region_hits.reserve(items * region_cap);
                 d_item_counts.reserve(items);
                 cl::Kernel& k = k_bundle_static;
-                k.setArg(0, d_prm.get());
-                k.setArg(1, static_cast<cl_ulong>(first));
-                k.setArg(2, n);
-                k.setArg(3, d_bundles.get());
-                k.setArg(4, static_cast<cl_uint>(bundles.size()));
-                k.setArg(5, static_cast<cl_uint>(per_item));
+                set_bundle_args(k, first, n, per_item);
                 k.setArg(6, rows);
                 k.setArg(7, d_static_nodes.get());
                 k.setArg(8, d_static_tris.get());
@@ -428,12 +434,7 @@ struct LineBatcher::Impl {
                 // work-items: packets of up to 64 bundles, one a frame
                 const std::size_t per_item = std::min<std::size_t>(kMaxBundlesPerItem, bundles.size());
                 cl::Kernel& k = k_bundle_dynamic;
-                k.setArg(0, d_prm.get());
-                k.setArg(1, static_cast<cl_ulong>(first));
-                k.setArg(2, n);
-                k.setArg(3, d_bundles.get());
-                k.setArg(4, static_cast<cl_uint>(bundles.size()));
-                k.setArg(5, static_cast<cl_uint>(per_item));
+                set_bundle_args(k, first, n, per_item);
                 k.setArg(6, d_group_nodes.get());
                 k.setArg(7, static_cast<cl_uint>(groups[gi].node_base));
                 k.setArg(8, d_group_tris.get());
