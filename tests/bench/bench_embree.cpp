@@ -3,10 +3,11 @@
 // figures, asserts nothing. Built only when libembree-dev is installed.
 //   bench_embree [SCENE...] [--lines N] [--threads T] [--device SPEC]
 //                [--lines-from sphere|bundles|both] [--bundle-side M] [--batch LINES]
-//                [--repeats R] [--quick]
+//                [--repeats R] [--quick] [--patch-size L]
 // Both constructions by default: lines through the sphere, then parallel bundles of the side a
 // default solve of the scene uses (cells about a default patch wide; --bundle-side overrides).
-// --quick prints the figures of ours and Embree only (no host reference, no work counts).
+// --quick prints the figures of ours and Embree only (no host reference, no work counts);
+// --patch-size L cuts the polygons into patches as a solve does (default: the file's polygons).
 // Ours and Embree run one after the other R times (default 3); the best time of each counts.
 // With bundles, N counts the lines that meet the scene's box (the grid cells outside it are
 // empty lines our kernel never touches); Embree is given those lines only.
@@ -142,11 +143,12 @@ void count_wide_work(const std::vector<MfWideNode>& wide, const float o[3], cons
 }
 
 void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
-           bool bundles, std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick) {
+           bool bundles, std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick,
+           float patch_size) {
     Scene scene = load_gltf_scene(path);
-    // a patch size past the scene's extent: the patches are the file's polygons, so both tracers
-    // see the same triangles
-    PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), 1e6f);
+    // by default a patch size past the scene's extent: the patches are the file's polygons; both
+    // tracers see the same triangles either way
+    PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), patch_size > 0.0f ? patch_size : 1e6f);
     ps.frames.last = ps.frames.first;  // the static scene at frame 0
     // bundles of the side a default solve of this scene uses: cells about a default patch wide
     if (bundles && bundle_side == 0) bundle_side = bundle_side_for(ps.radius, default_patch_size(scene));
@@ -317,10 +319,15 @@ int main(int argc, char** argv) {
     int repeats = 3;
     std::vector<bool> constructions = {false, true};  // sphere lines, then bundles
     bool quick = false;
+    float patch_size = 0.0f;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") {
             quick = true;
+            continue;
+        }
+        if (a == "--patch-size" && i + 1 < argc) {
+            patch_size = static_cast<float>(std::atof(argv[++i]));
             continue;
         }
         if (a == "--lines-from" && i + 1 < argc) {
@@ -359,7 +366,7 @@ int main(int argc, char** argv) {
         ClContext cl(device);
         for (const auto& s : scenes)
             for (bool bundles : constructions)
-                bench(s, lines, threads, cl, bundles, bundle_side, batch, repeats, quick);
+                bench(s, lines, threads, cl, bundles, bundle_side, batch, repeats, quick, patch_size);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_embree: %s\n", e.what());
         return 1;
