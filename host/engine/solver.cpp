@@ -48,7 +48,7 @@ LineSpace line_space(const PatchScene& ps, const SolveOptions& opt) {
     if (opt.lines_from == LineSource::Sphere) return ls;
     if (opt.bundle_side == 1 || opt.bundle_side > 4096)
         throw UsageError("--bundle-side must be from 2 to 4096 (0: about a patch a cell)");
-    ls.bundle_side = opt.bundle_side > 0 ? opt.bundle_side : bundle_side_for(ps.radius, ps.patch_size);
+    ls.bundle_side = bundle_side_of(opt, ps);
     ls.share = bundle_line_share(ps);
     const double slots = std::ceil(double(opt.lines) / ls.share);
     if (!(slots < 1e18)) throw UsageError("--lines is too large for bundles");
@@ -392,6 +392,10 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
 }
 
 }  // namespace
+
+std::uint32_t bundle_side_of(const SolveOptions& opt, const PatchScene& ps) {
+    return opt.bundle_side > 0 ? opt.bundle_side : bundle_side_for(ps.radius, ps.patch_size);
+}
 
 Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     if (opt.lines == 0) throw UsageError("--lines must be at least 1");

@@ -74,6 +74,10 @@ struct SolveCounts {
     std::uint64_t iterations = 0;       // Jacobi: further passes over the stored lines
 };
 
+// The bundle side a solve of ps with opt uses: opt.bundle_side, or for 0 the default
+// (bundle_side_for: cells about a patch wide).
+std::uint32_t bundle_side_of(const SolveOptions& opt, const PatchScene& ps);
+
 struct Solution {
     FrameRange frames;
     std::size_t patches = 0;

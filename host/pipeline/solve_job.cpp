@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
-#include "engine/line_batch.h"
 #include "engine/patch_scene.h"
 #include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
@@ -111,9 +110,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                      job.patch_size > 0.0f ? "" : ", default from the scene size",
                      ps.groups.size(), frames.first, frames.last);
         if (job.solve.lines_from == LineSource::Bundles) {
-            const std::uint32_t side = job.solve.bundle_side > 0
-                                           ? job.solve.bundle_side
-                                           : bundle_side_for(ps.radius, ps.patch_size);
+            const std::uint32_t side = bundle_side_of(job.solve, ps);
             std::fprintf(stderr, "lines: parallel bundles of %u x %u%s\n", side, side,
                          job.solve.bundle_side > 0 ? "" : " (cells about a patch wide)");
         }

@@ -18,7 +18,6 @@
 #include <sstream>
 
 #include "cl/cl_context.h"
-#include "engine/line_batch.h"
 #include "engine/patch_scene.h"
 #include "engine/solver.h"
 #include "io/radani.h"
@@ -330,9 +329,9 @@ StudyResult run_study(const StudyOptions& opt) {
     // the CSV (bundles: with the side used)
     std::string lines_from = "sphere";
     if (opt.lines_from == LineSource::Bundles) {
-        const std::uint32_t side = opt.bundle_side > 0
-                                       ? opt.bundle_side
-                                       : bundle_side_for(scenes.front().radius, scenes.front().patch_size);
+        SolveOptions so_side;
+        so_side.bundle_side = opt.bundle_side;
+        const std::uint32_t side = bundle_side_of(so_side, scenes.front());
         lines_from = "bundles " + std::to_string(side) + "x" + std::to_string(side);
     }
     const std::string csv = (fs::path(opt.output_dir) / "study.csv").string();
