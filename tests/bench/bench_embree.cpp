@@ -142,6 +142,51 @@ void count_wide_work(const std::vector<MfWideNode>& wide, const float o[3], cons
     }
 }
 
+// The work of bundle b over the 8-wide hierarchy, as intersect_bundles.cl's traversal does it
+// for one bundle: nodes visited (`tests`: one bundle-node test each), triangle lanes met (the
+// candidates rasterized), and the nodes visited marked in `seen` (a packet's node fetches are
+// the union over its bundles).
+void count_bundle_work(const std::vector<MfWideNode>& wide, const MfLineParams& prm, std::uint64_t b,
+                       std::uint64_t* tests, std::uint64_t* candidates, std::vector<char>& seen) {
+    const MfBundle bd = mf_bundle(&prm, b);
+    const float inv_h = 1.0f / bd.h;
+    float ux[3], vy[3], ox = prm.radius * inv_h - bd.jx, oy = prm.radius * inv_h - bd.jy;
+    for (int a = 0; a < 3; ++a) {
+        ux[a] = bd.u[a] * inv_h;
+        vy[a] = bd.v[a] * inv_h;
+        ox -= prm.centre[a] * bd.u[a] * inv_h;
+        oy -= prm.centre[a] * bd.v[a] * inv_h;
+    }
+    const float m = 1e-4f;  // cells: about the kernel's margin
+    const auto top = static_cast<float>(prm.bundle_side - 1);
+    std::vector<std::uint32_t> stack{0u};
+    while (!stack.empty()) {
+        const MfWideNode& n = wide[stack.back()];
+        seen[stack.back()] = 1;
+        stack.pop_back();
+        ++*tests;
+        for (int k = 0; k < MF_WIDTH; ++k) {
+            if (n.child[k] == MF_NO_CHILD) continue;
+            const float c[3] = {0.5f * (n.lo_x[k] + n.hi_x[k]), 0.5f * (n.lo_y[k] + n.hi_y[k]),
+                                0.5f * (n.lo_z[k] + n.hi_z[k])};
+            const float e[3] = {0.5f * (n.hi_x[k] - n.lo_x[k]), 0.5f * (n.hi_y[k] - n.lo_y[k]),
+                                0.5f * (n.hi_z[k] - n.lo_z[k])};
+            float gx = ox, gy = oy, rx = m, ry = m;
+            for (int a = 0; a < 3; ++a) {
+                gx += c[a] * ux[a];
+                gy += c[a] * vy[a];
+                rx += e[a] * std::fabs(ux[a]);
+                ry += e[a] * std::fabs(vy[a]);
+            }
+            const float x0 = std::max(std::ceil(gx - rx), 0.0f), x1 = std::min(std::floor(gx + rx), top);
+            const float y0 = std::max(std::ceil(gy - ry), 0.0f), y1 = std::min(std::floor(gy + ry), top);
+            if (!(x0 <= x1) || !(y0 <= y1)) continue;
+            if (n.count[k] == 0) stack.push_back(n.child[k]);
+            else *candidates += n.count[k];
+        }
+    }
+}
+
 void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContext& cl,
            bool bundles, std::uint32_t bundle_side, std::uint32_t batch, int repeats, bool quick,
            float patch_size) {
@@ -272,6 +317,25 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
     std::uint64_t lanes = 0;
     for (const MfWideNode& w : wide)
         for (int k = 0; k < MF_WIDTH; ++k) lanes += w.child[k] != MF_NO_CHILD;
+    // bundles: the traversal's own work over the first (up to) 256 bundles, in packets of 64
+    std::uint64_t b_tests = 0, b_candidates = 0, b_fetches = 0, b_lines = 0;
+    if (bundle_side > 0 && !wide.empty()) {
+        const std::uint64_t cells = std::uint64_t(bundle_side) * bundle_side;
+        const std::uint64_t n_b = std::min<std::uint64_t>(256, slots / cells);
+        std::vector<char> seen(wide.size(), 0);
+        for (std::uint64_t b = 0; b < n_b; ++b) {
+            if (b % 64 == 0) {
+                for (char x : seen) b_fetches += std::uint64_t(x);
+                std::fill(seen.begin(), seen.end(), 0);
+            }
+            count_bundle_work(wide, prm, b, &b_tests, &b_candidates, seen);
+            for (std::uint64_t c = 0; c < cells; ++c) {
+                const MfLine l = mf_line(&prm, b * cells + c);
+                b_lines += mf_segment_meets_box(l.o, l.d, prm.box_min, prm.box_max) ? 1 : 0;
+            }
+        }
+        for (char x : seen) b_fetches += std::uint64_t(x);
+    }
 
     // the hits of the first slots' lines, compared (Embree's test is not ours: a few may differ)
     std::uint64_t differ = 0;
@@ -301,6 +365,11 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
                 ps.static_bvh.nodes.size(), double(wide_nodes) / double(sample), wide.size(),
                 double(lanes) / double(std::max<std::size_t>(1, wide.size())),
                 double(wide.size() * sizeof(MfWideNode)) / 1e6);
+    if (b_lines > 0)
+        std::printf("  bundles, per line: %.2f bundle-node tests, %.2f node fetches (packets of 64), "
+                    "%.2f candidate triangles (the traversal's work, counted on the host)\n",
+                    double(b_tests) / double(b_lines), double(b_fetches) / double(b_lines),
+                    double(b_candidates) / double(b_lines));
     std::printf("  ours / Embree: %.2f of Embree's lines per second in the intersect stage, %.2f with "
                 "the lists sorted too; hit counts differ on %llu of the first %llu lines\n",
                 double(n_lines) / times.intersect / embree_lps, ours_lps / embree_lps,
