@@ -43,17 +43,40 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
-// A kernel's appended hits by slot (a counting sort, MF_OVERFLOW_SLOT masked off): out[start[s]
-// .. start[s + 1]) are slot s's, in the order they were appended.
+// Hits appended by kernels, by slot (a counting sort, MF_OVERFLOW_SLOT masked off): `runs` runs
+// of them, run r at h + r * stride holding counts[r]; out[start[s] .. start[s + 1]) are slot s's,
+// in the order they were appended. With 0 < split < runs, runs [0, split) and [split, runs) hold
+// disjoint slots and are counted and placed on two threads. `at` is scratch (kept by the caller,
+// so a batch does not allocate it anew).
 template <class Out, class Convert>
-void bucket_by_slot(const MfFrameHit* h, std::size_t n, std::size_t slots,
-                    std::vector<std::uint32_t>& start, std::vector<Out>& out, Convert convert) {
+void bucket_by_slot(const MfFrameHit* h, std::size_t stride, const std::uint32_t* counts,
+                    std::size_t runs, std::size_t slots, std::vector<std::uint32_t>& start,
+                    std::vector<Out>& out, Convert convert, std::vector<std::uint32_t>& at,
+                    std::size_t split = 0) {
     start.assign(slots + 1, 0);
-    for (std::size_t x = 0; x < n; ++x) ++start[(h[x].slot & ~MF_OVERFLOW_SLOT) + 1];
+    auto count = [&](std::size_t r0, std::size_t r1) {
+        for (std::size_t r = r0; r < r1; ++r)
+            for (std::size_t x = 0; x < counts[r]; ++x) ++start[(h[r * stride + x].slot & ~MF_OVERFLOW_SLOT) + 1];
+    };
+    auto place = [&](std::size_t r0, std::size_t r1) {
+        for (std::size_t r = r0; r < r1; ++r)
+            for (std::size_t x = 0; x < counts[r]; ++x) {
+                const MfFrameHit& e = h[r * stride + x];
+                out[at[e.slot & ~MF_OVERFLOW_SLOT]++] = convert(e);
+            }
+    };
+    const bool two = split > 0 && split < runs;
+    auto both = [&](auto pass) {
+        if (!two) return pass(0, runs);
+        std::thread helper([&] { pass(split, runs); });
+        pass(0, split);
+        helper.join();
+    };
+    both(count);
     for (std::size_t k = 0; k < slots; ++k) start[k + 1] += start[k];
-    out.resize(n);
-    std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
-    for (std::size_t x = 0; x < n; ++x) out[at[h[x].slot & ~MF_OVERFLOW_SLOT]++] = convert(h[x]);
+    out.resize(start[slots]);
+    at.assign(start.begin(), start.end() - 1);
+    both(place);
 }
 
 // A hit as one integer that orders like hit_before: t (in [0, 1], so its bits order as the
@@ -186,7 +209,7 @@ struct LineBatcher::Impl {
     std::vector<MfDynamicTask> tasks;
     std::vector<MfBundle> bundles;
     std::vector<MfFrameHit> frame_hits;
-    std::vector<std::uint32_t> slot_start;
+    std::vector<std::uint32_t> slot_start, bucket_at;
 
     Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, int fo, int nf, std::uint32_t side)
         : cl(c), ps(p), prm(line_params(p, seed, side)), frame_offset(fo), n_frames(nf),
@@ -383,39 +406,18 @@ struct LineBatcher::Impl {
             const std::uint32_t split = static_cast<std::uint32_t>(
                 std::min<std::uint64_t>(n, split_line > first ? split_line - first : 0));
             d_region_hits.read_mapped(items * region_cap, [&](const MfFrameHit* h) {
-                std::vector<std::uint32_t>& start = out.static_offsets;
-                auto count = [&](std::size_t i0, std::size_t i1) {
-                    for (std::size_t it = i0; it < i1; ++it) {
-                        const MfFrameHit* r = h + it * region_cap;
-                        for (std::uint32_t x = 0; x < item_counts[it]; ++x) ++start[r[x].slot + 1];
-                    }
-                };
-                auto place = [&](std::size_t i0, std::size_t i1) {
-                    for (std::size_t it = i0; it < i1; ++it) {
-                        const MfFrameHit* r = h + it * region_cap;
-                        for (std::uint32_t x = 0; x < item_counts[it]; ++x)
-                            out.static_hits[slot_start[r[x].slot]++] = r[x].hit;
-                    }
-                };
-                auto sort = [&](std::uint32_t s0, std::uint32_t s1) {
-                    for (std::uint32_t i = s0; i < s1; ++i)
-                        sort_along_line(out.static_hits.data() + start[i],
-                                        out.static_hits.data() + start[i + 1]);
-                };
-                std::thread helper([&] { count(half, items); });
-                count(0, half);
-                helper.join();
-                for (std::uint32_t i = 0; i < n; ++i) start[i + 1] += start[i];
-                out.static_hits.resize(start[n]);
-                slot_start.assign(start.begin(), start.end() - 1);
-                helper = std::thread([&] {
-                    place(half, items);
-                    sort(split, n);
-                });
-                place(0, half);
-                sort(0, split);
-                helper.join();
+                bucket_by_slot(h, region_cap, item_counts.data(), items, n, out.static_offsets,
+                               out.static_hits, [](const MfFrameHit& x) { return x.hit; },
+                               bucket_at, half);
             });
+            auto sort = [&](std::uint32_t s0, std::uint32_t s1) {
+                for (std::uint32_t i = s0; i < s1; ++i)
+                    sort_along_line(out.static_hits.data() + out.static_offsets[i],
+                                    out.static_hits.data() + out.static_offsets[i + 1]);
+            };
+            std::thread helper([&] { sort(split, n); });
+            sort(0, split);
+            helper.join();
             times.merge += seconds_since(t1);
         } else {
             times.intersect += seconds_since(t0);
@@ -458,8 +460,8 @@ struct LineBatcher::Impl {
         // by line (read where the kernel wrote them), then by frame and along the line
         auto t3 = std::chrono::steady_clock::now();
         d_frame_hits.read_mapped(found, [&](const MfFrameHit* h) {
-            bucket_by_slot(h, found, n, out.dynamic_offsets, out.dynamic_hits,
-                           [](const MfFrameHit& x) { return FrameHit{x.frame, x.hit}; });
+            bucket_by_slot(h, found, &found, 1, n, out.dynamic_offsets, out.dynamic_hits,
+                           [](const MfFrameHit& x) { return FrameHit{x.frame, x.hit}; }, bucket_at);
         });
         for (std::uint32_t i = 0; i < n; ++i)
             std::sort(out.dynamic_hits.begin() + out.dynamic_offsets[i],
@@ -567,8 +569,8 @@ struct LineBatcher::Impl {
             // by task (a counting sort: the tasks are in line order), then by line
             auto t3 = std::chrono::steady_clock::now();
             d_frame_hits.read_mapped(found, [&](const MfFrameHit* h) {
-                bucket_by_slot(h, found, nt, slot_start, frame_hits,
-                               [](const MfFrameHit& x) { return x; });
+                bucket_by_slot(h, found, &found, 1, nt, slot_start, frame_hits,
+                               [](const MfFrameHit& x) { return x; }, bucket_at);
             });
             for (std::size_t tk = 0; tk < nt; ++tk) {
                 const MfDynamicTask& task = tasks[t_begin + tk];
