@@ -346,11 +346,13 @@ int main(int argc, char** argv) {
             so.lines_from = parse_lines_from();
             so.bundle_side = bundle_side;
             StudyResult res = run_study(so);
+            char jump[32] = "n/a";
+            if (res.group_jump >= 0.0) std::snprintf(jump, sizeof jump, "%.2g", res.group_jump);
             std::fprintf(stderr,
                          "study: %zu runs against the %s reference; error slope against lines "
-                         "%.2f; jump at a group boundary %.2g; wrote %s/study.csv, summary.txt, "
+                         "%.2f; jump at a group boundary %s; wrote %s/study.csv, summary.txt, "
                          "error_vs_lines.png, time_per_frame.png, error_vs_time.png\n",
-                         res.rows.size(), res.reference_kind.c_str(), res.slope, res.group_jump,
+                         res.rows.size(), res.reference_kind.c_str(), res.slope, jump,
                          study_dir.c_str());
             return 0;
         }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <future>
 
+#include "engine/visibility_list.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -20,11 +21,6 @@ bool receivable(const MfHit& h, std::uint32_t emitter) {
     return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != emitter;
 }
 
-const MfHit* first_receivable(const MfHit* b, const MfHit* e, std::uint32_t emitter) {
-    for (; b != e; ++b)
-        if (receivable(*b, emitter)) return b;
-    return nullptr;
-}
 
 }  // namespace
 
@@ -123,7 +119,8 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
         batcher.run_given(rb.lines, rb.bh, rb.inner);
     };
     RayBatch cur, next;
-    std::vector<MfHit> frame_dyn;
+    std::vector<MfHit> frame_dyn, merged;
+    const PatchRoles roles = patch_roles(ps);
     std::future<void> ahead;  // (declared last: destroyed, so joined, first)
     ahead = std::async(std::launch::async, make_batch, std::ref(next), std::uint64_t(0));
     for (std::uint64_t first = 0; first < n_rays; first += batch) {
@@ -144,24 +141,27 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                                   float(start[kidx + 1] - start[kidx]);
             const MfHit* sb = bh.static_hits.data() + bh.static_offsets[r];
             const MfHit* se = bh.static_hits.data() + bh.static_offsets[r + 1];
-            const MfHit* s_first = first_receivable(sb, se, e);
             const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[r];
             const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[r + 1];
-            // h in [h, h_end) of its list; coincident front faces just after it are mirrors
-            // the receiver of a cluster of coincident front faces is its lowest patch, as on
-            // the global lines (visibility_list.cpp); the others are mirrors
-            auto deposit = [&](const MfHit* h, const MfHit* h_end, int fa, int fb) {
-                if (!h || !(h->patch_side & MF_FRONT_BIT)) return;  // the void, or a back face
-                const MfHit* c_end = h + 1;
-                std::uint32_t j = h->patch_side & MF_PATCH_MASK;
-                for (; c_end != h_end && c_end->t - h->t <= kCoincidentT; ++c_end)
-                    if ((c_end->patch_side & MF_FRONT_BIT) && receivable(*c_end, e))
-                        j = std::min(j, c_end->patch_side & MF_PATCH_MASK);
+            // The ray's first place past the emitter, clustered as on the global lines
+            // (visibility_list.h): its front-met side receives -- the representative takes the
+            // power, the other front-met copies are mirrors -- and a place met only from behind
+            // takes nothing. A face's two sides meet the ray at one place in either order, so a
+            // double-sided face met from behind still receives through its other side's patch.
+            auto deposit = [&](const MfHit* b, const MfHit* end, int fa, int fb) {
+                while (b != end && !receivable(*b, e)) ++b;
+                if (b == end) return;  // the void
+                const MfHit* c_end = cluster_end(b, end);
+                const MfHit* to = cluster_representative(b, c_end, true, roles);
+                if (to == c_end) return;  // a back face
+                const std::uint32_t j = to->patch_side & MF_PATCH_MASK;
+                if (!roles.can_receive[j]) return;  // black: absorbed
                 counters.deposit(j, fa, fb, phi, float(crossing_area / double(ps.area[j])));
                 out.received += std::uint64_t(fb - fa);
-                for (const MfHit* m = h; m != c_end; ++m) {
+                for (const MfHit* m = b; m != c_end; ++m) {
                     const std::uint32_t p = m->patch_side & MF_PATCH_MASK;
-                    if (p != j && (m->patch_side & MF_FRONT_BIT) && receivable(*m, e))
+                    if (m != to && (m->patch_side & MF_FRONT_BIT) && roles.can_receive[p] &&
+                        receivable(*m, e))
                         counters.deposit_mirror(p, fa, fb, phi);
                 }
             };
@@ -169,17 +169,14 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             while (f < k) {
                 int next_dyn = dyn != dyn_end ? std::min<int>(int(dyn->frame), k) : k;
                 if (next_dyn > f) {
-                    deposit(s_first, se, f, next_dyn);
+                    deposit(sb, se, f, next_dyn);
                     f = next_dyn;
                     continue;
                 }
                 frame_dyn.clear();
                 while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
-                const MfHit* d_first = first_receivable(frame_dyn.data(), frame_dyn.data() + frame_dyn.size(), e);
-                if (d_first && (!s_first || hit_before(*d_first, *s_first)))
-                    deposit(d_first, frame_dyn.data() + frame_dyn.size(), f, f + 1);
-                else
-                    deposit(s_first, se, f, f + 1);
+                merge_lists(sb, std::size_t(se - sb), frame_dyn.data(), frame_dyn.size(), merged);
+                deposit(merged.data(), merged.data() + merged.size(), f, f + 1);
                 ++f;
             }
         }

@@ -60,20 +60,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-PatchRoles patch_roles(const PatchScene& ps) {
-    PatchRoles r;
-    const std::size_t P = ps.patch_count();
-    r.can_send.resize(P);
-    r.can_receive.resize(P);
-    for (std::size_t p = 0; p < P; ++p) {
-        const bool reflects = glm::any(glm::greaterThan(ps.reflectance[p], glm::vec3(0.0f)));
-        const bool emits = glm::any(glm::greaterThan(ps.emission[p], glm::vec3(0.0f)));
-        r.can_receive[p] = reflects;
-        r.can_send[p] = reflects || emits;
-    }
-    return r;
-}
-
 // Lines between banks of the float accumulators (MultipathCounters::bank_accumulated): the
 // scene's largest patch takes about kBankAdditions crossings in that many lines. A line meeting
 // the box crosses a flat patch of area A with probability 2A/S (Cauchy); `share` is the share of

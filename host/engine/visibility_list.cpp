@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "engine/line_batch.h"
+#include "engine/patch_scene.h"
 
 namespace mflm {
 
@@ -13,19 +14,6 @@ namespace {
 
 bool met_front(const MfHit& h) { return (h.patch_side & MF_FRONT_BIT) != 0; }
 std::uint32_t patch_of(const MfHit& h) { return h.patch_side & MF_PATCH_MASK; }
-
-// The representative of one side of a cluster [b, e): of its hits met from the front (or the
-// back), the lowest patch that can receive, else the lowest patch — the same copy on every line,
-// whatever order rounding gave the cluster; e when the side is empty.
-const MfHit* representative(const MfHit* b, const MfHit* e, bool front, const PatchRoles& roles) {
-    const MfHit* best = e;
-    auto rank = [&](const MfHit* h) {
-        return std::pair<int, std::uint32_t>(roles.can_receive[patch_of(*h)] ? 0 : 1, patch_of(*h));
-    };
-    for (const MfHit* h = b; h != e; ++h)
-        if (met_front(*h) == front && (best == e || rank(h) < rank(best))) best = h;
-    return best;
-}
 
 // One side of a pair of neighbouring clusters: `from` sends toward `to` (null: lost); the other
 // receivers of `to`'s cluster side are mirrored.
@@ -44,6 +32,39 @@ void send_across(const MfHit* from, const MfHit* to, const MfHit* to_b, const Mf
 
 }  // namespace
 
+const MfHit* cluster_end(const MfHit* b, const MfHit* end) {
+    const MfHit* e = b + 1;
+    while (e != end && e->t - b->t <= kCoincidentT &&
+           (met_front(*e) == met_front(e[-1]) || e->t - e[-1].t <= kBackToBackT))
+        ++e;
+    return e;
+}
+
+const MfHit* cluster_representative(const MfHit* b, const MfHit* e, bool front,
+                                    const PatchRoles& roles) {
+    const MfHit* best = e;
+    auto rank = [&](const MfHit* h) {
+        return std::pair<int, std::uint32_t>(roles.can_receive[patch_of(*h)] ? 0 : 1, patch_of(*h));
+    };
+    for (const MfHit* h = b; h != e; ++h)
+        if (met_front(*h) == front && (best == e || rank(h) < rank(best))) best = h;
+    return best;
+}
+
+PatchRoles patch_roles(const PatchScene& ps) {
+    PatchRoles r;
+    const std::size_t P = ps.patch_count();
+    r.can_send.resize(P);
+    r.can_receive.resize(P);
+    for (std::size_t p = 0; p < P; ++p) {
+        const bool reflects = glm::any(glm::greaterThan(ps.reflectance[p], glm::vec3(0.0f)));
+        const bool emits = glm::any(glm::greaterThan(ps.emission[p], glm::vec3(0.0f)));
+        r.can_receive[p] = reflects;
+        r.can_send[p] = reflects || emits;
+    }
+    return r;
+}
+
 void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
                   std::vector<Send>& out) {
     if (m == 0) return;
@@ -54,13 +75,10 @@ void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
     for (const MfHit* b = hits; b != end;) {
         // a run of one side (copies of a face), or a front-met hit just before a back-met one
         // (two faces back to back, whose order rounding may have swapped)
-        const MfHit* e = b + 1;
-        while (e != end && e->t - b->t <= kCoincidentT &&
-               (met_front(*e) == met_front(e[-1]) || e->t - e[-1].t <= kBackToBackT))
-            ++e;
+        const MfHit* e = cluster_end(b, end);
         // this cluster's front-met side faces back, toward the previous cluster's back-met side
-        const MfHit* f = representative(b, e, true, roles);
-        const MfHit* pb = prev_b ? representative(prev_b, prev_e, false, roles) : nullptr;
+        const MfHit* f = cluster_representative(b, e, true, roles);
+        const MfHit* pb = prev_b ? cluster_representative(prev_b, prev_e, false, roles) : nullptr;
         if (pb == prev_e) pb = nullptr;
         if (f != e) send_across(f, pb, prev_b, prev_e, roles, out);
         if (pb) send_across(pb, f != e ? f : nullptr, b, e, roles, out);
@@ -69,7 +87,7 @@ void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
         b = e;
     }
     // the last cluster's back-met side faces the void
-    const MfHit* pb = representative(prev_b, prev_e, false, roles);
+    const MfHit* pb = cluster_representative(prev_b, prev_e, false, roles);
     if (pb != prev_e) send_across(pb, nullptr, prev_b, prev_e, roles, out);
 }
 

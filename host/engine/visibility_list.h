@@ -8,6 +8,8 @@
 
 namespace mflm {
 
+struct PatchScene;
+
 constexpr std::uint32_t kNoReceiver = 0xffffffffu;
 // Send::to with this bit: a mirror receiver, a coincident copy of the receiver (a duplicated or
 // overlapping face) that takes the same power into its radiosity but never sends it on.
@@ -41,6 +43,21 @@ struct PatchRoles {
 // another exchanges nothing with it.
 void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
                   std::vector<Send>& out);
+
+// The end of the cluster of a sorted list that begins at b: the hits at one place on the line
+// (copies of a face, each within kCoincidentT of b; or a face's two sides, whose order rounding
+// may have swapped, within kBackToBackT of each other).
+const MfHit* cluster_end(const MfHit* b, const MfHit* end);
+
+// The representative of one side of a cluster [b, e): of its hits met from the front (or the
+// back), the lowest patch that can receive, else the lowest patch -- the same copy on every line,
+// whatever order rounding gave the cluster; e when the side is empty.
+const MfHit* cluster_representative(const MfHit* b, const MfHit* e, bool front,
+                                    const PatchRoles& roles);
+
+// The roles of a scene's patches: a patch receives when it reflects, sends when it reflects or
+// emits.
+PatchRoles patch_roles(const PatchScene& ps);
 
 // Merges two sorted lists (static and one frame's dynamic hits) into `out`.
 void merge_lists(const MfHit* a, std::size_t na, const MfHit* b, std::size_t nb,

@@ -87,9 +87,20 @@ StudyResult run_study(const StudyOptions& opt) {
         throw EnvironmentError("-o " + opt.output_dir + ": cannot create the output directory");
     Scene scene = load_gltf_scene(opt.scene_path);
     FrameRange all = select_frames(scene, opt.first_frame, std::nullopt, opt.fps);
-    const int kmax_req = *std::max_element(opt.frames_together.begin(), opt.frames_together.end());
+    // frames together: at most the scene's frames (a still scene has one), each count once
+    std::vector<int> together;
+    for (int k : opt.frames_together) {
+        const int capped = std::min(k, all.count());
+        if (std::find(together.begin(), together.end(), capped) == together.end())
+            together.push_back(capped);
+    }
+    if (together.size() != opt.frames_together.size() && !opt.quiet)
+        std::fprintf(stderr, "study: the scene has %d frame%s from frame %d; frames together "
+                     "capped at %d\n", all.count(), all.count() == 1 ? "" : "s", all.first,
+                     all.count());
+    const int kmax_req = *std::max_element(together.begin(), together.end());
     FrameRange span = all;
-    span.last = span.first + kmax_req - 1;  // frames past the animation's end hold its last pose
+    span.last = span.first + kmax_req - 1;
     PatchScene ps_span = prepare_patch_scene(scene, span, opt.patch_size);
     const std::size_t P = ps_span.patch_count();
     ClContext cl(opt.device);
@@ -218,7 +229,7 @@ StudyResult run_study(const StudyOptions& opt) {
     for (const auto& t : opt.transfers)
         if (t != "multipath" && t != "jacobi")
             throw UsageError("--transfers '" + t + "': use multipath and/or jacobi");
-    std::size_t total = opt.transfers.size() * opt.frames_together.size() * opt.lines.size() *
+    std::size_t total = opt.transfers.size() * together.size() * opt.lines.size() *
                         std::size_t(opt.seeds),
                 done = 0;
     Progress pr("study");
@@ -226,15 +237,15 @@ StudyResult run_study(const StudyOptions& opt) {
     // drift at every point alike, and a point's best time over the seeds does not depend on
     // when in the sweep it ran.
     std::vector<PatchScene> scenes;
-    for (int k : opt.frames_together) {
+    for (int k : together) {
         FrameRange fr = all;
         fr.last = fr.first + k - 1;
         scenes.push_back(prepare_patch_scene(scene, fr, opt.patch_size));
     }
     for (int s = 0; s < opt.seeds; ++s)
     for (const auto& transfer : opt.transfers)
-    for (std::size_t ki = 0; ki < opt.frames_together.size(); ++ki) {
-        const int k = opt.frames_together[ki];
+    for (std::size_t ki = 0; ki < together.size(); ++ki) {
+        const int k = together[ki];
         FrameRange fr = all;
         fr.last = fr.first + k - 1;
         const PatchScene& ps = scenes[ki];
@@ -355,8 +366,12 @@ StudyResult run_study(const StudyOptions& opt) {
         const std::string summary = (fs::path(opt.output_dir) / "summary.txt").string();
         std::ofstream out(summary);
         out << "scene " << scene.name << "\nreference " << result.reference_kind << "\n";
-        out << "group_jump " << result.group_jump
-            << "  (max relative change of B when the most frames together are solved in two groups)\n";
+        if (result.group_jump >= 0.0)
+            out << "group_jump " << result.group_jump
+                << "  (max relative change of B when the most frames together are solved in two "
+                   "groups)\n";
+        else
+            out << "group_jump n/a  (one frame at most together: no group boundary)\n";
     }
 
     // figures: means over seeds
@@ -383,8 +398,8 @@ StudyResult run_study(const StudyOptions& opt) {
     };
     const float palette[6][3] = {{0.85f, 0.2f, 0.15f}, {0.15f, 0.4f, 0.85f}, {0.1f, 0.6f, 0.2f},
                                  {0.6f, 0.3f, 0.7f}, {0.9f, 0.6f, 0.1f}, {0.3f, 0.3f, 0.3f}};
-    const int kmax = *std::max_element(opt.frames_together.begin(), opt.frames_together.end());
-    const int kmin = *std::min_element(opt.frames_together.begin(), opt.frames_together.end());
+    const int kmax = *std::max_element(together.begin(), together.end());
+    const int kmin = *std::min_element(together.begin(), together.end());
     // error of the fewest and the most frames solved together, for every line count, against x
     auto error_series = [&](Plot& p, auto x_of, auto name_of) {
         int ci = 0;
@@ -427,7 +442,7 @@ StudyResult run_study(const StudyOptions& opt) {
         int ci = 0;
         for (auto l : opt.lines) {
             PlotSeries s;
-            for (int k : opt.frames_together) {
+            for (int k : together) {
                 s.x.push_back(k);
                 s.y.push_back(mean_of(k, l, &StudyRow::per_frame));
             }
