@@ -72,8 +72,11 @@ int main(int argc, char** argv) {
             throw UsageError("--bundle-side must be from 2 to 4096 (0: about a patch a cell)");
         return LineSource::Bundles;
     };
+    std::string scene_choice;
     auto add_solve_options = [&](CLI::App* cmd) {
         cmd->add_option("--lines", lines_text, "global lines (200000, 2e5, 200k, 2M)");
+        cmd->add_option("--scene", scene_choice,
+                        "the glTF scene to solve, by index or name (default: the file's)");
         cmd->add_option("--lines-from", lines_from_text,
                         "how the lines are made: sphere (through two uniform points on the "
                         "bounding sphere) or bundles (parallel lines on a grid, one random "
@@ -149,14 +152,17 @@ int main(int argc, char** argv) {
 
     // study
     auto* study_cmd = app.add_subcommand("study", "run time against error over lines and frames");
-    std::string study_scene, study_dir, study_lines = "1e4,1e5,1e6", study_frames = "1,2,4,8,16,32,60",
+    std::string study_scene, study_dir, study_lines = "1e4,1e5,1e6", study_frames,
                 study_reference = "auto";
     int study_seeds = 1;
     study_cmd->add_option("scene", study_scene, "glTF 2.0 scene")->required();
     study_cmd->add_option("-o", study_dir, "output directory (study.csv and PNG figures)")->required();
     study_cmd->add_option("--lines", study_lines, "line counts, e.g. 1e4,1e5,1e6");
+    study_cmd->add_option("--scene", scene_choice,
+                          "the glTF scene to study, by index or name (default: the file's)");
     study_cmd->add_option("--frames-together", study_frames,
-                          "how many frames one solve covers, e.g. 1,2,4,8,16,32,60");
+                          "how many frames one solve covers, e.g. 1,2,4,8,16,32,60 (the default, "
+                          "capped at the scene's frames)");
     study_cmd->add_option("--seeds", study_seeds, "repeats with seeds 1..N");
     std::string study_transfers = "multipath";
     study_cmd->add_option("--transfers", study_transfers,
@@ -212,6 +218,7 @@ int main(int argc, char** argv) {
         auto make_solve_job = [&](const std::string& scene, const std::string& out) {
             SolveJob job;
             job.scene_path = scene;
+            job.scene_choice = scene_choice;
             job.output_path = out;
             job.fps = fps;
             if (patch_size < 0.0f) throw UsageError("--patch-size must be positive");
@@ -327,9 +334,11 @@ int main(int argc, char** argv) {
         if (study_cmd->parsed()) {
             StudyOptions so;
             so.scene_path = study_scene;
+            so.scene_choice = scene_choice;
             so.output_dir = study_dir;
             so.lines = parse_count_list(study_lines, "--lines");
-            so.frames_together = parse_int_list(study_frames, "--frames-together");
+            if (!study_frames.empty())
+                so.frames_together = parse_int_list(study_frames, "--frames-together");
             so.seeds = study_seeds;
             so.transfers.clear();
             {

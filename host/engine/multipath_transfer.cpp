@@ -14,7 +14,9 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
       acc_(patches * std::size_t(frames) * 3, 0.0f),
       prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
-      total_(patches * std::size_t(frames) * 3, 0.0) {
+      total_(patches * std::size_t(frames) * 3, 0.0), sent_(std::size_t(frames) * 3, 0.0f),
+      delivered_(sent_.size(), 0.0f), sent_total_(sent_.size(), 0.0),
+      delivered_total_(sent_.size(), 0.0) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
@@ -25,6 +27,10 @@ void MultipathCounters::restart(std::vector<float> exit) {
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
     std::fill(total_.begin(), total_.end(), 0.0);
+    std::fill(sent_.begin(), sent_.end(), 0.0f);
+    std::fill(delivered_.begin(), delivered_.end(), 0.0f);
+    std::fill(sent_total_.begin(), sent_total_.end(), 0.0);
+    std::fill(delivered_total_.begin(), delivered_total_.end(), 0.0);
     shot_exit_.clear();
     deposit_.clear();
     deposit_per_crossing_.clear();
@@ -41,10 +47,25 @@ void MultipathCounters::restore(State s) {
         (!s.shot_exit.empty() && s.shot_exit.size() != n))
         throw InputError("the saved transfer counters do not fit this scene");
     if (s.total.size() != n) throw InputError("the saved transfer counters do not fit this scene");
+    if (s.sent.size() != sent_.size() || s.delivered.size() != sent_.size())
+        throw InputError("the saved transfer counters do not fit this scene");
+    std::fill(sent_.begin(), sent_.end(), 0.0f);
+    std::fill(delivered_.begin(), delivered_.end(), 0.0f);
+    sent_total_ = std::move(s.sent);
+    delivered_total_ = std::move(s.delivered);
     unshot_ = std::move(s.unshot);
     acc_ = std::move(s.accumulated);
     shot_exit_ = std::move(s.shot_exit);
     total_ = std::move(s.total);
+}
+
+MultipathCounters::State MultipathCounters::state() const {
+    State s{unshot_, acc_, shot_exit_, total_, sent_total_, delivered_total_};
+    for (std::size_t x = 0; x < sent_.size(); ++x) {
+        s.sent[x] += double(sent_[x]);
+        s.delivered[x] += double(delivered_[x]);
+    }
+    return s;
 }
 
 void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
@@ -94,6 +115,8 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
                 t[x + 2] = (e2 + q[x + 2]) + u[x + 2];
             }
         }
+        float* __restrict sent = sent_.data() + off;
+        for (std::size_t x = 0; x < w; ++x) sent[x] += t[x];
     }
     for (std::size_t s = 0; s < n; ++s) {
         float* __restrict u = unshot_.data() + std::size_t(sends[s].from) * stride + off;
@@ -119,6 +142,7 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
         const float* __restrict t = T + s * w;
         float* __restrict u = unshot_.data() + std::size_t(j) * stride + off;
         float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+        float* __restrict d = delivered_.data() + off;
         for (std::size_t x = 0; x < w; x += 3) {
             const float p0 = r0 * t[x], p1 = r1 * t[x + 1], p2 = r2 * t[x + 2];
             u[x] += p0;
@@ -127,6 +151,9 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
             a[x] += p0;
             a[x + 1] += p1;
             a[x + 2] += p2;
+            d[x] += p0;
+            d[x + 1] += p1;
+            d[x + 2] += p2;
         }
     }
 }
@@ -183,7 +210,10 @@ void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, i
         const float e0 = exit_[3 * i], e1 = exit_[3 * i + 1], e2 = exit_[3 * i + 2];
         const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
         const float* __restrict q = shot ? shot_exit_.data() + std::size_t(i) * stride + off : nullptr;
-        float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+        // a mirror's share is kept apart (in unshot_, unused by this rule): it joins the total
+        // but is never the source of a further bounce
+        float* __restrict a = ((sends[s].to & kMirrorBit) ? unshot_ : acc_).data() +
+                              std::size_t(j) * stride + off;
         for (std::size_t x = 0; x < w; x += 3) {
             const float t0 = shot ? e0 + q[x] : e0, t1 = shot ? e1 + q[x + 1] : e1,
                         t2 = shot ? e2 + q[x + 2] : e2;
@@ -203,7 +233,8 @@ double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
         for (std::size_t k = 0; k < std::size_t(frames_) * 3; ++k) {
             const std::size_t i = p * std::size_t(frames_) * 3 + k;
             received += double(acc_[i]);
-            total_[i] += double(acc_[i]);
+            total_[i] += double(acc_[i]) + double(unshot_[i]);
+            unshot_[i] = 0.0f;
             if (counted) {
                 const float n = crossings_[p * std::size_t(frames_) + k / 3];
                 shot_exit_[i] = n > 0.0f ? acc_[i] / n : 0.0f;  // uncrossed: it cannot be sent
@@ -273,10 +304,7 @@ void MultipathCounters::end_deposits() {
         deposited_ = false;
     }
     if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
-        for (std::size_t i = 0; i < acc_.size(); ++i) {
-            if (rule_ == TransferRule::MultiPath) total_[i] += mirror_deposit_[i];
-            else acc_[i] += static_cast<float>(mirror_deposit_[i]);
-        }
+        for (std::size_t i = 0; i < acc_.size(); ++i) total_[i] += mirror_deposit_[i];
         mirror_deposit_.clear();
         mirror_deposit_.shrink_to_fit();
     }
@@ -302,6 +330,34 @@ void MultipathCounters::bank_accumulated(int fa, int fb) {
             a[x] = 0.0f;
         }
     }
+    for (std::size_t x = std::size_t(fa) * 3; x < std::size_t(fb) * 3; ++x) {
+        sent_total_[x] += double(sent_[x]);
+        delivered_total_[x] += double(delivered_[x]);
+        sent_[x] = 0.0f;
+        delivered_[x] = 0.0f;
+    }
+}
+
+void MultipathCounters::close_chain() {
+    if (rule_ == TransferRule::Jacobi) {  // the mirrors' share of the last bounce
+        for (std::size_t i = 0; i < unshot_.size(); ++i) total_[i] += double(unshot_[i]);
+        std::fill(unshot_.begin(), unshot_.end(), 0.0f);
+        return;
+    }
+    bank_accumulated();
+    const std::size_t stride = std::size_t(frames_) * 3;
+    for (std::size_t x = 0; x < stride; ++x) {
+        double unshot = 0.0, acc = 0.0;
+        for (std::size_t p = 0; p < patches_; ++p) {
+            unshot += double(unshot_[p * stride + x]);
+            acc += total_[p * stride + x];
+        }
+        const double sent = sent_total_[x], a = sent > 0.0 ? delivered_total_[x] / sent : 0.0;
+        if (!(unshot > 0.0) || !(acc > 0.0) || !(a < 1.0)) continue;
+        const double g = a * unshot / (1.0 - a) / acc;
+        for (std::size_t p = 0; p < patches_; ++p) total_[p * stride + x] *= 1.0 + g;
+    }
+    std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }
 
 }  // namespace mflm

@@ -58,6 +58,15 @@ public:
     void bank_accumulated();
     // The same for frames [fa, fb) only: threads owning disjoint frames bank their own.
     void bank_accumulated(int fa, int fb);
+    // Multi-path: ends a chain. The power still unshot would, sent on, be received and reflected
+    // as the chain's sent power was: a share a (what the chain's deliveries reflected per power
+    // sent) comes back per bounce, so it would add a U / (1 - a) of reflected power in all, U
+    // the unshot total. That is added to every patch in proportion to what it accumulated, per
+    // frame and channel: without it every chain ends short by the power it had not yet carried
+    // (1% of a furnished room's radiosity at 125k lines a chain). The unshot counters are
+    // cleared. Jacobi iterates to convergence instead: only the mirrors' share of the last
+    // bounce is added.
+    void close_chain();
     // additions a float sum takes between banks: the solver banks every kBankAdditions / c
     // lines, c the crossings per line of the scene's largest patch (bank_period in solver.cpp)
     static constexpr std::uint32_t kBankAdditions = 4096;
@@ -89,8 +98,9 @@ public:
     struct State {
         std::vector<float> unshot, accumulated, shot_exit;
         std::vector<double> total;
+        std::vector<double> sent, delivered;  // per frame and channel, banked and not
     };
-    State state() const { return {unshot_, acc_, shot_exit_, total_}; }
+    State state() const;
     // throws InputError when the sizes do not fit these counters
     void restore(State s);
 
@@ -113,6 +123,10 @@ private:
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
+    // per frame and channel: power sent along lines, and what its deliveries reflected (mirrors
+    // aside), in float until banked with the accumulators into the doubles
+    std::vector<float> sent_, delivered_;
+    std::vector<double> sent_total_, delivered_total_;
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)
     bool deposited_ = false;

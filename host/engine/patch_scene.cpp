@@ -294,6 +294,11 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         ps.centre[a] = c[a];
     }
     ps.radius = 0.5f * glm::length(all.hi - all.lo) * 1.001f;
+    if (warnings && std::none_of(ps.emission.begin(), ps.emission.end(), [](glm::vec3 e) {
+            return glm::any(glm::greaterThan(e, glm::vec3(0.0f)));
+        }))
+        warnings->push_back(scene.path + ": no surface emits light (no emissiveFactor): every "
+                            "frame will be black");
     if (warnings && ps.meshing.dropped_degenerate > 0)
         warnings->push_back(scene.path + ": dropped " +
                             std::to_string(ps.meshing.dropped_degenerate) +

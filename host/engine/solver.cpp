@@ -353,6 +353,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 ++sol.counts.iterations;
             }
         }
+        counters.close_chain();
         for (int f = 0; f < n_frames; ++f)
             for (std::size_t p = 0; p < P; ++p)
                 for (int c = 0; c < 3; ++c) {

@@ -98,7 +98,7 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
 SolveJobResult run_solve_job(const SolveJob& job) {
     auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> warnings;
-    Scene scene = load_gltf_scene(job.scene_path, &warnings);
+    Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
     PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);

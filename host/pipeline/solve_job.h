@@ -11,6 +11,7 @@ namespace mflm {
 
 struct SolveJob {
     std::string scene_path;
+    std::string scene_choice;     // the glTF scene (index or name); empty: the file's default
     std::string output_path;      // empty: do not write
     std::optional<int> first_frame, last_frame;
     float fps = 24.0f;

@@ -22,39 +22,47 @@ public:
         throw InputError(path_ + ": " + what);
     }
 
-    // Reads accessor `index` as `ncomp` floats per element (float, or normalized integers).
+    // Reads accessor `index` as `ncomp` floats per element: float, or integers -- normalized
+    // to [0, 1] or [-1, 1] when the accessor says so, else their values (KHR_mesh_quantization)
+    // -- with a sparse accessor's substitutions applied.
     std::vector<float> floats(int index, int ncomp, const std::string& what) const {
         const auto& acc = accessor(index, what);
         if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp)
             fail(what + ": accessor " + std::to_string(index) + " has the wrong element type");
-        const unsigned char* base;
-        std::size_t stride;
-        locate(acc, index, what, &base, &stride);  // before sizing anything by its count
-        std::vector<float> out(acc.count * static_cast<std::size_t>(ncomp));
-        for (std::size_t e = 0; e < acc.count; ++e) {
-            const unsigned char* p = base + e * stride;
+        const std::size_t csize = component_size(acc.componentType, index, what);
+        const std::size_t elem = csize * std::size_t(ncomp);
+        auto read = [&](const unsigned char* p, float* out) {
             for (int c = 0; c < ncomp; ++c) {
-                float v;
-                switch (acc.componentType) {
-                    case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, p + 4 * c, 4); break;
-                    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = p[c] / 255.0f; break;
-                    case TINYGLTF_COMPONENT_TYPE_BYTE:
-                        v = std::max(static_cast<signed char>(p[c]) / 127.0f, -1.0f); break;
-                    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                        std::uint16_t u; std::memcpy(&u, p + 2 * c, 2); v = u / 65535.0f; break;
-                    }
-                    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-                        std::int16_t s; std::memcpy(&s, p + 2 * c, 2);
-                        v = std::max(s / 32767.0f, -1.0f); break;
-                    }
-                    default: fail(what + ": accessor " + std::to_string(index) +
-                                  " has an unsupported component type");
-                }
+                const float v = component(p + csize * std::size_t(c), acc.componentType,
+                                          acc.normalized, index, what);
                 if (!std::isfinite(v))
                     fail(what + ": accessor " + std::to_string(index) +
                          " holds a NaN or infinite value");
-                out[e * static_cast<std::size_t>(ncomp) + static_cast<std::size_t>(c)] = v;
+                out[c] = v;
             }
+        };
+        std::vector<float> out;
+        if (acc.bufferView >= 0) {
+            const unsigned char* base;
+            std::size_t stride;
+            locate(acc.bufferView, acc.byteOffset, elem, acc.ByteStride(bufferview(acc, index, what)),
+                   acc.count, index, what, &base, &stride);  // before sizing anything by the count
+            out.resize(acc.count * std::size_t(ncomp));
+            for (std::size_t e = 0; e < acc.count; ++e) read(base + e * stride, &out[e * std::size_t(ncomp)]);
+        } else {
+            // all zeros but for the sparse values; no buffer bounds the count, so bound it here
+            if (acc.count > kMaxZeroElements)
+                fail(what + ": sparse accessor " + std::to_string(index) + " of " +
+                     std::to_string(acc.count) + " elements without a buffer view is too large");
+            out.assign(acc.count * std::size_t(ncomp), 0.0f);
+        }
+        if (acc.sparse.isSparse) {
+            const std::vector<std::uint32_t> at = sparse_indices(acc, index, what);
+            const unsigned char* vals;
+            std::size_t vstride;
+            locate(acc.sparse.values.bufferView, std::size_t(acc.sparse.values.byteOffset), elem,
+                   int(elem), at.size(), index, what + " sparse values", &vals, &vstride);
+            for (std::size_t k = 0; k < at.size(); ++k) read(vals + k * vstride, &out[std::size_t(at[k]) * std::size_t(ncomp)]);
         }
         return out;
     }
@@ -63,63 +71,145 @@ public:
         const auto& acc = accessor(index, what);
         if (acc.type != TINYGLTF_TYPE_SCALAR)
             fail(what + ": index accessor " + std::to_string(index) + " is not scalar");
+        if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            fail(what + ": index accessor " + std::to_string(index) +
+                 " has a component type indices cannot have");
+        if (acc.sparse.isSparse || acc.bufferView < 0) {  // rare: read through the float path
+            const std::vector<float> f = floats(index, 1, what);
+            std::vector<std::uint32_t> out(f.size());
+            for (std::size_t e = 0; e < f.size(); ++e) out[e] = static_cast<std::uint32_t>(f[e]);
+            return out;
+        }
         const unsigned char* base;
         std::size_t stride;
-        locate(acc, index, what, &base, &stride);
+        const std::size_t csize = component_size(acc.componentType, index, what);
+        locate(acc.bufferView, acc.byteOffset, csize, acc.ByteStride(bufferview(acc, index, what)),
+               acc.count, index, what, &base, &stride);
         std::vector<std::uint32_t> out(acc.count);
-        for (std::size_t e = 0; e < acc.count; ++e) {
-            const unsigned char* p = base + e * stride;
-            switch (acc.componentType) {
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[e] = p[0]; break;
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                    std::uint16_t u; std::memcpy(&u, p, 2); out[e] = u; break;
-                }
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[e], p, 4); break;
-                default: fail(what + ": index accessor " + std::to_string(index) +
-                              " has a component type indices cannot have");
-            }
-        }
+        for (std::size_t e = 0; e < acc.count; ++e) out[e] = unsigned_at(base + e * stride, acc.componentType);
         return out;
     }
 
 private:
+    // elements of a sparse accessor with no buffer view (zeros but for its substitutions)
+    static constexpr std::size_t kMaxZeroElements = std::size_t(1) << 26;
+
     const tinygltf::Accessor& accessor(int index, const std::string& what) const {
         if (index < 0 || static_cast<std::size_t>(index) >= m_.accessors.size())
             fail(what + ": accessor " + std::to_string(index) + " does not exist");
         const auto& acc = m_.accessors[static_cast<std::size_t>(index)];
-        if (acc.sparse.isSparse)
-            fail(what + ": accessor " + std::to_string(index) + " is sparse (not supported)");
-        if (acc.bufferView < 0)
+        if (acc.bufferView < 0 && !acc.sparse.isSparse)
             fail(what + ": accessor " + std::to_string(index) + " has no buffer view");
         return acc;
     }
 
-    void locate(const tinygltf::Accessor& acc, int index, const std::string& what,
-                const unsigned char** base, std::size_t* stride) const {
+    const tinygltf::BufferView& bufferview(const tinygltf::Accessor& acc, int index,
+                                           const std::string& what) const {
         if (static_cast<std::size_t>(acc.bufferView) >= m_.bufferViews.size())
             fail(what + ": accessor " + std::to_string(index) + " names a missing buffer view");
-        const auto& view = m_.bufferViews[static_cast<std::size_t>(acc.bufferView)];
+        return m_.bufferViews[static_cast<std::size_t>(acc.bufferView)];
+    }
+
+    std::size_t component_size(int type, int index, const std::string& what) const {
+        const int n = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
+        if (n != 1 && n != 2 && n != 4)
+            fail(what + ": accessor " + std::to_string(index) + " has an unsupported component type");
+        return std::size_t(n);
+    }
+
+    static std::uint32_t unsigned_at(const unsigned char* p, int type) {
+        if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return p[0];
+        if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+            std::uint16_t u;
+            std::memcpy(&u, p, 2);
+            return u;
+        }
+        std::uint32_t u;
+        std::memcpy(&u, p, 4);
+        return u;
+    }
+
+    float component(const unsigned char* p, int type, bool normalized, int index,
+                    const std::string& what) const {
+        switch (type) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+                float v;
+                std::memcpy(&v, p, 4);
+                return v;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                return normalized ? p[0] / 255.0f : float(p[0]);
+            case TINYGLTF_COMPONENT_TYPE_BYTE: {
+                const auto b = static_cast<signed char>(p[0]);
+                return normalized ? std::max(b / 127.0f, -1.0f) : float(b);
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                std::uint16_t u;
+                std::memcpy(&u, p, 2);
+                return normalized ? u / 65535.0f : float(u);
+            }
+            case TINYGLTF_COMPONENT_TYPE_SHORT: {
+                std::int16_t v;
+                std::memcpy(&v, p, 2);
+                return normalized ? std::max(v / 32767.0f, -1.0f) : float(v);
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+                if (!normalized) return float(unsigned_at(p, type));
+                break;
+            default: break;
+        }
+        fail(what + ": accessor " + std::to_string(index) + " has an unsupported component type");
+    }
+
+    // a sparse accessor's element indices, each checked against its count
+    std::vector<std::uint32_t> sparse_indices(const tinygltf::Accessor& acc, int index,
+                                              const std::string& what) const {
+        const auto& si = acc.sparse.indices;
+        if (si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            fail(what + ": sparse accessor " + std::to_string(index) + " has bad index types");
+        if (acc.sparse.count < 0 || std::size_t(acc.sparse.count) > acc.count)
+            fail(what + ": sparse accessor " + std::to_string(index) + " has a bad count");
+        const std::size_t n = std::size_t(acc.sparse.count);
+        const std::size_t csize = component_size(si.componentType, index, what);
+        const unsigned char* base;
+        std::size_t stride;
+        locate(si.bufferView, std::size_t(si.byteOffset), csize, int(csize), n, index,
+               what + " sparse indices", &base, &stride);
+        std::vector<std::uint32_t> out(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            out[k] = unsigned_at(base + k * stride, si.componentType);
+            if (out[k] >= acc.count)
+                fail(what + ": sparse accessor " + std::to_string(index) + " substitutes element " +
+                     std::to_string(out[k]) + " of " + std::to_string(acc.count));
+        }
+        return out;
+    }
+
+    // `count` elements of `elem` bytes, `stride` apart, from byte `offset` of buffer view `view`
+    void locate(int view_index, std::size_t offset, std::size_t elem, int stride_in,
+                std::size_t count, int index, const std::string& what,
+                const unsigned char** base, std::size_t* stride) const {
+        if (view_index < 0 || static_cast<std::size_t>(view_index) >= m_.bufferViews.size())
+            fail(what + ": accessor " + std::to_string(index) + " names a missing buffer view");
+        const auto& view = m_.bufferViews[static_cast<std::size_t>(view_index)];
         if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= m_.buffers.size())
-            fail(what + ": buffer view " + std::to_string(acc.bufferView) +
-                 " names a missing buffer");
+            fail(what + ": buffer view " + std::to_string(view_index) + " names a missing buffer");
         const auto& buf = m_.buffers[static_cast<std::size_t>(view.buffer)];
-        int s = acc.ByteStride(view);
-        if (s <= 0) fail(what + ": accessor " + std::to_string(index) + " has a bad stride");
-        std::size_t elem = static_cast<std::size_t>(
-            tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(acc.componentType)) *
-            tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)));
+        if (stride_in <= 0) fail(what + ": accessor " + std::to_string(index) + " has a bad stride");
         // every sum checked against overflow: counts and offsets come from the file
-        const std::size_t len = view.byteLength, step = static_cast<std::size_t>(s);
+        const std::size_t len = view.byteLength, step = static_cast<std::size_t>(stride_in);
         const bool fits =
             len <= buf.data.size() && view.byteOffset <= buf.data.size() - len &&
-            (acc.count == 0 ||
-             (acc.byteOffset <= len && elem <= len - acc.byteOffset &&
-              acc.count - 1 <= (len - acc.byteOffset - elem) / step));
+            (count == 0 ||
+             (offset <= len && elem <= len - offset && count - 1 <= (len - offset - elem) / step));
         if (!fits)
-            fail(what + ": accessor " + std::to_string(index) +
-                 " reads past the end of its buffer");
-        *base = buf.data.data() + view.byteOffset + acc.byteOffset;
-        *stride = static_cast<std::size_t>(s);
+            fail(what + ": accessor " + std::to_string(index) + " reads past the end of its buffer");
+        *base = buf.data.data() + view.byteOffset + offset;
+        *stride = step;
     }
 
     const tinygltf::Model& m_;
@@ -132,7 +222,8 @@ glm::vec3 vec3_or(const std::vector<double>& v, glm::vec3 def) {
 
 }  // namespace
 
-Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings) {
+Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings,
+                      const std::string& scene_choice) {
     if (!std::filesystem::is_regular_file(path))
         throw InputError(path + ": no such scene file");
     std::string ext = std::filesystem::path(path).extension().string();
@@ -140,11 +231,12 @@ Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warning
     if (ext != ".glb" && ext != ".gltf")
         throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
     return load_gltf_scene_from_memory(read_whole_file(path, "scene file"), path, ext == ".glb",
-                                       warnings);
+                                       warnings, scene_choice);
 }
 
 Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,
-                                  bool binary, std::vector<std::string>* warnings) {
+                                  bool binary, std::vector<std::string>* warnings,
+                                  const std::string& scene_choice) {
     auto warn = [&](const std::string& w) {
         if (warnings) warnings->push_back(path + ": " + w);
     };
@@ -166,6 +258,16 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         throw InputError(path + ": invalid glTF: " + err);
     }
     Reader rd(model, path);
+    // Extensions: a required one we do not implement means the file cannot be read right (the
+    // glTF spec: refuse it); one only used is ignored with a word.
+    auto implemented = [](const std::string& e) {
+        return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization";
+    };
+    for (const auto& e : model.extensionsRequired)
+        if (!implemented(e))
+            rd.fail("requires the glTF extension " + e + ", which mflm does not implement");
+    for (const auto& e : model.extensionsUsed)
+        if (!implemented(e)) warn("uses the glTF extension " + e + ", which mflm ignores");
 
     Scene scene;
     scene.path = path;
@@ -177,6 +279,14 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         Material mat;
         mat.name = gm.name.empty() ? "material" + std::to_string(i) : gm.name;
         mat.reflectance = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
+        // the metallic workflow: a metal reflects specularly, so the diffuse part is
+        // baseColor x (1 - metallic) (metallicFactor defaults to 1 in glTF)
+        const double metallic = gm.pbrMetallicRoughness.metallicFactor;
+        if (!std::isfinite(metallic) || metallic < 0.0 || metallic > 1.0)
+            rd.fail("material '" + mat.name + "': metallicFactor must lie in [0, 1]");
+        if (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0)
+            warn("material '" + mat.name + "': metallicRoughnessTexture is not read; metallic "
+                 "is metallicFactor (" + std::to_string(metallic) + ")");
         glm::vec3 le = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
         float strength = 1.0f;
         auto it = gm.extensions.find("KHR_materials_emissive_strength");
@@ -192,6 +302,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                 rd.fail("material '" + mat.name + "': emissiveFactor must be finite and >= 0");
         }
         mat.emission = glm::pi<float>() * le * strength;
+        mat.reflectance *= float(1.0 - metallic);
         mat.double_sided = gm.doubleSided;
         const auto& tex = gm.pbrMetallicRoughness.baseColorTexture;
         if (tex.index >= 0) {
@@ -247,7 +358,9 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         scene.textures.push_back(std::move(t));
     }
 
-    for (std::size_t i = 0; i < model.meshes.size(); ++i) {
+    // A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
+    // node's own): POSITION plus the weighted targets' displacements.
+    auto build_mesh = [&](std::size_t i, const std::vector<double>& weights) {
         const auto& gmesh = model.meshes[i];
         Mesh mesh;
         mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
@@ -267,6 +380,17 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             prim.material = gp.material;
             if (gp.material >= static_cast<int>(model.materials.size()))
                 rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
+            for (std::size_t t = 0; t < gp.targets.size(); ++t) {
+                const double w = t < weights.size() ? weights[t] : 0.0;
+                auto d_it = gp.targets[t].find("POSITION");
+                if (w == 0.0 || d_it == gp.targets[t].end()) continue;
+                if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
+                const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
+                if (d.size() != pos.size())
+                    rd.fail(what + ": morph target " + std::to_string(t) +
+                            " and POSITION counts differ");
+                for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
+            }
             prim.positions.resize(pos.size() / 3);
             for (std::size_t v = 0; v < prim.positions.size(); ++v)
                 prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
@@ -315,8 +439,10 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             }
             mesh.primitives.push_back(std::move(prim));
         }
-        scene.meshes.push_back(std::move(mesh));
-    }
+        return mesh;
+    };
+    for (std::size_t i = 0; i < model.meshes.size(); ++i)
+        scene.meshes.push_back(build_mesh(i, model.meshes[i].weights));
 
     for (std::size_t i = 0; i < model.cameras.size(); ++i) {
         const auto& gc = model.cameras[i];
@@ -345,6 +471,12 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             rd.fail(what + ": camera " + std::to_string(gn.camera) + " does not exist");
         n.mesh = gn.mesh;
         n.camera = gn.camera;
+        // a node's own morph weights: its own copy of the mesh, blended at them
+        if (gn.mesh >= 0 && !gn.weights.empty() &&
+            gn.weights != model.meshes[std::size_t(gn.mesh)].weights) {
+            n.mesh = int(scene.meshes.size());
+            scene.meshes.push_back(build_mesh(std::size_t(gn.mesh), gn.weights));
+        }
         if (gn.matrix.size() == 16) {
             glm::mat4 m;
             for (int k = 0; k < 16; ++k) glm::value_ptr(m)[k] = static_cast<float>(gn.matrix[k]);
@@ -372,13 +504,46 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             p = scene.nodes[static_cast<std::size_t>(p)].parent;
         }
     }
+    // The scene shown: the one chosen (an index or a name), else the file's default, else the
+    // first; a file without scenes shows every root node. Nodes outside it are not in the scene.
     int sc = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (!scene_choice.empty()) {
+        sc = -1;
+        const bool number = scene_choice.find_first_not_of("0123456789") == std::string::npos &&
+                            scene_choice.size() < 9;
+        for (std::size_t k = 0; k < model.scenes.size(); ++k)
+            if (model.scenes[k].name == scene_choice ||
+                (number && std::stoi(scene_choice) == int(k)))
+                sc = int(k);
+        if (sc < 0) {
+            std::string names;
+            for (std::size_t k = 0; k < model.scenes.size(); ++k)
+                names += (k ? ", " : "") + std::to_string(k) +
+                         (model.scenes[k].name.empty() ? "" : " '" + model.scenes[k].name + "'");
+            rd.fail("no scene '" + scene_choice + "' (" +
+                    (names.empty() ? std::string("the file has none") : "it has " + names) + ")");
+        }
+    }
     if (sc < static_cast<int>(model.scenes.size())) {
         for (int r : model.scenes[static_cast<std::size_t>(sc)].nodes) {
             if (r < 0 || r >= static_cast<int>(model.nodes.size()))
                 rd.fail("scene root " + std::to_string(r) + " does not exist");
             scene.roots.push_back(r);
         }
+        std::vector<char> shown(scene.nodes.size(), 0);
+        std::vector<int> stack(scene.roots.begin(), scene.roots.end());
+        while (!stack.empty()) {
+            const int n = stack.back();
+            stack.pop_back();
+            if (shown[std::size_t(n)]) continue;
+            shown[std::size_t(n)] = 1;
+            for (int c : scene.nodes[std::size_t(n)].children) stack.push_back(c);
+        }
+        for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+            if (!shown[i]) {
+                scene.nodes[i].mesh = -1;
+                scene.nodes[i].camera = -1;
+            }
     } else {
         for (std::size_t i = 0; i < scene.nodes.size(); ++i)
             if (scene.nodes[i].parent < 0) scene.roots.push_back(static_cast<int>(i));

@@ -7,12 +7,16 @@
 
 namespace mflm {
 
-// Loads `path`; throws InputError naming the file and what is wrong. Non-fatal oddities
-// (unsupported primitive modes, ignored features) are appended to `warnings`.
-Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings = nullptr);
+// Loads `path`; throws InputError naming the file and what is wrong (a required extension mflm
+// does not implement among it). Non-fatal oddities (unsupported primitive modes, ignored
+// features and extensions) are appended to `warnings`. `scene_choice` picks the glTF scene shown
+// (an index or a name; empty: the file's default scene); nodes outside it are left out.
+Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings = nullptr,
+                      const std::string& scene_choice = "");
 // The same from the file's bytes (binary: .glb, else .gltf JSON); `path` names the scene in
 // messages and is where relative buffer and image URIs are looked for.
 Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,
-                                  bool binary, std::vector<std::string>* warnings = nullptr);
+                                  bool binary, std::vector<std::string>* warnings = nullptr,
+                                  const std::string& scene_choice = "");
 
 }  // namespace mflm

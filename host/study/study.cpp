@@ -20,6 +20,7 @@
 #include "cl/cl_context.h"
 #include "engine/patch_scene.h"
 #include "engine/solver.h"
+#include "io/binary_file.h"
 #include "io/radani.h"
 #include "pipeline/solve_job.h"
 #include "scene/gltf_scene.h"
@@ -85,19 +86,21 @@ StudyResult run_study(const StudyOptions& opt) {
     fs::create_directories(opt.output_dir, ec);
     if (!fs::is_directory(opt.output_dir))
         throw EnvironmentError("-o " + opt.output_dir + ": cannot create the output directory");
-    Scene scene = load_gltf_scene(opt.scene_path);
+    Scene scene = load_gltf_scene(opt.scene_path, nullptr, opt.scene_choice);
     FrameRange all = select_frames(scene, opt.first_frame, std::nullopt, opt.fps);
-    // frames together: at most the scene's frames (a still scene has one), each count once
-    std::vector<int> together;
-    for (int k : opt.frames_together) {
-        const int capped = std::min(k, all.count());
-        if (std::find(together.begin(), together.end(), capped) == together.end())
-            together.push_back(capped);
+    // frames together: by default at most the scene's frames (a still scene has one)
+    std::vector<int> together = opt.frames_together;
+    if (together.empty()) {
+        for (int k : {1, 2, 4, 8, 16, 32, 60}) {
+            const int capped = std::min(k, all.count());
+            if (std::find(together.begin(), together.end(), capped) == together.end())
+                together.push_back(capped);
+        }
+        if (together.back() < 60 && !opt.quiet)
+            std::fprintf(stderr, "study: the scene has %d frame%s from frame %d; frames together "
+                         "up to %d\n", all.count(), all.count() == 1 ? "" : "s", all.first,
+                         all.count());
     }
-    if (together.size() != opt.frames_together.size() && !opt.quiet)
-        std::fprintf(stderr, "study: the scene has %d frame%s from frame %d; frames together "
-                     "capped at %d\n", all.count(), all.count() == 1 ? "" : "s", all.first,
-                     all.count());
     const int kmax_req = *std::max_element(together.begin(), together.end());
     FrameRange span = all;
     span.last = span.first + kmax_req - 1;
@@ -184,11 +187,17 @@ StudyResult run_study(const StudyOptions& opt) {
         } else {
             const std::uint64_t max_lines = *std::max_element(opt.lines.begin(), opt.lines.end());
             const std::uint64_t ref_lines = std::max<std::uint64_t>(16 * max_lines, 4000000);
-            char name[160];
-            std::snprintf(name, sizeof name, "%016llx_f%d-%d_p%g_l%llu_s%g.radani",
-                          static_cast<unsigned long long>(scene.content_hash), span.first, span.last,
+            // the estimator's revision: a reference cached by an earlier one is solved again
+            // (2: the first shot's cluster rule and the multi-path chain's end)
+            constexpr int kEstimatorRevision = 2;
+            const std::uint64_t which = fnv1a(
+                reinterpret_cast<const unsigned char*>(opt.scene_choice.data()),
+                opt.scene_choice.size(), scene.content_hash);
+            char name[192];
+            std::snprintf(name, sizeof name, "%016llx_f%d-%d_p%g_l%llu_s%g_e%d.radani",
+                          static_cast<unsigned long long>(which), span.first, span.last,
                           double(ps_span.patch_size), static_cast<unsigned long long>(ref_lines),
-                          opt.first_shot);
+                          opt.first_shot, kEstimatorRevision);
             const std::string cached = cache_dir() + "/" + name;
             bool loaded = false;
             if (fs::exists(cached)) {

@@ -12,9 +12,12 @@ namespace mflm {
 
 struct StudyOptions {
     std::string scene_path;
+    std::string scene_choice;  // the glTF scene (index or name); empty: the file's default
     std::string output_dir;
     std::vector<std::uint64_t> lines{10000, 100000, 1000000};
-    std::vector<int> frames_together{1, 2, 4, 8, 16, 32, 60};
+    // frames one solve covers; empty: 1, 2, 4, 8, 16, 32, 60 capped at the scene's frames (a
+    // still scene: 1). Counts past the scene's end are solved as asked (its last pose held).
+    std::vector<int> frames_together;
     int seeds = 1;
     std::string reference = "auto";  // auto | a .radani file
     std::optional<int> first_frame;  // the first frame of every run (default: the scene's first)

@@ -222,6 +222,15 @@ TEST(BadScene, MissingBufferAndImage) {
     expect_scene_rejected(d, "scene.gltf", "scene_gone.png");
 }
 
+TEST(BadScene, RequiredExtensionNotImplemented) {
+    const std::string d = work_dir("required");
+    auto j = scene_json(small_scene(), d);
+    j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    write_text(d + "/scene.gltf", j.dump());
+    expect_scene_rejected(d, "scene.gltf", "KHR_draco_mesh_compression");
+}
+
 TEST(BadScene, NoSurfaces) {
     const std::string d = work_dir("empty");
     GScene s;

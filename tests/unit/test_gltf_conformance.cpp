@@ -1,0 +1,237 @@
+// test_gltf_conformance.cpp — glTF as real exporters write it: required extensions refused,
+// used ones warned about, the default scene (and --scene) only, morph targets at their weights,
+// sparse and quantized accessors, the metallic workflow's diffuse part, and a scene without light.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "engine/patch_scene.h"
+#include "scene/gltf_scene.h"
+#include "support/test_util.h"
+#include "util/error.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+using nlohmann::json;
+
+namespace {
+
+// A glTF document assembled in memory: one buffer (base64 data URI), views and accessors added
+// as the test needs them.
+struct Doc {
+    json j = {{"asset", {{"version", "2.0"}}}};
+    std::vector<unsigned char> bin;
+
+    template <class T>
+    int view(const std::vector<T>& v) {
+        while (bin.size() % 4) bin.push_back(0);
+        const std::size_t at = bin.size();
+        bin.resize(at + v.size() * sizeof(T));
+        std::memcpy(bin.data() + at, v.data(), v.size() * sizeof(T));
+        j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", v.size() * sizeof(T)}});
+        return int(j["bufferViews"].size()) - 1;
+    }
+    int accessor(json a) {
+        j["accessors"].push_back(std::move(a));
+        return int(j["accessors"].size()) - 1;
+    }
+    int positions(const std::vector<float>& xyz) {
+        return accessor({{"bufferView", view(xyz)}, {"componentType", 5126}, {"count", xyz.size() / 3},
+                         {"type", "VEC3"}});
+    }
+    // a mesh of one primitive over the given POSITION accessor, triangles 0 1 2 (3 4 5 ...)
+    int mesh(int pos, json extra = json::object()) {
+        json prim = {{"attributes", {{"POSITION", pos}}}};
+        prim.update(extra);
+        j["meshes"].push_back({{"primitives", json::array({prim})}});
+        return int(j["meshes"].size()) - 1;
+    }
+    int node(json n) {
+        j["nodes"].push_back(std::move(n));
+        return int(j["nodes"].size()) - 1;
+    }
+    std::string write(const std::string& name) {
+        static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        std::string enc;
+        for (std::size_t i = 0; i < bin.size(); i += 3) {
+            const std::uint32_t v = (std::uint32_t(bin[i]) << 16) |
+                                    (i + 1 < bin.size() ? std::uint32_t(bin[i + 1]) << 8 : 0) |
+                                    (i + 2 < bin.size() ? bin[i + 2] : 0);
+            enc += b64[(v >> 18) & 63];
+            enc += b64[(v >> 12) & 63];
+            enc += i + 1 < bin.size() ? b64[(v >> 6) & 63] : '=';
+            enc += i + 2 < bin.size() ? b64[v & 63] : '=';
+        }
+        j["buffers"] = json::array({{{"byteLength", bin.size()},
+                                     {"uri", "data:application/octet-stream;base64," + enc}}});
+        const std::string p = temp_path(name);
+        std::ofstream(p) << j.dump();
+        return p;
+    }
+};
+
+double mesh_area(const Scene& s, int node) {
+    double a = 0.0;
+    const auto& prim = s.meshes[std::size_t(s.nodes[std::size_t(node)].mesh)].primitives[0];
+    for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+        const glm::vec3 p0 = prim.positions[prim.indices[k]], p1 = prim.positions[prim.indices[k + 1]],
+                        p2 = prim.positions[prim.indices[k + 2]];
+        a += 0.5 * double(glm::length(glm::cross(p1 - p0, p2 - p0)));
+    }
+    return a;
+}
+
+const std::vector<float> kUnitTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};  // area 0.5
+
+}  // namespace
+
+TEST(GltfConformance, UnknownRequiredExtensionIsRefusedByName) {
+    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression",
+                            "KHR_animation_pointer", "KHR_lights_punctual"}) {
+        Doc d;
+        d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
+        d.j["scenes"] = {{{"nodes", {0}}}};
+        d.j["extensionsUsed"] = {ext};
+        d.j["extensionsRequired"] = {ext};
+        const std::string p = d.write("gc_required.gltf");
+        try {
+            load_gltf_scene(p);
+            ADD_FAILURE() << ext << " accepted";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(ext), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(GltfConformance, UsedExtensionsWeIgnoreAreNamedOnce) {
+    Doc d;
+    d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
+    d.j["scenes"] = {{{"nodes", {0}}}};
+    d.j["extensionsUsed"] = {"KHR_materials_clearcoat", "KHR_mesh_quantization"};
+    std::vector<std::string> warnings;
+    load_gltf_scene(d.write("gc_used.gltf"), &warnings);
+    int named = 0;
+    for (const auto& w : warnings) {
+        named += w.find("KHR_materials_clearcoat") != std::string::npos;
+        EXPECT_EQ(w.find("KHR_mesh_quantization"), std::string::npos) << w;  // implemented
+    }
+    EXPECT_EQ(named, 1);
+}
+
+TEST(GltfConformance, OnlyTheDefaultOrChosenSceneIsLoaded) {
+    Doc d;
+    const int small = d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}, {"name", "small"}});
+    const int big = d.node({{"mesh", d.mesh(d.positions({0, 0, 0, 2, 0, 0, 0, 2, 0}))}, {"name", "big"}});
+    d.j["scenes"] = {{{"nodes", {small}}, {"name", "first"}}, {{"nodes", {big}}, {"name", "second"}}};
+    d.j["scene"] = 1;
+    const std::string p = d.write("gc_scenes.gltf");
+    auto meshes_of = [](const Scene& s) {
+        std::vector<std::string> out;
+        for (const auto& n : s.nodes)
+            if (n.mesh >= 0) out.push_back(n.name);
+        return out;
+    };
+    EXPECT_EQ(meshes_of(load_gltf_scene(p)), std::vector<std::string>{"big"});
+    EXPECT_EQ(meshes_of(load_gltf_scene(p, nullptr, "0")), std::vector<std::string>{"small"});
+    EXPECT_EQ(meshes_of(load_gltf_scene(p, nullptr, "first")), std::vector<std::string>{"small"});
+    EXPECT_THROW(load_gltf_scene(p, nullptr, "third"), InputError);
+    // the patches follow: only the default scene's triangle is meshed
+    Scene s = load_gltf_scene(p);
+    PatchScene ps = prepare_patch_scene(s, default_frames(s, 24.0f), 0.5f);
+    double area = 0.0;
+    for (float a : ps.area) area += a;
+    EXPECT_NEAR(area, 2.0, 1e-5);
+}
+
+TEST(GltfConformance, MorphTargetsApplyAtTheirDefaultWeights) {
+    // SimpleMorph's make: a triangle of area 0.5 and two targets; at weights 0.5, 0.5 it has 0.75
+    Doc d;
+    const int base = d.positions({0, 0, 0, 1, 0, 0, 0.5f, 0.5f, 0});
+    const int t0 = d.positions({0, 0, 0, 0, 0, 0, -1, 1, 0});
+    const int t1 = d.positions({0, 0, 0, 0, 0, 0, 1, 1, 0});
+    d.mesh(base, {{"targets", {{{"POSITION", t0}}, {{"POSITION", t1}}}}});
+    d.j["meshes"][0]["weights"] = {0.5, 0.5};
+    d.node({{"mesh", 0}});
+    d.node({{"mesh", 0}, {"weights", {0.0, 0.0}}, {"translation", {3, 0, 0}}});  // its own weights
+    d.j["scenes"] = {{{"nodes", {0, 1}}}};
+    Scene s = load_gltf_scene(d.write("gc_morph.gltf"));
+    EXPECT_NEAR(mesh_area(s, 0), 0.75, 1e-6);
+    EXPECT_NEAR(mesh_area(s, 1), 0.25, 1e-6);  // the base triangle
+}
+
+TEST(GltfConformance, SparseAccessorsSubstituteTheirElements) {
+    Doc d;
+    // a unit square's two triangles, its corner 2 moved by a sparse substitution to (2, 2, 0)
+    const int base = d.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+    const std::vector<std::uint16_t> idx = {0, 1, 2, 0, 2, 3};
+    const int ind = d.accessor({{"bufferView", d.view(idx)}, {"componentType", 5123}, {"count", 6},
+                                {"type", "SCALAR"}});
+    json& acc = d.j["accessors"][std::size_t(base)];
+    acc["sparse"] = {{"count", 1},
+                     {"indices", {{"bufferView", d.view(std::vector<std::uint16_t>{2, 0})},
+                                  {"componentType", 5123}}},
+                     {"values", {{"bufferView", d.view(std::vector<float>{2, 2, 0})}}}};
+    d.mesh(base, {{"indices", ind}});
+    d.node({{"mesh", 0}});
+    // a sparse accessor with no buffer view: zeros but for its substitutions
+    const int zeros = d.accessor(
+        {{"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+         {"sparse", {{"count", 2},
+                     {"indices", {{"bufferView", d.view(std::vector<std::uint16_t>{1, 2})},
+                                  {"componentType", 5123}}},
+                     {"values", {{"bufferView", d.view(std::vector<float>{4, 0, 0, 0, 4, 0})}}}}}});
+    d.mesh(zeros);
+    d.node({{"mesh", 1}});
+    d.j["scenes"] = {{{"nodes", {0, 1}}}};
+    Scene s = load_gltf_scene(d.write("gc_sparse.gltf"));
+    EXPECT_NEAR(mesh_area(s, 0), 0.5 * 2 + 0.5 * 2, 1e-6);  // triangles (0,1,2') and (0,2',3)
+    EXPECT_NEAR(mesh_area(s, 1), 8.0, 1e-6);
+    // a substitution past the accessor's count is refused
+    d.j["accessors"][std::size_t(zeros)]["sparse"]["indices"]["bufferView"] =
+        d.view(std::vector<std::uint16_t>{1, 7});
+    EXPECT_THROW(load_gltf_scene(d.write("gc_sparse_bad.gltf")), InputError);
+}
+
+TEST(GltfConformance, QuantizedPositionsAreReadAsIntegersUnlessNormalized) {
+    Doc d;
+    const std::vector<std::int16_t> q = {0, 0, 0, 4, 0, 0, 0, 4, 0};
+    const int raw = d.accessor({{"bufferView", d.view(q)}, {"componentType", 5122}, {"count", 3},
+                                {"type", "VEC3"}});
+    const int norm = d.accessor({{"bufferView", d.view(q)}, {"componentType", 5122}, {"count", 3},
+                                 {"type", "VEC3"}, {"normalized", true}});
+    d.node({{"mesh", d.mesh(raw)}});
+    d.node({{"mesh", d.mesh(norm)}});
+    d.j["scenes"] = {{{"nodes", {0, 1}}}};
+    d.j["extensionsUsed"] = {"KHR_mesh_quantization"};
+    d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
+    Scene s = load_gltf_scene(d.write("gc_quant.gltf"));
+    EXPECT_NEAR(mesh_area(s, 0), 8.0, 1e-6);
+    const double n = 4.0 / 32767.0;
+    EXPECT_NEAR(mesh_area(s, 1), 0.5 * n * n, 1e-12);
+}
+
+TEST(GltfConformance, MetallicSurfacesKeepOnlyTheirDiffusePart) {
+    Doc d;
+    d.j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}},
+                                                   {"metallicFactor", 0.25}}}},
+                        {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}}}}};
+    d.node({{"mesh", d.mesh(d.positions(kUnitTriangle), {{"material", 0}})}});
+    d.j["scenes"] = {{{"nodes", {0}}}};
+    Scene s = load_gltf_scene(d.write("gc_metal.gltf"));
+    EXPECT_NEAR(s.materials[0].reflectance.x, 0.6f, 1e-6f);
+    EXPECT_NEAR(s.materials[0].reflectance.z, 0.3f, 1e-6f);
+    EXPECT_EQ(s.materials[1].reflectance, glm::vec3(0.0f));  // metallicFactor defaults to 1
+}
+
+TEST(GltfConformance, ASceneWithoutLightIsNamedBlack) {
+    Doc d;
+    d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
+    d.j["scenes"] = {{{"nodes", {0}}}};
+    Scene s = load_gltf_scene(d.write("gc_dark.gltf"));
+    std::vector<std::string> warnings;
+    prepare_patch_scene(s, default_frames(s, 24.0f), 0.5f, &warnings);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("black"), std::string::npos) << warnings[0];
+}
