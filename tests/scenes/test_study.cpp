@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "study/error_measures.h"
+#include "pipeline/solve_job.h"
 #include "study/study.h"
 #include "support/test_util.h"
 
@@ -103,4 +104,32 @@ TEST(Study, BlackAnswersAreMeasuredAgainstTheBrightest) {
         EXPECT_LT(row.rms, 0.05);
         EXPECT_TRUE(std::isfinite(row.worst));
     }
+}
+
+// A still scene studied with its defaults against a one-frame reference: the default frames
+// together are capped at its one frame, and no group jump applies.
+TEST(Study, StillSceneWithDefaultsAndAOneFrameReference) {
+    const std::string scene = write_temp(perpendicular_squares(0.5f, 1.0f), "s_still.gltf");
+    SolveJob job;
+    job.scene_path = scene;
+    job.output_path = temp_path("s_still_ref.radani");
+    job.patch_size = 0.25f;
+    job.quiet = true;
+    job.solve.lines = 200000;
+    run_solve_job(job);
+    StudyOptions o;
+    o.scene_path = scene;
+    o.output_dir = temp_path("s_still_study");
+    std::filesystem::remove_all(o.output_dir);
+    o.lines = {10000, 40000};
+    o.reference = job.output_path;
+    o.patch_size = 0.25f;
+    o.quiet = true;
+    StudyResult r = run_study(o);
+    ASSERT_EQ(r.rows.size(), 2u);
+    for (const auto& row : r.rows) EXPECT_EQ(row.frames_together, 1);
+    EXPECT_LT(r.group_jump, 0.0);
+    std::ifstream summary(o.output_dir + "/summary.txt");
+    std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("group_jump n/a"), std::string::npos) << text;
 }
