@@ -60,26 +60,26 @@ float Scene::duration() const {
     return d;
 }
 
-glm::mat4 Scene::local_matrix(int n, float t) const {
+glm::dmat4 Scene::local_matrix(int n, float t) const {
     const Node& node = nodes[static_cast<std::size_t>(n)];
     if (node.matrix) return *node.matrix;
-    glm::vec3 tr = node.translation, sc = node.scale;
-    glm::quat rot = node.rotation;
+    glm::dvec3 tr = node.translation, sc = node.scale;
+    glm::dquat rot = node.rotation;
     for (const auto& c : channels) {
         if (c.node != n) continue;
-        glm::vec4 v = sample(c, t);
+        const glm::dvec4 v(sample(c, t));
         switch (c.path) {
-            case Path::Translation: tr = glm::vec3(v); break;
-            case Path::Scale: sc = glm::vec3(v); break;
-            case Path::Rotation: rot = glm::normalize(as_quat(v)); break;
+            case Path::Translation: tr = glm::dvec3(v); break;
+            case Path::Scale: sc = glm::dvec3(v); break;
+            case Path::Rotation: rot = glm::normalize(glm::dquat(v.w, v.x, v.y, v.z)); break;
         }
     }
-    return glm::translate(glm::mat4(1.0f), tr) * glm::mat4_cast(rot) *
-           glm::scale(glm::mat4(1.0f), sc);
+    return glm::translate(glm::dmat4(1.0), tr) * glm::mat4_cast(rot) *
+           glm::scale(glm::dmat4(1.0), sc);
 }
 
-std::vector<glm::mat4> Scene::world_matrices(float t) const {
-    std::vector<glm::mat4> world(nodes.size(), glm::mat4(1.0f));
+std::vector<glm::dmat4> Scene::world_matrices_double(float t) const {
+    std::vector<glm::dmat4> world(nodes.size(), glm::dmat4(1.0));
     // parents before children: walk from the roots of every tree
     std::vector<int> stack;
     for (std::size_t n = 0; n < nodes.size(); ++n)
@@ -88,10 +88,21 @@ std::vector<glm::mat4> Scene::world_matrices(float t) const {
         int n = stack.back();
         stack.pop_back();
         const Node& node = nodes[static_cast<std::size_t>(n)];
-        glm::mat4 local = local_matrix(n, t);
+        const glm::dmat4 local = local_matrix(n, t);
         world[static_cast<std::size_t>(n)] =
             node.parent < 0 ? local : world[static_cast<std::size_t>(node.parent)] * local;
         for (int c : node.children) stack.push_back(c);
+    }
+    return world;
+}
+
+std::vector<glm::mat4> Scene::world_matrices(float t) const {
+    const std::vector<glm::dmat4> wd = world_matrices_double(t);
+    std::vector<glm::mat4> world(wd.size());
+    for (std::size_t n = 0; n < wd.size(); ++n) {
+        glm::dmat4 m = wd[n];
+        m[3] -= glm::dvec4(origin, 0.0);
+        world[n] = glm::mat4(m);
     }
     return world;
 }

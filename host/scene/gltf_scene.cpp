@@ -2,7 +2,9 @@
 // every accessor checked before it is read.
 #include "scene/gltf_scene.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <glm/gtc/type_ptr.hpp>
@@ -218,6 +220,30 @@ private:
 
 glm::vec3 vec3_or(const std::vector<double>& v, glm::vec3 def) {
     return v.size() >= 3 ? glm::vec3(float(v[0]), float(v[1]), float(v[2])) : def;
+}
+
+// The scene's origin (Scene::origin): the centre of its box at rest, composed in double, when the
+// box lies farther from the file's origin than 8 of its diagonals (float coordinates there would
+// keep under 3 bits fewer than at the centre); rounded to floats, so that positions stored as
+// floats near it are moved exactly. Else 0: the file's own coordinates.
+glm::dvec3 far_origin(const Scene& scene) {
+    const std::vector<glm::dmat4> world = scene.world_matrices_double(0.0f);
+    glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        const int mi = scene.nodes[n].mesh;
+        if (mi < 0) continue;
+        for (const auto& prim : scene.meshes[std::size_t(mi)].primitives)
+            for (const glm::vec3& p : prim.positions) {
+                const glm::dvec3 w(world[n] * glm::dvec4(glm::dvec3(p), 1.0));
+                lo = glm::min(lo, w);
+                hi = glm::max(hi, w);
+            }
+    }
+    if (!(lo.x <= hi.x)) return glm::dvec3(0.0);
+    const glm::dvec3 centre = 0.5 * (lo + hi);
+    const double far = std::max({std::fabs(centre.x), std::fabs(centre.y), std::fabs(centre.z)});
+    if (!std::isfinite(far) || !(far > 8.0 * glm::length(hi - lo))) return glm::dvec3(0.0);
+    return glm::dvec3(glm::vec3(centre));
 }
 
 }  // namespace
@@ -478,15 +504,22 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             scene.meshes.push_back(build_mesh(std::size_t(gn.mesh), gn.weights));
         }
         if (gn.matrix.size() == 16) {
-            glm::mat4 m;
-            for (int k = 0; k < 16; ++k) glm::value_ptr(m)[k] = static_cast<float>(gn.matrix[k]);
+            glm::dmat4 m;
+            for (int k = 0; k < 16; ++k) glm::value_ptr(m)[k] = gn.matrix[k];
             n.matrix = m;
         }
-        if (gn.translation.size() == 3) n.translation = vec3_or(gn.translation, glm::vec3(0.0f));
-        if (gn.scale.size() == 3) n.scale = vec3_or(gn.scale, glm::vec3(1.0f));
+        if (gn.translation.size() == 3)
+            n.translation = glm::dvec3(gn.translation[0], gn.translation[1], gn.translation[2]);
+        if (gn.scale.size() == 3) n.scale = glm::dvec3(gn.scale[0], gn.scale[1], gn.scale[2]);
         if (gn.rotation.size() == 4)
-            n.rotation = glm::normalize(glm::quat(float(gn.rotation[3]), float(gn.rotation[0]),
-                                                  float(gn.rotation[1]), float(gn.rotation[2])));
+            n.rotation = glm::normalize(
+                glm::dquat(gn.rotation[3], gn.rotation[0], gn.rotation[1], gn.rotation[2]));
+        auto finite = [](const std::vector<double>& v) {
+            return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+        };
+        if (!finite(gn.matrix) || !finite(gn.translation) || !finite(gn.scale) ||
+            !finite(gn.rotation))
+            rd.fail(what + ": its transform is not finite");
         for (int c : gn.children) {
             if (c < 0 || c >= static_cast<int>(model.nodes.size()))
                 rd.fail(what + ": child " + std::to_string(c) + " does not exist");
@@ -590,6 +623,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         }
     }
     if (!wrn.empty()) warn(wrn);
+    scene.origin = far_origin(scene);
     return scene;
 }
 

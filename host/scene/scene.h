@@ -69,10 +69,12 @@ struct Node {
     std::string name;  // the glTF name, or node<index> when unnamed
     int parent = -1;
     std::vector<int> children;
-    glm::vec3 translation{0.0f};
-    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
-    glm::vec3 scale{1.0f};
-    std::optional<glm::mat4> matrix;  // a node given by matrix (not animatable)
+    // in double, as the file gives them: a building at survey coordinates (a UTM northing is
+    // 4.5e6 m) keeps millimetres only until Scene::origin is taken off (world_matrices)
+    glm::dvec3 translation{0.0};
+    glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
+    glm::dvec3 scale{1.0};
+    std::optional<glm::dmat4> matrix;  // a node given by matrix (not animatable)
     int mesh = -1;
     int camera = -1;
 };
@@ -91,10 +93,17 @@ struct Scene {
 
     // The last keyframe time of any channel (0 without animation).
     float duration() const;
+    // Where the engine's coordinates start: world positions less this point (in double) are
+    // what becomes float. The loader sets it to the centre of the scene's box when the scene
+    // lies far from the file's origin (georeferenced models), else leaves it at 0.
+    glm::dvec3 origin{0.0};
+
     // Local transform of node n at time t, with its animation applied.
-    glm::mat4 local_matrix(int n, float t) const;
-    // World transforms of every node at time t.
+    glm::dmat4 local_matrix(int n, float t) const;
+    // World transforms of every node at time t, composed in double, less the origin.
     std::vector<glm::mat4> world_matrices(float t) const;
+    // The same in double and in the file's own frame (origin not taken off).
+    std::vector<glm::dmat4> world_matrices_double(float t) const;
     // The material of a primitive (a default grey for -1).
     const Material& material(int index) const;
 };

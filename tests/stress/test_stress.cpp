@@ -115,6 +115,52 @@ TEST(Stress, SameAnswerAtEveryScaleAndFarFromTheOrigin) {
     }
 }
 
+// Georeferenced models: a closed furnace (rho 0.6, E = 1: B = 2.5 exactly) and the parallel
+// squares placed at survey coordinates (4.2e5, 30, 4.6e6) by their node, and the furnace with its
+// positions themselves 1e5 m out, give the answers they give at the origin: the engine composes
+// transforms in double and takes the scene's centre off before anything becomes float.
+TEST(Stress, GeoreferencedScenesGiveTheAnswersOfTheOrigin) {
+    const glm::vec3 survey(4.2e5f, 30.0f, 4.6e6f);
+    const float rho = 0.6f, le = float(1.0 / kPi);
+    std::printf("%-34s %12s %12s %10s\n", "furnace", "mean B", "expected", "z");
+    double at_origin = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        GScene s = furnace_room(3.0f, rho, le);
+        if (c == 1) s.meshes[0].translation = survey;
+        if (c == 2) s = transformed(s, 1.0f, glm::vec3(1e5f, -1e5f, 1e5f));
+        PatchScene ps = prepared(s, "stress_geo_furnace.gltf", 0.5f);
+        const Solution sol = solve(test_cl(), ps, lines(1000000));
+        const Figures f = furnace_figures(ps, sol, 2.5);
+        double se2 = 0.0, area = 0.0;
+        for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+            se2 += double(ps.area[p]) * ps.area[p] * double(sol.standard_error[p * 3]) * sol.standard_error[p * 3];
+            area += ps.area[p];
+        }
+        const double sigma = std::sqrt(se2) / area;
+        const char* where[] = {"at the origin", "node at (4.2e5, 30, 4.6e6)", "positions 1e5 out"};
+        std::printf("%-34s %12.5f %12.5f %10.2f\n", where[c], f.mean, 2.5, (f.mean - 2.5) / sigma);
+        EXPECT_LT(std::fabs(f.mean - 2.5), 4.0 * sigma + 0.003) << where[c];  // 0.003: the chain ends
+        EXPECT_EQ(sol.counts.lost_sends, 0u) << where[c] << ": the room leaked";
+        if (c == 0) at_origin = f.mean;
+        else EXPECT_NEAR(f.mean, at_origin, 2.0 * sigma) << where[c];
+    }
+    const double F = parallel_view_factor(1.0, 1.0, 1.0);
+    const double expected = 0.5 * kPi * F;
+    double b0 = 0.0;
+    for (int c = 0; c < 2; ++c) {
+        GScene s = parallel_squares(1.0f, 0.5f, 1.0f);
+        if (c == 1)
+            for (auto& m : s.meshes) m.translation = survey;
+        PatchScene ps = prepared(s, "stress_geo_squares.gltf", 0.25f);
+        const Solution sol = solve(test_cl(), ps, lines(1000000));
+        const double b = mesh_radiosity(ps, sol, "receiver", 0);
+        std::printf("%-34s %12.5f %12.5f\n", c ? "squares at survey coordinates" : "squares at the origin", b, expected);
+        if (c == 0) b0 = b;
+        else EXPECT_NEAR(b, b0, 2e-3 * b0);  // the same lines relative to the scene
+        EXPECT_NEAR(b / expected, 1.0, 0.02);
+    }
+}
+
 // --- cracks: shared edges, T-junctions, coincident and overlapping faces, degenerate triangles --
 
 // A closed unit furnace whose floor is split into 2x2 quads: the split points are T-junctions on
