@@ -2,6 +2,9 @@
 // bytes); the last chunk "END!" holds the FNV-1a 64 checksum of every byte before it.
 #include "io/radani.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -132,6 +135,18 @@ void write_radani(const Radani& in, const std::string& path) {
         cams.put_array(c.world.data(), c.world.size());
     }
     file.chunk("CAMS", cams);
+    // orthographic cameras, in a chunk of their own: a reader that skips it sees perspective ones
+    if (std::any_of(r.cameras.begin(), r.cameras.end(),
+                    [](const RadaniCamera& c) { return c.orthographic; })) {
+        ByteWriter orth;
+        orth.put(static_cast<std::uint32_t>(r.cameras.size()));
+        for (const auto& c : r.cameras) {
+            orth.put(static_cast<std::uint32_t>(c.orthographic));
+            orth.put(c.xmag);
+            orth.put(c.ymag);
+        }
+        file.chunk("ORTH", orth);
+    }
 
     ByteWriter vidx;
     vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
@@ -236,6 +251,18 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
                 c.world.resize(m);
                 rd.get_array(c.world.data(), m);
                 r.cameras.push_back(std::move(c));
+            }
+        } else if (t == "ORTH") {
+            auto n = rd.get<std::uint32_t>();
+            if (n != r.cameras.size())
+                throw InputError(path + ": corrupt .radani file (orthographic cameras)");
+            for (auto& c : r.cameras) {
+                c.orthographic = rd.get<std::uint32_t>() != 0;
+                c.xmag = rd.get<float>();
+                c.ymag = rd.get<float>();
+                if (c.orthographic && !(c.xmag > 0.0f && c.ymag > 0.0f && std::isfinite(c.xmag) &&
+                                        std::isfinite(c.ymag)))
+                    throw InputError(path + ": corrupt .radani file (orthographic cameras)");
             }
         } else if (t == "VIDX") {
             auto nv = rd.get<std::uint32_t>();

@@ -27,13 +27,16 @@ struct RadaniPatch {
     glm::vec3 corners[4];
 };
 
-// A glTF perspective camera and its world transform (camera to world, 3x4 rows) at every frame;
-// the camera looks down its local -Z with +Y up.
+// A glTF camera and its world transform (camera to world, 3x4 rows) at every frame; the camera
+// looks down its local -Z with +Y up. Perspective (yfov, aspect) or orthographic (xmag, ymag:
+// half the view's width and height).
 struct RadaniCamera {
     std::string name;         // the name of the node carrying it (node<index> when unnamed)
     std::string camera_name;  // the glTF camera's own name (camera<index> when unnamed)
     std::int32_t node = -1;
     float yfov = 0.8f, aspect = 0.0f, znear = 0.01f, zfar = 0.0f;
+    bool orthographic = false;
+    float xmag = 0.0f, ymag = 0.0f;
     std::vector<float> world;  // [frame * 12]
 };
 

@@ -47,9 +47,10 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
     const int camera = find_camera(r, job.camera);
     int width = job.width, height = job.height;
     if (width <= 0 || height <= 0) {
-        const float aspect = camera >= 0 && r.cameras[std::size_t(camera)].aspect > 0.0f
-                                 ? r.cameras[std::size_t(camera)].aspect
-                                 : 4.0f / 3.0f;
+        const RadaniCamera* c = camera >= 0 ? &r.cameras[std::size_t(camera)] : nullptr;
+        const float aspect = c && c->orthographic ? c->xmag / c->ymag
+                             : c && c->aspect > 0.0f ? c->aspect
+                                                     : 4.0f / 3.0f;
         width = 640;
         height = std::max(1, int(std::lround(640.0f / aspect)));
     }
@@ -81,7 +82,8 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
             for (int i = next++; i < n_frames; i = next++) {
                 const int f = first + i - r.first_frame;  // index into the file
                 const FrameCamera cam = frame_camera(r, camera, f);
-                rast.begin(cam.view, cam.yfov, cam.znear);
+                if (cam.orthographic) rast.begin_orthographic(cam.view, cam.ymag, cam.znear);
+                else rast.begin(cam.view, cam.yfov, cam.znear);
                 vertex.evaluate(r, f, vrad);
                 for (std::size_t p = 0; p < r.patches.size(); ++p) {
                     const RadaniPatch& pp = r.patches[p];
@@ -91,7 +93,7 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
                     }
                     glm::vec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
                     if (pp.n_corners == 4) n += glm::cross(w[2] - w[0], w[3] - w[0]);
-                    if (glm::dot(n, cam.eye - w[0]) <= 0.0f) continue;  // seen from behind
+                    if (!cam.sees_front(n, w[0])) continue;  // seen from behind
                     glm::vec3 col[4];
                     for (std::uint32_t c = 0; c < pp.n_corners; ++c)
                         col[c] = vrad[4 * p + c] * (1.0f / 3.14159265f);  // radiance B / pi

@@ -78,7 +78,7 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         int ci = scene.nodes[n].camera;
         if (ci < 0) continue;
-        const PerspectiveCamera& pc = scene.cameras[std::size_t(ci)];
+        const Camera& pc = scene.cameras[std::size_t(ci)];
         RadaniCamera c;
         c.name = scene.nodes[n].name;
         c.camera_name = pc.name;
@@ -87,6 +87,9 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         c.aspect = pc.aspect;
         c.znear = pc.znear;
         c.zfar = pc.zfar;
+        c.orthographic = pc.orthographic;
+        c.xmag = pc.xmag;
+        c.ymag = pc.ymag;
         for (const auto& w : world)
             for (int row = 0; row < 3; ++row)
                 for (int col = 0; col < 4; ++col) c.world.push_back(w[n][col][row]);

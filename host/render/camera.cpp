@@ -66,6 +66,12 @@ FrameCamera frame_camera(const Radani& r, int camera, int f) {
         fc.eye = glm::vec3(w[3]);
         fc.yfov = c.yfov > 0.0f ? c.yfov : 0.8f;
         fc.znear = c.znear > 0.0f ? c.znear : 0.01f;
+        fc.back = glm::vec3(w[2]);
+        if (c.orthographic) {
+            fc.orthographic = true;
+            fc.ymag = c.ymag;
+            fc.znear = c.znear;  // may be 0: the camera's plane
+        }
         return fc;
     }
     // the box of every patch at every frame

@@ -14,6 +14,14 @@ struct FrameCamera {
     glm::vec3 eye{0.0f};     // camera position in world space
     float yfov = 0.8f;       // radians
     float znear = 0.01f;
+    bool orthographic = false;
+    float ymag = 1.0f;       // orthographic: half the view's height in scene units
+    glm::vec3 back{0.0f, 0.0f, 1.0f};  // world direction from the scene toward the camera (+Z)
+
+    // whether a surface at `at` with normal `n` shows its front to this camera
+    bool sees_front(glm::vec3 n, glm::vec3 at) const {
+        return glm::dot(n, orthographic ? back : eye - at) > 0.0f;
+    }
 };
 
 // Index of the camera whose node or camera is named `name` ("" = the first camera, in node

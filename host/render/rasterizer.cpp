@@ -38,8 +38,15 @@ Rasterizer::Rasterizer(int width, int height, int ss)
       depth_(std::size_t(sw_) * std::size_t(sh_), 0.0f),
       colour_(std::size_t(sw_) * std::size_t(sh_), glm::vec3(0.0f)) {}
 
+void Rasterizer::begin_orthographic(const glm::mat4& view, float ymag, float znear) {
+    begin(view, 1.0f, znear);
+    orthographic_ = true;
+    ymag_ = ymag;
+}
+
 void Rasterizer::begin(const glm::mat4& view, float yfov, float znear) {
     view_ = view;
+    orthographic_ = false;
     f_ = 1.0f / std::tan(0.5f * yfov);
     aspect_ = float(w_) / float(h_);
     znear_ = znear;
@@ -77,12 +84,15 @@ void Rasterizer::raster(const Vtx v[3]) {
     S s[3];
     for (int k = 0; k < 3; ++k) {
         const float depth = -v[k].view.z;
-        const float ndc_x = f_ / aspect_ * v[k].view.x / depth;
-        const float ndc_y = f_ * v[k].view.y / depth;
+        // orthographic: the screen is an affine image of the view, so depth and colour
+        // interpolate linearly (inv_z then holds the depth itself, col_z the colour)
+        const float ndc_x = orthographic_ ? v[k].view.x / (ymag_ * aspect_)
+                                          : f_ / aspect_ * v[k].view.x / depth;
+        const float ndc_y = orthographic_ ? v[k].view.y / ymag_ : f_ * v[k].view.y / depth;
         s[k].x = (ndc_x + 1.0f) * 0.5f * float(sw_);
         s[k].y = (1.0f - ndc_y) * 0.5f * float(sh_);
-        s[k].inv_z = 1.0f / depth;
-        s[k].col_z = v[k].col * s[k].inv_z;
+        s[k].inv_z = orthographic_ ? depth : 1.0f / depth;
+        s[k].col_z = orthographic_ ? v[k].col : v[k].col * s[k].inv_z;
     }
     float area = edge(s[0], s[1], s[2].x, s[2].y);
     if (area == 0.0f) return;
@@ -106,12 +116,14 @@ void Rasterizer::raster(const Vtx v[3]) {
             if (w0 < 0.0f || w1 < 0.0f || w2 < 0.0f) continue;
             if ((w0 == 0.0f && !own0) || (w1 == 0.0f && !own1) || (w2 == 0.0f && !own2)) continue;
             const float b0 = w0 * inv_area, b1 = w1 * inv_area, b2 = w2 * inv_area;
-            const float inv_z = b0 * s[0].inv_z + b1 * s[1].inv_z + b2 * s[2].inv_z;
+            const float w = b0 * s[0].inv_z + b1 * s[1].inv_z + b2 * s[2].inv_z;
+            const float inv_z = orthographic_ ? 1.0f / w : w;
             const std::size_t i = std::size_t(y) * std::size_t(sw_) + std::size_t(x);
             ++writes_;
             if (inv_z <= depth_[i]) continue;
             depth_[i] = inv_z;
-            colour_[i] = (b0 * s[0].col_z + b1 * s[1].col_z + b2 * s[2].col_z) / inv_z;
+            const glm::vec3 c = b0 * s[0].col_z + b1 * s[1].col_z + b2 * s[2].col_z;
+            colour_[i] = orthographic_ ? c : c / inv_z;
         }
     }
 }

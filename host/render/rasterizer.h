@@ -17,6 +17,9 @@ public:
     // Clears to black at infinite depth; sets the projection (vertical field of view in radians,
     // aspect = width / height, near plane distance).
     void begin(const glm::mat4& view, float yfov, float znear);
+    // The same with an orthographic projection: ymag is half the view's height in scene units
+    // (the width follows the image's aspect); colours interpolate linearly on the screen.
+    void begin_orthographic(const glm::mat4& view, float ymag, float znear);
 
     // Draws a triangle given in world space with a colour per vertex. Both windings are drawn
     // (cull before calling).
@@ -44,6 +47,8 @@ private:
     int w_, h_, ss_, sw_, sh_;
     glm::mat4 view_{1.0f};
     float f_ = 1.0f, aspect_ = 1.0f, znear_ = 0.01f;
+    bool orthographic_ = false;
+    float ymag_ = 1.0f;
     std::vector<float> depth_;   // 1 / z_view of the nearest sample (0 = empty)
     std::vector<glm::vec3> colour_;
     std::uint64_t writes_ = 0;

@@ -472,15 +472,27 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
 
     for (std::size_t i = 0; i < model.cameras.size(); ++i) {
         const auto& gc = model.cameras[i];
-        PerspectiveCamera cam;
+        Camera cam;
         cam.name = gc.name.empty() ? "camera" + std::to_string(i) : gc.name;
         if (gc.type == "perspective") {
             cam.yfov = static_cast<float>(gc.perspective.yfov);
             cam.aspect = static_cast<float>(gc.perspective.aspectRatio);
             cam.znear = static_cast<float>(gc.perspective.znear);
             cam.zfar = static_cast<float>(gc.perspective.zfar);
+        } else if (gc.type == "orthographic") {
+            cam.orthographic = true;
+            cam.xmag = static_cast<float>(gc.orthographic.xmag);
+            cam.ymag = static_cast<float>(gc.orthographic.ymag);
+            cam.znear = static_cast<float>(gc.orthographic.znear);
+            cam.zfar = static_cast<float>(gc.orthographic.zfar);
+            if (!(std::fabs(cam.xmag) > 0.0f) || !(std::fabs(cam.ymag) > 0.0f) ||
+                !std::isfinite(cam.xmag) || !std::isfinite(cam.ymag))
+                rd.fail("camera '" + cam.name + "': orthographic xmag and ymag must be finite and "
+                        "not zero");
+            cam.xmag = std::fabs(cam.xmag);
+            cam.ymag = std::fabs(cam.ymag);
         } else {
-            warn("camera '" + cam.name + "' is not perspective; treated as perspective");
+            rd.fail("camera '" + cam.name + "' has the unknown type '" + gc.type + "'");
         }
         scene.cameras.push_back(cam);
     }

@@ -57,10 +57,14 @@ struct Channel {
     std::vector<glm::vec4> values;  // CUBICSPLINE: 3 per key (in-tangent, value, out-tangent)
 };
 
-struct PerspectiveCamera {
+// A glTF camera: perspective (yfov, aspect) or orthographic (xmag, ymag: half the view's width
+// and height in scene units).
+struct Camera {
     std::string name;
+    bool orthographic = false;
     float yfov = 0.8f;         // radians
     float aspect = 0.0f;       // 0 = not given
+    float xmag = 0.0f, ymag = 0.0f;
     float znear = 0.01f;
     float zfar = 0.0f;         // 0 = infinite
 };
@@ -89,7 +93,7 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<Texture> textures;
     std::vector<Channel> channels;
-    std::vector<PerspectiveCamera> cameras;
+    std::vector<Camera> cameras;
 
     // The last keyframe time of any channel (0 without animation).
     float duration() const;

@@ -235,3 +235,21 @@ TEST(GltfConformance, ASceneWithoutLightIsNamedBlack) {
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_NE(warnings[0].find("black"), std::string::npos) << warnings[0];
 }
+
+TEST(GltfConformance, OrthographicCamerasKeepTheirMagnification) {
+    Doc d;
+    d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
+    d.j["cameras"] = {{{"type", "orthographic"},
+                       {"orthographic", {{"xmag", 3.0}, {"ymag", 2.0}, {"znear", 0.0}, {"zfar", 10.0}}}},
+                      {{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}}}}};
+    d.node({{"camera", 0}, {"translation", {0, 0, 5}}});
+    d.j["scenes"] = {{{"nodes", {0, 1}}}};
+    Scene s = load_gltf_scene(d.write("gc_ortho.gltf"));
+    ASSERT_EQ(s.cameras.size(), 2u);
+    EXPECT_TRUE(s.cameras[0].orthographic);
+    EXPECT_EQ(s.cameras[0].xmag, 3.0f);
+    EXPECT_EQ(s.cameras[0].ymag, 2.0f);
+    EXPECT_FALSE(s.cameras[1].orthographic);
+    d.j["cameras"][0]["orthographic"]["ymag"] = 0.0;
+    EXPECT_THROW(load_gltf_scene(d.write("gc_ortho_bad.gltf")), InputError);
+}

@@ -67,6 +67,22 @@ TEST(Radani, RoundTrip) {
     EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
 }
 
+TEST(Radani, OrthographicCamerasRoundTrip) {
+    std::string path = mflm::testing::temp_path("rt_orth.radani");
+    Radani in = sample();
+    in.cameras.push_back(in.cameras[0]);
+    in.cameras[1].orthographic = true;
+    in.cameras[1].xmag = 3.0f;
+    in.cameras[1].ymag = 2.0f;
+    write_radani(in, path);
+    Radani r = read_radani(path);
+    ASSERT_EQ(r.cameras.size(), 2u);
+    EXPECT_FALSE(r.cameras[0].orthographic);
+    EXPECT_TRUE(r.cameras[1].orthographic);
+    EXPECT_EQ(r.cameras[1].xmag, 3.0f);
+    EXPECT_EQ(r.cameras[1].ymag, 2.0f);
+}
+
 TEST(Radani, TruncatedCorruptAndNewerFilesAreRejected) {
     std::string path = mflm::testing::temp_path("bad.radani");
     write_radani(sample(), path);

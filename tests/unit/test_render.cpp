@@ -96,6 +96,30 @@ TEST(Rasterizer, NearPlaneClipsInsteadOfWrapping) {
     EXPECT_EQ(img[(0 * 16 + 8) * 3], 0.0f);   // top: nothing
 }
 
+// Orthographic: a square of side 1 in a view of height 2 (ymag 1) covers a quarter of a square
+// image at any distance, and colour runs linearly across it on the screen.
+TEST(Rasterizer, OrthographicSizeDoesNotDependOnDistance) {
+    for (float z : {-0.5f, -3.0f, -40.0f}) {
+        Rasterizer r(64, 64, 1);
+        r.begin_orthographic(kIdentity, 1.0f, 0.0f);
+        quad(r, z, 0.5f, glm::vec3(0.0f), glm::vec3(1.0f));
+        EXPECT_EQ(r.covered_samples(), 32u * 32u) << "z " << z;
+        std::vector<float> img;
+        r.resolve(img);
+        for (int x = 16; x < 48; ++x)  // the quad's row through the middle: x from -0.5 to 0.5
+            EXPECT_NEAR(img[(31 * 64 + x) * 3], (x - 16 + 0.5f) / 32.0f, 0.04f) << "x " << x;
+    }
+    // the nearer of two overlapping squares wins
+    Rasterizer r(16, 16, 1);
+    r.begin_orthographic(kIdentity, 1.0f, 0.0f);
+    quad(r, -1.0f, 0.9f, glm::vec3(0, 0, 1), glm::vec3(0, 0, 1));
+    quad(r, -5.0f, 0.9f, glm::vec3(1, 0, 0), glm::vec3(1, 0, 0));
+    std::vector<float> img;
+    r.resolve(img);
+    EXPECT_EQ(img[(8 * 16 + 8) * 3 + 2], 1.0f);
+    EXPECT_EQ(img[(8 * 16 + 8) * 3], 0.0f);
+}
+
 TEST(ToneMap, FilmicIsMonotoneAndBounded) {
     float prev = -1.0f;
     for (float x = 0.0f; x < 50.0f; x += 0.01f) {
