@@ -287,7 +287,8 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
     // Extensions: a required one we do not implement means the file cannot be read right (the
     // glTF spec: refuse it); one only used is ignored with a word.
     auto implemented = [](const std::string& e) {
-        return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization";
+        return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization" ||
+               e == "KHR_texture_transform";
     };
     for (const auto& e : model.extensionsRequired)
         if (!implemented(e))
@@ -337,8 +338,29 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                         " does not exist");
             mat.base_color_texture = tex.index;
             mat.base_color_texcoord = tex.texCoord;
-            if (tex.extensions.count("KHR_texture_transform"))
-                warn("material '" + mat.name + "': KHR_texture_transform is ignored");
+            auto tt = tex.extensions.find("KHR_texture_transform");
+            if (tt != tex.extensions.end()) {
+                const tinygltf::Value& v = tt->second;
+                auto number = [&](const tinygltf::Value& x) {
+                    const double d = x.IsNumber() ? x.GetNumberAsDouble() : 0.0;
+                    if (!x.IsNumber() || !std::isfinite(d))
+                        rd.fail("material '" + mat.name + "': KHR_texture_transform holds a "
+                                "value that is not a finite number");
+                    return float(d);
+                };
+                auto pair = [&](const char* key, glm::vec2 def) {
+                    if (!v.Has(key)) return def;
+                    const tinygltf::Value& a = v.Get(key);
+                    if (!a.IsArray() || a.ArrayLen() != 2)
+                        rd.fail("material '" + mat.name + "': KHR_texture_transform " + key +
+                                " is not two numbers");
+                    return glm::vec2(number(a.Get(0)), number(a.Get(1)));
+                };
+                mat.uv_offset = pair("offset", glm::vec2(0.0f));
+                mat.uv_scale = pair("scale", glm::vec2(1.0f));
+                if (v.Has("rotation")) mat.uv_rotation = number(v.Get("rotation"));
+                if (v.Has("texCoord")) mat.base_color_texcoord = int(number(v.Get("texCoord")));
+            }
         }
         scene.materials.push_back(mat);
     }
@@ -430,9 +452,14 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                     auto uv = rd.floats(uv_it->second, 2, what + " TEXCOORD_" + std::to_string(set));
                     if (uv.size() / 2 != prim.positions.size())
                         rd.fail(what + ": TEXCOORD and POSITION counts differ");
+                    const Material& m = scene.materials[std::size_t(gp.material)];
+                    const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
                     prim.texcoords.resize(uv.size() / 2);
-                    for (std::size_t v = 0; v < prim.texcoords.size(); ++v)
-                        prim.texcoords[v] = glm::vec2(uv[2 * v], uv[2 * v + 1]);
+                    for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
+                        const glm::vec2 q = m.uv_scale * glm::vec2(uv[2 * v], uv[2 * v + 1]);
+                        prim.texcoords[v] =
+                            m.uv_offset + glm::vec2(c * q.x + sn * q.y, -sn * q.x + c * q.y);
+                    }
                 }
             }
             std::vector<std::uint32_t> idx;

@@ -19,6 +19,10 @@ struct Material {
     bool double_sided = false;
     int base_color_texture = -1;  // index into Scene::textures: multiplies the reflectance
     int base_color_texcoord = 0;  // which TEXCOORD_n it reads
+    // KHR_texture_transform of the base colour texture: uv' = offset + R(rotation) (scale * uv),
+    // R turning the uv counter-clockwise (the image clockwise); applied as the uvs are read
+    glm::vec2 uv_offset{0.0f}, uv_scale{1.0f};
+    float uv_rotation = 0.0f;
 };
 
 // A decoded texture: linear rgb (the sRGB of baseColor textures undone), rows from the top.

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "io/image_io.h"
 #include "scene/gltf_scene.h"
@@ -100,4 +101,47 @@ TEST(Gltf, BaseColorTextureIsAveragedOverEachPatch) {
     EXPECT_NEAR(mean, 0.8 * 0.5, 0.01);  // the area is 1
     EXPECT_LT(left, 0.05f);               // the black side
     EXPECT_GT(right, 0.75f);              // the white side: 0.8 x 1
+}
+
+// KHR_texture_transform on the base colour: the spec's own example (offset [0, 1], rotation a
+// quarter turn, scale 0.5: the lower-left quarter of the image, turned) maps the quad's uv corners
+// onto that quarter, and a transform that flips u turns the black-to-white texture around.
+TEST(Gltf, TextureTransformMovesTheUvs) {
+    const std::string png = temp_path("g_tt.png");
+    write_png(png, 2, 1, {0, 0, 0, 255, 255, 255});
+    GScene g;
+    g.materials.push_back({"textured", glm::vec3(0.8f), glm::vec3(0.0f), 1.0f, false, "g_tt.png"});
+    GMesh m;
+    m.name = "floor";
+    m.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+    m.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    g.meshes.push_back(m);
+    const std::string path = write_temp(g, "g_tt.gltf");
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(path));
+    auto& info = j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"];
+    info["extensions"]["KHR_texture_transform"] = {
+        {"offset", {0, 1}}, {"rotation", 1.57079632679}, {"scale", {0.5, 0.5}}};
+    j["extensionsUsed"].push_back("KHR_texture_transform");
+    std::ofstream(path) << j.dump();
+    Scene s = load_gltf_scene(path);
+    const auto& uv = s.meshes[0].primitives[0].texcoords;
+    ASSERT_EQ(uv.size(), 4u);
+    const glm::vec2 want[4] = {{0, 1}, {0, 0.5f}, {0.5f, 0.5f}, {0.5f, 1}};
+    for (int k = 0; k < 4; ++k) {
+        EXPECT_NEAR(uv[std::size_t(k)].x, want[k].x, 1e-6f) << k;
+        EXPECT_NEAR(uv[std::size_t(k)].y, want[k].y, 1e-6f) << k;
+    }
+    // u' = 1 - u: the white side is now at x = 0
+    info["extensions"]["KHR_texture_transform"] = {{"offset", {1, 0}}, {"scale", {-1, 1}}};
+    std::ofstream(path) << j.dump();
+    Scene f = load_gltf_scene(path);
+    PatchScene ps = prepare_patch_scene(f, default_frames(f, 24.0f), 0.25f);
+    float left = 0, right = 1;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        const float cx = (ps.polygon[p].corners[0].x + ps.polygon[p].corners[2].x) / 2;
+        if (cx < 0.2f) left = std::max(left, ps.reflectance[p].x);
+        if (cx > 0.8f) right = std::min(right, ps.reflectance[p].x);
+    }
+    EXPECT_GT(left, 0.75f);
+    EXPECT_LT(right, 0.05f);
 }
