@@ -13,6 +13,7 @@ find_package(glm REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(draco REQUIRED)          # KHR_draco_mesh_compression
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
@@ -57,6 +58,7 @@ add_library(mflm_core STATIC
   host/cl/cl_context.cpp
   host/scene/gltf_scene.cpp
   host/scene/animation.cpp
+  host/scene/draco_primitive.cpp
   meshing/patch_mesher.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
@@ -87,7 +89,7 @@ target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO mflm_flags)
+  PRIVATE TinyGLTF::TinyGLTF draco::draco OpenImageIO::OpenImageIO mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
 add_executable(mflm host/cli/main.cpp)

@@ -9,6 +9,7 @@ PKGS=(
   libglm-dev libopenmesh-dev
   libopenimageio-dev libopencv-core-dev openimageio-tools
   libtinygltf-dev libstb-dev nlohmann-json3-dev
+  libdraco-dev libmeshoptimizer-dev   # compressed glTF meshes
   libcli11-dev fonts-dejavu-core
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev clang          # bench_embree; scripts/fuzz.sh (libFuzzer)

@@ -11,6 +11,7 @@
 #include <tiny_gltf.h>
 
 #include "io/binary_file.h"
+#include "scene/draco_primitive.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -92,6 +93,18 @@ public:
         std::vector<std::uint32_t> out(acc.count);
         for (std::size_t e = 0; e < acc.count; ++e) out[e] = unsigned_at(base + e * stride, acc.componentType);
         return out;
+    }
+
+    // The bytes of buffer view `view` (a compressed stream), checked against its buffer.
+    std::pair<const unsigned char*, std::size_t> view_bytes(int view, const std::string& what) const {
+        const unsigned char* base;
+        std::size_t stride;
+        if (view < 0 || static_cast<std::size_t>(view) >= m_.bufferViews.size())
+            fail(what + ": buffer view " + std::to_string(view) + " does not exist");
+        const std::size_t len = m_.bufferViews[std::size_t(view)].byteLength;
+        if (len == 0) fail(what + ": buffer view " + std::to_string(view) + " is empty");
+        locate(view, 0, len, int(std::min<std::size_t>(len, 0x7fffffff)), 1, -1, what, &base, &stride);
+        return {base, len};
     }
 
 private:
@@ -288,7 +301,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
     // glTF spec: refuse it); one only used is ignored with a word.
     auto implemented = [](const std::string& e) {
         return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization" ||
-               e == "KHR_texture_transform";
+               e == "KHR_texture_transform" || e == "KHR_draco_mesh_compression";
     };
     for (const auto& e : model.extensionsRequired)
         if (!implemented(e))
@@ -421,14 +434,59 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                 warn(what + ": points and lines carry no area; skipped");
                 continue;
             }
-            auto pos_it = gp.attributes.find("POSITION");
-            if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
-            auto pos = rd.floats(pos_it->second, 3, what + " POSITION");
+            const Material* textured =
+                gp.material >= 0 && gp.material < static_cast<int>(scene.materials.size()) &&
+                        scene.materials[std::size_t(gp.material)].base_color_texture >= 0
+                    ? &scene.materials[std::size_t(gp.material)]
+                    : nullptr;
+            const std::string uv_name =
+                textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
+            // where the vertices come from: a Draco bitstream, or the accessors
+            std::vector<float> pos, uv;
+            std::vector<std::uint32_t> idx;
+            bool have_uv = false, have_idx = false;
+            auto draco_it = gp.extensions.find("KHR_draco_mesh_compression");
+            if (draco_it != gp.extensions.end()) {
+                const tinygltf::Value& ext = draco_it->second;
+                const tinygltf::Value& attrs = ext.Get("attributes");
+                auto id_of = [&](const std::string& name) {
+                    return attrs.IsObject() && attrs.Has(name) && attrs.Get(name).IsNumber()
+                               ? attrs.Get(name).GetNumberAsInt()
+                               : -1;
+                };
+                if (!ext.Has("bufferView") || !ext.Get("bufferView").IsNumber() || id_of("POSITION") < 0)
+                    rd.fail(what + ": KHR_draco_mesh_compression without a bufferView and a POSITION");
+                const int uv_id = textured ? id_of(uv_name) : -1;
+                const auto bytes = rd.view_bytes(ext.Get("bufferView").GetNumberAsInt(), what);
+                const DracoPrimitive d = decode_draco_primitive(bytes.first, bytes.second,
+                                                                id_of("POSITION"), uv_id, path + ": " + what);
+                for (const auto& q : d.positions) pos.insert(pos.end(), {q.x, q.y, q.z});
+                for (const auto& q : d.texcoords) uv.insert(uv.end(), {q.x, q.y});
+                have_uv = uv_id >= 0;
+                idx = d.indices;
+                have_idx = true;
+                mode = TINYGLTF_MODE_TRIANGLES;
+                if (!gp.targets.empty())
+                    warn(what + ": morph targets of a Draco-compressed primitive are not applied");
+            } else {
+                auto pos_it = gp.attributes.find("POSITION");
+                if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
+                pos = rd.floats(pos_it->second, 3, what + " POSITION");
+                auto uv_it = textured ? gp.attributes.find(uv_name) : gp.attributes.end();
+                if (uv_it != gp.attributes.end()) {
+                    uv = rd.floats(uv_it->second, 2, what + " " + uv_name);
+                    have_uv = true;
+                }
+                if (gp.indices >= 0) {
+                    idx = rd.indices(gp.indices, what + " indices");
+                    have_idx = true;
+                }
+            }
             Primitive prim;
             prim.material = gp.material;
             if (gp.material >= static_cast<int>(model.materials.size()))
                 rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
-            for (std::size_t t = 0; t < gp.targets.size(); ++t) {
+            for (std::size_t t = 0; t < gp.targets.size() && draco_it == gp.extensions.end(); ++t) {
                 const double w = t < weights.size() ? weights[t] : 0.0;
                 auto d_it = gp.targets[t].find("POSITION");
                 if (w == 0.0 || d_it == gp.targets[t].end()) continue;
@@ -442,17 +500,14 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             prim.positions.resize(pos.size() / 3);
             for (std::size_t v = 0; v < prim.positions.size(); ++v)
                 prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-            if (gp.material >= 0 && scene.materials[std::size_t(gp.material)].base_color_texture >= 0) {
-                const int set = scene.materials[std::size_t(gp.material)].base_color_texcoord;
-                auto uv_it = gp.attributes.find("TEXCOORD_" + std::to_string(set));
-                if (uv_it == gp.attributes.end()) {
-                    warn(what + ": textured material without TEXCOORD_" + std::to_string(set) +
+            if (textured) {
+                if (!have_uv) {
+                    warn(what + ": textured material without " + uv_name +
                          "; the texture is ignored there");
                 } else {
-                    auto uv = rd.floats(uv_it->second, 2, what + " TEXCOORD_" + std::to_string(set));
                     if (uv.size() / 2 != prim.positions.size())
                         rd.fail(what + ": TEXCOORD and POSITION counts differ");
-                    const Material& m = scene.materials[std::size_t(gp.material)];
+                    const Material& m = *textured;
                     const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
                     prim.texcoords.resize(uv.size() / 2);
                     for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
@@ -462,10 +517,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                     }
                 }
             }
-            std::vector<std::uint32_t> idx;
-            if (gp.indices >= 0) {
-                idx = rd.indices(gp.indices, what + " indices");
-            } else {
+            if (!have_idx) {
                 idx.resize(prim.positions.size());
                 for (std::size_t v = 0; v < idx.size(); ++v) idx[v] = static_cast<std::uint32_t>(v);
             }

@@ -225,10 +225,10 @@ TEST(BadScene, MissingBufferAndImage) {
 TEST(BadScene, RequiredExtensionNotImplemented) {
     const std::string d = work_dir("required");
     auto j = scene_json(small_scene(), d);
-    j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-    j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    j["extensionsUsed"] = {"EXT_meshopt_compression"};
+    j["extensionsRequired"] = {"EXT_meshopt_compression"};
     write_text(d + "/scene.gltf", j.dump());
-    expect_scene_rejected(d, "scene.gltf", "KHR_draco_mesh_compression");
+    expect_scene_rejected(d, "scene.gltf", "EXT_meshopt_compression");
 }
 
 TEST(BadScene, NoSurfaces) {

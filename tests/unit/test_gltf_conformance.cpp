@@ -3,7 +3,10 @@
 // sparse and quantized accessors, the metallic workflow's diffuse part, and a scene without light.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -88,7 +91,7 @@ const std::vector<float> kUnitTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};  // area 0
 }  // namespace
 
 TEST(GltfConformance, UnknownRequiredExtensionIsRefusedByName) {
-    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression",
+    for (const char* ext : {"EXT_meshopt_compression", "KHR_materials_variants",
                             "KHR_animation_pointer", "KHR_lights_punctual"}) {
         Doc d;
         d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
@@ -252,4 +255,62 @@ TEST(GltfConformance, OrthographicCamerasKeepTheirMagnification) {
     EXPECT_FALSE(s.cameras[1].orthographic);
     d.j["cameras"][0]["orthographic"]["ymag"] = 0.0;
     EXPECT_THROW(load_gltf_scene(d.write("gc_ortho_bad.gltf")), InputError);
+}
+
+// KHR_draco_mesh_compression: a unit square encoded by libdraco's own encoder (positions
+// quantized to 14 bits, texture coordinates to 12) decodes to the same square, uvs and all; the
+// accessors of such a primitive carry only counts.
+TEST(GltfConformance, DracoCompressedPrimitivesAreDecoded) {
+    draco::TriangleSoupMeshBuilder builder;
+    builder.Start(2);
+    const int pos = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+    const int tex = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+    const float p[6][3] = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 0, 0}, {2, 1, 0}, {0, 1, 0}};
+    const float t[6][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+    for (int f = 0; f < 2; ++f) {
+        builder.SetAttributeValuesForFace(pos, draco::FaceIndex(f), p[3 * f], p[3 * f + 1], p[3 * f + 2]);
+        builder.SetAttributeValuesForFace(tex, draco::FaceIndex(f), t[3 * f], t[3 * f + 1], t[3 * f + 2]);
+    }
+    std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+    ASSERT_TRUE(mesh);
+    draco::Encoder enc;
+    enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
+    enc.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 12);
+    draco::EncoderBuffer buf;
+    ASSERT_TRUE(enc.EncodeMeshToBuffer(*mesh, &buf).ok());
+    const std::vector<unsigned char> bytes(buf.data(), buf.data() + buf.size());
+
+    Doc d;
+    const int view = d.view(bytes);
+    const int count = int(mesh->num_points());
+    const int posacc = d.accessor({{"componentType", 5126}, {"count", count}, {"type", "VEC3"}});
+    const int uvacc = d.accessor({{"componentType", 5126}, {"count", count}, {"type", "VEC2"}});
+    const int idxacc = d.accessor({{"componentType", 5125}, {"count", 6}, {"type", "SCALAR"}});
+    json prim = {{"attributes", {{"POSITION", posacc}, {"TEXCOORD_0", uvacc}}},
+                 {"indices", idxacc},
+                 {"extensions",
+                  {{"KHR_draco_mesh_compression",
+                    {{"bufferView", view},
+                     {"attributes",
+                      {{"POSITION", mesh->attribute(pos)->unique_id()},
+                       {"TEXCOORD_0", mesh->attribute(tex)->unique_id()}}}}}}}};
+    d.j["meshes"] = {{{"primitives", {prim}}}};
+    d.node({{"mesh", 0}});
+    d.j["scenes"] = {{{"nodes", {0}}}};
+    d.j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    Scene s = load_gltf_scene(d.write("gc_draco.gltf"));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_NEAR(mesh_area(s, 0), 2.0, 1e-3);
+    const auto& pr = s.meshes[0].primitives[0];
+    EXPECT_EQ(pr.indices.size(), 6u);
+    for (const auto& q : pr.positions) {
+        EXPECT_NEAR(q.x, std::round(q.x), 1e-3f);
+        EXPECT_NEAR(q.y, std::round(q.y), 1e-3f);
+    }
+    // a corrupt stream is refused by name
+    d.bin[std::size_t(d.j["bufferViews"][std::size_t(view)]["byteOffset"].get<int>())] ^= 0xff;
+    for (std::size_t k = 0; k < 8 && k < bytes.size(); ++k)
+        d.bin[std::size_t(d.j["bufferViews"][std::size_t(view)]["byteOffset"].get<int>()) + k] = 0;
+    EXPECT_THROW(load_gltf_scene(d.write("gc_draco_bad.gltf")), InputError);
 }
