@@ -13,7 +13,24 @@ find_package(glm REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(TinyGLTF REQUIRED)
-find_package(draco REQUIRED)          # KHR_draco_mesh_compression
+# KHR_draco_mesh_compression. Debian's libdraco (shared and static) carries a tinygltf of its own,
+# of another layout: linked as it is, its definitions take the place of libtinygltf's and the
+# heap is corrupted. We link a copy of the archive without its glTF and file objects (the
+# decoder and encoder need none of them); a test checks that no second tinygltf is linked.
+find_package(draco REQUIRED)
+find_library(MFLM_DRACO_ARCHIVE_SOURCE NAMES libdraco.a REQUIRED)
+set(MFLM_DRACO_ARCHIVE ${CMAKE_BINARY_DIR}/libmflm_draco.a)
+add_custom_command(OUTPUT ${MFLM_DRACO_ARCHIVE}
+  COMMAND ${CMAKE_COMMAND} -E copy ${MFLM_DRACO_ARCHIVE_SOURCE} ${MFLM_DRACO_ARCHIVE}
+  COMMAND ${CMAKE_AR} d ${MFLM_DRACO_ARCHIVE} tiny_gltf_utils.cc.o gltf_decoder.cc.o
+          gltf_encoder.cc.o mesh_io.cc.o scene_io.cc.o
+  DEPENDS ${MFLM_DRACO_ARCHIVE_SOURCE}
+  COMMENT "libdraco without its own tinygltf")
+add_custom_target(mflm_draco_archive DEPENDS ${MFLM_DRACO_ARCHIVE})
+add_library(mflm_draco STATIC IMPORTED)
+set_target_properties(mflm_draco PROPERTIES IMPORTED_LOCATION ${MFLM_DRACO_ARCHIVE}
+                      INTERFACE_INCLUDE_DIRECTORIES /usr/include)
+add_dependencies(mflm_draco mflm_draco_archive)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
@@ -59,6 +76,7 @@ add_library(mflm_core STATIC
   host/scene/gltf_scene.cpp
   host/scene/animation.cpp
   host/scene/draco_primitive.cpp
+  host/scene/gltf_prepass.cpp
   meshing/patch_mesher.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
@@ -89,7 +107,7 @@ target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF draco::draco OpenImageIO::OpenImageIO mflm_flags)
+  PRIVATE TinyGLTF::TinyGLTF mflm_draco OpenImageIO::OpenImageIO mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
 add_executable(mflm host/cli/main.cpp)

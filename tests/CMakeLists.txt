@@ -20,7 +20,11 @@ endfunction()
 mflm_test(unit_tests unit
   unit/test_parse.cpp unit/test_animation.cpp unit/test_mesher.cpp unit/test_radani.cpp
   unit/test_gltf.cpp unit/test_gltf_conformance.cpp unit/test_transfer.cpp unit/test_render.cpp unit/test_fuzz_corpus.cpp)
-target_link_libraries(unit_tests PRIVATE draco::draco)  # the Draco test encodes its own mesh
+target_link_libraries(unit_tests PRIVATE mflm_draco)  # the Draco test encodes its own mesh
+# one tinygltf only (libdraco's own would take its place: CMakeLists.txt)
+add_test(NAME Link.OneTinygltf
+         COMMAND sh -c "! nm --defined-only $<TARGET_FILE:mflm> $<TARGET_FILE:unit_tests> | grep -q ' T _ZN8tinygltf'")
+set_tests_properties(Link.OneTinygltf PROPERTIES LABELS unit)
 target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)

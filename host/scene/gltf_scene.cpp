@@ -12,6 +12,7 @@
 
 #include "io/binary_file.h"
 #include "scene/draco_primitive.h"
+#include "scene/gltf_prepass.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -284,11 +285,12 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
     std::string err, wrn;
     const std::string base_dir = std::filesystem::path(path).parent_path().string();
     if (bytes.size() > 0xffffffffu) throw InputError(path + ": the scene file is over 4 GiB");
-    const auto size = static_cast<unsigned int>(bytes.size());
+    const std::vector<unsigned char> input = gltf_prepass(bytes, binary, path);
+    const auto size = static_cast<unsigned int>(input.size());
     const bool ok =
-        binary ? loader.LoadBinaryFromMemory(&model, &err, &wrn, bytes.data(), size, base_dir)
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &wrn, input.data(), size, base_dir)
                : loader.LoadASCIIFromString(&model, &err, &wrn,
-                                            reinterpret_cast<const char*>(bytes.data()), size,
+                                            reinterpret_cast<const char*>(input.data()), size,
                                             base_dir);
     if (!ok) {
         if (err.empty()) err = "could not be parsed";

@@ -55,6 +55,32 @@ struct Doc {
         j["nodes"].push_back(std::move(n));
         return int(j["nodes"].size()) - 1;
     }
+    // the same as a .glb: the buffer is the BIN chunk
+    std::string write_glb(const std::string& name) {
+        json doc = j;
+        std::vector<unsigned char> b = bin;
+        while (b.size() % 4) b.push_back(0);
+        doc["buffers"] = json::array({{{"byteLength", b.size()}}});
+        std::string text = doc.dump();
+        while (text.size() % 4) text.push_back(' ');
+        std::vector<unsigned char> out;
+        auto u32 = [&](std::uint32_t v) {
+            for (int k = 0; k < 4; ++k) out.push_back(static_cast<unsigned char>(v >> (8 * k)));
+        };
+        u32(0x46546C67u);  // "glTF"
+        u32(2);
+        u32(std::uint32_t(12 + 8 + text.size() + 8 + b.size()));
+        u32(std::uint32_t(text.size()));
+        u32(0x4E4F534Au);  // "JSON"
+        out.insert(out.end(), text.begin(), text.end());
+        u32(std::uint32_t(b.size()));
+        u32(0x004E4942u);  // "BIN"
+        out.insert(out.end(), b.begin(), b.end());
+        const std::string p = temp_path(name);
+        std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(out.data()),
+                                                 std::streamsize(out.size()));
+        return p;
+    }
     std::string write(const std::string& name) {
         static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         std::string enc;
@@ -308,6 +334,9 @@ TEST(GltfConformance, DracoCompressedPrimitivesAreDecoded) {
         EXPECT_NEAR(q.x, std::round(q.x), 1e-3f);
         EXPECT_NEAR(q.y, std::round(q.y), 1e-3f);
     }
+    // the same file as a .glb (its indices accessor without a buffer view, as exporters write it)
+    Scene g = load_gltf_scene(d.write_glb("gc_draco.glb"));
+    EXPECT_NEAR(mesh_area(g, 0), 2.0, 1e-3);
     // a corrupt stream is refused by name
     d.bin[std::size_t(d.j["bufferViews"][std::size_t(view)]["byteOffset"].get<int>())] ^= 0xff;
     for (std::size_t k = 0; k < 8 && k < bytes.size(); ++k)
