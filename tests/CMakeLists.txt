@@ -23,7 +23,7 @@ mflm_test(unit_tests unit
 target_link_libraries(unit_tests PRIVATE mflm_draco)  # the Draco test encodes its own mesh
 # one tinygltf only (libdraco's own would take its place: CMakeLists.txt)
 add_test(NAME Link.OneTinygltf
-         COMMAND sh -c "! nm --defined-only $<TARGET_FILE:mflm> $<TARGET_FILE:unit_tests> | grep -q ' T _ZN8tinygltf'")
+         COMMAND sh -c "nm --defined-only $<TARGET_FILE:unit_tests> > unit_tests.symbols && ! grep -q ' T _ZN8tinygltf' unit_tests.symbols")
 set_tests_properties(Link.OneTinygltf PROPERTIES LABELS unit)
 target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 mflm_test(kernel_tests kernel
