@@ -80,6 +80,7 @@ add_library(mflm_core STATIC
   meshing/patch_mesher.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
+  host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp

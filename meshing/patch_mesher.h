@@ -26,6 +26,7 @@ struct MeshingStats {
     std::size_t polygons = 0;       // after merging triangle pairs into quads
     std::size_t quads = 0;
     std::size_t dropped_degenerate = 0;  // zero-area and needle triangles
+    std::size_t contact_splits = 0;      // patches cut in four where a surface covers them in part
 };
 
 // Meshes one triangle list (positions in any space; three indices per triangle). Every polygon

@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 
+#include "engine/contact_refine.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -143,14 +144,39 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (!(scale <= 1e18f))
         throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
                          "(extent " + std::to_string(scale) + "); rescale it");
+    std::vector<char> node_moves(scene.nodes.size(), 0);
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+        for (int f = 1; f < k && !node_moves[n] && scene.nodes[n].mesh >= 0; ++f)
+            node_moves[n] = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
+    // the static surfaces as the file gives them, for the contact test (contact_refine.h)
+    Bvh contact_surfaces;
+    {
+        std::vector<MfTriangle> tris;
+        for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+            if (scene.nodes[n].mesh < 0 || node_moves[n]) continue;
+            for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
+                for (std::size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
+                    MfTriangle tri;
+                    float* v[3] = {tri.v0, tri.v1, tri.v2};
+                    for (int j = 0; j < 3; ++j) {
+                        const glm::vec3 p(world[0][n] * glm::vec4(prim.positions[prim.indices[t + std::size_t(j)]], 1.0f));
+                        v[j][0] = p.x;
+                        v[j][1] = p.y;
+                        v[j][2] = p.z;
+                    }
+                    tri.patch = 0;
+                    tris.push_back(tri);
+                }
+        }
+        contact_surfaces = build_bvh(tris);
+    }
+    const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
     Bounds all;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         const Node& node = scene.nodes[n];
         if (node.mesh < 0) continue;
-        bool moves = false;
-        for (int f = 1; f < k && !moves; ++f)
-            moves = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
+        const bool moves = node_moves[n] != 0;
         // Meshing happens in the mesh's own space, so the patches are the same whichever frames
         // are solved (a node static over some range and moving over another meshes alike);
         // static patches are then placed in world space. The patch size is a world length: in
@@ -208,6 +234,9 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                                            }),
                             polys.end());
                 ps.meshing.dropped_degenerate += before - polys.size();
+                ContactStats cs;
+                polys = refine_contacts(polys, contact, mat.double_sided, kContactLevels, &cs);
+                ps.meshing.contact_splits += cs.split;
             }
             for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
                 for (auto poly : polys) {

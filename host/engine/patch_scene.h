@@ -24,6 +24,12 @@ struct FrameRange {
 constexpr int kMaxFrames = 1000000;     // frames of one solve (kMaxPatches: patch_mesher.h)
 // the default patch size gives about 4000 patches of equal area, and at most this many cuts
 constexpr double kDefaultPatchBudget = 250000.0;
+// A static patch partly covered by a surface closer than this share of the patch size (a lamp
+// under a ceiling, a rug, a frame on a wall) is cut in four, down to kContactLevels times: with
+// one radiosity over the whole patch, light received in the covered part would leave through the
+// open part (a lamp 0.1 mm under a ceiling lit a Cornell box 20% too bright).
+constexpr float kContactGap = 0.1f;
+constexpr int kContactLevels = 5;
 
 // Default frames of a scene: 0 .. ceil(duration * fps).
 FrameRange default_frames(const Scene& scene, float fps);

@@ -16,7 +16,6 @@ using namespace mflm::testing;
 
 namespace {
 std::string data(const std::string& name) { return std::string(MFLM_DATA_DIR) + "/" + name; }
-}  // namespace
 
 TEST(Blender, ExportedSceneLoadsAsMade) {
     for (const char* file : {"blender_room.glb", "blender_room.gltf"}) {
@@ -58,35 +57,45 @@ TEST(Blender, GlbAndGltfSolveToTheSameNumbers) {
     EXPECT_EQ(result[0], result[1]);
 }
 
-// The Blender scene rendered by us against Cycles (data/blender_room_cycles_0020.exr, made by
-// data/blender/make_scene.py with diffuse and one-sided emission shaders): block means of 10 x 10
-// pixels, linear radiance, same camera as exported by Blender.
-TEST(Blender, MatchesCyclesBlockByBlock) {
+// Our EXR frame against a Cycles reference, block by block (B x B pixels, linear radiance): the
+// median and 90th percentile of the blocks' relative errors, and the whole image's.
+struct BlockErrors {
+    std::size_t blocks = 0;
+    double median = 0, p90 = 0, whole = 0;
+};
+
+BlockErrors against_cycles(const std::string& scene, int frame, const std::string& reference,
+                           int width, int height, int B, std::uint64_t lines) {
     SolveJob job;
-    job.scene_path = data("blender_room.glb");
-    job.first_frame = 20;
-    job.last_frame = 20;
+    job.scene_path = data(scene);
+    job.first_frame = frame;
+    job.last_frame = frame;
     job.quiet = true;
-    job.solve.lines = 1000000;
+    job.solve.lines = lines;
     SolveJobResult res = run_solve_job(job);
-    const std::string dir = temp_path("b_cycles");
+    const std::string dir = temp_path("b_cycles_" + scene);
     std::filesystem::remove_all(dir);
     RenderJob rj;
     rj.output_dir = dir;
     rj.format = "exr";
-    rj.width = 160;
-    rj.height = 120;
+    rj.width = width;
+    rj.height = height;
     rj.camera = "camera";  // the Blender object's name
     rj.quiet = true;
     run_render_job(res.radani, rj);
     int w, h, rw, rh;
-    auto ours = read_image(dir + "/frame_0020.exr", &w, &h);
-    auto ref = read_image(data("blender_room_cycles_0020.exr"), &rw, &rh);
-    ASSERT_EQ(w, rw);
-    ASSERT_EQ(h, rh);
-    const int B = 10;
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%04d.exr", frame);
+    auto ours = read_image(dir + name, &w, &h);
+    auto ref = read_image(data(reference), &rw, &rh);
+    EXPECT_EQ(w, rw);
+    EXPECT_EQ(h, rh);
+    BlockErrors out;
+    if (w != rw || h != rh) return out;
     std::vector<double> errors;
-    for (int by = 0; by + B <= h; by += B)
+    double sum_a = 0, sum_b = 0;
+    std::string grid;  // ours / Cycles per block, printed
+    for (int by = 0; by + B <= h; by += B, grid += "\n")
         for (int bx = 0; bx + B <= w; bx += B) {
             double a = 0, b = 0;
             for (int y = by; y < by + B; ++y)
@@ -95,13 +104,45 @@ TEST(Blender, MatchesCyclesBlockByBlock) {
                         a += ours[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3 + std::size_t(c)];
                         b += ref[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3 + std::size_t(c)];
                     }
+            sum_a += a;
+            sum_b += b;
+            char cell[16];
+            std::snprintf(cell, sizeof cell, b > 0 ? " %5.2f" : "     -", b > 0 ? a / b : 0.0);
+            grid += cell;
             if (b > 0) errors.push_back(std::fabs(a - b) / b);
         }
-    ASSERT_FALSE(errors.empty());
+    EXPECT_FALSE(errors.empty());
+    if (errors.empty()) return out;
     std::sort(errors.begin(), errors.end());
-    const double median = errors[errors.size() / 2];
-    const double p90 = errors[errors.size() * 9 / 10];
-    std::printf("against Cycles: %zu blocks, median error %.2f%%, 90th percentile %.2f%%\n",
-                errors.size(), 100 * median, 100 * p90);
-    EXPECT_LT(median, 0.05);
+    out.blocks = errors.size();
+    out.median = errors[errors.size() / 2];
+    out.p90 = errors[errors.size() * 9 / 10];
+    out.whole = std::fabs(sum_a - sum_b) / sum_b;
+    std::printf("%s against Cycles: %zu blocks of %dx%d, median error %.2f%%, 90th percentile "
+                "%.2f%%, whole image %.2f%%\n",
+                scene.c_str(), out.blocks, B, B, 100 * out.median, 100 * out.p90, 100 * out.whole);
+    std::printf("ours / Cycles, block by block:\n%s", grid.c_str());
+    return out;
+}
+
+}  // namespace
+
+// The Blender room rendered by us against Cycles (data/blender_room_cycles_0020.exr, made by
+// data/blender/make_scene.py with diffuse and one-sided emission shaders): block means of 10 x 10
+// pixels, same camera as exported by Blender.
+TEST(Blender, MatchesCyclesBlockByBlock) {
+    const BlockErrors e = against_cycles("blender_room.glb", 20, "blender_room_cycles_0020.exr",
+                                         160, 120, 10, 1000000);
+    EXPECT_LT(e.median, 0.05);
+}
+
+// The Cornell box as a modeller leaves it (data/blender/make_cornell.py): every normal pointing
+// out of the box, every material double-sided, the lamp 0.1 mm under the ceiling; Cycles at 2048
+// samples (data/blender_cornell_cycles_0012.exr). 16 x 16 blocks of a 128 x 128 frame.
+TEST(Blender, CornellWithOutwardNormalsMatchesCycles) {
+    const BlockErrors e = against_cycles("blender_cornell.glb", 12,
+                                         "blender_cornell_cycles_0012.exr", 128, 128, 16, 2000000);
+    EXPECT_LE(e.median, 0.03);
+    EXPECT_LE(e.p90, 0.10);
+    EXPECT_LE(e.whole, 0.02);
 }

@@ -1,0 +1,114 @@
+// contact_refine.cpp — coverage sampled at nine points of a patch by short segments along its
+// normal, and the midpoint cut of quads and triangles.
+#include "engine/contact_refine.h"
+
+namespace mflm {
+namespace {
+
+// Whether a surface lies within the gap in front of point p (normal n, side +1 or -1): the
+// segment starts a thousandth of the gap off the plane, so the patch's own plane is not met.
+bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n, std::vector<MfHit>& hits) {
+    const glm::vec3 o = p + n * (1e-3f * t.gap), d = n * t.gap;
+    const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+    hits.clear();
+    reference_all_hits(*t.surfaces, of, df, hits);
+    return !hits.empty();
+}
+
+// 0: open, 1: covered all over, 2: mixed -- over nine points (corners and edge midpoints moved
+// 1% toward the centre, and the centre), on either side that counts
+int coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides, std::vector<MfHit>& hits) {
+    glm::vec3 c(0.0f);
+    for (int k = 0; k < q.n_corners; ++k) c += q.corners[std::size_t(k)];
+    c /= float(q.n_corners);
+    std::vector<glm::vec3> pts{c};
+    for (int k = 0; k < q.n_corners; ++k) {
+        const glm::vec3 a = q.corners[std::size_t(k)], b = q.corners[std::size_t((k + 1) % q.n_corners)];
+        pts.push_back(a + 0.01f * (c - a));
+        const glm::vec3 m = 0.5f * (a + b);
+        pts.push_back(m + 0.01f * (c - m));
+    }
+    const glm::vec3 n = patch_normal(q);
+    int mixed = 0;
+    for (float side : {1.0f, -1.0f}) {
+        if (side < 0.0f && !both_sides) break;
+        int hit = 0;
+        for (const glm::vec3& p : pts) hit += covered_at(t, p, side * n, hits) ? 1 : 0;
+        if (hit > 0 && hit < int(pts.size())) return 2;
+        mixed |= hit > 0 ? 1 : 0;
+    }
+    return mixed;
+}
+
+// The four pieces of a midpoint cut.
+void cut_in_four(const PatchPolygon& q, std::vector<PatchPolygon>& out) {
+    auto mid = [&](int a, int b, glm::vec3* p, glm::vec2* uv) {
+        *p = 0.5f * (q.corners[std::size_t(a)] + q.corners[std::size_t(b)]);
+        *uv = 0.5f * (q.uv[std::size_t(a)] + q.uv[std::size_t(b)]);
+    };
+    auto piece = [&](std::initializer_list<std::pair<glm::vec3, glm::vec2>> cs) {
+        PatchPolygon r;
+        r.n_corners = int(cs.size());
+        r.source_polygon = q.source_polygon;
+        std::size_t k = 0;
+        for (const auto& [p, uv] : cs) {
+            r.corners[k] = p;
+            r.uv[k++] = uv;
+        }
+        out.push_back(r);
+    };
+    const auto& P = q.corners;
+    const auto& U = q.uv;
+    if (q.n_corners == 3) {
+        glm::vec3 m01, m12, m20;
+        glm::vec2 u01, u12, u20;
+        mid(0, 1, &m01, &u01);
+        mid(1, 2, &m12, &u12);
+        mid(2, 0, &m20, &u20);
+        piece({{P[0], U[0]}, {m01, u01}, {m20, u20}});
+        piece({{m01, u01}, {P[1], U[1]}, {m12, u12}});
+        piece({{m20, u20}, {m12, u12}, {P[2], U[2]}});
+        piece({{m01, u01}, {m12, u12}, {m20, u20}});
+        return;
+    }
+    glm::vec3 m01, m12, m23, m30;
+    glm::vec2 u01, u12, u23, u30;
+    mid(0, 1, &m01, &u01);
+    mid(1, 2, &m12, &u12);
+    mid(2, 3, &m23, &u23);
+    mid(3, 0, &m30, &u30);
+    const glm::vec3 c = 0.25f * (P[0] + P[1] + P[2] + P[3]);
+    const glm::vec2 uc = 0.25f * (U[0] + U[1] + U[2] + U[3]);
+    piece({{P[0], U[0]}, {m01, u01}, {c, uc}, {m30, u30}});
+    piece({{m01, u01}, {P[1], U[1]}, {m12, u12}, {c, uc}});
+    piece({{c, uc}, {m12, u12}, {P[2], U[2]}, {m23, u23}});
+    piece({{m30, u30}, {c, uc}, {m23, u23}, {P[3], U[3]}});
+}
+
+void refine(const PatchPolygon& q, const ContactTest& t, bool both_sides, int levels,
+            std::vector<PatchPolygon>& out, ContactStats* stats, std::vector<MfHit>& hits) {
+    if (levels <= 0 || coverage(t, q, both_sides, hits) != 2) {
+        out.push_back(q);
+        return;
+    }
+    if (stats) ++stats->split;
+    std::vector<PatchPolygon> pieces;
+    cut_in_four(q, pieces);
+    for (const auto& p : pieces) refine(p, t, both_sides, levels - 1, out, stats, hits);
+}
+
+}  // namespace
+
+std::vector<PatchPolygon> refine_contacts(const std::vector<PatchPolygon>& polys,
+                                          const ContactTest& test, bool both_sides, int levels,
+                                          ContactStats* stats) {
+    if (!test.surfaces || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0)
+        return polys;
+    std::vector<PatchPolygon> out;
+    out.reserve(polys.size());
+    std::vector<MfHit> hits;
+    for (const auto& q : polys) refine(q, test, both_sides, levels, out, stats, hits);
+    return out;
+}
+
+}  // namespace mflm

@@ -1,0 +1,31 @@
+// contact_refine.h — patches that another surface covers in part, closer than a small gap (a lamp
+// just under a ceiling, a rug on a floor, a frame on a wall), are cut where it covers them, so
+// the covered and the open parts of a surface are patches of their own.
+#pragma once
+#include <vector>
+
+#include "accel/bvh.h"
+#include "meshing/patch_mesher.h"
+
+namespace mflm {
+
+// What covers a patch: any triangle of `surfaces` within `gap` in front of it (or behind it, for
+// a double-sided one), along its normal. Coplanar surfaces (a copy of the face, a box standing on
+// the floor) are not in the way: they are one place to the lines already.
+struct ContactTest {
+    const Bvh* surfaces = nullptr;
+    float gap = 0.0f;
+};
+
+struct ContactStats {
+    std::size_t split = 0;  // patches cut in four
+};
+
+// Cuts every polygon of `polys` (world space) whose coverage is mixed into four (corners, uvs
+// and all), again for the pieces, at most `levels` times; polygons covered all over, or nowhere,
+// are kept as they are. Returns the pieces in order (a polygon's pieces where it was).
+std::vector<PatchPolygon> refine_contacts(const std::vector<PatchPolygon>& polys,
+                                          const ContactTest& test, bool both_sides, int levels,
+                                          ContactStats* stats = nullptr);
+
+}  // namespace mflm
