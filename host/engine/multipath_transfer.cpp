@@ -14,9 +14,8 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
       acc_(patches * std::size_t(frames) * 3, 0.0f),
       prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
-      total_(patches * std::size_t(frames) * 3, 0.0), sent_(std::size_t(frames) * 3, 0.0f),
-      delivered_(sent_.size(), 0.0f), sent_total_(sent_.size(), 0.0),
-      delivered_total_(sent_.size(), 0.0) {
+      total_(patches * std::size_t(frames) * 3, 0.0),
+      receivers_(2 * patches * std::size_t(frames), kNoReceiver) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
@@ -27,10 +26,7 @@ void MultipathCounters::restart(std::vector<float> exit) {
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
     std::fill(total_.begin(), total_.end(), 0.0);
-    std::fill(sent_.begin(), sent_.end(), 0.0f);
-    std::fill(delivered_.begin(), delivered_.end(), 0.0f);
-    std::fill(sent_total_.begin(), sent_total_.end(), 0.0);
-    std::fill(delivered_total_.begin(), delivered_total_.end(), 0.0);
+    std::fill(receivers_.begin(), receivers_.end(), kNoReceiver);
     shot_exit_.clear();
     deposit_.clear();
     deposit_per_crossing_.clear();
@@ -47,12 +43,12 @@ void MultipathCounters::restore(State s) {
         (!s.shot_exit.empty() && s.shot_exit.size() != n))
         throw InputError("the saved transfer counters do not fit this scene");
     if (s.total.size() != n) throw InputError("the saved transfer counters do not fit this scene");
-    if (s.sent.size() != sent_.size() || s.delivered.size() != sent_.size())
+    if (s.receivers.size() != receivers_.size())
         throw InputError("the saved transfer counters do not fit this scene");
-    std::fill(sent_.begin(), sent_.end(), 0.0f);
-    std::fill(delivered_.begin(), delivered_.end(), 0.0f);
-    sent_total_ = std::move(s.sent);
-    delivered_total_ = std::move(s.delivered);
+    for (std::uint32_t j : s.receivers)
+        if (j != kNoReceiver && j >= patches_)
+            throw InputError("the saved transfer counters do not fit this scene");
+    receivers_ = std::move(s.receivers);
     unshot_ = std::move(s.unshot);
     acc_ = std::move(s.accumulated);
     shot_exit_ = std::move(s.shot_exit);
@@ -60,12 +56,7 @@ void MultipathCounters::restore(State s) {
 }
 
 MultipathCounters::State MultipathCounters::state() const {
-    State s{unshot_, acc_, shot_exit_, total_, sent_total_, delivered_total_};
-    for (std::size_t x = 0; x < sent_.size(); ++x) {
-        s.sent[x] += double(sent_[x]);
-        s.delivered[x] += double(delivered_[x]);
-    }
-    return s;
+    return {unshot_, acc_, shot_exit_, total_, receivers_};
 }
 
 void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
@@ -115,16 +106,23 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
                 t[x + 2] = (e2 + q[x + 2]) + u[x + 2];
             }
         }
-        float* __restrict sent = sent_.data() + off;
-        for (std::size_t x = 0; x < w; ++x) sent[x] += t[x];
     }
     for (std::size_t s = 0; s < n; ++s) {
         float* __restrict u = unshot_.data() + std::size_t(sends[s].from) * stride + off;
         for (std::size_t x = 0; x < w; ++x) u[x] = 0.0f;
     }
     // 2. then delivered: received or lost (a mirror receiver only accumulates)
+    const std::size_t nf = w / 3;
     for (std::size_t s = 0; s < n; ++s) {
         std::uint32_t j = sends[s].to;
+        if (!(j & kMirrorBit) || j == kNoReceiver) {  // where the sender's power went
+            std::uint32_t* __restrict r = receivers_.data() +
+                2 * (std::size_t(sends[s].from) * std::size_t(frames_) + std::size_t(fa));
+            for (std::size_t f = 0; f < nf; ++f) {
+                r[2 * f] = r[2 * f + 1];
+                r[2 * f + 1] = j;
+            }
+        }
         if (j == kNoReceiver) continue;
         if (j & kMirrorBit) {
             j &= ~kMirrorBit;
@@ -142,7 +140,6 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
         const float* __restrict t = T + s * w;
         float* __restrict u = unshot_.data() + std::size_t(j) * stride + off;
         float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
-        float* __restrict d = delivered_.data() + off;
         for (std::size_t x = 0; x < w; x += 3) {
             const float p0 = r0 * t[x], p1 = r1 * t[x + 1], p2 = r2 * t[x + 2];
             u[x] += p0;
@@ -151,9 +148,6 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
             a[x] += p0;
             a[x + 1] += p1;
             a[x + 2] += p2;
-            d[x] += p0;
-            d[x + 1] += p1;
-            d[x + 2] += p2;
         }
     }
 }
@@ -330,12 +324,14 @@ void MultipathCounters::bank_accumulated(int fa, int fb) {
             a[x] = 0.0f;
         }
     }
-    for (std::size_t x = std::size_t(fa) * 3; x < std::size_t(fb) * 3; ++x) {
-        sent_total_[x] += double(sent_[x]);
-        delivered_total_[x] += double(delivered_[x]);
-        sent_[x] = 0.0f;
-        delivered_[x] = 0.0f;
-    }
+}
+
+std::uint32_t MultipathCounters::completion_receiver(std::size_t p, std::size_t f) const {
+    // the crossing before the last; a patch crossed once has only the line its power came by,
+    // which carries it back where it came from (right in a pocket, a little too much light for
+    // a source otherwise: tests/scenes/test_estimators.cpp)
+    const std::uint32_t* r = &receivers_[2 * (p * std::size_t(frames_) + f)];
+    return r[0] != kNoReceiver ? r[0] : r[1];
 }
 
 void MultipathCounters::close_chain() {
@@ -345,18 +341,39 @@ void MultipathCounters::close_chain() {
         return;
     }
     bank_accumulated();
-    const std::size_t stride = std::size_t(frames_) * 3;
-    for (std::size_t x = 0; x < stride; ++x) {
-        double unshot = 0.0, acc = 0.0;
-        for (std::size_t p = 0; p < patches_; ++p) {
-            unshot += double(unshot_[p * stride + x]);
-            acc += total_[p * stride + x];
+    const std::size_t F = std::size_t(frames_), stride = F * 3;
+    // bounces in double: carried[p][f][c] is what patch p holds to send at this bounce
+    std::vector<double> carried(unshot_.begin(), unshot_.end()), next(carried.size());
+    double first = 0.0;
+    for (double u : carried) first += u;
+    if (!(first > 0.0)) return;
+    std::vector<double> last_bounce(carried.size(), 0.0);
+    double held = first, prev = 0.0;
+    constexpr int kMaxBounces = 256;
+    for (int b = 0; b < kMaxBounces && held > 1e-6 * first; ++b) {
+        std::fill(next.begin(), next.end(), 0.0);
+        for (std::size_t p = 0; p < patches_; ++p)
+            for (std::size_t f = 0; f < F; ++f) {
+                const std::uint32_t j = completion_receiver(p, f);
+                if (j == kNoReceiver) continue;  // the void
+                const double* u = &carried[(p * F + f) * 3];
+                double* v = &next[(std::size_t(j) * F + f) * 3];
+                for (int c = 0; c < 3; ++c) v[c] += double(rho_[3 * std::size_t(j) + std::size_t(c)]) * u[c];
+            }
+        prev = held;
+        held = 0.0;
+        for (std::size_t i = 0; i < next.size(); ++i) {
+            total_[i] += next[i];
+            held += next[i];
         }
-        const double sent = sent_total_[x], a = sent > 0.0 ? delivered_total_[x] / sent : 0.0;
-        if (!(unshot > 0.0) || !(acc > 0.0) || !(a < 1.0)) continue;
-        const double g = a * unshot / (1.0 - a) / acc;
-        for (std::size_t p = 0; p < patches_; ++p) total_[p * stride + x] *= 1.0 + g;
+        carried.swap(next);
+        last_bounce = carried;
     }
+    // what further bounces would bring: the last bounce again and again at the last ratio
+    const double r = prev > 0.0 ? held / prev : 0.0;
+    if (held > 1e-6 * first && r > 0.0 && r < 1.0)
+        for (std::size_t i = 0; i < total_.size(); ++i) total_[i] += last_bounce[i] * r / (1.0 - r);
+    (void)stride;
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }
 

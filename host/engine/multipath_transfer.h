@@ -58,14 +58,16 @@ public:
     void bank_accumulated();
     // The same for frames [fa, fb) only: threads owning disjoint frames bank their own.
     void bank_accumulated(int fa, int fb);
-    // Multi-path: ends a chain. The power still unshot would, sent on, be received and reflected
-    // as the chain's sent power was: a share a (what the chain's deliveries reflected per power
-    // sent) comes back per bounce, so it would add a U / (1 - a) of reflected power in all, U
-    // the unshot total. That is added to every patch in proportion to what it accumulated, per
-    // frame and channel: without it every chain ends short by the power it had not yet carried
-    // (1% of a furnished room's radiosity at 125k lines a chain). The unshot counters are
-    // cleared. Jacobi iterates to convergence instead: only the mirrors' share of the last
-    // bounce is added.
+    // Multi-path: ends a chain. The power a patch still holds unshot would go, at its next
+    // crossing, where its crossings send. It came in by its last crossing's line, whose
+    // receiver is where it came from; the crossing before is an independent line, so its
+    // receiver is a fair draw of where the power would go: it is carried there (reflected, and
+    // again from there, for as many bounces as carry a millionth of it, the rest as the
+    // geometric tail of the last bounces' ratio).
+    // Without it every chain ends short by the power it had not yet carried (1% of a furnished
+    // room's radiosity at 125k lines a chain); a pocket (a lamp just under a ceiling) keeps its
+    // own. The unshot counters are cleared. Jacobi iterates to convergence instead: only the
+    // mirrors' share of the last bounce is added.
     void close_chain();
     // additions a float sum takes between banks: the solver banks every kBankAdditions / c
     // lines, c the crossings per line of the scene's largest patch (bank_period in solver.cpp)
@@ -98,7 +100,7 @@ public:
     struct State {
         std::vector<float> unshot, accumulated, shot_exit;
         std::vector<double> total;
-        std::vector<double> sent, delivered;  // per frame and channel, banked and not
+        std::vector<std::uint32_t> receivers;  // [patch][frame][the crossing before, the last]
     };
     State state() const;
     // throws InputError when the sizes do not fit these counters
@@ -106,7 +108,8 @@ public:
 
     std::size_t bytes() const {
         return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float) +
-               (total_.size() + deposit_.size() + mirror_deposit_.size()) * sizeof(double);
+               (total_.size() + deposit_.size() + mirror_deposit_.size()) * sizeof(double) +
+               receivers_.size() * sizeof(std::uint32_t);
     }
 
 private:
@@ -114,6 +117,8 @@ private:
     template <std::size_t W>
     void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
+    // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)
+    std::uint32_t completion_receiver(std::size_t p, std::size_t f) const;
 
     std::size_t patches_;
     int frames_;
@@ -123,10 +128,9 @@ private:
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
-    // per frame and channel: power sent along lines, and what its deliveries reflected (mirrors
-    // aside), in float until banked with the accumulators into the doubles
-    std::vector<float> sent_, delivered_;
-    std::vector<double> sent_total_, delivered_total_;
+    // [patch][frame][2]: the receivers of the patch's crossing before the last and of its last
+    // (kNoReceiver: none yet, or the void)
+    std::vector<std::uint32_t> receivers_;
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)
     bool deposited_ = false;

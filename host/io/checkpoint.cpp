@@ -10,7 +10,7 @@ namespace mflm {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 2;  // 2: the transfer's sent and delivered sums
+constexpr std::uint32_t kVersion = 2;  // 2: each patch's last two receivers
 const char* const kKind = "checkpoint";
 
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
@@ -73,8 +73,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
         cntr.put_vector(s.counters.accumulated);
         cntr.put_vector(s.counters.shot_exit);
         cntr.put_vector(s.counters.total);
-        cntr.put_vector(s.counters.sent);
-        cntr.put_vector(s.counters.delivered);
+        cntr.put_vector(s.counters.receivers);
         file.chunk("CNTR", cntr);
     }
     ByteWriter sums;
@@ -115,8 +114,7 @@ Checkpoint read_checkpoint(const std::string& path) {
             s.counters.accumulated = rd.get_vector<float>();
             s.counters.shot_exit = rd.get_vector<float>();
             s.counters.total = rd.get_vector<double>();
-            s.counters.sent = rd.get_vector<double>();
-            s.counters.delivered = rd.get_vector<double>();
+            s.counters.receivers = rd.get_vector<std::uint32_t>();
             have_cntr = true;
         } else if (ch.tag == "SUMS") {
             s.sum = rd.get_vector<double>();
