@@ -2,9 +2,13 @@
 # exporter (the files our users feed mflm), then path-traces a reference frame with Cycles
 # (diffuse and emission shaders only, Standard view transform, no denoising, linear EXR).
 #   blender -b --factory-startup --python data/blender/make_scene.py -- OUT_DIR [FRAME [SAMPLES]]
+import os
 import sys
 
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cycles_reference  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
 out_dir = args[0] if args else "data"
@@ -85,52 +89,7 @@ for fmt, ext in (("GLB", "glb"), ("GLTF_EMBEDDED", "gltf")):
                               export_animations=True)
 print("exported", out_dir)
 
-# the reference: the same scene path-traced with pure diffuse and front-only emission shaders
-for m in bpy.data.materials:
-    nt = m.node_tree
-    bsdf = nt.nodes["Principled BSDF"]
-    base = tuple(bsdf.inputs["Base Color"].default_value)
-    emit = tuple(bsdf.inputs["Emission"].default_value)
-    strength = bsdf.inputs["Emission Strength"].default_value
-    for n in list(nt.nodes):
-        nt.nodes.remove(n)
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
-    diffuse.inputs["Color"].default_value = base
-    if strength > 0 and sum(emit[:3]) > 0:
-        # glTF emission is one-sided: emit from the front only, like the exported material
-        emission = nt.nodes.new("ShaderNodeEmission")
-        emission.inputs["Color"].default_value = emit
-        emission.inputs["Strength"].default_value = strength
-        geometry = nt.nodes.new("ShaderNodeNewGeometry")
-        black = nt.nodes.new("ShaderNodeEmission")
-        black.inputs["Strength"].default_value = 0.0
-        mix_emit = nt.nodes.new("ShaderNodeMixShader")
-        nt.links.new(geometry.outputs["Backfacing"], mix_emit.inputs["Fac"])
-        nt.links.new(emission.outputs["Emission"], mix_emit.inputs[1])
-        nt.links.new(black.outputs["Emission"], mix_emit.inputs[2])
-        add = nt.nodes.new("ShaderNodeAddShader")
-        nt.links.new(diffuse.outputs["BSDF"], add.inputs[0])
-        nt.links.new(mix_emit.outputs["Shader"], add.inputs[1])
-        nt.links.new(add.outputs["Shader"], out.inputs["Surface"])
-    else:
-        nt.links.new(diffuse.outputs["BSDF"], out.inputs["Surface"])
-
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = ref_samples
-scene.cycles.use_denoising = False
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.max_bounces = 64
-scene.cycles.diffuse_bounces = 64
-scene.cycles.sample_clamp_direct = 0.0
-scene.cycles.sample_clamp_indirect = 0.0
-scene.view_settings.view_transform = "Standard"
-scene.world = bpy.data.worlds.new("black")
-scene.world.color = (0.0, 0.0, 0.0)
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.render.filepath = f"{out_dir}/blender_room_cycles_{ref_frame:04d}.exr"
-scene.frame_set(ref_frame)
-bpy.ops.render.render(write_still=True)
-print("reference", scene.render.filepath)
+# the reference: the same scene path-traced with pure diffuse shaders and front-only (glTF: one-sided) emission
+cycles_reference.diffuse_and_emission_only(one_sided_emission=True)
+cycles_reference.render(scene, ref_samples, ref_frame,
+                        f"{out_dir}/blender_room_cycles_{ref_frame:04d}.exr")

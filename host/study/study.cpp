@@ -188,7 +188,7 @@ StudyResult run_study(const StudyOptions& opt) {
             const std::uint64_t max_lines = *std::max_element(opt.lines.begin(), opt.lines.end());
             const std::uint64_t ref_lines = std::max<std::uint64_t>(16 * max_lines, 4000000);
             // the estimator's revision: a reference cached by an earlier one is solved again
-            // (2: the first shot's cluster rule and the multi-path chain's end)
+            // (2: the first shot's cluster rule, the chain end's completion, contact refinement)
             constexpr int kEstimatorRevision = 2;
             const std::uint64_t which = fnv1a(
                 reinterpret_cast<const unsigned char*>(opt.scene_choice.data()),
