@@ -116,12 +116,11 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
     for (std::size_t s = 0; s < n; ++s) {
         std::uint32_t j = sends[s].to;
         if (!(j & kMirrorBit) || j == kNoReceiver) {  // where the sender's power went
-            std::uint32_t* __restrict r = receivers_.data() +
-                2 * (std::size_t(sends[s].from) * std::size_t(frames_) + std::size_t(fa));
-            for (std::size_t f = 0; f < nf; ++f) {
-                r[2 * f] = r[2 * f + 1];
-                r[2 * f + 1] = j;
-            }
+            std::uint32_t* __restrict before = receivers_.data() +
+                2 * std::size_t(sends[s].from) * std::size_t(frames_) + std::size_t(fa);
+            std::uint32_t* __restrict last = before + frames_;
+            std::copy(last, last + nf, before);
+            std::fill(last, last + nf, j);
         }
         if (j == kNoReceiver) continue;
         if (j & kMirrorBit) {
@@ -330,8 +329,9 @@ std::uint32_t MultipathCounters::completion_receiver(std::size_t p, std::size_t 
     // the crossing before the last; a patch crossed once has only the line its power came by,
     // which carries it back where it came from (right in a pocket, a little too much light for
     // a source otherwise: tests/scenes/test_estimators.cpp)
-    const std::uint32_t* r = &receivers_[2 * (p * std::size_t(frames_) + f)];
-    return r[0] != kNoReceiver ? r[0] : r[1];
+    const std::uint32_t* before = &receivers_[2 * p * std::size_t(frames_) + f];
+    const std::uint32_t last = before[frames_];
+    return *before != kNoReceiver ? *before : last;
 }
 
 void MultipathCounters::close_chain() {

@@ -100,7 +100,7 @@ public:
     struct State {
         std::vector<float> unshot, accumulated, shot_exit;
         std::vector<double> total;
-        std::vector<std::uint32_t> receivers;  // [patch][frame][the crossing before, the last]
+        std::vector<std::uint32_t> receivers;  // [patch][the crossing before, the last][frame]
     };
     State state() const;
     // throws InputError when the sizes do not fit these counters
@@ -128,7 +128,7 @@ private:
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
-    // [patch][frame][2]: the receivers of the patch's crossing before the last and of its last
+    // [patch][2][frame]: the receivers of the patch's crossing before the last, then of its last
     // (kNoReceiver: none yet, or the void)
     std::vector<std::uint32_t> receivers_;
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
