@@ -146,3 +146,15 @@ TEST(Blender, CornellWithOutwardNormalsMatchesCycles) {
     EXPECT_LE(e.p90, 0.10);
     EXPECT_LE(e.whole, 0.02);
 }
+
+// A room as a modeller leaves it (data/blender/make_rug_room.py): walls facing out, everything
+// double-sided, a rug 0.5 mm above the floor, a picture frame 1 mm off the wall, a crate sliding
+// across the rug; Cycles at 4096 samples (data/blender_rug_room_cycles_0016.exr). 10 x 10 blocks
+// of 160 x 120.
+TEST(Blender, RugRoomWithNearCoincidentSurfacesMatchesCycles) {
+    const BlockErrors e = against_cycles("blender_rug_room.glb", 16,
+                                         "blender_rug_room_cycles_0016.exr", 160, 120, 10, 2000000);
+    EXPECT_LE(e.median, 0.03);
+    EXPECT_LE(e.p90, 0.10);
+    EXPECT_LE(e.whole, 0.02);
+}
