@@ -84,6 +84,30 @@ glm::vec3 texture_average(const Texture& tex, const PatchPolygon& poly) {
     return glm::clamp(sum / float(n * n), glm::vec3(0.0f), glm::vec3(1.0f));
 }
 
+// The static surfaces as the file gives them (world space, at the first frame), for the contact
+// test (contact_refine.h).
+Bvh static_surfaces(const Scene& scene, const std::vector<glm::mat4>& world,
+                    const std::vector<char>& node_moves) {
+    std::vector<MfTriangle> tris;
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        if (scene.nodes[n].mesh < 0 || node_moves[n]) continue;
+        for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
+            for (std::size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
+                MfTriangle tri;
+                float* v[3] = {tri.v0, tri.v1, tri.v2};
+                for (int j = 0; j < 3; ++j) {
+                    const glm::vec3 p(world[n] * glm::vec4(prim.positions[prim.indices[t + std::size_t(j)]], 1.0f));
+                    v[j][0] = p.x;
+                    v[j][1] = p.y;
+                    v[j][2] = p.z;
+                }
+                tri.patch = 0;
+                tris.push_back(tri);
+            }
+    }
+    return build_bvh(tris);
+}
+
 }  // namespace
 
 FrameRange default_frames(const Scene& scene, float fps) {
@@ -148,28 +172,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     for (std::size_t n = 0; n < scene.nodes.size(); ++n)
         for (int f = 1; f < k && !node_moves[n] && scene.nodes[n].mesh >= 0; ++f)
             node_moves[n] = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
-    // the static surfaces as the file gives them, for the contact test (contact_refine.h)
-    Bvh contact_surfaces;
-    {
-        std::vector<MfTriangle> tris;
-        for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-            if (scene.nodes[n].mesh < 0 || node_moves[n]) continue;
-            for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
-                for (std::size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
-                    MfTriangle tri;
-                    float* v[3] = {tri.v0, tri.v1, tri.v2};
-                    for (int j = 0; j < 3; ++j) {
-                        const glm::vec3 p(world[0][n] * glm::vec4(prim.positions[prim.indices[t + std::size_t(j)]], 1.0f));
-                        v[j][0] = p.x;
-                        v[j][1] = p.y;
-                        v[j][2] = p.z;
-                    }
-                    tri.patch = 0;
-                    tris.push_back(tri);
-                }
-        }
-        contact_surfaces = build_bvh(tris);
-    }
+    const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
     const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
     Bounds all;

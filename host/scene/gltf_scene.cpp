@@ -11,226 +11,13 @@
 #include <tiny_gltf.h>
 
 #include "io/binary_file.h"
+#include "scene/gltf_accessors.h"
 #include "scene/draco_primitive.h"
 #include "scene/gltf_prepass.h"
 #include "util/error.h"
 
 namespace mflm {
 namespace {
-
-class Reader {
-public:
-    Reader(const tinygltf::Model& m, const std::string& path) : m_(m), path_(path) {}
-
-    [[noreturn]] void fail(const std::string& what) const {
-        throw InputError(path_ + ": " + what);
-    }
-
-    // Reads accessor `index` as `ncomp` floats per element: float, or integers -- normalized
-    // to [0, 1] or [-1, 1] when the accessor says so, else their values (KHR_mesh_quantization)
-    // -- with a sparse accessor's substitutions applied.
-    std::vector<float> floats(int index, int ncomp, const std::string& what) const {
-        const auto& acc = accessor(index, what);
-        if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp)
-            fail(what + ": accessor " + std::to_string(index) + " has the wrong element type");
-        const std::size_t csize = component_size(acc.componentType, index, what);
-        const std::size_t elem = csize * std::size_t(ncomp);
-        auto read = [&](const unsigned char* p, float* out) {
-            for (int c = 0; c < ncomp; ++c) {
-                const float v = component(p + csize * std::size_t(c), acc.componentType,
-                                          acc.normalized, index, what);
-                if (!std::isfinite(v))
-                    fail(what + ": accessor " + std::to_string(index) +
-                         " holds a NaN or infinite value");
-                out[c] = v;
-            }
-        };
-        std::vector<float> out;
-        if (acc.bufferView >= 0) {
-            const unsigned char* base;
-            std::size_t stride;
-            locate(acc.bufferView, acc.byteOffset, elem, acc.ByteStride(bufferview(acc, index, what)),
-                   acc.count, index, what, &base, &stride);  // before sizing anything by the count
-            out.resize(acc.count * std::size_t(ncomp));
-            for (std::size_t e = 0; e < acc.count; ++e) read(base + e * stride, &out[e * std::size_t(ncomp)]);
-        } else {
-            // all zeros but for the sparse values; no buffer bounds the count, so bound it here
-            if (acc.count > kMaxZeroElements)
-                fail(what + ": sparse accessor " + std::to_string(index) + " of " +
-                     std::to_string(acc.count) + " elements without a buffer view is too large");
-            out.assign(acc.count * std::size_t(ncomp), 0.0f);
-        }
-        if (acc.sparse.isSparse) {
-            const std::vector<std::uint32_t> at = sparse_indices(acc, index, what);
-            const unsigned char* vals;
-            std::size_t vstride;
-            locate(acc.sparse.values.bufferView, std::size_t(acc.sparse.values.byteOffset), elem,
-                   int(elem), at.size(), index, what + " sparse values", &vals, &vstride);
-            for (std::size_t k = 0; k < at.size(); ++k) read(vals + k * vstride, &out[std::size_t(at[k]) * std::size_t(ncomp)]);
-        }
-        return out;
-    }
-
-    std::vector<std::uint32_t> indices(int index, const std::string& what) const {
-        const auto& acc = accessor(index, what);
-        if (acc.type != TINYGLTF_TYPE_SCALAR)
-            fail(what + ": index accessor " + std::to_string(index) + " is not scalar");
-        if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-            acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-            acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            fail(what + ": index accessor " + std::to_string(index) +
-                 " has a component type indices cannot have");
-        if (acc.sparse.isSparse || acc.bufferView < 0) {  // rare: read through the float path
-            const std::vector<float> f = floats(index, 1, what);
-            std::vector<std::uint32_t> out(f.size());
-            for (std::size_t e = 0; e < f.size(); ++e) out[e] = static_cast<std::uint32_t>(f[e]);
-            return out;
-        }
-        const unsigned char* base;
-        std::size_t stride;
-        const std::size_t csize = component_size(acc.componentType, index, what);
-        locate(acc.bufferView, acc.byteOffset, csize, acc.ByteStride(bufferview(acc, index, what)),
-               acc.count, index, what, &base, &stride);
-        std::vector<std::uint32_t> out(acc.count);
-        for (std::size_t e = 0; e < acc.count; ++e) out[e] = unsigned_at(base + e * stride, acc.componentType);
-        return out;
-    }
-
-    // The bytes of buffer view `view` (a compressed stream), checked against its buffer.
-    std::pair<const unsigned char*, std::size_t> view_bytes(int view, const std::string& what) const {
-        const unsigned char* base;
-        std::size_t stride;
-        if (view < 0 || static_cast<std::size_t>(view) >= m_.bufferViews.size())
-            fail(what + ": buffer view " + std::to_string(view) + " does not exist");
-        const std::size_t len = m_.bufferViews[std::size_t(view)].byteLength;
-        if (len == 0) fail(what + ": buffer view " + std::to_string(view) + " is empty");
-        locate(view, 0, len, int(std::min<std::size_t>(len, 0x7fffffff)), 1, -1, what, &base, &stride);
-        return {base, len};
-    }
-
-private:
-    // elements of a sparse accessor with no buffer view (zeros but for its substitutions)
-    static constexpr std::size_t kMaxZeroElements = std::size_t(1) << 26;
-
-    const tinygltf::Accessor& accessor(int index, const std::string& what) const {
-        if (index < 0 || static_cast<std::size_t>(index) >= m_.accessors.size())
-            fail(what + ": accessor " + std::to_string(index) + " does not exist");
-        const auto& acc = m_.accessors[static_cast<std::size_t>(index)];
-        if (acc.bufferView < 0 && !acc.sparse.isSparse)
-            fail(what + ": accessor " + std::to_string(index) + " has no buffer view");
-        return acc;
-    }
-
-    const tinygltf::BufferView& bufferview(const tinygltf::Accessor& acc, int index,
-                                           const std::string& what) const {
-        if (static_cast<std::size_t>(acc.bufferView) >= m_.bufferViews.size())
-            fail(what + ": accessor " + std::to_string(index) + " names a missing buffer view");
-        return m_.bufferViews[static_cast<std::size_t>(acc.bufferView)];
-    }
-
-    std::size_t component_size(int type, int index, const std::string& what) const {
-        const int n = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
-        if (n != 1 && n != 2 && n != 4)
-            fail(what + ": accessor " + std::to_string(index) + " has an unsupported component type");
-        return std::size_t(n);
-    }
-
-    static std::uint32_t unsigned_at(const unsigned char* p, int type) {
-        if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return p[0];
-        if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
-            std::uint16_t u;
-            std::memcpy(&u, p, 2);
-            return u;
-        }
-        std::uint32_t u;
-        std::memcpy(&u, p, 4);
-        return u;
-    }
-
-    float component(const unsigned char* p, int type, bool normalized, int index,
-                    const std::string& what) const {
-        switch (type) {
-            case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-                float v;
-                std::memcpy(&v, p, 4);
-                return v;
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-                return normalized ? p[0] / 255.0f : float(p[0]);
-            case TINYGLTF_COMPONENT_TYPE_BYTE: {
-                const auto b = static_cast<signed char>(p[0]);
-                return normalized ? std::max(b / 127.0f, -1.0f) : float(b);
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                std::uint16_t u;
-                std::memcpy(&u, p, 2);
-                return normalized ? u / 65535.0f : float(u);
-            }
-            case TINYGLTF_COMPONENT_TYPE_SHORT: {
-                std::int16_t v;
-                std::memcpy(&v, p, 2);
-                return normalized ? std::max(v / 32767.0f, -1.0f) : float(v);
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-                if (!normalized) return float(unsigned_at(p, type));
-                break;
-            default: break;
-        }
-        fail(what + ": accessor " + std::to_string(index) + " has an unsupported component type");
-    }
-
-    // a sparse accessor's element indices, each checked against its count
-    std::vector<std::uint32_t> sparse_indices(const tinygltf::Accessor& acc, int index,
-                                              const std::string& what) const {
-        const auto& si = acc.sparse.indices;
-        if (si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-            si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-            si.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            fail(what + ": sparse accessor " + std::to_string(index) + " has bad index types");
-        if (acc.sparse.count < 0 || std::size_t(acc.sparse.count) > acc.count)
-            fail(what + ": sparse accessor " + std::to_string(index) + " has a bad count");
-        const std::size_t n = std::size_t(acc.sparse.count);
-        const std::size_t csize = component_size(si.componentType, index, what);
-        const unsigned char* base;
-        std::size_t stride;
-        locate(si.bufferView, std::size_t(si.byteOffset), csize, int(csize), n, index,
-               what + " sparse indices", &base, &stride);
-        std::vector<std::uint32_t> out(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            out[k] = unsigned_at(base + k * stride, si.componentType);
-            if (out[k] >= acc.count)
-                fail(what + ": sparse accessor " + std::to_string(index) + " substitutes element " +
-                     std::to_string(out[k]) + " of " + std::to_string(acc.count));
-        }
-        return out;
-    }
-
-    // `count` elements of `elem` bytes, `stride` apart, from byte `offset` of buffer view `view`
-    void locate(int view_index, std::size_t offset, std::size_t elem, int stride_in,
-                std::size_t count, int index, const std::string& what,
-                const unsigned char** base, std::size_t* stride) const {
-        if (view_index < 0 || static_cast<std::size_t>(view_index) >= m_.bufferViews.size())
-            fail(what + ": accessor " + std::to_string(index) + " names a missing buffer view");
-        const auto& view = m_.bufferViews[static_cast<std::size_t>(view_index)];
-        if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= m_.buffers.size())
-            fail(what + ": buffer view " + std::to_string(view_index) + " names a missing buffer");
-        const auto& buf = m_.buffers[static_cast<std::size_t>(view.buffer)];
-        if (stride_in <= 0) fail(what + ": accessor " + std::to_string(index) + " has a bad stride");
-        // every sum checked against overflow: counts and offsets come from the file
-        const std::size_t len = view.byteLength, step = static_cast<std::size_t>(stride_in);
-        const bool fits =
-            len <= buf.data.size() && view.byteOffset <= buf.data.size() - len &&
-            (count == 0 ||
-             (offset <= len && elem <= len - offset && count - 1 <= (len - offset - elem) / step));
-        if (!fits)
-            fail(what + ": accessor " + std::to_string(index) + " reads past the end of its buffer");
-        *base = buf.data.data() + view.byteOffset + offset;
-        *stride = step;
-    }
-
-    const tinygltf::Model& m_;
-    std::string path_;
-};
 
 glm::vec3 vec3_or(const std::vector<double>& v, glm::vec3 def) {
     return v.size() >= 3 ? glm::vec3(float(v[0]), float(v[1]), float(v[2])) : def;
@@ -258,6 +45,131 @@ glm::dvec3 far_origin(const Scene& scene) {
     const double far = std::max({std::fabs(centre.x), std::fabs(centre.y), std::fabs(centre.z)});
     if (!std::isfinite(far) || !(far > 8.0 * glm::length(hi - lo))) return glm::dvec3(0.0);
     return glm::dvec3(glm::vec3(centre));
+}
+
+// KHR_texture_transform of a base colour texture into the material (Material::uv_offset ...).
+void read_texture_transform(const tinygltf::ExtensionMap& extensions, const GltfReader& rd,
+                            Material& mat) {
+    auto tt = extensions.find("KHR_texture_transform");
+    if (tt == extensions.end()) return;
+    const tinygltf::Value& v = tt->second;
+    auto number = [&](const tinygltf::Value& x) {
+        const double d = x.IsNumber() ? x.GetNumberAsDouble() : 0.0;
+        if (!x.IsNumber() || !std::isfinite(d))
+            rd.fail("material '" + mat.name + "': KHR_texture_transform holds a "
+                    "value that is not a finite number");
+        return float(d);
+    };
+    auto pair = [&](const char* key, glm::vec2 def) {
+        if (!v.Has(key)) return def;
+        const tinygltf::Value& a = v.Get(key);
+        if (!a.IsArray() || a.ArrayLen() != 2)
+            rd.fail("material '" + mat.name + "': KHR_texture_transform " + key +
+                    " is not two numbers");
+        return glm::vec2(number(a.Get(0)), number(a.Get(1)));
+    };
+    mat.uv_offset = pair("offset", glm::vec2(0.0f));
+    mat.uv_scale = pair("scale", glm::vec2(1.0f));
+    if (v.Has("rotation")) mat.uv_rotation = number(v.Get("rotation"));
+    if (v.Has("texCoord")) mat.base_color_texcoord = int(number(v.Get("texCoord")));
+}
+
+// Where a primitive's vertices come from: a KHR_draco_mesh_compression stream, or its accessors.
+// uv_name: the TEXCOORD set the material's texture reads ("" when untextured).
+struct PrimitiveSource {
+    std::vector<float> pos, uv;
+    std::vector<std::uint32_t> idx;
+    bool have_uv = false, have_idx = false, draco = false;
+};
+
+PrimitiveSource read_primitive_source(const tinygltf::Primitive& gp, const GltfReader& rd,
+                                      const std::string& uv_name, const std::string& where,
+                                      const std::string& what) {
+    PrimitiveSource out;
+    auto draco_it = gp.extensions.find("KHR_draco_mesh_compression");
+    if (draco_it != gp.extensions.end()) {
+        const tinygltf::Value& ext = draco_it->second;
+        const tinygltf::Value& attrs = ext.Get("attributes");
+        auto id_of = [&](const std::string& name) {
+            return attrs.IsObject() && attrs.Has(name) && attrs.Get(name).IsNumber()
+                       ? attrs.Get(name).GetNumberAsInt()
+                       : -1;
+        };
+        if (!ext.Has("bufferView") || !ext.Get("bufferView").IsNumber() || id_of("POSITION") < 0)
+            rd.fail(what + ": KHR_draco_mesh_compression without a bufferView and a POSITION");
+        const int uv_id = uv_name.empty() ? -1 : id_of(uv_name);
+        const auto bytes = rd.view_bytes(ext.Get("bufferView").GetNumberAsInt(), what);
+        const DracoPrimitive d =
+            decode_draco_primitive(bytes.first, bytes.second, id_of("POSITION"), uv_id, where);
+        for (const auto& q : d.positions) out.pos.insert(out.pos.end(), {q.x, q.y, q.z});
+        for (const auto& q : d.texcoords) out.uv.insert(out.uv.end(), {q.x, q.y});
+        out.have_uv = uv_id >= 0;
+        out.idx = d.indices;
+        out.have_idx = true;
+        out.draco = true;
+        return out;
+    }
+    auto pos_it = gp.attributes.find("POSITION");
+    if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
+    out.pos = rd.floats(pos_it->second, 3, what + " POSITION");
+    auto uv_it = uv_name.empty() ? gp.attributes.end() : gp.attributes.find(uv_name);
+    if (uv_it != gp.attributes.end()) {
+        out.uv = rd.floats(uv_it->second, 2, what + " " + uv_name);
+        out.have_uv = true;
+    }
+    if (gp.indices >= 0) {
+        out.idx = rd.indices(gp.indices, what + " indices");
+        out.have_idx = true;
+    }
+    return out;
+}
+
+// The scene shown: the one chosen (an index or a name), else the file's default, else the first;
+// a file without scenes shows every root node. Nodes outside it lose their meshes and cameras.
+void show_scene(const tinygltf::Model& model, const GltfReader& rd, const std::string& scene_choice,
+                Scene& scene) {
+    int sc = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (!scene_choice.empty()) {
+        sc = -1;
+        const bool number = scene_choice.find_first_not_of("0123456789") == std::string::npos &&
+                            scene_choice.size() < 9;
+        for (std::size_t k = 0; k < model.scenes.size(); ++k)
+            if (model.scenes[k].name == scene_choice ||
+                (number && std::stoi(scene_choice) == int(k)))
+                sc = int(k);
+        if (sc < 0) {
+            std::string names;
+            for (std::size_t k = 0; k < model.scenes.size(); ++k)
+                names += (k ? ", " : "") + std::to_string(k) +
+                         (model.scenes[k].name.empty() ? "" : " '" + model.scenes[k].name + "'");
+            rd.fail("no scene '" + scene_choice + "' (" +
+                    (names.empty() ? std::string("the file has none") : "it has " + names) + ")");
+        }
+    }
+    if (sc < static_cast<int>(model.scenes.size())) {
+        for (int r : model.scenes[static_cast<std::size_t>(sc)].nodes) {
+            if (r < 0 || r >= static_cast<int>(model.nodes.size()))
+                rd.fail("scene root " + std::to_string(r) + " does not exist");
+            scene.roots.push_back(r);
+        }
+        std::vector<char> shown(scene.nodes.size(), 0);
+        std::vector<int> stack(scene.roots.begin(), scene.roots.end());
+        while (!stack.empty()) {
+            const int n = stack.back();
+            stack.pop_back();
+            if (shown[std::size_t(n)]) continue;
+            shown[std::size_t(n)] = 1;
+            for (int c : scene.nodes[std::size_t(n)].children) stack.push_back(c);
+        }
+        for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+            if (!shown[i]) {
+                scene.nodes[i].mesh = -1;
+                scene.nodes[i].camera = -1;
+            }
+    } else {
+        for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+            if (scene.nodes[i].parent < 0) scene.roots.push_back(static_cast<int>(i));
+    }
 }
 
 }  // namespace
@@ -298,7 +210,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         for (auto& ch : err) if (ch == '\n') ch = ';';
         throw InputError(path + ": invalid glTF: " + err);
     }
-    Reader rd(model, path);
+    GltfReader rd(model, path);
     // Extensions: a required one we do not implement means the file cannot be read right (the
     // glTF spec: refuse it); one only used is ignored with a word.
     auto implemented = [](const std::string& e) {
@@ -353,29 +265,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                         " does not exist");
             mat.base_color_texture = tex.index;
             mat.base_color_texcoord = tex.texCoord;
-            auto tt = tex.extensions.find("KHR_texture_transform");
-            if (tt != tex.extensions.end()) {
-                const tinygltf::Value& v = tt->second;
-                auto number = [&](const tinygltf::Value& x) {
-                    const double d = x.IsNumber() ? x.GetNumberAsDouble() : 0.0;
-                    if (!x.IsNumber() || !std::isfinite(d))
-                        rd.fail("material '" + mat.name + "': KHR_texture_transform holds a "
-                                "value that is not a finite number");
-                    return float(d);
-                };
-                auto pair = [&](const char* key, glm::vec2 def) {
-                    if (!v.Has(key)) return def;
-                    const tinygltf::Value& a = v.Get(key);
-                    if (!a.IsArray() || a.ArrayLen() != 2)
-                        rd.fail("material '" + mat.name + "': KHR_texture_transform " + key +
-                                " is not two numbers");
-                    return glm::vec2(number(a.Get(0)), number(a.Get(1)));
-                };
-                mat.uv_offset = pair("offset", glm::vec2(0.0f));
-                mat.uv_scale = pair("scale", glm::vec2(1.0f));
-                if (v.Has("rotation")) mat.uv_rotation = number(v.Get("rotation"));
-                if (v.Has("texCoord")) mat.base_color_texcoord = int(number(v.Get("texCoord")));
-            }
+            read_texture_transform(tex.extensions, rd, mat);
         }
         scene.materials.push_back(mat);
     }
@@ -443,52 +333,22 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
                     : nullptr;
             const std::string uv_name =
                 textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
-            // where the vertices come from: a Draco bitstream, or the accessors
-            std::vector<float> pos, uv;
-            std::vector<std::uint32_t> idx;
-            bool have_uv = false, have_idx = false;
-            auto draco_it = gp.extensions.find("KHR_draco_mesh_compression");
-            if (draco_it != gp.extensions.end()) {
-                const tinygltf::Value& ext = draco_it->second;
-                const tinygltf::Value& attrs = ext.Get("attributes");
-                auto id_of = [&](const std::string& name) {
-                    return attrs.IsObject() && attrs.Has(name) && attrs.Get(name).IsNumber()
-                               ? attrs.Get(name).GetNumberAsInt()
-                               : -1;
-                };
-                if (!ext.Has("bufferView") || !ext.Get("bufferView").IsNumber() || id_of("POSITION") < 0)
-                    rd.fail(what + ": KHR_draco_mesh_compression without a bufferView and a POSITION");
-                const int uv_id = textured ? id_of(uv_name) : -1;
-                const auto bytes = rd.view_bytes(ext.Get("bufferView").GetNumberAsInt(), what);
-                const DracoPrimitive d = decode_draco_primitive(bytes.first, bytes.second,
-                                                                id_of("POSITION"), uv_id, path + ": " + what);
-                for (const auto& q : d.positions) pos.insert(pos.end(), {q.x, q.y, q.z});
-                for (const auto& q : d.texcoords) uv.insert(uv.end(), {q.x, q.y});
-                have_uv = uv_id >= 0;
-                idx = d.indices;
-                have_idx = true;
+            const PrimitiveSource src = read_primitive_source(gp, rd, textured ? uv_name : "",
+                                                              path + ": " + what, what);
+            if (src.draco) {
                 mode = TINYGLTF_MODE_TRIANGLES;
                 if (!gp.targets.empty())
                     warn(what + ": morph targets of a Draco-compressed primitive are not applied");
-            } else {
-                auto pos_it = gp.attributes.find("POSITION");
-                if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
-                pos = rd.floats(pos_it->second, 3, what + " POSITION");
-                auto uv_it = textured ? gp.attributes.find(uv_name) : gp.attributes.end();
-                if (uv_it != gp.attributes.end()) {
-                    uv = rd.floats(uv_it->second, 2, what + " " + uv_name);
-                    have_uv = true;
-                }
-                if (gp.indices >= 0) {
-                    idx = rd.indices(gp.indices, what + " indices");
-                    have_idx = true;
-                }
             }
+            std::vector<float> pos = src.pos;
+            const std::vector<float>& uv = src.uv;
+            std::vector<std::uint32_t> idx = src.idx;
+            const bool have_uv = src.have_uv, have_idx = src.have_idx;
             Primitive prim;
             prim.material = gp.material;
             if (gp.material >= static_cast<int>(model.materials.size()))
                 rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
-            for (std::size_t t = 0; t < gp.targets.size() && draco_it == gp.extensions.end(); ++t) {
+            for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
                 const double w = t < weights.size() ? weights[t] : 0.0;
                 auto d_it = gp.targets[t].find("POSITION");
                 if (w == 0.0 || d_it == gp.targets[t].end()) continue;
@@ -630,50 +490,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             p = scene.nodes[static_cast<std::size_t>(p)].parent;
         }
     }
-    // The scene shown: the one chosen (an index or a name), else the file's default, else the
-    // first; a file without scenes shows every root node. Nodes outside it are not in the scene.
-    int sc = model.defaultScene >= 0 ? model.defaultScene : 0;
-    if (!scene_choice.empty()) {
-        sc = -1;
-        const bool number = scene_choice.find_first_not_of("0123456789") == std::string::npos &&
-                            scene_choice.size() < 9;
-        for (std::size_t k = 0; k < model.scenes.size(); ++k)
-            if (model.scenes[k].name == scene_choice ||
-                (number && std::stoi(scene_choice) == int(k)))
-                sc = int(k);
-        if (sc < 0) {
-            std::string names;
-            for (std::size_t k = 0; k < model.scenes.size(); ++k)
-                names += (k ? ", " : "") + std::to_string(k) +
-                         (model.scenes[k].name.empty() ? "" : " '" + model.scenes[k].name + "'");
-            rd.fail("no scene '" + scene_choice + "' (" +
-                    (names.empty() ? std::string("the file has none") : "it has " + names) + ")");
-        }
-    }
-    if (sc < static_cast<int>(model.scenes.size())) {
-        for (int r : model.scenes[static_cast<std::size_t>(sc)].nodes) {
-            if (r < 0 || r >= static_cast<int>(model.nodes.size()))
-                rd.fail("scene root " + std::to_string(r) + " does not exist");
-            scene.roots.push_back(r);
-        }
-        std::vector<char> shown(scene.nodes.size(), 0);
-        std::vector<int> stack(scene.roots.begin(), scene.roots.end());
-        while (!stack.empty()) {
-            const int n = stack.back();
-            stack.pop_back();
-            if (shown[std::size_t(n)]) continue;
-            shown[std::size_t(n)] = 1;
-            for (int c : scene.nodes[std::size_t(n)].children) stack.push_back(c);
-        }
-        for (std::size_t i = 0; i < scene.nodes.size(); ++i)
-            if (!shown[i]) {
-                scene.nodes[i].mesh = -1;
-                scene.nodes[i].camera = -1;
-            }
-    } else {
-        for (std::size_t i = 0; i < scene.nodes.size(); ++i)
-            if (scene.nodes[i].parent < 0) scene.roots.push_back(static_cast<int>(i));
-    }
+    show_scene(model, rd, scene_choice, scene);
 
     for (std::size_t a = 0; a < model.animations.size(); ++a) {
         const auto& ga = model.animations[a];
