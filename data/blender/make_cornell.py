@@ -12,22 +12,11 @@ import bmesh
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import cycles_reference  # noqa: E402
+import blender_kit  # noqa: E402
 from mathutils import Vector
 
-args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-out_dir = args[0] if args else "data"
-ref_frame = int(args[1]) if len(args) > 1 else 12
-ref_samples = int(args[2]) if len(args) > 2 else 2048
-
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.fps = 24
-scene.frame_start = 1
-scene.frame_end = 24
-scene.render.resolution_x = 128  # the exported camera's aspect ratio, and the reference's size
-scene.render.resolution_y = 128
-scene.render.resolution_percentage = 100
+out_dir, ref_frame, ref_samples = blender_kit.command_line(12, 2048)
+scene = blender_kit.new_scene(24, 128, 128)
 
 
 def P(x, y, z):
@@ -37,18 +26,7 @@ def P(x, y, z):
 
 
 def material(name, rgb, emission=None, strength=1.0):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
-    m.use_backface_culling = False  # Blender's default: exported as doubleSided
-    bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Metallic"].default_value = 0.0
-    bsdf.inputs["Roughness"].default_value = 1.0
-    bsdf.inputs["Specular"].default_value = 0.0
-    if emission is not None:
-        bsdf.inputs["Emission"].default_value = (*emission, 1.0)
-        bsdf.inputs["Emission Strength"].default_value = strength
-    return m
+    return blender_kit.material(name, rgb, emission, strength, specular=0.0)
 
 
 def mesh_object(name, quads, mat, outward_from):
@@ -122,6 +100,6 @@ bpy.ops.export_scene.gltf(filepath=f"{out_dir}/blender_cornell.glb", export_form
 print("exported", out_dir)
 
 # the reference: the same scene path-traced with pure diffuse shaders and two-sided (the lamp is double-sided) emission
-cycles_reference.diffuse_and_emission_only(one_sided_emission=False)
-cycles_reference.render(scene, ref_samples, ref_frame,
+blender_kit.diffuse_and_emission_only(one_sided_emission=False)
+blender_kit.render(scene, ref_samples, ref_frame,
                         f"{out_dir}/blender_cornell_cycles_{ref_frame:04d}.exr")

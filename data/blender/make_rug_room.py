@@ -1,7 +1,7 @@
 # make_rug_room.py — a room as a modeller leaves it: walls whose normals point out, every material
 # double-sided (Blender's default), a rug lying 0.5 mm above the floor, a picture frame 1 mm off a
 # wall, a ceiling lamp, and a box sliding across the rug. Exported with Blender's own glTF
-# exporter; one frame path-traced with Cycles as the reference (cycles_reference.py).
+# exporter; one frame path-traced with Cycles as the reference (blender_kit.py).
 #   blender -b --factory-startup --python data/blender/make_rug_room.py -- OUT_DIR [FRAME [SAMPLES]]
 import os
 import sys
@@ -9,36 +9,14 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import cycles_reference  # noqa: E402
+import blender_kit  # noqa: E402
 
-args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-out_dir = args[0] if args else "data"
-ref_frame = int(args[1]) if len(args) > 1 else 16
-ref_samples = int(args[2]) if len(args) > 2 else 4096
-
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.fps = 24
-scene.frame_start = 1
-scene.frame_end = 32
-scene.render.resolution_x = 160  # the exported camera's aspect ratio, and the reference's size
-scene.render.resolution_y = 120
-scene.render.resolution_percentage = 100
+out_dir, ref_frame, ref_samples = blender_kit.command_line(16, 4096)
+scene = blender_kit.new_scene(32, 160, 120)
 
 
 def material(name, rgb, emission=None, strength=1.0):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
-    m.use_backface_culling = False  # exported as doubleSided
-    bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Metallic"].default_value = 0.0
-    bsdf.inputs["Roughness"].default_value = 1.0
-    bsdf.inputs["Specular"].default_value = 0.0
-    if emission is not None:
-        bsdf.inputs["Emission"].default_value = (*emission, 1.0)
-        bsdf.inputs["Emission Strength"].default_value = strength
-    return m
+    return blender_kit.material(name, rgb, emission, strength, specular=0.0)
 
 
 def box(name, size, location, mat):
@@ -88,6 +66,6 @@ bpy.ops.export_scene.gltf(filepath=f"{out_dir}/blender_rug_room.glb", export_for
 print("exported", out_dir)
 
 # the reference: diffuse shaders, and the double-sided lamp emitting from both sides
-cycles_reference.diffuse_and_emission_only(one_sided_emission=False)
-cycles_reference.render(scene, ref_samples, ref_frame,
+blender_kit.diffuse_and_emission_only(one_sided_emission=False)
+blender_kit.render(scene, ref_samples, ref_frame,
                         f"{out_dir}/blender_rug_room_cycles_{ref_frame:04d}.exr")

@@ -8,35 +8,14 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import cycles_reference  # noqa: E402
+import blender_kit  # noqa: E402
 
-args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-out_dir = args[0] if args else "data"
-ref_frame = int(args[1]) if len(args) > 1 else 20
-ref_samples = int(args[2]) if len(args) > 2 else 1024
-
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.fps = 24
-scene.frame_start = 1
-scene.frame_end = 48
-scene.render.resolution_x = 160  # the exported camera's aspect ratio, and the reference's size
-scene.render.resolution_y = 120
-scene.render.resolution_percentage = 100
+out_dir, ref_frame, ref_samples = blender_kit.command_line(20, 1024)
+scene = blender_kit.new_scene(48, 160, 120)
 
 
 def material(name, rgb, emission=None, strength=1.0, double_sided=False):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
-    m.use_backface_culling = not double_sided
-    bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Metallic"].default_value = 0.0
-    bsdf.inputs["Roughness"].default_value = 1.0
-    if emission is not None:
-        bsdf.inputs["Emission"].default_value = (*emission, 1.0)
-        bsdf.inputs["Emission Strength"].default_value = strength
-    return m
+    return blender_kit.material(name, rgb, emission, strength, double_sided=double_sided)
 
 
 def box(name, size, location, mat, inward=False):
@@ -90,6 +69,6 @@ for fmt, ext in (("GLB", "glb"), ("GLTF_EMBEDDED", "gltf")):
 print("exported", out_dir)
 
 # the reference: the same scene path-traced with pure diffuse shaders and front-only (glTF: one-sided) emission
-cycles_reference.diffuse_and_emission_only(one_sided_emission=True)
-cycles_reference.render(scene, ref_samples, ref_frame,
+blender_kit.diffuse_and_emission_only(one_sided_emission=True)
+blender_kit.render(scene, ref_samples, ref_frame,
                         f"{out_dir}/blender_room_cycles_{ref_frame:04d}.exr")

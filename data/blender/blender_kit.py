@@ -1,7 +1,49 @@
-# cycles_reference.py — the Cycles reference of the Blender-made scenes: every material turned
-# into a pure diffuse shader (plus its emission), then one frame path-traced (64 bounces, no
-# clamping, no denoising, Standard view transform, black world) into a linear 32-bit EXR.
+# blender_kit.py — what the scripts that make our Blender scenes share: the command line, a new
+# scene, a Principled material, and the Cycles reference (every material turned into a pure
+# diffuse shader plus its emission, one frame path-traced with 64 bounces, no clamping, no
+# denoising, Standard view transform, black world, into a linear 32-bit EXR).
+import sys
+
 import bpy
+
+
+def command_line(default_frame, default_samples):
+    """OUT_DIR [FRAME [SAMPLES]] after '--': (out_dir, frame, samples)."""
+    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    return (args[0] if args else "data", int(args[1]) if len(args) > 1 else default_frame,
+            int(args[2]) if len(args) > 2 else default_samples)
+
+
+def new_scene(last_frame, width, height):
+    """An empty scene at 24 fps, frames 1..last_frame; width x height is the exported camera's
+    aspect ratio and the reference's size."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.fps = 24
+    scene.frame_start = 1
+    scene.frame_end = last_frame
+    scene.render.resolution_x = width
+    scene.render.resolution_y = height
+    scene.render.resolution_percentage = 100
+    return scene
+
+
+def material(name, rgb, emission=None, strength=1.0, double_sided=True, specular=None):
+    """A rough, non-metal Principled material; double_sided is Blender's backface setting,
+    exported as glTF doubleSided; specular None leaves Blender's default."""
+    m = bpy.data.materials.new(name)
+    m.use_nodes = True
+    m.use_backface_culling = not double_sided
+    bsdf = m.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Metallic"].default_value = 0.0
+    bsdf.inputs["Roughness"].default_value = 1.0
+    if specular is not None:
+        bsdf.inputs["Specular"].default_value = specular
+    if emission is not None:
+        bsdf.inputs["Emission"].default_value = (*emission, 1.0)
+        bsdf.inputs["Emission Strength"].default_value = strength
+    return m
 
 
 def diffuse_and_emission_only(one_sided_emission):
