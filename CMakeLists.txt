@@ -31,6 +31,7 @@ add_library(mflm_draco STATIC IMPORTED)
 set_target_properties(mflm_draco PROPERTIES IMPORTED_LOCATION ${MFLM_DRACO_ARCHIVE}
                       INTERFACE_INCLUDE_DIRECTORIES /usr/include)
 add_dependencies(mflm_draco mflm_draco_archive)
+find_package(meshoptimizer REQUIRED)  # EXT_meshopt_compression
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
@@ -77,6 +78,7 @@ add_library(mflm_core STATIC
   host/scene/animation.cpp
   host/scene/draco_primitive.cpp
   host/scene/gltf_prepass.cpp
+  host/scene/meshopt_views.cpp
   meshing/patch_mesher.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
@@ -108,7 +110,7 @@ target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF mflm_draco OpenImageIO::OpenImageIO mflm_flags)
+  PRIVATE TinyGLTF::TinyGLTF mflm_draco meshoptimizer::meshoptimizer OpenImageIO::OpenImageIO mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
 add_executable(mflm host/cli/main.cpp)

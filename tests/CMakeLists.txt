@@ -19,8 +19,8 @@ endfunction()
 
 mflm_test(unit_tests unit
   unit/test_parse.cpp unit/test_animation.cpp unit/test_mesher.cpp unit/test_radani.cpp
-  unit/test_gltf.cpp unit/test_gltf_conformance.cpp unit/test_transfer.cpp unit/test_render.cpp unit/test_fuzz_corpus.cpp)
-target_link_libraries(unit_tests PRIVATE mflm_draco)  # the Draco test encodes its own mesh
+  unit/test_gltf.cpp unit/test_gltf_conformance.cpp unit/test_gltf_meshopt.cpp unit/test_transfer.cpp unit/test_render.cpp unit/test_fuzz_corpus.cpp)
+target_link_libraries(unit_tests PRIVATE mflm_draco meshoptimizer::meshoptimizer)  # the Draco and meshopt tests encode their own meshes
 # one tinygltf only (libdraco's own would take its place: CMakeLists.txt)
 add_test(NAME Link.OneTinygltf
          COMMAND sh -c "nm --defined-only $<TARGET_FILE:unit_tests> > unit_tests.symbols && ! grep -q ' T _ZN8tinygltf' unit_tests.symbols")
@@ -29,7 +29,7 @@ target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_
 mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)
 mflm_test(scene_tests scenes
-  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp
+  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
 mflm_test(cli_tests cli cli/test_cli.cpp)

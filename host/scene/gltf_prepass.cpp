@@ -1,5 +1,5 @@
 // gltf_prepass.cpp — a Draco primitive's indices accessor without a buffer view is dropped from
-// the primitive (tinygltf 2.7 refuses it; the decoder takes the indices from the Draco stream).
+// the primitive; an EXT_meshopt_compression fallback buffer without data gets a one-byte stand-in.
 #include "scene/gltf_prepass.h"
 
 #include <algorithm>
@@ -41,6 +41,24 @@ bool drop_draco_indices(json& doc) {
     return changed;
 }
 
+// A buffer without a uri (other than a .glb's first, which is the BIN chunk) can only be an
+// EXT_meshopt_compression fallback: tinygltf refuses it, so it reads one zero byte instead.
+bool stand_in_fallback_buffers(json& doc, bool binary, std::vector<PlaceholderBuffer>& out) {
+    if (!doc.contains("buffers") || !doc["buffers"].is_array()) return false;
+    bool changed = false;
+    auto& buffers = doc["buffers"];
+    for (std::size_t i = 0; i < buffers.size(); ++i) {
+        json& b = buffers[i];
+        if (!b.is_object() || b.contains("uri") || (binary && i == 0)) continue;
+        if (!b.contains("byteLength") || !b["byteLength"].is_number_unsigned()) continue;
+        out.push_back({i, b["byteLength"].get<std::size_t>()});
+        b["byteLength"] = 1;
+        b["uri"] = "data:application/octet-stream;base64,AA==";
+        changed = true;
+    }
+    return changed;
+}
+
 std::uint32_t u32_at(const std::vector<unsigned char>& b, std::size_t at) {
     std::uint32_t v;
     std::memcpy(&v, b.data() + at, 4);
@@ -54,34 +72,57 @@ void put_u32(std::vector<unsigned char>& b, std::uint32_t v) {
 
 }  // namespace
 
-std::vector<unsigned char> gltf_prepass(const std::vector<unsigned char>& bytes, bool binary,
-                                        const std::string& path) {
-    static const char kDraco[] = "KHR_draco_mesh_compression";
-    if (std::search(bytes.begin(), bytes.end(), kDraco, kDraco + sizeof kDraco - 1) == bytes.end())
-        return bytes;
+PrepassedGltf gltf_prepass(const std::vector<unsigned char>& bytes, bool binary,
+                           const std::string& path) {
+    auto mentions = [&](const char* name) {
+        const std::size_t n = std::strlen(name);
+        return std::search(bytes.begin(), bytes.end(), name, name + n) != bytes.end();
+    };
+    const bool draco = mentions("KHR_draco_mesh_compression");
+    const bool meshopt = mentions("EXT_meshopt_compression");
+    PrepassedGltf out;
+    auto rewrite = [&](json& doc) {  // true when the document was changed
+        const bool a = draco && drop_draco_indices(doc);
+        const bool b = meshopt && stand_in_fallback_buffers(doc, binary, out.placeholders);
+        return a || b;
+    };
+    if (!draco && !meshopt) {
+        out.bytes = bytes;
+        return out;
+    }
     if (!binary) {
         json doc = json::parse(bytes.begin(), bytes.end(), nullptr, false);
-        if (doc.is_discarded() || !drop_draco_indices(doc)) return bytes;  // tinygltf says why
+        if (doc.is_discarded() || !rewrite(doc)) {  // tinygltf says why
+            out.bytes = bytes;
+            return out;
+        }
         const std::string text = doc.dump();
-        return std::vector<unsigned char>(text.begin(), text.end());
+        out.bytes.assign(text.begin(), text.end());
+        return out;
     }
     // .glb: header (magic, version, length), then chunks (length, type, data); JSON first
-    if (bytes.size() < 20 || u32_at(bytes, 12) > bytes.size() - 20 || u32_at(bytes, 16) != 0x4E4F534Au)
-        return bytes;  // tinygltf refuses it with its own words
+    if (bytes.size() < 20 || u32_at(bytes, 12) > bytes.size() - 20 || u32_at(bytes, 16) != 0x4E4F534Au) {
+        out.bytes = bytes;  // tinygltf refuses it with its own words
+        return out;
+    }
     const std::size_t json_len = u32_at(bytes, 12);
     json doc = json::parse(bytes.begin() + 20, bytes.begin() + 20 + std::ptrdiff_t(json_len), nullptr, false);
-    if (doc.is_discarded() || !drop_draco_indices(doc)) return bytes;
+    if (doc.is_discarded() || !rewrite(doc)) {
+        out.bytes = bytes;
+        return out;
+    }
     std::string text = doc.dump();
     while (text.size() % 4) text.push_back(' ');
     const std::size_t rest = 20 + json_len;  // the chunks after the JSON one, as they are
-    std::vector<unsigned char> out(bytes.begin(), bytes.begin() + 8);
+    std::vector<unsigned char>& glb = out.bytes;
+    glb.assign(bytes.begin(), bytes.begin() + 8);
     const std::size_t total = 20 + text.size() + (bytes.size() - rest);
     if (total > 0xffffffffu) throw InputError(path + ": the scene file is over 4 GiB");
-    put_u32(out, static_cast<std::uint32_t>(total));
-    put_u32(out, static_cast<std::uint32_t>(text.size()));
-    put_u32(out, 0x4E4F534Au);
-    out.insert(out.end(), text.begin(), text.end());
-    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(rest), bytes.end());
+    put_u32(glb, static_cast<std::uint32_t>(total));
+    put_u32(glb, static_cast<std::uint32_t>(text.size()));
+    put_u32(glb, 0x4E4F534Au);
+    glb.insert(glb.end(), text.begin(), text.end());
+    glb.insert(glb.end(), bytes.begin() + std::ptrdiff_t(rest), bytes.end());
     return out;
 }
 

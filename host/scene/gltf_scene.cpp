@@ -14,6 +14,7 @@
 #include "scene/gltf_accessors.h"
 #include "scene/draco_primitive.h"
 #include "scene/gltf_prepass.h"
+#include "scene/meshopt_views.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -197,25 +198,27 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
     std::string err, wrn;
     const std::string base_dir = std::filesystem::path(path).parent_path().string();
     if (bytes.size() > 0xffffffffu) throw InputError(path + ": the scene file is over 4 GiB");
-    const std::vector<unsigned char> input = gltf_prepass(bytes, binary, path);
-    const auto size = static_cast<unsigned int>(input.size());
+    const PrepassedGltf input = gltf_prepass(bytes, binary, path);
+    const auto size = static_cast<unsigned int>(input.bytes.size());
     const bool ok =
-        binary ? loader.LoadBinaryFromMemory(&model, &err, &wrn, input.data(), size, base_dir)
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &wrn, input.bytes.data(), size, base_dir)
                : loader.LoadASCIIFromString(&model, &err, &wrn,
-                                            reinterpret_cast<const char*>(input.data()), size,
-                                            base_dir);
+                                            reinterpret_cast<const char*>(input.bytes.data()),
+                                            size, base_dir);
     if (!ok) {
         if (err.empty()) err = "could not be parsed";
         while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
         for (auto& ch : err) if (ch == '\n') ch = ';';
         throw InputError(path + ": invalid glTF: " + err);
     }
+    decode_meshopt_views(model, input.placeholders, path);
     GltfReader rd(model, path);
     // Extensions: a required one we do not implement means the file cannot be read right (the
     // glTF spec: refuse it); one only used is ignored with a word.
     auto implemented = [](const std::string& e) {
         return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization" ||
-               e == "KHR_texture_transform" || e == "KHR_draco_mesh_compression";
+               e == "KHR_texture_transform" || e == "KHR_draco_mesh_compression" ||
+               e == "EXT_meshopt_compression";
     };
     for (const auto& e : model.extensionsRequired)
         if (!implemented(e))

@@ -225,10 +225,10 @@ TEST(BadScene, MissingBufferAndImage) {
 TEST(BadScene, RequiredExtensionNotImplemented) {
     const std::string d = work_dir("required");
     auto j = scene_json(small_scene(), d);
-    j["extensionsUsed"] = {"EXT_meshopt_compression"};
-    j["extensionsRequired"] = {"EXT_meshopt_compression"};
+    j["extensionsUsed"] = {"KHR_texture_basisu"};
+    j["extensionsRequired"] = {"KHR_texture_basisu"};
     write_text(d + "/scene.gltf", j.dump());
-    expect_scene_rejected(d, "scene.gltf", "EXT_meshopt_compression");
+    expect_scene_rejected(d, "scene.gltf", "KHR_texture_basisu");
 }
 
 TEST(BadScene, NoSurfaces) {

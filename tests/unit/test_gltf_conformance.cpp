@@ -12,6 +12,7 @@
 
 #include "engine/patch_scene.h"
 #include "scene/gltf_scene.h"
+#include "support/gltf_doc.h"
 #include "support/test_util.h"
 #include "util/error.h"
 
@@ -20,86 +21,6 @@ using namespace mflm::testing;
 using nlohmann::json;
 
 namespace {
-
-// A glTF document assembled in memory: one buffer (base64 data URI), views and accessors added
-// as the test needs them.
-struct Doc {
-    json j = {{"asset", {{"version", "2.0"}}}};
-    std::vector<unsigned char> bin;
-
-    template <class T>
-    int view(const std::vector<T>& v) {
-        while (bin.size() % 4) bin.push_back(0);
-        const std::size_t at = bin.size();
-        bin.resize(at + v.size() * sizeof(T));
-        std::memcpy(bin.data() + at, v.data(), v.size() * sizeof(T));
-        j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", v.size() * sizeof(T)}});
-        return int(j["bufferViews"].size()) - 1;
-    }
-    int accessor(json a) {
-        j["accessors"].push_back(std::move(a));
-        return int(j["accessors"].size()) - 1;
-    }
-    int positions(const std::vector<float>& xyz) {
-        return accessor({{"bufferView", view(xyz)}, {"componentType", 5126}, {"count", xyz.size() / 3},
-                         {"type", "VEC3"}});
-    }
-    // a mesh of one primitive over the given POSITION accessor, triangles 0 1 2 (3 4 5 ...)
-    int mesh(int pos, json extra = json::object()) {
-        json prim = {{"attributes", {{"POSITION", pos}}}};
-        prim.update(extra);
-        j["meshes"].push_back({{"primitives", json::array({prim})}});
-        return int(j["meshes"].size()) - 1;
-    }
-    int node(json n) {
-        j["nodes"].push_back(std::move(n));
-        return int(j["nodes"].size()) - 1;
-    }
-    // the same as a .glb: the buffer is the BIN chunk
-    std::string write_glb(const std::string& name) {
-        json doc = j;
-        std::vector<unsigned char> b = bin;
-        while (b.size() % 4) b.push_back(0);
-        doc["buffers"] = json::array({{{"byteLength", b.size()}}});
-        std::string text = doc.dump();
-        while (text.size() % 4) text.push_back(' ');
-        std::vector<unsigned char> out;
-        auto u32 = [&](std::uint32_t v) {
-            for (int k = 0; k < 4; ++k) out.push_back(static_cast<unsigned char>(v >> (8 * k)));
-        };
-        u32(0x46546C67u);  // "glTF"
-        u32(2);
-        u32(std::uint32_t(12 + 8 + text.size() + 8 + b.size()));
-        u32(std::uint32_t(text.size()));
-        u32(0x4E4F534Au);  // "JSON"
-        out.insert(out.end(), text.begin(), text.end());
-        u32(std::uint32_t(b.size()));
-        u32(0x004E4942u);  // "BIN"
-        out.insert(out.end(), b.begin(), b.end());
-        const std::string p = temp_path(name);
-        std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(out.data()),
-                                                 std::streamsize(out.size()));
-        return p;
-    }
-    std::string write(const std::string& name) {
-        static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        std::string enc;
-        for (std::size_t i = 0; i < bin.size(); i += 3) {
-            const std::uint32_t v = (std::uint32_t(bin[i]) << 16) |
-                                    (i + 1 < bin.size() ? std::uint32_t(bin[i + 1]) << 8 : 0) |
-                                    (i + 2 < bin.size() ? bin[i + 2] : 0);
-            enc += b64[(v >> 18) & 63];
-            enc += b64[(v >> 12) & 63];
-            enc += i + 1 < bin.size() ? b64[(v >> 6) & 63] : '=';
-            enc += i + 2 < bin.size() ? b64[v & 63] : '=';
-        }
-        j["buffers"] = json::array({{{"byteLength", bin.size()},
-                                     {"uri", "data:application/octet-stream;base64," + enc}}});
-        const std::string p = temp_path(name);
-        std::ofstream(p) << j.dump();
-        return p;
-    }
-};
 
 double mesh_area(const Scene& s, int node) {
     double a = 0.0;
@@ -117,7 +38,7 @@ const std::vector<float> kUnitTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};  // area 0
 }  // namespace
 
 TEST(GltfConformance, UnknownRequiredExtensionIsRefusedByName) {
-    for (const char* ext : {"EXT_meshopt_compression", "KHR_materials_variants",
+    for (const char* ext : {"KHR_texture_basisu", "KHR_materials_variants",
                             "KHR_animation_pointer", "KHR_lights_punctual"}) {
         Doc d;
         d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
