@@ -51,6 +51,26 @@ void measure(const Scene& scene, float t, double* area, Bounds* b,
     }
 }
 
+float world_area(const glm::mat4& to_world, PatchPolygon poly) {
+    for (int c = 0; c < poly.n_corners; ++c)
+        poly.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
+    return patch_area(poly);
+}
+
+// true when the node keeps its shape over the frames (its motion from the first frame is a
+// rotation and a translation): then its patches' areas hold at every frame
+bool rigid_motion(const std::vector<std::vector<glm::mat4>>& world, std::size_t n) {
+    const glm::mat3 first_inv = glm::inverse(glm::mat3(world[0][n]));
+    for (std::size_t f = 1; f < world.size(); ++f) {
+        const glm::mat3 r = glm::mat3(world[f][n]) * first_inv;
+        const glm::mat3 rtr = glm::transpose(r) * r;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+                if (std::fabs(rtr[a][b] - (a == b ? 1.0f : 0.0f)) > 1e-4f) return false;
+    }
+    return true;
+}
+
 bool same_matrix(const glm::mat4& a, const glm::mat4& b, float scale) {
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 3; ++r) {
@@ -193,6 +213,10 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
             throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
                              std::to_string(node_scale) + ", too large to mesh");
         const int group = moves ? static_cast<int>(ps.groups.size()) : -1;
+        if (moves && warnings && !rigid_motion(world, n))
+            warnings->push_back(scene.path + ": node '" + node.name +
+                                "' changes its scale or shear over the frames: the light on it is "
+                                "computed with its areas at frame " + std::to_string(frames.first));
         std::vector<MfTriangle> group_tris;
 
         MeshPatches mp;
@@ -248,7 +272,10 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                         else std::swap(poly.corners[1], poly.corners[3]);
                     }
                     const auto pid = static_cast<std::uint32_t>(ps.area.size());
-                    ps.area.push_back(patch_area(poly));
+                    // a moving node's patches lie in its own space: their area is the world's
+                    // (its transform may scale them: a quantized file's dequantization, a scaled
+                    // parent), which rigid motion keeps at every frame
+                    ps.area.push_back(moves ? world_area(world[0][n], poly) : patch_area(poly));
                     ps.normal.push_back(patch_normal(poly));
                     ps.reflectance.push_back(texture ? mat.reflectance * texture_average(*texture, poly)
                                                      : mat.reflectance);
