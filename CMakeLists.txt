@@ -87,6 +87,7 @@ add_library(mflm_core STATIC
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp
   host/engine/first_shot.cpp
+  host/engine/patch_rays.cpp
   host/engine/solver.cpp
   host/io/binary_file.cpp
   host/io/radani.cpp

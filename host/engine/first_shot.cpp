@@ -8,21 +8,11 @@
 #include <cmath>
 #include <future>
 
+#include "engine/patch_rays.h"
 #include "engine/visibility_list.h"
 #include "util/error.h"
 
 namespace mflm {
-namespace {
-
-constexpr float kTwoPi = 6.28318530717958647692f;
-
-// A hit far enough along the ray not to be the emitter itself (or its coincident back side).
-bool receivable(const MfHit& h, std::uint32_t emitter) {
-    return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != emitter;
-}
-
-
-}  // namespace
 
 std::vector<std::uint8_t> first_shot_emitters(const PatchScene& ps) {
     std::vector<std::uint8_t> out(ps.patch_count(), 0);
@@ -83,35 +73,10 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             const std::uint64_t ray = first + r;
             while (start[em + 1] <= ray) ++em;
             const std::uint32_t p = ids[em];
-            const PatchPolygon& poly = ps.polygon[p];
             MfRandom rng;
             mf_random_init(&rng, first_ray + ray, 1u, static_cast<mf_u32>(seed),
                            static_cast<mf_u32>(seed >> 32));
-            // a uniform point: pick the triangle of the patch by area, then barycentric
-            glm::vec3 a = poly.corners[0], b = poly.corners[1], c = poly.corners[2];
-            if (poly.n_corners == 4) {
-                float a1 = glm::length(glm::cross(b - a, c - a));
-                float a2 = glm::length(glm::cross(c - a, poly.corners[3] - a));
-                if (mf_random_uniform(&rng) * (a1 + a2) >= a1) {
-                    b = c;
-                    c = poly.corners[3];
-                }
-            }
-            float su = std::sqrt(mf_random_uniform(&rng)), v = mf_random_uniform(&rng);
-            glm::vec3 o = a * (1.0f - su) + b * (su * (1.0f - v)) + c * (su * v);
-            // a cosine-distributed direction about the normal
-            const glm::vec3 n_ = ps.normal[p];
-            glm::vec3 t_ = std::fabs(n_.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-            t_ = glm::normalize(glm::cross(t_, n_));
-            const glm::vec3 b_ = glm::cross(n_, t_);
-            float u1 = mf_random_uniform(&rng), phi = kTwoPi * mf_random_uniform(&rng);
-            float r_ = std::sqrt(u1);
-            glm::vec3 d = t_ * (r_ * std::cos(phi)) + b_ * (r_ * std::sin(phi)) + n_ * std::sqrt(1.0f - u1);
-            MfLine& l = rb.lines[r];
-            for (int ax = 0; ax < 3; ++ax) {
-                l.o[ax] = o[ax];
-                l.d[ax] = reach * d[ax];
-            }
+            rb.lines[r] = cosine_ray(ps, p, rng, reach);
             rb.from[r] = p;
         }
         rb.making = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -139,46 +104,27 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 std::upper_bound(start.begin(), start.end(), first + r) - start.begin() - 1);
             const glm::vec3 phi = ps.emission[e] * ps.area[e] /
                                   float(start[kidx + 1] - start[kidx]);
-            const MfHit* sb = bh.static_hits.data() + bh.static_offsets[r];
-            const MfHit* se = bh.static_hits.data() + bh.static_offsets[r + 1];
-            const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[r];
-            const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[r + 1];
             // The ray's first place past the emitter, clustered as on the global lines
             // (visibility_list.h): its front-met side receives -- the representative takes the
             // power, the other front-met copies are mirrors -- and a place met only from behind
             // takes nothing. A face's two sides meet the ray at one place in either order, so a
             // double-sided face met from behind still receives through its other side's patch.
-            auto deposit = [&](const MfHit* b, const MfHit* end, int fa, int fb) {
-                while (b != end && !receivable(*b, e)) ++b;
-                if (b == end) return;  // the void
-                const MfHit* c_end = cluster_end(b, end);
-                const MfHit* to = cluster_representative(b, c_end, true, roles);
-                if (to == c_end) return;  // a back face
+            for_each_frame_list(bh, r, k, frame_dyn, merged, [&](const MfHit* b, const MfHit* end,
+                                                                 int fa, int fb) {
+                const Place place = first_place(b, end, e, roles);
+                const MfHit* to = place.to;
+                if (!to) return;  // the void, or a back face
                 const std::uint32_t j = to->patch_side & MF_PATCH_MASK;
                 if (!roles.can_receive[j]) return;  // black: absorbed
                 counters.deposit(j, fa, fb, phi, float(crossing_area / double(ps.area[j])));
                 out.received += std::uint64_t(fb - fa);
-                for (const MfHit* m = b; m != c_end; ++m) {
+                for (const MfHit* m = place.begin; m != place.end; ++m) {
                     const std::uint32_t p = m->patch_side & MF_PATCH_MASK;
                     if (m != to && (m->patch_side & MF_FRONT_BIT) && roles.can_receive[p] &&
-                        receivable(*m, e))
+                        past(*m, e))
                         counters.deposit_mirror(p, fa, fb, phi);
                 }
-            };
-            int f = 0;
-            while (f < k) {
-                int next_dyn = dyn != dyn_end ? std::min<int>(int(dyn->frame), k) : k;
-                if (next_dyn > f) {
-                    deposit(sb, se, f, next_dyn);
-                    f = next_dyn;
-                    continue;
-                }
-                frame_dyn.clear();
-                while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
-                merge_lists(sb, std::size_t(se - sb), frame_dyn.data(), frame_dyn.size(), merged);
-                deposit(merged.data(), merged.data() + merged.size(), f, f + 1);
-                ++f;
-            }
+            });
         }
         times.first_shot += cur.inner.intersect + cur.inner.merge +
                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();

@@ -15,7 +15,7 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       acc_(patches * std::size_t(frames) * 3, 0.0f),
       prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
       total_(patches * std::size_t(frames) * 3, 0.0),
-      receivers_(2 * patches * std::size_t(frames), kNoReceiver) {
+      receivers_(2 * patches * std::size_t(frames), kNotCrossed) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
 }
@@ -26,7 +26,7 @@ void MultipathCounters::restart(std::vector<float> exit) {
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
     std::fill(total_.begin(), total_.end(), 0.0);
-    std::fill(receivers_.begin(), receivers_.end(), kNoReceiver);
+    carry_receivers_on();
     shot_exit_.clear();
     deposit_.clear();
     deposit_per_crossing_.clear();
@@ -37,17 +37,41 @@ void MultipathCounters::restart(std::vector<float> exit) {
     counting_ = true;
 }
 
+void MultipathCounters::carry_receivers_on() {
+    // where a patch's last crossing of the chain sent is a draw independent of the next chain's
+    // power: it becomes the crossing before the next chain's first
+    const std::size_t F = std::size_t(frames_);
+    for (std::size_t p = 0; p < patches_; ++p) {
+        std::uint32_t* before = receivers_.data() + 2 * p * F;
+        std::uint32_t* last = before + F;
+        for (std::size_t f = 0; f < F; ++f) {
+            if (last[f] != kNotCrossed) before[f] = last[f];
+            last[f] = kNotCrossed;
+        }
+    }
+}
+
+void MultipathCounters::check_receivers(const std::vector<std::uint32_t>& r) const {
+    if (r.size() != receivers_.size())
+        throw InputError("the saved transfer counters do not fit this scene");
+    for (std::uint32_t j : r)
+        if (j != kNoReceiver && j != kNotCrossed && j >= patches_)
+            throw InputError("the saved transfer counters do not fit this scene");
+}
+
+void MultipathCounters::continue_receivers(std::vector<std::uint32_t> ended_chain) {
+    check_receivers(ended_chain);
+    receivers_ = std::move(ended_chain);
+    carry_receivers_on();
+}
+
 void MultipathCounters::restore(State s) {
     const std::size_t n = patches_ * std::size_t(frames_) * 3;
     if (s.unshot.size() != n || s.accumulated.size() != n ||
         (!s.shot_exit.empty() && s.shot_exit.size() != n))
         throw InputError("the saved transfer counters do not fit this scene");
     if (s.total.size() != n) throw InputError("the saved transfer counters do not fit this scene");
-    if (s.receivers.size() != receivers_.size())
-        throw InputError("the saved transfer counters do not fit this scene");
-    for (std::uint32_t j : s.receivers)
-        if (j != kNoReceiver && j >= patches_)
-            throw InputError("the saved transfer counters do not fit this scene");
+    check_receivers(s.receivers);
     receivers_ = std::move(s.receivers);
     unshot_ = std::move(s.unshot);
     acc_ = std::move(s.accumulated);
@@ -119,7 +143,7 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
             std::uint32_t* __restrict before = receivers_.data() +
                 2 * std::size_t(sends[s].from) * std::size_t(frames_) + std::size_t(fa);
             std::uint32_t* __restrict last = before + frames_;
-            std::copy(last, last + nf, before);
+            for (std::size_t x = 0; x < nf; ++x) before[x] = last[x] != kNotCrossed ? last[x] : before[x];
             std::fill(last, last + nf, j);
         }
         if (j == kNoReceiver) continue;
@@ -326,12 +350,41 @@ void MultipathCounters::bank_accumulated(int fa, int fb) {
 }
 
 std::uint32_t MultipathCounters::completion_receiver(std::size_t p, std::size_t f) const {
-    // the crossing before the last; a patch crossed once has only the line its power came by,
-    // which carries it back where it came from (right in a pocket, a little too much light for
-    // a source otherwise: tests/scenes/test_estimators.cpp)
+    // the crossing before the last (of this chain or, crossed once in it, of an earlier one, or
+    // drawn: give_receivers); else only the line the power came by, which carries it back where
+    // it came from (a moving patch crossed once in the first chain)
     const std::uint32_t* before = &receivers_[2 * p * std::size_t(frames_) + f];
     const std::uint32_t last = before[frames_];
-    return *before != kNoReceiver ? *before : last;
+    if (*before != kNotCrossed) return *before;
+    return last != kNotCrossed ? last : kNoReceiver;
+}
+
+std::vector<std::uint32_t> MultipathCounters::needing_receivers(
+    const std::vector<std::uint8_t>& may_draw) const {
+    std::vector<std::uint32_t> out;
+    const std::size_t F = std::size_t(frames_);
+    for (std::size_t p = 0; p < patches_; ++p) {
+        if (!may_draw[p]) continue;
+        const std::uint32_t* before = &receivers_[2 * p * F];
+        const float* u = &unshot_[p * F * 3];
+        for (std::size_t f = 0; f < F; ++f)
+            if (before[f] == kNotCrossed && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) {
+                out.push_back(std::uint32_t(p));
+                break;
+            }
+    }
+    return out;
+}
+
+void MultipathCounters::give_receivers(const std::vector<std::uint32_t>& sources,
+                                       const std::vector<std::uint32_t>& drawn) {
+    const std::size_t F = std::size_t(frames_);
+    MFLM_CHECK(drawn.size() == sources.size() * F, drawn.size() << " receivers for " << sources.size());
+    for (std::size_t s = 0; s < sources.size(); ++s) {
+        std::uint32_t* before = &receivers_[2 * std::size_t(sources[s]) * F];
+        for (std::size_t f = 0; f < F; ++f)
+            if (before[f] == kNotCrossed) before[f] = drawn[s * F + f];
+    }
 }
 
 void MultipathCounters::close_chain() {
@@ -341,39 +394,50 @@ void MultipathCounters::close_chain() {
         return;
     }
     bank_accumulated();
-    const std::size_t F = std::size_t(frames_), stride = F * 3;
-    // bounces in double: carried[p][f][c] is what patch p holds to send at this bounce
+    // each frame on its own (a frame solved alone ends as it does among others): bounces in
+    // double, carried[p][f][c] what patch p holds to send at this bounce
+    const std::size_t F = std::size_t(frames_);
     std::vector<double> carried(unshot_.begin(), unshot_.end()), next(carried.size());
-    double first = 0.0;
-    for (double u : carried) first += u;
-    if (!(first > 0.0)) return;
-    std::vector<double> last_bounce(carried.size(), 0.0);
-    double held = first, prev = 0.0;
+    std::vector<double> first(F, 0.0), held(F, 0.0), prev(F, 0.0);
+    for (std::size_t p = 0; p < patches_; ++p)
+        for (std::size_t f = 0; f < F; ++f)
+            for (int c = 0; c < 3; ++c) first[f] += carried[(p * F + f) * 3 + std::size_t(c)];
+    held = first;
+    auto active = [&](std::size_t f) { return first[f] > 0.0 && held[f] > 1e-6 * first[f]; };
     constexpr int kMaxBounces = 256;
-    for (int b = 0; b < kMaxBounces && held > 1e-6 * first; ++b) {
+    for (int b = 0; b < kMaxBounces; ++b) {
+        std::vector<char> live(F);
+        bool any = false;
+        for (std::size_t f = 0; f < F; ++f) any |= (live[f] = active(f)) != 0;
+        if (!any) break;
         std::fill(next.begin(), next.end(), 0.0);
         for (std::size_t p = 0; p < patches_; ++p)
             for (std::size_t f = 0; f < F; ++f) {
+                if (!live[f]) continue;
                 const std::uint32_t j = completion_receiver(p, f);
                 if (j == kNoReceiver) continue;  // the void
                 const double* u = &carried[(p * F + f) * 3];
                 double* v = &next[(std::size_t(j) * F + f) * 3];
                 for (int c = 0; c < 3; ++c) v[c] += double(rho_[3 * std::size_t(j) + std::size_t(c)]) * u[c];
             }
-        prev = held;
-        held = 0.0;
+        for (std::size_t f = 0; f < F; ++f)
+            if (live[f]) {
+                prev[f] = held[f];
+                held[f] = 0.0;
+            }
         for (std::size_t i = 0; i < next.size(); ++i) {
             total_[i] += next[i];
-            held += next[i];
+            held[(i / 3) % F] += next[i];
         }
-        carried.swap(next);
-        last_bounce = carried;
+        for (std::size_t i = 0; i < next.size(); ++i)
+            if (live[(i / 3) % F]) carried[i] = next[i];
     }
-    // what further bounces would bring: the last bounce again and again at the last ratio
-    const double r = prev > 0.0 ? held / prev : 0.0;
-    if (held > 1e-6 * first && r > 0.0 && r < 1.0)
-        for (std::size_t i = 0; i < total_.size(); ++i) total_[i] += last_bounce[i] * r / (1.0 - r);
-    (void)stride;
+    // what further bounces would bring: the last bounce again and again at its frame's last ratio
+    for (std::size_t i = 0; i < total_.size(); ++i) {
+        const std::size_t f = (i / 3) % F;
+        const double r = prev[f] > 0.0 ? held[f] / prev[f] : 0.0;
+        if (active(f) && r > 0.0 && r < 1.0) total_[i] += carried[i] * r / (1.0 - r);
+    }
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }
 

@@ -18,13 +18,20 @@ enum class TransferRule { MultiPath, Jacobi };
 
 class MultipathCounters {
 public:
+    // a receiver slot of a patch not yet crossed (the mirror bit set: never a receiver recorded)
+    static constexpr std::uint32_t kNotCrossed = 0xfffffffeu;
     // exit: power a patch injects per crossing (3 per patch, constant over frames);
     // reflectance: 3 per patch.
     MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
                       std::vector<float> reflectance);
     // As if new, with this exit (the next chain of a solve), keeping the memory: fresh counters
-    // of a many-frame solve cost more in page faults than their transfer.
+    // of a many-frame solve cost more in page faults than their transfer. Each patch's receivers
+    // are carried on: its last crossing's becomes the crossing before the next chain's first.
     void restart(std::vector<float> exit);
+    // The receivers of a chain that ended (receivers(), saved between chains), carried on as
+    // restart() carries them; throws InputError when they do not fit these counters.
+    void continue_receivers(std::vector<std::uint32_t> ended_chain);
+    const std::vector<std::uint32_t>& receivers() const { return receivers_; }
 
     // Applies one line's sends to frames [fa, fb): all sends are computed from the counters as
     // they were before the line, then delivered (DESIGN: transfer rule 2). `scratch` is the
@@ -69,6 +76,13 @@ public:
     // own. The unshot counters are cleared. Jacobi iterates to convergence instead: only the
     // mirrors' share of the last bounce is added.
     void close_chain();
+    // Patches that hold unshot power at a frame where no crossing but the last is known (crossed
+    // once, in the first chain: the line their power came by), among those `may_draw` marks; a
+    // fair receiver is drawn for them (draw_receivers) and given before close_chain.
+    std::vector<std::uint32_t> needing_receivers(const std::vector<std::uint8_t>& may_draw) const;
+    // drawn[s][frame] for patch sources[s], taken where no crossing before the last is known
+    void give_receivers(const std::vector<std::uint32_t>& sources,
+                        const std::vector<std::uint32_t>& drawn);
     // additions a float sum takes between banks: the solver banks every kBankAdditions / c
     // lines, c the crossings per line of the scene's largest patch (bank_period in solver.cpp)
     static constexpr std::uint32_t kBankAdditions = 4096;
@@ -117,6 +131,8 @@ private:
     template <std::size_t W>
     void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
+    void carry_receivers_on();
+    void check_receivers(const std::vector<std::uint32_t>& r) const;
     // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)
     std::uint32_t completion_receiver(std::size_t p, std::size_t f) const;
 
@@ -129,7 +145,7 @@ private:
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
     // [patch][2][frame]: the receivers of the patch's crossing before the last, then of its last
-    // (kNoReceiver: none yet, or the void)
+    // (kNoReceiver: the void; kNotCrossed: no such crossing yet)
     std::vector<std::uint32_t> receivers_;
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)

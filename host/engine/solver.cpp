@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "engine/first_shot.h"
+#include "engine/patch_rays.h"
 #include "engine/multipath_transfer.h"
 #include "util/error.h"
 #include "util/memory.h"
@@ -180,6 +181,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     std::vector<std::uint8_t> shot_emitters =
         shots_total > 0 ? first_shot_emitters(ps) : std::vector<std::uint8_t>(P, 0);
     const PatchRoles roles = patch_roles(ps);
+    std::vector<std::uint8_t> static_patches(P);
+    for (std::size_t p = 0; p < P; ++p) static_patches[p] = ps.group[p] < 0;
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames, space.bundle_side);
     // Transfer threads own disjoint frames of every patch's counters, so they share the cache
     // lines where their frames meet: below kFramesPerTransferThread frames each, that sharing
@@ -255,6 +258,8 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 throw InputError("the checkpoint does not fit this solve (line " +
                                  std::to_string(start_line) + " is outside its chain)");
             counters.restore(resume->counters);
+        } else if (resume && chain == resume->chain && !resume->counters.receivers.empty()) {
+            counters.continue_receivers(resume->counters.receivers);  // saved between chains
         }
         std::vector<float> crossing_scale(P);  // power -> power per crossing, S / (2 N A_p)
         for (std::size_t p = 0; p < P; ++p)
@@ -353,6 +358,12 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                 ++sol.counts.iterations;
             }
         }
+        if (!jacobi) {  // fair receivers for static patches crossed once (patch_rays.h)
+            const std::vector<std::uint32_t> once = counters.needing_receivers(static_patches);
+            if (!once.empty())
+                counters.give_receivers(once, draw_receivers(ps, batcher, opt.seed, chain << 32, once,
+                                                             n_frames, batch, sol.times));
+        }
         counters.close_chain();
         for (int f = 0; f < n_frames; ++f)
             for (std::size_t p = 0; p < P; ++p)
@@ -364,7 +375,11 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                     sumsq[i] += b * b;
                 }
         if (chain + 1 < M && opt.at_boundary)
-            opt.at_boundary([&] { return snapshot(chain + 1, N * (chain + 1) / M, nullptr); });
+            opt.at_boundary([&] {
+                SolverCheckpoint cp = snapshot(chain + 1, N * (chain + 1) / M, nullptr);
+                cp.counters.receivers = counters.receivers();  // the next chain carries them on
+                return cp;
+            });
         resume = nullptr;
     }
     sol.counts.lines += static_cast<std::uint64_t>(std::llround(double(N) * space.share));

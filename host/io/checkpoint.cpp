@@ -1,5 +1,6 @@
 // checkpoint.cpp — "MFLMCKPT", version, then chunks STAT (where the solve stands), CNTR (the
-// current chain's counters), SUMS (the finished chains' sums) and END! (checksum).
+// current chain's counters) or, between chains, RCVR (the receivers the next chain carries on),
+// SUMS (the finished chains' sums) and END! (checksum).
 #include "io/checkpoint.h"
 
 #include "io/binary_file.h"
@@ -10,7 +11,7 @@ namespace mflm {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 2;  // 2: each patch's last two receivers
+constexpr std::uint32_t kVersion = 3;  // 2: each patch's last two receivers; 3: kept across chains
 const char* const kKind = "checkpoint";
 
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
@@ -75,6 +76,10 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
         cntr.put_vector(s.counters.total);
         cntr.put_vector(s.counters.receivers);
         file.chunk("CNTR", cntr);
+    } else if (!s.counters.receivers.empty()) {  // between chains: what the next carries on
+        ByteWriter rcvr;
+        rcvr.put_vector(s.counters.receivers);
+        file.chunk("RCVR", rcvr);
     }
     ByteWriter sums;
     sums.put_vector(s.sum);
@@ -116,6 +121,8 @@ Checkpoint read_checkpoint(const std::string& path) {
             s.counters.total = rd.get_vector<double>();
             s.counters.receivers = rd.get_vector<std::uint32_t>();
             have_cntr = true;
+        } else if (ch.tag == "RCVR") {
+            s.counters.receivers = rd.get_vector<std::uint32_t>();
         } else if (ch.tag == "SUMS") {
             s.sum = rd.get_vector<double>();
             s.sumsq = rd.get_vector<double>();

@@ -99,15 +99,6 @@ std::vector<MeshEstimate> estimate(const PatchScene& ps, const Estimator& e, int
 
 // Compares every other estimator with the baseline on every mesh and frame of ps; returns the
 // number of disagreements (printed).
-// Pairs known to differ beyond the noise, left for a better chain end (README): on the test-1
-// rooms' light, without the first shot the multi-path rule ends its chains 0.37% brighter (4.3
-// combined standard errors): a patch crossed once at a chain's end sends its unshot power back
-// along the line it came by, and the light is where most of it came from. Compared and printed
-// (KNOWN), not counted.
-bool known_difference(const std::string& label, const std::string& mesh, const Estimator& other) {
-    return label.rfind("test1_", 0) == 0 && mesh == "light" && other.first_shot == 0.0;
-}
-
 int compare_estimators(const PatchScene& ps, const std::string& label, int seeds,
                        std::uint64_t lines) {
     const auto base = estimate(ps, kBaseline, seeds, lines);
@@ -130,10 +121,9 @@ int compare_estimators(const PatchScene& ps, const std::string& label, int seeds
                     worst_at = ps.meshes[m].name + " frame " + std::to_string(f);
                 }
                 if (z > 4.0) {
-                    bad += known_difference(label, ps.meshes[m].name, other) ? 0 : 1;
-                    std::printf("  %s %s: %s %.6g, %s %.6g on mesh %s frame %zu (%.1f combined "
+                    ++bad;
+                    std::printf("  DISAGREE %s: %s %.6g, %s %.6g on mesh %s frame %zu (%.1f combined "
                                 "standard errors)\n",
-                                known_difference(label, ps.meshes[m].name, other) ? "KNOWN" : "DISAGREE",
                                 label.c_str(), kBaseline.name, a, other.name, b,
                                 ps.meshes[m].name.c_str(), f, z);
                 }

@@ -2,6 +2,7 @@
 // the same lines; results do not depend on threads or batch size.
 #include <gtest/gtest.h>
 
+#include "io/checkpoint.h"
 #include "support/test_util.h"
 
 using namespace mflm;
@@ -71,4 +72,35 @@ TEST(Identity, GroupsEqualTheOnePassSolve) {
     const int knee = estimate_group_knee(test_cl(), ps, o);
     EXPECT_GE(knee, 1);
     EXPECT_LE(knee, ps.frames.count());
+}
+
+// A solve resumed from a checkpoint taken between two chains (whose receivers the next chain
+// carries on: the RCVR chunk), or inside a chain, ends bit for bit as the uninterrupted one;
+// both go through the checkpoint file.
+TEST(Identity, ResumingBetweenOrInsideChainsGivesTheUninterruptedResult) {
+    PatchScene ps = prepared(sliding_plate(6), "i_resume.gltf", 0.25f);
+    SolveOptions o;
+    o.lines = 500000;  // four chains of 125k
+    o.error_batches = 4;
+    std::vector<SolverCheckpoint> between, inside;
+    o.at_boundary = [&](const std::function<SolverCheckpoint()>& snapshot) {
+        SolverCheckpoint cp = snapshot();
+        if (!cp.in_chain && cp.chain == 2 && between.empty()) between.push_back(cp);
+        if (cp.in_chain && cp.chain == 1 && inside.empty()) inside.push_back(cp);
+    };
+    const Solution whole = solve(test_cl(), ps, o);
+    ASSERT_EQ(between.size(), 1u);
+    ASSERT_EQ(inside.size(), 1u);
+    EXPECT_FALSE(between[0].counters.receivers.empty());
+    o.at_boundary = nullptr;
+    for (const SolverCheckpoint* cp : {&between[0], &inside[0]}) {
+        Checkpoint file;
+        file.state = *cp;
+        const std::string path = temp_path("i_resume.partial");
+        write_checkpoint(file, path);
+        const Checkpoint back = read_checkpoint(path);
+        o.resume = &back.state;
+        const Solution resumed = solve(test_cl(), ps, o);
+        EXPECT_EQ(resumed.radiosity, whole.radiosity) << (cp->in_chain ? "inside" : "between");
+    }
 }
