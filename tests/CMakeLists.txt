@@ -29,7 +29,7 @@ target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_
 mflm_test(kernel_tests kernel
   kernel/test_triangle.cpp kernel/test_kernels.cpp)
 mflm_test(scene_tests scenes
-  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp
+  scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp scenes/test_contact.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
 mflm_test(cli_tests cli cli/test_cli.cpp)

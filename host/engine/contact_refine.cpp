@@ -2,6 +2,8 @@
 // normal, and the midpoint cut of quads and triangles.
 #include "engine/contact_refine.h"
 
+#include <array>
+
 namespace mflm {
 namespace {
 
@@ -15,9 +17,10 @@ bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n, std::vector<MfHi
     return !hits.empty();
 }
 
-// 0: open, 1: covered all over, 2: mixed -- over nine points (corners and edge midpoints moved
-// 1% toward the centre, and the centre), on either side that counts
-int coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides, std::vector<MfHit>& hits) {
+// Per side (front, then back when both count): kOpen, kCovered all over, or kMixed -- over nine
+// points (corners and edge midpoints moved 1% toward the centre, and the centre).
+std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides,
+                                     std::vector<MfHit>& hits) {
     glm::vec3 c(0.0f);
     for (int k = 0; k < q.n_corners; ++k) c += q.corners[std::size_t(k)];
     c /= float(q.n_corners);
@@ -29,15 +32,13 @@ int coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides, std::
         pts.push_back(m + 0.01f * (c - m));
     }
     const glm::vec3 n = patch_normal(q);
-    int mixed = 0;
-    for (float side : {1.0f, -1.0f}) {
-        if (side < 0.0f && !both_sides) break;
+    std::array<std::uint8_t, 2> out{kOpen, kOpen};
+    for (int side = 0; side < (both_sides ? 2 : 1); ++side) {
         int hit = 0;
-        for (const glm::vec3& p : pts) hit += covered_at(t, p, side * n, hits) ? 1 : 0;
-        if (hit > 0 && hit < int(pts.size())) return 2;
-        mixed |= hit > 0 ? 1 : 0;
+        for (const glm::vec3& p : pts) hit += covered_at(t, p, side == 0 ? n : -n, hits) ? 1 : 0;
+        out[std::size_t(side)] = hit == 0 ? kOpen : hit == int(pts.size()) ? kCovered : kMixed;
     }
-    return mixed;
+    return out;
 }
 
 // The four pieces of a midpoint cut.
@@ -85,29 +86,36 @@ void cut_in_four(const PatchPolygon& q, std::vector<PatchPolygon>& out) {
     piece({{m30, u30}, {c, uc}, {m23, u23}, {P[3], U[3]}});
 }
 
-void refine(const PatchPolygon& q, const ContactTest& t, bool both_sides, int levels,
-            std::vector<PatchPolygon>& out, ContactStats* stats, std::vector<MfHit>& hits) {
-    if (levels <= 0 || coverage(t, q, both_sides, hits) != 2) {
-        out.push_back(q);
+void refine(const PatchPolygon& q, std::uint32_t parent, const ContactTest& t, bool both_sides,
+            int levels, RefinedPolygons& out, ContactStats* stats, std::vector<MfHit>& hits) {
+    const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides, hits);
+    if (levels <= 0 || (c[0] != kMixed && c[1] != kMixed)) {
+        out.polys.push_back(q);
+        out.cover.push_back(std::uint8_t(c[0] | (c[1] << 2)));
+        out.parent.push_back(parent);
         return;
     }
     if (stats) ++stats->split;
     std::vector<PatchPolygon> pieces;
     cut_in_four(q, pieces);
-    for (const auto& p : pieces) refine(p, t, both_sides, levels - 1, out, stats, hits);
+    for (const auto& p : pieces) refine(p, parent, t, both_sides, levels - 1, out, stats, hits);
 }
 
 }  // namespace
 
-std::vector<PatchPolygon> refine_contacts(const std::vector<PatchPolygon>& polys,
-                                          const ContactTest& test, bool both_sides, int levels,
-                                          ContactStats* stats) {
-    if (!test.surfaces || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0)
-        return polys;
-    std::vector<PatchPolygon> out;
-    out.reserve(polys.size());
+RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const ContactTest& test,
+                                bool both_sides, int levels, ContactStats* stats) {
+    RefinedPolygons out;
+    if (!test.surfaces || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0) {
+        out.polys = polys;
+        out.cover.assign(polys.size(), kOpen);
+        for (std::size_t i = 0; i < polys.size(); ++i) out.parent.push_back(std::uint32_t(i));
+        return out;
+    }
+    out.polys.reserve(polys.size());
     std::vector<MfHit> hits;
-    for (const auto& q : polys) refine(q, test, both_sides, levels, out, stats, hits);
+    for (std::size_t i = 0; i < polys.size(); ++i)
+        refine(polys[i], std::uint32_t(i), test, both_sides, levels, out, stats, hits);
     return out;
 }
 

@@ -2,6 +2,7 @@
 // just under a ceiling, a rug on a floor, a frame on a wall), are cut where it covers them, so
 // the covered and the open parts of a surface are patches of their own.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "accel/bvh.h"
@@ -21,11 +22,21 @@ struct ContactStats {
     std::size_t split = 0;  // patches cut in four
 };
 
+// How a side of a patch is covered: nowhere, all over, or in part (a patch still straddling an
+// outline at the finest cut).
+enum Cover : std::uint8_t { kOpen = 0, kCovered = 1, kMixed = 2 };
+
+// The pieces of refine_contacts, in order (a polygon's pieces where it was).
+struct RefinedPolygons {
+    std::vector<PatchPolygon> polys;
+    std::vector<std::uint8_t> cover;    // per piece: front Cover | back Cover << 2
+    std::vector<std::uint32_t> parent;  // per piece: the index of the polygon it was cut from
+};
+
 // Cuts every polygon of `polys` (world space) whose coverage is mixed into four (corners, uvs
 // and all), again for the pieces, at most `levels` times; polygons covered all over, or nowhere,
-// are kept as they are. Returns the pieces in order (a polygon's pieces where it was).
-std::vector<PatchPolygon> refine_contacts(const std::vector<PatchPolygon>& polys,
-                                          const ContactTest& test, bool both_sides, int levels,
-                                          ContactStats* stats = nullptr);
+// are kept as they are (the back's Cover is kOpen unless both_sides).
+RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const ContactTest& test,
+                                bool both_sides, int levels, ContactStats* stats = nullptr);
 
 }  // namespace mflm

@@ -51,6 +51,8 @@ void measure(const Scene& scene, float t, double* area, Bounds* b,
     }
 }
 
+constexpr std::uint32_t kNoPool = 0xffffffffu;
+
 float world_area(const glm::mat4& to_world, PatchPolygon poly) {
     for (int c = 0; c < poly.n_corners; ++c)
         poly.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
@@ -230,6 +232,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                                          ? &scene.textures[std::size_t(mat.base_color_texture)]
                                          : nullptr;
             std::vector<PatchPolygon> polys;
+            RefinedPolygons refined;
             try {
                 polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
                                           texture ? prim.texcoords : std::vector<glm::vec2>{});
@@ -262,11 +265,23 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                             polys.end());
                 ps.meshing.dropped_degenerate += before - polys.size();
                 ContactStats cs;
-                polys = refine_contacts(polys, contact, mat.double_sided, kContactLevels, &cs);
+                refined = refine_contacts(polys, contact, mat.double_sided, kContactLevels, &cs);
                 ps.meshing.contact_splits += cs.split;
+            } else {
+                refined = refine_contacts(polys, ContactTest{}, false, 0);  // as they are
             }
+            polys = std::move(refined.polys);
             for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
-                for (auto poly : polys) {
+                // the pieces of one patch, on one side, covered alike, pool their light
+                std::vector<std::uint32_t> pool_of(3 * (polys.empty() ? 0 : refined.parent.back() + 1),
+                                                   kNoPool);
+                for (std::size_t q = 0; q < polys.size(); ++q) {
+                    PatchPolygon poly = polys[q];
+                    const std::uint8_t cv = std::uint8_t((refined.cover[q] >> (2 * side)) & 3);
+                    ps.cover.push_back(cv);
+                    std::uint32_t& pool = pool_of[3 * std::size_t(refined.parent[q]) + cv];
+                    if (pool == kNoPool) pool = static_cast<std::uint32_t>(ps.area.size());
+                    ps.pool.push_back(pool);
                     if (side == 1) {  // the back side is a patch of its own, wound the other way
                         if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
                         else std::swap(poly.corners[1], poly.corners[3]);

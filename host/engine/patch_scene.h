@@ -64,6 +64,15 @@ struct PatchScene {
     std::vector<glm::vec3> emission;     // exitance E
     std::vector<std::int32_t> group;     // -1 static
     std::vector<PatchPolygon> polygon;   // corners in world (static) or group space
+    // Cover: a surface within the contact gap in front of the patch nowhere, all over, or in part
+    // (at the finest cut, straddling its outline); moving patches kOpen. The renderer keeps the
+    // classes apart when it averages around a vertex.
+    std::vector<std::uint8_t> cover;
+    // The pieces the contact refinement cut from one patch, on one side and covered alike, share
+    // their light: pool[p] is the first patch of p's pool (p itself for a patch not cut). The
+    // cut keeps the covered and the open parts apart; pooling keeps the open part as little
+    // noisy as the patch it was (a piece of a 32th of its side gets a thousandth of its lines).
+    std::vector<std::uint32_t> pool;
 
     std::vector<MeshPatches> meshes;
     Bvh static_bvh;

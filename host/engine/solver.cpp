@@ -161,6 +161,42 @@ std::uint64_t transfer_on_threads(std::uint64_t first_line, std::uint64_t bank_e
     return total;
 }
 
+// One chain's radiosity at frame f, [patch][rgb]: B = E + accumulated / A, except that the
+// pieces of a pool (PatchScene::pool) share their irradiance (accumulated / reflectance, over
+// the pool's area), each reflecting it with its own reflectance.
+void chain_radiosity(const PatchScene& ps, const MultipathCounters& counters, int f,
+                     std::vector<double>& b) {
+    const std::size_t P = ps.patch_count();
+    b.resize(3 * P);
+    for (std::size_t p = 0; p < P; ++p)
+        for (int c = 0; c < 3; ++c)
+            b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) +
+                                        double(counters.accumulated(p, f, c)) / double(ps.area[p]);
+    if (ps.pool.size() != P) return;
+    std::vector<double> incident(3 * P, 0.0), area(3 * P, 0.0);
+    std::vector<std::uint32_t> members(P, 0);
+    for (std::size_t p = 0; p < P; ++p) {
+        const std::size_t root = ps.pool[p];
+        ++members[root];
+        for (int c = 0; c < 3; ++c) {
+            const double rho = ps.reflectance[p][c];
+            if (!(rho > 0.0)) continue;
+            incident[3 * root + std::size_t(c)] += double(counters.accumulated(p, f, c)) / rho;
+            area[3 * root + std::size_t(c)] += double(ps.area[p]);
+        }
+    }
+    for (std::size_t p = 0; p < P; ++p) {
+        const std::size_t root = ps.pool[p];
+        if (members[root] < 2) continue;  // a patch not cut keeps its own estimate
+        for (int c = 0; c < 3; ++c) {
+            const double rho = ps.reflectance[p][c];
+            const std::size_t at = 3 * root + std::size_t(c);
+            if (rho > 0.0 && area[at] > 0.0)
+                b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) + rho * incident[at] / area[at];
+        }
+    }
+}
+
 // One pass over frames [frame_offset, frame_offset + n_frames) of the range: the lines are split
 // into opt.error_batches independent chains (disjoint line and ray indices, counters of their
 // own); each chain's radiosity is summed into sum / sumsq, indexed [frame of the range][patch][rgb].
@@ -365,15 +401,15 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
                                                              n_frames, batch, sol.times));
         }
         counters.close_chain();
-        for (int f = 0; f < n_frames; ++f)
-            for (std::size_t p = 0; p < P; ++p)
-                for (int c = 0; c < 3; ++c) {
-                    const double b = double(ps.emission[p][c]) +
-                                     double(counters.accumulated(p, f, c)) / double(ps.area[p]);
-                    const std::size_t i = (std::size_t(frame_offset + f) * P + p) * 3 + std::size_t(c);
-                    sum[i] += b;
-                    sumsq[i] += b * b;
-                }
+        std::vector<double> b;
+        for (int f = 0; f < n_frames; ++f) {
+            chain_radiosity(ps, counters, f, b);
+            for (std::size_t i = 0; i < 3 * P; ++i) {
+                const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
+                sum[at] += b[i];
+                sumsq[at] += b[i] * b[i];
+            }
+        }
         if (chain + 1 < M && opt.at_boundary)
             opt.at_boundary([&] {
                 SolverCheckpoint cp = snapshot(chain + 1, N * (chain + 1) / M, nullptr);

@@ -148,6 +148,13 @@ void write_radani(const Radani& in, const std::string& path) {
         file.chunk("ORTH", orth);
     }
 
+    if (!r.cover.empty()) {  // which patches a near surface covers: a reader may skip it
+        ByteWriter cvrd;
+        cvrd.put(static_cast<std::uint32_t>(r.cover.size()));
+        cvrd.put_array(r.cover.data(), r.cover.size());
+        file.chunk("CVRD", cvrd);
+    }
+
     ByteWriter vidx;
     vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
     for (const auto& v : r.vertices) vidx.put(v);
@@ -274,6 +281,11 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
             r.corner_vertex.resize(static_cast<std::size_t>(nc));
             for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
             have_vidx = true;
+        } else if (t == "CVRD") {
+            auto n = rd.get<std::uint32_t>();
+            if (n > rd.left()) throw InputError(path + ": corrupt .radani file (cover)");
+            r.cover.resize(n);
+            rd.get_array(r.cover.data(), r.cover.size());
         } else if (t == "SERR") {
             r.error_batches = rd.get<std::uint32_t>();
             auto n = rd.get<std::uint64_t>();
@@ -292,6 +304,10 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
     const std::size_t k = std::size_t(std::max(0, r.frame_count()));
     if (r.radiosity.size() != k * r.patches.size() * 3)
         throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
+    if (!r.cover.empty() &&
+        (r.cover.size() != r.patches.size() ||
+         std::any_of(r.cover.begin(), r.cover.end(), [](std::uint8_t c) { return c > 2; })))
+        throw InputError(path + ": corrupt .radani file (cover)");
     for (const auto& m : r.meshes)
         if (std::size_t(m.first) + m.count > r.patches.size())
             throw InputError(path + ": corrupt .radani file (mesh patch range)");

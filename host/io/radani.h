@@ -58,6 +58,9 @@ struct Radani {
     std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
     std::vector<float> radiosity;                   // [frame][patch][rgb]
     std::vector<float> standard_error;              // same layout; empty when not estimated
+    // per patch: a surface within the contact gap covers it nowhere (0), all over (1), or in
+    // part (2); empty when nothing is covered (CVRD)
+    std::vector<std::uint8_t> cover;
     std::uint32_t error_batches = 1;                // independent chains behind the estimate
     std::vector<RadaniCamera> cameras;              // in node order
     // shared vertices for smooth shading: the distinct corner positions of each mesh node (in

@@ -1,6 +1,7 @@
 // solve_job.cpp — the solve pipeline with its notes and progress on stderr.
 #include "pipeline/solve_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -67,6 +68,9 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         for (const auto& a : g.forward) fw.insert(fw.end(), a.m, a.m + 12);
         r.group_forward.push_back(std::move(fw));
     }
+    if (ps.cover.size() == ps.patch_count() &&
+        std::any_of(ps.cover.begin(), ps.cover.end(), [](std::uint8_t c) { return c != 0; }))
+        r.cover = ps.cover;
     r.radiosity = sol.radiosity;
     r.standard_error = sol.standard_error;
     r.error_batches = static_cast<std::uint32_t>(sol.error_batches);

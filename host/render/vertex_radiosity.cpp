@@ -1,13 +1,30 @@
 // vertex_radiosity.cpp — corners share a vertex where the .radani says so (index_patch_vertices);
-// a corner averages the patches around its vertex that lie on its smooth surface.
+// a corner averages the patches around its vertex that lie on its smooth surface and are covered
+// alike.
 #include "render/vertex_radiosity.h"
 
 #include <cmath>
 
 namespace mflm {
 
+namespace {
+
+// Whether corner values of patch p take patch q's radiosity, by how near surfaces cover them
+// (Radani::cover): open patches average the open ones only, so the light caught under a lamp
+// just below a ceiling does not darken the ceiling beside it; a patch covered in part shows the
+// open ones around it (its own value mixes both, and its open part is what is seen); a covered
+// one, hidden anyway, the covered ones.
+bool shares_light(std::uint8_t cp, std::uint8_t cq) {
+    constexpr std::uint8_t kOpen = 0, kCovered = 1;
+    if (cp == kCovered) return cq == kCovered;
+    return cq == kOpen;
+}
+
+}  // namespace
+
 VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
     const std::size_t P = r.patches.size();
+    auto cover = [&](std::uint32_t p) { return r.cover.empty() ? std::uint8_t(0) : r.cover[p]; };
     // the patches around every vertex, in CSR form
     std::vector<std::uint32_t> first(r.vertices.size() + 1, 0), around;
     for (std::size_t i = 0; i < 4 * P; ++i)
@@ -33,9 +50,15 @@ VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
                     if (q != p && (glm::dot(qq.normal, pp.normal) < cos_crease ||
                                    qq.reflectance != pp.reflectance || qq.emission != pp.emission))
                         continue;
+                    if (!shares_light(cover(p), cover(q))) continue;
                     neighbours_.push_back(q);
                     weights_.push_back(qq.area);
                     total += qq.area;
+                }
+                if (neighbours_.size() == begin) {  // a part-covered patch alone in the open
+                    neighbours_.push_back(p);
+                    weights_.push_back(pp.area);
+                    total = pp.area;
                 }
                 for (std::size_t k = begin; k < weights_.size(); ++k)
                     weights_[k] = total > 0.0f ? weights_[k] / total : 1.0f / float(weights_.size() - begin);

@@ -83,6 +83,22 @@ TEST(Radani, OrthographicCamerasRoundTrip) {
     EXPECT_EQ(r.cameras[1].ymag, 2.0f);
 }
 
+TEST(Radani, CoverRoundTripsAndIsChecked) {
+    std::string path = mflm::testing::temp_path("rt_cover.radani");
+    Radani in = sample();
+    write_radani(in, path);
+    EXPECT_TRUE(read_radani(path).cover.empty());  // nothing covered: no CVRD chunk
+    in.cover = {1, 2};
+    write_radani(in, path);
+    EXPECT_EQ(read_radani(path).cover, in.cover);
+    in.cover = {1, 3};  // no such class
+    write_radani(in, path);
+    EXPECT_THROW(read_radani(path), InputError);
+    in.cover = {1};  // not one per patch
+    write_radani(in, path);
+    EXPECT_THROW(read_radani(path), InputError);
+}
+
 TEST(Radani, TruncatedCorruptAndNewerFilesAreRejected) {
     std::string path = mflm::testing::temp_path("bad.radani");
     write_radani(sample(), path);
