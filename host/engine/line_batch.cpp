@@ -12,6 +12,7 @@
 #include <thread>
 #include <cstring>
 
+#include "util/clock.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -36,10 +37,6 @@ std::uint32_t bundle_strips(std::uint32_t side) {
 constexpr std::uint32_t kDynamicCap = 8;
 static_assert(kDynamicCap <= MF_DYN_PENDING, "intersect_dynamic gathers a frame's hits whole");
 constexpr std::size_t kDynamicSlots = std::size_t(1) << 19;  // (task, frame) pairs per launch
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 

@@ -34,7 +34,7 @@ public:
     const std::vector<std::uint32_t>& receivers() const { return receivers_; }
 
     // Applies one line's sends to frames [fa, fb): all sends are computed from the counters as
-    // they were before the line, then delivered (DESIGN: transfer rule 2). `scratch` is the
+    // they were before the line, then delivered (so power never bounces within one line). `scratch` is the
     // caller's buffer, so threads working on disjoint frame ranges share nothing.
     void apply(const Send* sends, std::size_t n, int fa, int fb, std::vector<float>& scratch);
     // Asks the caches for the counters these sends will touch at frames [fa, fb): a line's

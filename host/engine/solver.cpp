@@ -13,6 +13,7 @@
 #include "engine/first_shot.h"
 #include "engine/patch_rays.h"
 #include "engine/multipath_transfer.h"
+#include "util/clock.h"
 #include "util/error.h"
 #include "util/memory.h"
 
@@ -55,10 +56,6 @@ LineSpace line_space(const PatchScene& ps, const SolveOptions& opt) {
     if (!(slots < 1e18)) throw UsageError("--lines is too large for bundles");
     ls.size = static_cast<std::uint64_t>(slots);
     return ls;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // Lines between banks of the float accumulators (MultipathCounters::bank_accumulated): the

@@ -15,7 +15,7 @@ namespace mflm {
 
 struct SolverCheckpoint;
 
-// How the global lines are made (DESIGN "Global lines"): through two uniform points on the
+// How the global lines are made: through two uniform points on the
 // bounding sphere, or as parallel bundles -- a uniform direction and a regular grid of
 // bundle_side x bundle_side lines across the sphere -- intersected by rasterizing the triangles
 // onto each bundle's grid (intersect_bundles.cl).

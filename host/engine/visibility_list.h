@@ -36,8 +36,8 @@ struct PatchRoles {
 
 // Appends the sends of one sorted visibility list. Hits crossed from their back (n.d > 0) face
 // the next place on the line, hits crossed from their front the previous one; the neighbour
-// receives when the line meets its front (DESIGN: "every front crossing sends, received or
-// lost"). Coincident hits (within kCoincidentT) are one place: one of each side sends and
+// receives when the line meets its front (every front crossing sends: its power is received,
+// or lost to the void). Coincident hits (within kCoincidentT) are one place: one of each side sends and
 // receives for it, the other receivers of that side are mirrored, the rest is hidden — so a
 // duplicated face neither leaks light between its copies nor doubles it, and a face touching
 // another exchanges nothing with it.

@@ -1,12 +1,9 @@
 // binary_file.cpp — chunked little-endian files with a checksum, written atomically.
 #include "io/binary_file.h"
 
-#include <cerrno>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <unistd.h>
 
 #include "util/error.h"
 
@@ -83,33 +80,6 @@ std::vector<unsigned char> read_whole_file(const std::string& path, const std::s
     if (!in) throw InputError(path + ": cannot open the " + kind);
     return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
                                       std::istreambuf_iterator<char>());
-}
-
-void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {
-    namespace fs = std::filesystem;
-    fs::path target(path);
-    fs::path tmp = target;
-    tmp += ".tmp." + std::to_string(::getpid());
-    {
-        std::FILE* fp = std::fopen(tmp.c_str(), "wb");
-        if (!fp)
-            throw EnvironmentError(path + ": cannot write the output (" + std::strerror(errno) + ")");
-        bool ok = std::fwrite(bytes.data(), 1, bytes.size(), fp) == bytes.size();
-        ok = std::fflush(fp) == 0 && ok;
-        ok = ::fsync(fileno(fp)) == 0 && ok;
-        ok = std::fclose(fp) == 0 && ok;
-        if (!ok) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw EnvironmentError(path + ": writing the output failed (disk full?)");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": cannot move the finished output into place");
-    }
 }
 
 }  // namespace mflm

@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+
 namespace mflm {
 
 std::uint64_t fnv1a(const unsigned char* p, std::size_t n,
@@ -92,9 +93,5 @@ std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const s
 
 // Reads a whole file; throws InputError when it cannot be opened.
 std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind);
-
-// Writes bytes to path through a temporary file in the same directory, flushed and renamed, so
-// the path holds either its old content or the new one, never a part.
-void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes);
 
 }  // namespace mflm

@@ -4,6 +4,7 @@
 #include "io/checkpoint.h"
 
 #include "io/binary_file.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/version.h"
 

@@ -1,38 +1,30 @@
-// image_io.cpp — OpenImageIO output; the format follows the file extension of the final name, so
-// the temporary file keeps it ("frame_0001.tmp.PID.png").
+// image_io.cpp — OpenImageIO output, written atomically; the format follows the file extension
+// of the final name, which the temporary keeps (util/atomic_file.h).
 #include "io/image_io.h"
 
 #include <OpenImageIO/imageio.h>
 
-#include <filesystem>
-#include <unistd.h>
 
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace mflm {
 namespace {
 
 void write_any(const std::string& path, int w, int h, OIIO::TypeDesc type, const void* data) {
-    namespace fs = std::filesystem;
-    fs::path target(path);
-    fs::path tmp = target.parent_path() /
-                   (target.stem().string() + ".tmp." + std::to_string(::getpid()) +
-                    target.extension().string());
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    if (!out) throw EnvironmentError(path + ": OpenImageIO cannot write this format");
-    OIIO::ImageSpec spec(w, h, 3, type);
-    if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close()) {
-        std::string why = out->geterror();
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": cannot write the image (" + why + ")");
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": cannot move the finished image into place");
-    }
+    write_atomically(path, "the image", [&](const std::string& tmp, std::string* why) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) {
+            *why = "OpenImageIO cannot write this format";
+            return false;
+        }
+        OIIO::ImageSpec spec(w, h, 3, type);
+        if (!out->open(tmp, spec) || !out->write_image(type, data) || !out->close()) {
+            *why = out->geterror();
+            return false;
+        }
+        return true;
+    });
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "io/binary_file.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace mflm {

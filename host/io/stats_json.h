@@ -6,7 +6,7 @@
 
 namespace mflm {
 
-// The JSON document of the contract (DESIGN.md section 4); `patches` adds patch_radiosity.
+// The JSON document `mflm stats --json` prints (README, "stats"); `patches` adds patch_radiosity.
 std::string stats_json(const Radani& r, bool patches);
 
 }  // namespace mflm

@@ -13,6 +13,7 @@
 #include "engine/patch_scene.h"
 #include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "util/memory.h"
@@ -212,15 +213,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
             {"device", res.device_name},
             {"frames", res.solution.frames.count()},
             {"patches", res.solution.patches}};
-        const std::string tmp = job.profile_path + ".tmp";
-        {
-            std::ofstream out(tmp);
-            out << doc.dump(1) << "\n";
-            if (!out) throw EnvironmentError(job.profile_path + ": cannot write the profile");
-        }
-        std::error_code ec;
-        std::filesystem::rename(tmp, job.profile_path, ec);
-        if (ec) throw EnvironmentError(job.profile_path + ": cannot move the profile into place");
+        write_text_atomically(job.profile_path, "the profile", doc.dump(1) + "\n");
     }
     res.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;

@@ -9,9 +9,8 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <unistd.h>
 
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -127,18 +126,11 @@ void write_plot_png(const Plot& plot, const std::string& path, int width, int he
         IBA::render_text(img, right - 242, legend_y, s.name, 14, font, black);
         legend_y += 20;
     }
-    namespace fs = std::filesystem;
-    fs::path target(path);
-    fs::path tmp = target.parent_path() /
-                   (target.stem().string() + ".tmp." + std::to_string(::getpid()) + ".png");
-    if (!img.write(tmp.string())) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": cannot write the plot (" + img.geterror() + ")");
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) throw EnvironmentError(path + ": cannot move the finished plot into place");
+    write_atomically(path, "the plot", [&](const std::string& tmp, std::string* why) {
+        if (img.write(tmp)) return true;
+        *why = img.geterror();
+        return false;
+    });
 }
 
 }  // namespace mflm

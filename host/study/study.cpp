@@ -26,6 +26,7 @@
 #include "scene/gltf_scene.h"
 #include "study/error_measures.h"
 #include "study/plot.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/parse.h"
 #include "util/progress.h"
@@ -356,7 +357,7 @@ StudyResult run_study(const StudyOptions& opt) {
     }
     const std::string csv = (fs::path(opt.output_dir) / "study.csv").string();
     {
-        std::ofstream out(csv + ".tmp");
+        std::ostringstream out;
         out << "scene,transfer,lines,frames_together,seed,wall_s,time_per_frame_s,first_shot_s,intersect_s,"
                "merge_s,transfer_s,peak_mib,counters_mib,rms_error,worst_error,flicker,reference,"
                "lines_from\n";
@@ -367,13 +368,11 @@ StudyResult run_study(const StudyOptions& opt) {
                 << (r.rms >= 0 ? std::to_string(r.rms) : "") << "," << r.worst << "," << (r.flicker >= 0 ? std::to_string(r.flicker) : "")
                 << ",\"" << result.reference_kind << "\","
                 << lines_from << "\n";
-        if (!out) throw EnvironmentError(csv + ": cannot write the study table");
+        write_text_atomically(csv, "the study table", out.str());
     }
-    fs::rename(csv + ".tmp", csv, ec);
-    if (ec) throw EnvironmentError(csv + ": cannot move the study table into place");
     {
         const std::string summary = (fs::path(opt.output_dir) / "summary.txt").string();
-        std::ofstream out(summary);
+        std::ostringstream out;
         out << "scene " << scene.name << "\nreference " << result.reference_kind << "\n";
         if (result.group_jump >= 0.0)
             out << "group_jump " << result.group_jump
@@ -381,6 +380,7 @@ StudyResult run_study(const StudyOptions& opt) {
                    "groups)\n";
         else
             out << "group_jump n/a  (one frame at most together: no group boundary)\n";
+        write_text_atomically(summary, "the study summary", out.str());
     }
 
     // figures: means over seeds

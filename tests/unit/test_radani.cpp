@@ -64,7 +64,8 @@ TEST(Radani, RoundTrip) {
     EXPECT_EQ(r.cameras[0].node, 5);
     EXPECT_FLOAT_EQ(r.cameras[0].yfov, 0.7f);
     EXPECT_EQ(r.cameras[0].world, sample().cameras[0].world);
-    EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+        EXPECT_EQ(e.path().filename().string().find("rt.tmp."), std::string::npos) << e.path();
 }
 
 TEST(Radani, OrthographicCamerasRoundTrip) {

@@ -1,0 +1,98 @@
+// test_atomic_file.cpp — every output (.radani, checkpoint, images, plots, profile, study
+// tables) goes through one writer: the target appears whole or keeps its old content, and no
+// temporary is left behind, whether the write succeeds, reports a failure or throws.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "support/test_util.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+using namespace mflm;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+    const fs::path d = mflm::testing::temp_path(name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::size_t entries(const fs::path& d) {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(d)) n += e.exists() ? 1 : 0;
+    return n;
+}
+
+}  // namespace
+
+TEST(AtomicFile, TheTargetIsWholeOrUntouchedAndNoTemporaryStays) {
+    const fs::path d = fresh_dir("atomic");
+    const std::string target = (d / "table.csv").string();
+    write_text_atomically(target, "the table", "first\n");
+    EXPECT_EQ(slurp(target), "first\n");
+    EXPECT_EQ(entries(d), 1u);
+
+    std::string seen_tmp;
+    // a writer that fails: the old content stays, the temporary is gone, the error names both
+    try {
+        write_atomically(target, "the table", [&](const std::string& tmp, std::string* why) {
+            seen_tmp = tmp;
+            std::ofstream(tmp) << "half";
+            *why = "out of ink";
+            return false;
+        });
+        ADD_FAILURE() << "a failed write was accepted";
+    } catch (const EnvironmentError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find(target), std::string::npos) << m;
+        EXPECT_NE(m.find("the table"), std::string::npos) << m;
+        EXPECT_NE(m.find("out of ink"), std::string::npos) << m;
+    }
+    EXPECT_EQ(slurp(target), "first\n");
+    EXPECT_EQ(entries(d), 1u);
+    // the temporary sits beside the target and keeps its extension (writers choosing the format
+    // by it), under a name of its own
+    EXPECT_EQ(fs::path(seen_tmp).parent_path(), d);
+    EXPECT_EQ(fs::path(seen_tmp).extension(), ".csv");
+    EXPECT_NE(seen_tmp, target);
+
+    // a writer that throws: the same, and its exception comes through
+    EXPECT_THROW(write_atomically(target, "the table",
+                                  [&](const std::string& tmp, std::string*) -> bool {
+                                      std::ofstream(tmp) << "half";
+                                      throw std::runtime_error("boom");
+                                  }),
+                 std::runtime_error);
+    EXPECT_EQ(slurp(target), "first\n");
+    EXPECT_EQ(entries(d), 1u);
+
+    // two writes in a row never share a temporary
+    std::string a, b;
+    write_atomically(target, "t", [&](const std::string& tmp, std::string*) {
+        a = tmp;
+        std::ofstream(tmp) << "a";
+        return true;
+    });
+    write_atomically(target, "t", [&](const std::string& tmp, std::string*) {
+        b = tmp;
+        std::ofstream(tmp) << "b";
+        return true;
+    });
+    EXPECT_NE(a, b);
+    EXPECT_EQ(slurp(target), "b");
+
+    // a directory that is not there: an EnvironmentError, nothing created
+    EXPECT_THROW(write_file_atomically((d / "no" / "x.bin").string(), {1, 2, 3}), EnvironmentError);
+    EXPECT_EQ(entries(d), 1u);
+}
