@@ -74,6 +74,7 @@ add_custom_command(
 add_library(mflm_core STATIC
   ${MFLM_KERNEL_CPP}
   host/cl/cl_context.cpp
+  host/cl/kernel_args.cpp
   host/scene/gltf_scene.cpp
   host/scene/animation.cpp
   host/scene/draco_primitive.cpp

@@ -137,7 +137,7 @@ cl::Program ClContext::build_program(const std::string& label, const std::string
     cl::Program program(context_, source);
     // Exact arithmetic is part of the contract with the C++ reference: no relaxed math, and
     // correctly rounded division and square root where the device offers them.
-    std::string options = "-cl-std=CL1.2";
+    std::string options = "-cl-std=CL1.2 -cl-kernel-arg-info";  // kernel_args.h checks names
     cl_device_fp_config fp = device_.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>();
     if (fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT)
         options += " -cl-fp32-correctly-rounded-divide-sqrt";

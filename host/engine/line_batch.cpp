@@ -12,6 +12,7 @@
 #include <thread>
 #include <cstring>
 
+#include "cl/kernel_args.h"
 #include "util/clock.h"
 #include "util/error.h"
 
@@ -175,7 +176,7 @@ struct LineBatcher::Impl {
     MfLineParams prm;
     int frame_offset, n_frames;
     std::uint32_t n_words;
-    cl::Kernel k_static, k_dynamic, k_bundle_static, k_bundle_dynamic;
+    BoundKernel k_static, k_dynamic, k_bundle_static, k_bundle_dynamic;
     DeviceBuffer<MfLineParams> d_prm;
     DeviceBuffer<MfWideNode> d_static_nodes, d_group_nodes;
     std::size_t n_static_nodes = 0;
@@ -222,12 +223,16 @@ struct LineBatcher::Impl {
           d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY) {
         MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
                    "frames " << fo << "+" << nf << " of " << ps.frames.count());
-        k_static = cl::Kernel(cl.program("intersect_static"), "intersect_static");
-        k_dynamic = cl::Kernel(cl.program("intersect_dynamic"), "intersect_dynamic");
+        k_static = BoundKernel(cl.program("intersect_static"), "intersect_static",
+                   {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cap", "hits", "counts", "groups", "n_groups", "group_masks", "given", "use_given"});
+        k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
+                   {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset", "groups", "inverse", "frame_boxes", "nodes", "tris", "cap", "scratch", "capacity", "out", "n_out", "given", "use_given"});
         if (side > 0) {
             MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
-            k_bundle_static = cl::Kernel(cl.program("intersect_bundles"), "intersect_bundles_static");
-            k_bundle_dynamic = cl::Kernel(cl.program("intersect_bundles"), "intersect_bundles_dynamic");
+            k_bundle_static = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_static",
+                   {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item", "rows_per_item", "nodes", "tris", "margin", "region_cap", "out", "n_out"});
+            k_bundle_dynamic = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_dynamic",
+                   {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item", "nodes", "node_base", "tris", "tri_base", "forward", "inverse", "frame_base", "n_frames", "margin", "capacity", "out", "n_out"});
             // rounding moves a line or a projected vertex by a few ulps of the coordinates; the
             // exact test then decides, so the margin only has to exceed that
             float extent = ps.radius;
@@ -330,13 +335,13 @@ struct LineBatcher::Impl {
 
     // The arguments both bundle kernels begin with: the line space, the batch's slots, its
     // bundles and how many a work-item takes.
-    void set_bundle_args(cl::Kernel& k, std::uint64_t first, std::uint32_t n, std::size_t per_item) {
-        k.setArg(0, d_prm.get());
-        k.setArg(1, static_cast<cl_ulong>(first));
-        k.setArg(2, n);
-        k.setArg(3, d_bundles.get());
-        k.setArg(4, static_cast<cl_uint>(bundles.size()));
-        k.setArg(5, static_cast<cl_uint>(per_item));
+    void set_bundle_args(BoundKernel& k, std::uint64_t first, std::uint32_t n, std::size_t per_item) {
+        k.set("prm", d_prm.get());
+        k.set("first", static_cast<cl_ulong>(first));
+        k.set("n", n);
+        k.set("bundles", d_bundles.get());
+        k.set("n_bundles", static_cast<cl_uint>(bundles.size()));
+        k.set("bundles_per_item", static_cast<cl_uint>(per_item));
     }
 
     // Bundle lines: packets of bundles traverse each hierarchy, the triangles reached are
@@ -374,16 +379,16 @@ struct LineBatcher::Impl {
             for (;;) {
                 d_region_hits.reserve(items * region_cap);
                 d_item_counts.reserve(items);
-                cl::Kernel& k = k_bundle_static;
+                BoundKernel& k = k_bundle_static;
                 set_bundle_args(k, first, n, per_item);
-                k.setArg(6, rows);
-                k.setArg(7, d_static_nodes.get());
-                k.setArg(8, d_static_tris.get());
-                k.setArg(9, margin);
-                k.setArg(10, static_cast<cl_uint>(region_cap));
-                k.setArg(11, d_region_hits.get());
-                k.setArg(12, d_item_counts.get());
-                cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items_x, items_y),
+                k.set("rows_per_item", rows);
+                k.set("nodes", d_static_nodes.get());
+                k.set("tris", d_static_tris.get());
+                k.set("margin", margin);
+                k.set("region_cap", static_cast<cl_uint>(region_cap));
+                k.set("out", d_region_hits.get());
+                k.set("n_out", d_item_counts.get());
+                cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(items_x, items_y),
                                                 cl::NDRange(1, 1));
                 d_item_counts.download(item_counts.data(), items);
                 const std::size_t most = *std::max_element(item_counts.begin(), item_counts.end());
@@ -432,22 +437,22 @@ struct LineBatcher::Impl {
                 if (n_group_tris == 0) continue;
                 // work-items: packets of up to 64 bundles, one a frame
                 const std::size_t per_item = std::min<std::size_t>(kMaxBundlesPerItem, bundles.size());
-                cl::Kernel& k = k_bundle_dynamic;
+                BoundKernel& k = k_bundle_dynamic;
                 set_bundle_args(k, first, n, per_item);
-                k.setArg(6, d_group_nodes.get());
-                k.setArg(7, static_cast<cl_uint>(groups[gi].node_base));
-                k.setArg(8, d_group_tris.get());
-                k.setArg(9, static_cast<cl_uint>(groups[gi].tri_base));
-                k.setArg(10, d_forward.get());
-                k.setArg(11, d_inverse.get());
-                k.setArg(12, static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
-                k.setArg(13, static_cast<cl_uint>(n_frames));
-                k.setArg(14, margin);
-                k.setArg(15, capacity);
-                k.setArg(16, d_frame_hits.get());
-                k.setArg(17, d_n_frame_hits.get());
+                k.set("nodes", d_group_nodes.get());
+                k.set("node_base", static_cast<cl_uint>(groups[gi].node_base));
+                k.set("tris", d_group_tris.get());
+                k.set("tri_base", static_cast<cl_uint>(groups[gi].tri_base));
+                k.set("forward", d_forward.get());
+                k.set("inverse", d_inverse.get());
+                k.set("frame_base", static_cast<cl_uint>(groups[gi].frame_base + std::uint32_t(frame_offset)));
+                k.set("n_frames", static_cast<cl_uint>(n_frames));
+                k.set("margin", margin);
+                k.set("capacity", capacity);
+                k.set("out", d_frame_hits.get());
+                k.set("n_out", d_n_frame_hits.get());
                 cl.queue().enqueueNDRangeKernel(
-                    k, cl::NullRange,
+                    k.kernel(), cl::NullRange,
                     cl::NDRange((bundles.size() + per_item - 1) / per_item, std::size_t(n_frames)),
                     cl::NDRange(1, 1));
             }
@@ -479,22 +484,22 @@ struct LineBatcher::Impl {
         d_hits.reserve(std::size_t(n) * kStaticCap);
         d_counts.reserve(n);
         d_masks.reserve(std::size_t(n) * std::max(n_words, 1u));
-        k_static.setArg(0, d_prm.get());
-        k_static.setArg(1, static_cast<cl_ulong>(first));
-        k_static.setArg(2, n);
-        k_static.setArg(3, d_static_nodes.get());
-        k_static.setArg(4, static_cast<cl_uint>(n_static_nodes));
-        k_static.setArg(5, d_static_tris.get());
-        k_static.setArg(6, kStaticCap);
-        k_static.setArg(7, d_hits.get());
-        k_static.setArg(8, d_counts.get());
-        k_static.setArg(9, d_groups.get());
-        k_static.setArg(10, static_cast<cl_uint>(groups.size()));
-        k_static.setArg(11, d_masks.get());
-        k_static.setArg(12, d_given.get());
-        k_static.setArg(13, use_given);
+        k_static.set("prm", d_prm.get());
+        k_static.set("first_line", static_cast<cl_ulong>(first));
+        k_static.set("n", n);
+        k_static.set("nodes", d_static_nodes.get());
+        k_static.set("n_nodes", static_cast<cl_uint>(n_static_nodes));
+        k_static.set("tris", d_static_tris.get());
+        k_static.set("cap", kStaticCap);
+        k_static.set("hits", d_hits.get());
+        k_static.set("counts", d_counts.get());
+        k_static.set("groups", d_groups.get());
+        k_static.set("n_groups", static_cast<cl_uint>(groups.size()));
+        k_static.set("group_masks", d_masks.get());
+        k_static.set("given", d_given.get());
+        k_static.set("use_given", use_given);
         // fixed work-group sizes: PoCL generates code per local size, so one size means one build
-        cl.queue().enqueueNDRangeKernel(k_static, cl::NullRange, cl::NDRange(round_up(n, 64)),
+        cl.queue().enqueueNDRangeKernel(k_static.kernel(), cl::NullRange, cl::NDRange(round_up(n, 64)),
                                         cl::NDRange(64));
         counts.resize(n);
         masks.resize(std::size_t(n) * n_words);
@@ -540,25 +545,25 @@ struct LineBatcher::Impl {
             d_tasks.upload(tasks.data() + t_begin, nt);
             d_dyn_scratch.reserve(nt * kDynamicCap);
             const std::uint32_t found = append_frame_hits([&](cl_uint capacity) {
-                k_dynamic.setArg(0, d_prm.get());
-                k_dynamic.setArg(1, static_cast<cl_ulong>(first));
-                k_dynamic.setArg(2, d_tasks.get());
-                k_dynamic.setArg(3, static_cast<cl_uint>(nt));
-                k_dynamic.setArg(4, static_cast<cl_uint>(n_frames));
-                k_dynamic.setArg(5, static_cast<cl_uint>(frame_offset));
-                k_dynamic.setArg(6, d_groups.get());
-                k_dynamic.setArg(7, d_inverse.get());
-                k_dynamic.setArg(8, d_frame_boxes.get());
-                k_dynamic.setArg(9, d_group_nodes.get());
-                k_dynamic.setArg(10, d_group_tris.get());
-                k_dynamic.setArg(11, kDynamicCap);
-                k_dynamic.setArg(12, d_dyn_scratch.get());
-                k_dynamic.setArg(13, capacity);
-                k_dynamic.setArg(14, d_frame_hits.get());
-                k_dynamic.setArg(15, d_n_frame_hits.get());
-                k_dynamic.setArg(16, d_given.get());
-                k_dynamic.setArg(17, use_given);
-                cl.queue().enqueueNDRangeKernel(k_dynamic, cl::NullRange,
+                k_dynamic.set("prm", d_prm.get());
+                k_dynamic.set("first_line", static_cast<cl_ulong>(first));
+                k_dynamic.set("tasks", d_tasks.get());
+                k_dynamic.set("n_tasks", static_cast<cl_uint>(nt));
+                k_dynamic.set("n_frames", static_cast<cl_uint>(n_frames));
+                k_dynamic.set("frame_offset", static_cast<cl_uint>(frame_offset));
+                k_dynamic.set("groups", d_groups.get());
+                k_dynamic.set("inverse", d_inverse.get());
+                k_dynamic.set("frame_boxes", d_frame_boxes.get());
+                k_dynamic.set("nodes", d_group_nodes.get());
+                k_dynamic.set("tris", d_group_tris.get());
+                k_dynamic.set("cap", kDynamicCap);
+                k_dynamic.set("scratch", d_dyn_scratch.get());
+                k_dynamic.set("capacity", capacity);
+                k_dynamic.set("out", d_frame_hits.get());
+                k_dynamic.set("n_out", d_n_frame_hits.get());
+                k_dynamic.set("given", d_given.get());
+                k_dynamic.set("use_given", use_given);
+                cl.queue().enqueueNDRangeKernel(k_dynamic.kernel(), cl::NullRange,
                                                 cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
             }, out);
             times.intersect += seconds_since(t2);

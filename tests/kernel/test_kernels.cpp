@@ -4,7 +4,9 @@
 
 #include <algorithm>
 
+#include "cl/kernel_args.h"
 #include "engine/line_batch.h"
+#include "util/error.h"
 #include "support/test_util.h"
 
 using namespace mflm;
@@ -14,17 +16,15 @@ TEST(Kernels, GlobalLinesMatchTheReferenceBitForBit) {
     ClContext& cl = test_cl();
     PatchScene ps = prepared(test1_room(8), "k_lines.gltf", 0.5f);
     MfLineParams prm = line_params(ps, 12345);
-    cl::Kernel k(cl.program("global_lines"), "global_lines");
+    BoundKernel k(cl.program("global_lines"), "global_lines", {"prm", "first_line", "n", "out"});
     const std::uint32_t n = 20000;
     const std::uint64_t first = (std::uint64_t(1) << 33) + 17;  // index above 32 bits
     DeviceBuffer<MfLineParams> d_prm(cl, 1, CL_MEM_READ_ONLY);
     d_prm.upload(&prm, 1);
     DeviceBuffer<MfLine> d_out(cl, n);
-    k.setArg(0, d_prm.get());
-    k.setArg(1, static_cast<cl_ulong>(first));
-    k.setArg(2, n);
-    k.setArg(3, d_out.get());
-    cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(n));
+    k.set("prm", d_prm.get()).set("first_line", static_cast<cl_ulong>(first)).set("n", n);
+    k.set("out", d_out.get());
+    cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(n));
     std::vector<MfLine> got(n);
     d_out.download(got.data(), n);
     int mismatches = 0;
@@ -248,4 +248,20 @@ TEST(WideBvh, EveryTriangleIsInExactlyOneLeafInsideItsParentsBoxes) {
     for (std::size_t t = 0; t < seen.size(); ++t) ASSERT_EQ(seen[t], 1) << "triangle " << t;
     std::printf("%zu triangles: %zu binary nodes -> %zu wide nodes\n", b.triangles.size(),
                 b.nodes.size(), w.size());
+}
+
+// Kernel arguments are bound by name, checked against what the driver reports of the kernel:
+// a name out of order, a parameter added or missing, and a scalar of another width than the
+// parameter's are refused before anything runs.
+TEST(Kernels, ArgumentsAreBoundByNameAndChecked) {
+    ClContext& cl = test_cl();
+    const cl::Program program = cl.program("global_lines");
+    EXPECT_THROW(BoundKernel(program, "global_lines", {"prm", "n", "first_line", "out"}), InternalError);
+    EXPECT_THROW(BoundKernel(program, "global_lines", {"prm", "first_line", "n"}), InternalError);
+    BoundKernel k(program, "global_lines", {"prm", "first_line", "n", "out"});
+    EXPECT_THROW(k.set("count", cl_uint(1)), InternalError);
+    EXPECT_THROW(k.set("n", cl_ulong(1)), InternalError);         // a ulong for a uint
+    EXPECT_THROW(k.set("first_line", cl_uint(1)), InternalError);  // a uint for a ulong
+    EXPECT_THROW(k.set("n", DeviceBuffer<MfLine>(cl, 1).get()), InternalError);
+    EXPECT_NO_THROW(k.set("n", cl_uint(1)));
 }
