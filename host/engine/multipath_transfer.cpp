@@ -425,18 +425,26 @@ void MultipathCounters::close_chain() {
                 prev[f] = held[f];
                 held[f] = 0.0;
             }
-        for (std::size_t i = 0; i < next.size(); ++i) {
-            total_[i] += next[i];
-            held[(i / 3) % F] += next[i];
-        }
-        for (std::size_t i = 0; i < next.size(); ++i)
-            if (live[(i / 3) % F]) carried[i] = next[i];
+        for (std::size_t p = 0; p < patches_; ++p)
+            for (std::size_t f = 0; f < F; ++f) {
+                if (!live[f]) continue;
+                const std::size_t i = (p * F + f) * 3;
+                for (std::size_t c = 0; c < 3; ++c) {
+                    total_[i + c] += next[i + c];
+                    held[f] += next[i + c];
+                    carried[i + c] = next[i + c];
+                }
+            }
     }
     // what further bounces would bring: the last bounce again and again at its frame's last ratio
-    for (std::size_t i = 0; i < total_.size(); ++i) {
-        const std::size_t f = (i / 3) % F;
+    for (std::size_t f = 0; f < F; ++f) {
         const double r = prev[f] > 0.0 ? held[f] / prev[f] : 0.0;
-        if (active(f) && r > 0.0 && r < 1.0) total_[i] += carried[i] * r / (1.0 - r);
+        if (!active(f) || !(r > 0.0 && r < 1.0)) continue;
+        for (std::size_t p = 0; p < patches_; ++p)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const std::size_t i = (p * F + f) * 3 + c;
+                total_[i] += carried[i] * r / (1.0 - r);
+            }
     }
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }

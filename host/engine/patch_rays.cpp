@@ -6,52 +6,7 @@
 #include <cmath>
 
 namespace mflm {
-namespace {
 
-constexpr float kTwoPi = 6.28318530717958647692f;
-
-}  // namespace
-
-MfLine cosine_ray(const PatchScene& ps, std::uint32_t p, MfRandom& rng, float reach) {
-    const PatchPolygon& poly = ps.polygon[p];
-    // a uniform point: pick the triangle of the patch by area, then barycentric
-    glm::vec3 a = poly.corners[0], b = poly.corners[1], c = poly.corners[2];
-    if (poly.n_corners == 4) {
-        const float a1 = glm::length(glm::cross(b - a, c - a));
-        const float a2 = glm::length(glm::cross(c - a, poly.corners[3] - a));
-        if (mf_random_uniform(&rng) * (a1 + a2) >= a1) {
-            b = c;
-            c = poly.corners[3];
-        }
-    }
-    const float su = std::sqrt(mf_random_uniform(&rng)), v = mf_random_uniform(&rng);
-    const glm::vec3 o = a * (1.0f - su) + b * (su * (1.0f - v)) + c * (su * v);
-    // a cosine-distributed direction about the normal
-    const glm::vec3 n = ps.normal[p];
-    glm::vec3 t = std::fabs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-    t = glm::normalize(glm::cross(t, n));
-    const glm::vec3 bt = glm::cross(n, t);
-    const float u1 = mf_random_uniform(&rng), phi = kTwoPi * mf_random_uniform(&rng);
-    const float r = std::sqrt(u1);
-    const glm::vec3 d = t * (r * std::cos(phi)) + bt * (r * std::sin(phi)) + n * std::sqrt(1.0f - u1);
-    MfLine l;
-    for (int ax = 0; ax < 3; ++ax) {
-        l.o[ax] = o[ax];
-        l.d[ax] = reach * d[ax];
-    }
-    return l;
-}
-
-Place first_place(const MfHit* b, const MfHit* end, std::uint32_t from, const PatchRoles& roles) {
-    Place out;
-    while (b != end && !past(*b, from)) ++b;
-    if (b == end) return out;  // the void
-    out.begin = b;
-    out.end = cluster_end(b, end);
-    const MfHit* to = cluster_representative(b, out.end, true, roles);
-    out.to = to == out.end ? nullptr : to;  // null: a back face
-    return out;
-}
 
 std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, LineBatcher& batcher,
                                           std::uint64_t seed, std::uint64_t first_ray,

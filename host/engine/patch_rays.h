@@ -3,6 +3,8 @@
 // each meets at every frame. The first shot sends emitters' power along them; the chain's end
 // draws a fair receiver with them for a patch whose only crossing brought its power.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -14,7 +16,35 @@ namespace mflm {
 
 // The ray from a uniform point of static patch p in a cosine-distributed direction, as the
 // segment of length `reach` the all-hits kernels take for a line.
-MfLine cosine_ray(const PatchScene& ps, std::uint32_t p, MfRandom& rng, float reach);
+inline MfLine cosine_ray(const PatchScene& ps, std::uint32_t p, MfRandom& rng, float reach) {
+    const PatchPolygon& poly = ps.polygon[p];
+    // a uniform point: pick the triangle of the patch by area, then barycentric
+    glm::vec3 a = poly.corners[0], b = poly.corners[1], c = poly.corners[2];
+    if (poly.n_corners == 4) {
+        const float a1 = glm::length(glm::cross(b - a, c - a));
+        const float a2 = glm::length(glm::cross(c - a, poly.corners[3] - a));
+        if (mf_random_uniform(&rng) * (a1 + a2) >= a1) {
+            b = c;
+            c = poly.corners[3];
+        }
+    }
+    const float su = std::sqrt(mf_random_uniform(&rng)), v = mf_random_uniform(&rng);
+    const glm::vec3 o = a * (1.0f - su) + b * (su * (1.0f - v)) + c * (su * v);
+    // a cosine-distributed direction about the normal
+    const glm::vec3 n = ps.normal[p];
+    glm::vec3 t = std::fabs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+    t = glm::normalize(glm::cross(t, n));
+    const glm::vec3 bt = glm::cross(n, t);
+    const float u1 = mf_random_uniform(&rng), phi = 6.28318530717958647692f * mf_random_uniform(&rng);  // 2 pi
+    const float r = std::sqrt(u1);
+    const glm::vec3 d = t * (r * std::cos(phi)) + bt * (r * std::sin(phi)) + n * std::sqrt(1.0f - u1);
+    MfLine l;
+    for (int ax = 0; ax < 3; ++ax) {
+        l.o[ax] = o[ax];
+        l.d[ax] = reach * d[ax];
+    }
+    return l;
+}
 
 // The first place past patch `from` along a sorted list, clustered as on the global lines
 // (visibility_list.h): the hits [begin, end) of that place and its front-met representative `to`
@@ -24,11 +54,22 @@ struct Place {
     const MfHit* end = nullptr;
     const MfHit* to = nullptr;
 };
-Place first_place(const MfHit* b, const MfHit* end, std::uint32_t from, const PatchRoles& roles);
 
 // A hit far enough along the ray not to be patch `from` itself (or its coincident back side).
 inline bool past(const MfHit& h, std::uint32_t from) {
     return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != from;
+}
+
+inline Place first_place(const MfHit* b, const MfHit* end, std::uint32_t from,
+                         const PatchRoles& roles) {
+    Place out;
+    while (b != end && !past(*b, from)) ++b;
+    if (b == end) return out;  // the void
+    out.begin = b;
+    out.end = cluster_end(b, end);
+    const MfHit* to = cluster_representative(b, out.end, true, roles);
+    out.to = to == out.end ? nullptr : to;  // null: a back face
+    return out;
 }
 
 // Calls visit(begin, end, fa, fb) with ray r's sorted list for frames [fa, fb): the static hits
