@@ -130,6 +130,146 @@ Bvh static_surfaces(const Scene& scene, const std::vector<glm::mat4>& world,
     return build_bvh(tris);
 }
 
+// A static mesh's patches placed in world space (a mirroring transform turns their winding back,
+// as glTF keeps the front side); a flattening transform (a zero scale) leaves patches without
+// area, which are dropped and counted.
+void place_in_world(std::vector<PatchPolygon>& polys, const glm::mat4& to_world, MeshingStats& stats) {
+    const bool flip = glm::determinant(glm::mat3(to_world)) < 0.0f;
+    for (auto& poly : polys) {
+        for (int c = 0; c < poly.n_corners; ++c)
+            poly.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
+        if (flip) {
+            if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
+            else std::swap(poly.corners[1], poly.corners[3]);
+        }
+    }
+    const std::size_t before = polys.size();
+    polys.erase(std::remove_if(polys.begin(), polys.end(),
+                               [](const PatchPolygon& q) {
+                                   const float a = patch_area(q);
+                                   return !(a > 0.0f) || !std::isfinite(a);
+                               }),
+                polys.end());
+    stats.dropped_degenerate += before - polys.size();
+}
+
+// What one primitive's patches share.
+struct PrimitivePatches {
+    const Material* mat = nullptr;
+    const Texture* texture = nullptr;  // the base colour, when the primitive has its uvs
+    int group = -1;                    // motion group, -1 static
+    const glm::mat4* to_world = nullptr;  // a moving node's first-frame transform (areas)
+};
+
+// Appends the patches of `refined` (both sides for a double-sided material, the back wound the
+// other way) to ps, and their triangles to `tris`.
+void add_patches(PatchScene& ps, const RefinedPolygons& refined, const PrimitivePatches& pp,
+                 std::vector<MfTriangle>& tris) {
+    const auto& polys = refined.polys;
+    for (int side = 0; side < (pp.mat->double_sided ? 2 : 1); ++side) {
+        // the pieces of one patch, on one side, covered alike, pool their light
+        std::vector<std::uint32_t> pool_of(3 * (polys.empty() ? 0 : refined.parent.back() + 1), kNoPool);
+        for (std::size_t q = 0; q < polys.size(); ++q) {
+            PatchPolygon poly = polys[q];
+            const std::uint8_t cv = std::uint8_t((refined.cover[q] >> (2 * side)) & 3);
+            ps.cover.push_back(cv);
+            std::uint32_t& pool = pool_of[3 * std::size_t(refined.parent[q]) + cv];
+            if (pool == kNoPool) pool = static_cast<std::uint32_t>(ps.area.size());
+            ps.pool.push_back(pool);
+            if (side == 1) {  // the back side is a patch of its own, wound the other way
+                if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
+                else std::swap(poly.corners[1], poly.corners[3]);
+            }
+            const auto pid = static_cast<std::uint32_t>(ps.area.size());
+            // a moving node's patches lie in its own space: their area is the world's (its
+            // transform may scale them: a quantized file's dequantization, a scaled parent),
+            // which rigid motion keeps at every frame
+            ps.area.push_back(pp.to_world ? world_area(*pp.to_world, poly) : patch_area(poly));
+            ps.normal.push_back(patch_normal(poly));
+            ps.reflectance.push_back(pp.texture ? pp.mat->reflectance * texture_average(*pp.texture, poly)
+                                                : pp.mat->reflectance);
+            ps.emission.push_back(pp.mat->emission);
+            ps.group.push_back(pp.group);
+            ps.polygon.push_back(poly);
+            auto add = [&](int a, int b, int c) {
+                MfTriangle t;
+                for (int j = 0; j < 3; ++j) {
+                    t.v0[j] = poly.corners[static_cast<std::size_t>(a)][j];
+                    t.v1[j] = poly.corners[static_cast<std::size_t>(b)][j];
+                    t.v2[j] = poly.corners[static_cast<std::size_t>(c)][j];
+                }
+                t.patch = pid;
+                tris.push_back(t);
+            };
+            add(0, 1, 2);
+            if (poly.n_corners == 4) add(0, 2, 3);
+        }
+    }
+}
+
+// A moving node's motion group: its hierarchy in its own space, forward and inverse transforms
+// and a world box at every frame, and the motion volume over them all.
+MotionGroup make_motion_group(const Scene& scene, const FrameRange& frames, std::size_t n,
+                              const std::vector<std::vector<glm::mat4>>& world,
+                              const std::vector<MfTriangle>& tris, float scale) {
+    MotionGroup g;
+    g.node = static_cast<int>(n);
+    g.bvh = build_bvh(tris);
+    Bounds vol;
+    for (int f = 0; f < frames.count(); ++f) {
+        const glm::mat4& m = world[static_cast<std::size_t>(f)][n];
+        if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
+            throw InputError(scene.path + ": node '" + scene.nodes[n].name +
+                             "' has a singular transform at frame " + std::to_string(frames.first + f));
+        g.forward.push_back(to_affine(m));
+        g.inverse.push_back(to_affine(glm::inverse(m)));
+        Bounds fb;
+        for (const auto& t : tris)
+            for (const float* v : {t.v0, t.v1, t.v2}) fb.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
+        // widen by a relative epsilon: the box is a cull, it must never lose a hit
+        const glm::vec3 pad = 1e-5f * (fb.hi - fb.lo) + glm::vec3(1e-6f * scale);
+        fb.lo -= pad;
+        fb.hi += pad;
+        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.lo[a]);
+        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.hi[a]);
+        vol.grow(fb.lo);
+        vol.grow(fb.hi);
+    }
+    for (int a = 0; a < 3; ++a) {
+        g.volume_min[a] = vol.lo[a];
+        g.volume_max[a] = vol.hi[a];
+    }
+    return g;
+}
+
+// The box every line must meet, a hair larger than the geometry so no face lies on its
+// boundary, and the sphere around it.
+void set_line_space(PatchScene& ps, Bounds all, float scale) {
+    const glm::vec3 pad = 1e-4f * (all.hi - all.lo) + glm::vec3(1e-5f * scale);
+    all.lo -= pad;
+    all.hi += pad;
+    const glm::vec3 c = 0.5f * (all.lo + all.hi);
+    for (int a = 0; a < 3; ++a) {
+        ps.box_min[a] = all.lo[a];
+        ps.box_max[a] = all.hi[a];
+        ps.centre[a] = c[a];
+    }
+    ps.radius = 0.5f * glm::length(all.hi - all.lo) * 1.001f;
+}
+
+void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
+    if (!warnings) return;
+    if (std::none_of(ps.emission.begin(), ps.emission.end(),
+                     [](glm::vec3 e) { return glm::any(glm::greaterThan(e, glm::vec3(0.0f))); }))
+        warnings->push_back(scene.path + ": no surface emits light (no emissiveFactor): every "
+                            "frame will be black");
+    if (ps.meshing.dropped_degenerate > 0)
+        warnings->push_back(scene.path + ": dropped " +
+                            std::to_string(ps.meshing.dropped_degenerate) +
+                            " zero-area or needle triangles (area under 1e-7 of the longest "
+                            "edge squared)");
+}
+
 }  // namespace
 
 FrameRange default_frames(const Scene& scene, float fps) {
@@ -206,178 +346,70 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         // are solved (a node static over some range and moving over another meshes alike);
         // static patches are then placed in world space. The patch size is a world length: in
         // mesh space it shrinks by the node's largest scale.
-        const glm::mat4 to_space = moves ? glm::mat4(1.0f) : world[0][n];
-        const bool flip = glm::determinant(glm::mat3(to_space)) < 0.0f;
         const glm::mat3 lin(world[0][n]);
         const float node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
         const float local_patch = node_scale > 0.0f ? ps.patch_size / node_scale : ps.patch_size;
         if (!(local_patch > 0.0f) || !std::isfinite(local_patch))
             throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
                              std::to_string(node_scale) + ", too large to mesh");
-        const int group = moves ? static_cast<int>(ps.groups.size()) : -1;
+        PrimitivePatches pp;
+        pp.group = moves ? static_cast<int>(ps.groups.size()) : -1;
+        pp.to_world = moves ? &world[0][n] : nullptr;
         if (moves && warnings && !rigid_motion(world, n))
             warnings->push_back(scene.path + ": node '" + node.name +
                                 "' changes its scale or shear over the frames: the light on it is "
                                 "computed with its areas at frame " + std::to_string(frames.first));
         std::vector<MfTriangle> group_tris;
-
         MeshPatches mp;
         mp.name = node.name;
         mp.node = static_cast<int>(n);
         mp.first = static_cast<std::uint32_t>(ps.area.size());
-        mp.group = group;
+        mp.group = pp.group;
         for (const auto& prim : scene.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
-            const Material& mat = scene.material(prim.material);
-            const Texture* texture = mat.base_color_texture >= 0 && !prim.texcoords.empty()
-                                         ? &scene.textures[std::size_t(mat.base_color_texture)]
-                                         : nullptr;
+            pp.mat = &scene.material(prim.material);
+            pp.texture = pp.mat->base_color_texture >= 0 && !prim.texcoords.empty()
+                             ? &scene.textures[std::size_t(pp.mat->base_color_texture)]
+                             : nullptr;
             std::vector<PatchPolygon> polys;
-            RefinedPolygons refined;
             try {
                 polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
-                                          texture ? prim.texcoords : std::vector<glm::vec2>{});
+                                          pp.texture ? prim.texcoords : std::vector<glm::vec2>{});
             } catch (const InputError& e) {
                 throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
             }
-            if (double(ps.area.size()) + double(polys.size()) * (mat.double_sided ? 2 : 1) >
+            if (double(ps.area.size()) + double(polys.size()) * (pp.mat->double_sided ? 2 : 1) >
                 kMaxPatches)
                 throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) +
                                  " cuts the scene into more than " + std::to_string(kMaxPatches) +
                                  " patches; give a larger --patch-size");
+            RefinedPolygons refined;
             if (!moves) {
-                for (auto& poly : polys) {
-                    for (int c = 0; c < poly.n_corners; ++c)
-                        poly.corners[std::size_t(c)] =
-                            glm::vec3(to_space * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
-                    // a mirroring transform turns the winding: glTF keeps the front side
-                    if (flip) {
-                        if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
-                        else std::swap(poly.corners[1], poly.corners[3]);
-                    }
-                }
-                // a flattening transform (a zero scale) leaves patches without area
-                const std::size_t before = polys.size();
-                polys.erase(std::remove_if(polys.begin(), polys.end(),
-                                           [](const PatchPolygon& q) {
-                                               const float a = patch_area(q);
-                                               return !(a > 0.0f) || !std::isfinite(a);
-                                           }),
-                            polys.end());
-                ps.meshing.dropped_degenerate += before - polys.size();
+                place_in_world(polys, world[0][n], ps.meshing);
                 ContactStats cs;
-                refined = refine_contacts(polys, contact, mat.double_sided, kContactLevels, &cs);
+                refined = refine_contacts(polys, contact, pp.mat->double_sided, kContactLevels, &cs);
                 ps.meshing.contact_splits += cs.split;
             } else {
                 refined = refine_contacts(polys, ContactTest{}, false, 0);  // as they are
             }
-            polys = std::move(refined.polys);
-            for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side) {
-                // the pieces of one patch, on one side, covered alike, pool their light
-                std::vector<std::uint32_t> pool_of(3 * (polys.empty() ? 0 : refined.parent.back() + 1),
-                                                   kNoPool);
-                for (std::size_t q = 0; q < polys.size(); ++q) {
-                    PatchPolygon poly = polys[q];
-                    const std::uint8_t cv = std::uint8_t((refined.cover[q] >> (2 * side)) & 3);
-                    ps.cover.push_back(cv);
-                    std::uint32_t& pool = pool_of[3 * std::size_t(refined.parent[q]) + cv];
-                    if (pool == kNoPool) pool = static_cast<std::uint32_t>(ps.area.size());
-                    ps.pool.push_back(pool);
-                    if (side == 1) {  // the back side is a patch of its own, wound the other way
-                        if (poly.n_corners == 3) std::swap(poly.corners[1], poly.corners[2]);
-                        else std::swap(poly.corners[1], poly.corners[3]);
-                    }
-                    const auto pid = static_cast<std::uint32_t>(ps.area.size());
-                    // a moving node's patches lie in its own space: their area is the world's
-                    // (its transform may scale them: a quantized file's dequantization, a scaled
-                    // parent), which rigid motion keeps at every frame
-                    ps.area.push_back(moves ? world_area(world[0][n], poly) : patch_area(poly));
-                    ps.normal.push_back(patch_normal(poly));
-                    ps.reflectance.push_back(texture ? mat.reflectance * texture_average(*texture, poly)
-                                                     : mat.reflectance);
-                    ps.emission.push_back(mat.emission);
-                    ps.group.push_back(group);
-                    ps.polygon.push_back(poly);
-                    auto add = [&](int a, int b, int c) {
-                        MfTriangle t;
-                        for (int j = 0; j < 3; ++j) {
-                            t.v0[j] = poly.corners[static_cast<std::size_t>(a)][j];
-                            t.v1[j] = poly.corners[static_cast<std::size_t>(b)][j];
-                            t.v2[j] = poly.corners[static_cast<std::size_t>(c)][j];
-                        }
-                        t.patch = pid;
-                        (moves ? group_tris : static_tris).push_back(t);
-                    };
-                    add(0, 1, 2);
-                    if (poly.n_corners == 4) add(0, 2, 3);
-                }
-            }
+            add_patches(ps, refined, pp, moves ? group_tris : static_tris);
         }
         mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
         if (mp.count == 0) continue;
         ps.meshes.push_back(mp);
         if (moves) {
-            MotionGroup g;
-            g.node = static_cast<int>(n);
-            g.bvh = build_bvh(group_tris);
-            Bounds vol;
-            for (int f = 0; f < k; ++f) {
-                const glm::mat4& m = world[static_cast<std::size_t>(f)][n];
-                if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
-                    throw InputError(scene.path + ": node '" + node.name +
-                                     "' has a singular transform at frame " +
-                                     std::to_string(frames.first + f));
-                g.forward.push_back(to_affine(m));
-                g.inverse.push_back(to_affine(glm::inverse(m)));
-                Bounds fb;
-                for (const auto& t : group_tris)
-                    for (const float* v : {t.v0, t.v1, t.v2})
-                        fb.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
-                // widen by a relative epsilon: the box is a cull, it must never lose a hit
-                glm::vec3 pad = 1e-5f * (fb.hi - fb.lo) + glm::vec3(1e-6f * scale);
-                fb.lo -= pad;
-                fb.hi += pad;
-                for (int a = 0; a < 3; ++a) {
-                    g.frame_boxes.push_back(fb.lo[a]);
-                }
-                for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.hi[a]);
-                vol.grow(fb.lo);
-                vol.grow(fb.hi);
-            }
-            for (int a = 0; a < 3; ++a) {
-                g.volume_min[a] = vol.lo[a];
-                g.volume_max[a] = vol.hi[a];
-            }
-            all.grow(vol.lo);
-            all.grow(vol.hi);
-            ps.groups.push_back(std::move(g));
+            ps.groups.push_back(make_motion_group(scene, frames, n, world, group_tris, scale));
+            all.grow(glm::vec3(ps.groups.back().volume_min[0], ps.groups.back().volume_min[1],
+                               ps.groups.back().volume_min[2]));
+            all.grow(glm::vec3(ps.groups.back().volume_max[0], ps.groups.back().volume_max[1],
+                               ps.groups.back().volume_max[2]));
         }
     }
     for (const auto& t : static_tris)
         for (const float* v : {t.v0, t.v1, t.v2}) all.grow(glm::vec3(v[0], v[1], v[2]));
     if (ps.area.empty()) throw InputError(scene.path + ": the scene has no surface with area");
     ps.static_bvh = build_bvh(static_tris);
-
-    // the box lines must meet, a hair larger than the geometry so no face lies on its boundary
-    glm::vec3 pad = 1e-4f * (all.hi - all.lo) + glm::vec3(1e-5f * scale);
-    all.lo -= pad;
-    all.hi += pad;
-    glm::vec3 c = 0.5f * (all.lo + all.hi);
-    for (int a = 0; a < 3; ++a) {
-        ps.box_min[a] = all.lo[a];
-        ps.box_max[a] = all.hi[a];
-        ps.centre[a] = c[a];
-    }
-    ps.radius = 0.5f * glm::length(all.hi - all.lo) * 1.001f;
-    if (warnings && std::none_of(ps.emission.begin(), ps.emission.end(), [](glm::vec3 e) {
-            return glm::any(glm::greaterThan(e, glm::vec3(0.0f)));
-        }))
-        warnings->push_back(scene.path + ": no surface emits light (no emissiveFactor): every "
-                            "frame will be black");
-    if (warnings && ps.meshing.dropped_degenerate > 0)
-        warnings->push_back(scene.path + ": dropped " +
-                            std::to_string(ps.meshing.dropped_degenerate) +
-                            " zero-area or needle triangles (area under 1e-7 of the longest "
-                            "edge squared)");
+    set_line_space(ps, all, scale);
+    warn_about(scene, ps, warnings);
     return ps;
 }
 
