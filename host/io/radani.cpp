@@ -184,6 +184,42 @@ Radani read_radani(const std::string& path) {
     return read_radani_from_memory(read_whole_file(path, kKind), path);
 }
 
+namespace {
+
+// Every count of one chunk against the others': frames, patches, groups, cameras, cover.
+void check_sizes(const Radani& r, const std::string& path) {
+    const std::size_t k = std::size_t(std::max(0, r.frame_count()));
+    if (r.radiosity.size() != k * r.patches.size() * 3)
+        throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
+    if (!r.cover.empty() &&
+        (r.cover.size() != r.patches.size() ||
+         std::any_of(r.cover.begin(), r.cover.end(), [](std::uint8_t c) { return c > 2; })))
+        throw InputError(path + ": corrupt .radani file (cover)");
+    for (const auto& m : r.meshes)
+        if (std::size_t(m.first) + m.count > r.patches.size())
+            throw InputError(path + ": corrupt .radani file (mesh patch range)");
+    for (const auto& g : r.group_forward)
+        if (g.size() != 12 * k) throw InputError(path + ": corrupt .radani file (group frames)");
+    for (const auto& c : r.cameras)
+        if (c.world.size() != 12 * k) throw InputError(path + ": corrupt .radani file (camera frames)");
+    for (const auto& p : r.patches)
+        if (p.group >= std::int32_t(r.group_nodes.size()) || p.n_corners < 3 || p.n_corners > 4)
+            throw InputError(path + ": corrupt .radani file (patch record)");
+    if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
+        throw InputError(path + ": corrupt .radani file (standard error size)");
+}
+
+void check_corner_vertices(const Radani& r, const std::string& path) {
+    if (r.corner_vertex.size() != 4 * r.patches.size())
+        throw InputError(path + ": corrupt .radani file (corner vertex count)");
+    for (std::size_t p = 0; p < r.patches.size(); ++p)
+        for (std::uint32_t c = 0; c < r.patches[p].n_corners; ++c)
+            if (r.corner_vertex[4 * p + c] >= r.vertices.size())
+                throw InputError(path + ": corrupt .radani file (corner vertex index)");
+}
+
+}  // namespace
+
 Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path) {
     if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
         throw InputError(path + ": not a .radani file");
@@ -302,32 +338,9 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
         }  // unknown chunks of the same version are skipped
     }
     if (!have_meta || !have_rad) throw InputError(path + ": corrupt .radani file (chunks missing)");
-    const std::size_t k = std::size_t(std::max(0, r.frame_count()));
-    if (r.radiosity.size() != k * r.patches.size() * 3)
-        throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
-    if (!r.cover.empty() &&
-        (r.cover.size() != r.patches.size() ||
-         std::any_of(r.cover.begin(), r.cover.end(), [](std::uint8_t c) { return c > 2; })))
-        throw InputError(path + ": corrupt .radani file (cover)");
-    for (const auto& m : r.meshes)
-        if (std::size_t(m.first) + m.count > r.patches.size())
-            throw InputError(path + ": corrupt .radani file (mesh patch range)");
-    for (const auto& g : r.group_forward)
-        if (g.size() != 12 * k) throw InputError(path + ": corrupt .radani file (group frames)");
-    for (const auto& c : r.cameras)
-        if (c.world.size() != 12 * k) throw InputError(path + ": corrupt .radani file (camera frames)");
-    for (const auto& p : r.patches)
-        if (p.group >= std::int32_t(r.group_nodes.size()) || p.n_corners < 3 || p.n_corners > 4)
-            throw InputError(path + ": corrupt .radani file (patch record)");
-    if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
-        throw InputError(path + ": corrupt .radani file (standard error size)");
+    check_sizes(r, path);
     if (!have_vidx) index_patch_vertices(r);
-    if (r.corner_vertex.size() != 4 * r.patches.size())
-        throw InputError(path + ": corrupt .radani file (corner vertex count)");
-    for (std::size_t p = 0; p < r.patches.size(); ++p)
-        for (std::uint32_t c = 0; c < r.patches[p].n_corners; ++c)
-            if (r.corner_vertex[4 * p + c] >= r.vertices.size())
-                throw InputError(path + ": corrupt .radani file (corner vertex index)");
+    check_corner_vertices(r, path);
     return r;
 }
 
