@@ -111,6 +111,52 @@ void grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPo
         }
 }
 
+// The face that makes a quad with triangle fh (normal n): across its longest shared edge,
+// coplanar, convex, and (textured) with texture coordinates affine over the quad; face -1: none.
+struct QuadPartner {
+    int face = -1;
+    std::array<glm::vec3, 4> quad{};
+    std::array<glm::vec2, 4> uv{};
+};
+
+template <class UvOf>
+QuadPartner best_partner(const OMesh& mesh, OMesh::FaceHandle fh, glm::vec3 n,
+                         const std::vector<char>& used, bool have_uv, const UvOf& uv_of) {
+    QuadPartner best;
+    float best_len = -1.0f;
+    for (auto heh : mesh.fh_range(fh)) {
+        auto opp = mesh.opposite_halfedge_handle(heh);
+        if (mesh.is_boundary(opp)) continue;
+        auto gh = mesh.face_handle(opp);
+        if (used[static_cast<std::size_t>(gh.idx())]) continue;
+        const auto hu = mesh.from_vertex_handle(heh), hv = mesh.to_vertex_handle(heh);
+        const auto hw = mesh.to_vertex_handle(mesh.next_halfedge_handle(heh));
+        const auto hx = mesh.to_vertex_handle(mesh.next_halfedge_handle(opp));
+        glm::vec3 u = to_glm(mesh.point(hu)), v = to_glm(mesh.point(hv));
+        glm::vec3 w = to_glm(mesh.point(hw)), x = to_glm(mesh.point(hx));
+        glm::vec3 m = glm::cross(u - v, x - v);  // normal of the partner (v, u, x)
+        float ml = glm::length(m);
+        if (!(ml > 0.0f) || glm::dot(m / ml, n) < 0.99999f) continue;
+        // the pair's own plane test: x must lie in the plane of (u, v, w)
+        float len = glm::length(v - u);
+        if (std::fabs(glm::dot(x - u, n)) > 1e-5f * len) continue;
+        std::array<glm::vec3, 4> q{u, x, v, w};
+        if (!convex_planar_quad(q, n)) continue;
+        // textured: the quad's bilinear map must equal the two triangles' maps, i.e. the
+        // texture coordinates must be affine over the quad (a parallelogram in uv as in space)
+        const glm::vec2 tu = uv_of(hu), tv = uv_of(hv), tw = uv_of(hw), tx = uv_of(hx);
+        if (have_uv && glm::length((tu + tv) - (tw + tx)) > 1e-5f * (1.0f + glm::length(tu - tv))) continue;
+        if (have_uv && glm::length((u + v) - (w + x)) > 1e-5f * glm::length(u - v)) continue;
+        if (len > best_len) {
+            best_len = len;
+            best.quad = q;
+            best.uv = {tu, tx, tv, tw};
+            best.face = gh.idx();
+        }
+    }
+    return best;
+}
+
 }  // namespace
 
 float patch_area(const PatchPolygon& p) {
@@ -193,44 +239,10 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
             tri[static_cast<std::size_t>(k++)] = to_glm(mesh.point(vh));
         }
         glm::vec3 n = glm::normalize(glm::cross(tri[1] - tri[0], tri[2] - tri[0]));
-        // the best partner: across the longest shared edge, coplanar, forming a convex quad
-        float best_len = -1.0f;
-        std::array<glm::vec3, 4> best_quad{};
-        std::array<glm::vec2, 4> best_uv{};
-        int best_face = -1;
-        for (auto heh : mesh.fh_range(fh)) {
-            auto opp = mesh.opposite_halfedge_handle(heh);
-            if (mesh.is_boundary(opp)) continue;
-            auto gh = mesh.face_handle(opp);
-            if (used[static_cast<std::size_t>(gh.idx())]) continue;
-            const auto hu = mesh.from_vertex_handle(heh), hv = mesh.to_vertex_handle(heh);
-            const auto hw = mesh.to_vertex_handle(mesh.next_halfedge_handle(heh));
-            const auto hx = mesh.to_vertex_handle(mesh.next_halfedge_handle(opp));
-            glm::vec3 u = to_glm(mesh.point(hu)), v = to_glm(mesh.point(hv));
-            glm::vec3 w = to_glm(mesh.point(hw)), x = to_glm(mesh.point(hx));
-            glm::vec3 m = glm::cross(u - v, x - v);  // normal of the partner (v, u, x)
-            float ml = glm::length(m);
-            if (!(ml > 0.0f) || glm::dot(m / ml, n) < 0.99999f) continue;
-            // the pair's own plane test: x must lie in the plane of (u, v, w)
-            float len = glm::length(v - u);
-            if (std::fabs(glm::dot(x - u, n)) > 1e-5f * len) continue;
-            std::array<glm::vec3, 4> q{u, x, v, w};
-            if (!convex_planar_quad(q, n)) continue;
-            // textured: the quad's bilinear map must equal the two triangles' maps, i.e. the
-            // texture coordinates must be affine over the quad (a parallelogram in uv as in space)
-            const glm::vec2 tu = uv_of(hu), tv = uv_of(hv), tw = uv_of(hw), tx = uv_of(hx);
-            if (have_uv && glm::length((tu + tv) - (tw + tx)) > 1e-5f * (1.0f + glm::length(tu - tv))) continue;
-            if (have_uv && glm::length((u + v) - (w + x)) > 1e-5f * glm::length(u - v)) continue;
-            if (len > best_len) {
-                best_len = len;
-                best_quad = q;
-                best_uv = {tu, tx, tv, tw};
-                best_face = gh.idx();
-            }
-        }
-        if (best_face >= 0) {
-            used[static_cast<std::size_t>(best_face)] = 1;
-            polys.push_back({best_quad, 4, best_uv});
+        const QuadPartner best = best_partner(mesh, fh, n, used, have_uv, uv_of);
+        if (best.face >= 0) {
+            used[static_cast<std::size_t>(best.face)] = 1;
+            polys.push_back({best.quad, 4, best.uv});
             ++st.quads;
         } else {
             polys.push_back({{tri[0], tri[1], tri[2], glm::vec3(0)}, 3,
