@@ -7,6 +7,7 @@
 #include <limits>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
@@ -173,26 +174,12 @@ void show_scene(const tinygltf::Model& model, const GltfReader& rd, const std::s
     }
 }
 
-}  // namespace
+using Warn = std::function<void(const std::string&)>;
 
-Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings,
-                      const std::string& scene_choice) {
-    if (!std::filesystem::is_regular_file(path))
-        throw InputError(path + ": no such scene file");
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".glb" && ext != ".gltf")
-        throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
-    return load_gltf_scene_from_memory(read_whole_file(path, "scene file"), path, ext == ".glb",
-                                       warnings, scene_choice);
-}
-
-Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,
-                                  bool binary, std::vector<std::string>* warnings,
-                                  const std::string& scene_choice) {
-    auto warn = [&](const std::string& w) {
-        if (warnings) warnings->push_back(path + ": " + w);
-    };
+// The file parsed by tinygltf (after the prepass) with its EXT_meshopt_compression views decoded;
+// tinygltf's own warnings go to *wrn.
+tinygltf::Model parse_model(const std::vector<unsigned char>& bytes, const std::string& path,
+                            bool binary, std::string* wrn_out) {
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
     std::string err, wrn;
@@ -212,9 +199,13 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         throw InputError(path + ": invalid glTF: " + err);
     }
     decode_meshopt_views(model, input.placeholders, path);
-    GltfReader rd(model, path);
-    // Extensions: a required one we do not implement means the file cannot be read right (the
-    // glTF spec: refuse it); one only used is ignored with a word.
+    *wrn_out = wrn;
+    return model;
+}
+
+// A required extension we do not implement means the file cannot be read right (the glTF spec:
+// refuse it); one only used is ignored with a word.
+void check_extensions(const tinygltf::Model& model, const GltfReader& rd, const Warn& warn) {
     auto implemented = [](const std::string& e) {
         return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization" ||
                e == "KHR_texture_transform" || e == "KHR_draco_mesh_compression" ||
@@ -225,12 +216,9 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             rd.fail("requires the glTF extension " + e + ", which mflm does not implement");
     for (const auto& e : model.extensionsUsed)
         if (!implemented(e)) warn("uses the glTF extension " + e + ", which mflm ignores");
+}
 
-    Scene scene;
-    scene.path = path;
-    scene.name = std::filesystem::path(path).stem().string();
-    scene.content_hash = fnv1a(bytes.data(), bytes.size());
-
+void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     for (std::size_t i = 0; i < model.materials.size(); ++i) {
         const auto& gm = model.materials[i];
         Material mat;
@@ -272,7 +260,9 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         }
         scene.materials.push_back(mat);
     }
+}
 
+void read_textures(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
     // textures: decoded by tinygltf; baseColor is sRGB-encoded, the reflectance is linear
     for (std::size_t i = 0; i < model.textures.size(); ++i) {
         const auto& gt = model.textures[i];
@@ -313,107 +303,108 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         }
         scene.textures.push_back(std::move(t));
     }
+}
 
-    // A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
-    // node's own): POSITION plus the weighted targets' displacements.
-    auto build_mesh = [&](std::size_t i, const std::vector<double>& weights) {
-        const auto& gmesh = model.meshes[i];
-        Mesh mesh;
-        mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
-        for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
-            const auto& gp = gmesh.primitives[p];
-            std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
-            int mode = gp.mode < 0 ? TINYGLTF_MODE_TRIANGLES : gp.mode;
-            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-                mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-                warn(what + ": points and lines carry no area; skipped");
-                continue;
-            }
-            const Material* textured =
-                gp.material >= 0 && gp.material < static_cast<int>(scene.materials.size()) &&
-                        scene.materials[std::size_t(gp.material)].base_color_texture >= 0
-                    ? &scene.materials[std::size_t(gp.material)]
-                    : nullptr;
-            const std::string uv_name =
-                textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
-            const PrimitiveSource src = read_primitive_source(gp, rd, textured ? uv_name : "",
-                                                              path + ": " + what, what);
-            if (src.draco) {
-                mode = TINYGLTF_MODE_TRIANGLES;
-                if (!gp.targets.empty())
-                    warn(what + ": morph targets of a Draco-compressed primitive are not applied");
-            }
-            std::vector<float> pos = src.pos;
-            const std::vector<float>& uv = src.uv;
-            std::vector<std::uint32_t> idx = src.idx;
-            const bool have_uv = src.have_uv, have_idx = src.have_idx;
-            Primitive prim;
-            prim.material = gp.material;
-            if (gp.material >= static_cast<int>(model.materials.size()))
-                rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
-            for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
-                const double w = t < weights.size() ? weights[t] : 0.0;
-                auto d_it = gp.targets[t].find("POSITION");
-                if (w == 0.0 || d_it == gp.targets[t].end()) continue;
-                if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
-                const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
-                if (d.size() != pos.size())
-                    rd.fail(what + ": morph target " + std::to_string(t) +
-                            " and POSITION counts differ");
-                for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
-            }
-            prim.positions.resize(pos.size() / 3);
-            for (std::size_t v = 0; v < prim.positions.size(); ++v)
-                prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-            if (textured) {
-                if (!have_uv) {
-                    warn(what + ": textured material without " + uv_name +
-                         "; the texture is ignored there");
-                } else {
-                    if (uv.size() / 2 != prim.positions.size())
-                        rd.fail(what + ": TEXCOORD and POSITION counts differ");
-                    const Material& m = *textured;
-                    const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
-                    prim.texcoords.resize(uv.size() / 2);
-                    for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
-                        const glm::vec2 q = m.uv_scale * glm::vec2(uv[2 * v], uv[2 * v + 1]);
-                        prim.texcoords[v] =
-                            m.uv_offset + glm::vec2(c * q.x + sn * q.y, -sn * q.x + c * q.y);
-                    }
-                }
-            }
-            if (!have_idx) {
-                idx.resize(prim.positions.size());
-                for (std::size_t v = 0; v < idx.size(); ++v) idx[v] = static_cast<std::uint32_t>(v);
-            }
-            for (auto v : idx)
-                if (v >= prim.positions.size())
-                    rd.fail(what + ": index " + std::to_string(v) + " is past the vertex count " +
-                            std::to_string(prim.positions.size()));
-            if (mode == TINYGLTF_MODE_TRIANGLES) {
-                if (idx.size() % 3 != 0)
-                    rd.fail(what + ": the index count is not a multiple of 3");
-                prim.indices = std::move(idx);
-            } else {
-                for (std::size_t k = 2; k < idx.size(); ++k) {
-                    std::uint32_t a, b, c;
-                    if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-                        a = idx[0]; b = idx[k - 1]; c = idx[k];
-                    } else if (k % 2 == 0) {
-                        a = idx[k - 2]; b = idx[k - 1]; c = idx[k];
-                    } else {
-                        a = idx[k - 1]; b = idx[k - 2]; c = idx[k];
-                    }
-                    prim.indices.insert(prim.indices.end(), {a, b, c});
-                }
-            }
-            mesh.primitives.push_back(std::move(prim));
+// A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
+// node's own): POSITION plus the weighted targets' displacements.
+Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene& scene,
+            const Warn& warn, std::size_t i, const std::vector<double>& weights) {
+    const auto& gmesh = model.meshes[i];
+    Mesh mesh;
+    mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
+    for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
+        const auto& gp = gmesh.primitives[p];
+        std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
+        int mode = gp.mode < 0 ? TINYGLTF_MODE_TRIANGLES : gp.mode;
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+            warn(what + ": points and lines carry no area; skipped");
+            continue;
         }
-        return mesh;
-    };
-    for (std::size_t i = 0; i < model.meshes.size(); ++i)
-        scene.meshes.push_back(build_mesh(i, model.meshes[i].weights));
+        const Material* textured =
+            gp.material >= 0 && gp.material < static_cast<int>(scene.materials.size()) &&
+                    scene.materials[std::size_t(gp.material)].base_color_texture >= 0
+                ? &scene.materials[std::size_t(gp.material)]
+                : nullptr;
+        const std::string uv_name =
+            textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
+        const PrimitiveSource src = read_primitive_source(gp, rd, textured ? uv_name : "",
+                                                          scene.path + ": " + what, what);
+        if (src.draco) {
+            mode = TINYGLTF_MODE_TRIANGLES;
+            if (!gp.targets.empty())
+                warn(what + ": morph targets of a Draco-compressed primitive are not applied");
+        }
+        std::vector<float> pos = src.pos;
+        const std::vector<float>& uv = src.uv;
+        std::vector<std::uint32_t> idx = src.idx;
+        const bool have_uv = src.have_uv, have_idx = src.have_idx;
+        Primitive prim;
+        prim.material = gp.material;
+        if (gp.material >= static_cast<int>(model.materials.size()))
+            rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
+        for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
+            const double w = t < weights.size() ? weights[t] : 0.0;
+            auto d_it = gp.targets[t].find("POSITION");
+            if (w == 0.0 || d_it == gp.targets[t].end()) continue;
+            if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
+            const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
+            if (d.size() != pos.size())
+                rd.fail(what + ": morph target " + std::to_string(t) +
+                        " and POSITION counts differ");
+            for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
+        }
+        prim.positions.resize(pos.size() / 3);
+        for (std::size_t v = 0; v < prim.positions.size(); ++v)
+            prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        if (textured) {
+            if (!have_uv) {
+                warn(what + ": textured material without " + uv_name +
+                     "; the texture is ignored there");
+            } else {
+                if (uv.size() / 2 != prim.positions.size())
+                    rd.fail(what + ": TEXCOORD and POSITION counts differ");
+                const Material& m = *textured;
+                const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
+                prim.texcoords.resize(uv.size() / 2);
+                for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
+                    const glm::vec2 q = m.uv_scale * glm::vec2(uv[2 * v], uv[2 * v + 1]);
+                    prim.texcoords[v] =
+                        m.uv_offset + glm::vec2(c * q.x + sn * q.y, -sn * q.x + c * q.y);
+                }
+            }
+        }
+        if (!have_idx) {
+            idx.resize(prim.positions.size());
+            for (std::size_t v = 0; v < idx.size(); ++v) idx[v] = static_cast<std::uint32_t>(v);
+        }
+        for (auto v : idx)
+            if (v >= prim.positions.size())
+                rd.fail(what + ": index " + std::to_string(v) + " is past the vertex count " +
+                        std::to_string(prim.positions.size()));
+        if (mode == TINYGLTF_MODE_TRIANGLES) {
+            if (idx.size() % 3 != 0)
+                rd.fail(what + ": the index count is not a multiple of 3");
+            prim.indices = std::move(idx);
+        } else {
+            for (std::size_t k = 2; k < idx.size(); ++k) {
+                std::uint32_t a, b, c;
+                if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+                    a = idx[0]; b = idx[k - 1]; c = idx[k];
+                } else if (k % 2 == 0) {
+                    a = idx[k - 2]; b = idx[k - 1]; c = idx[k];
+                } else {
+                    a = idx[k - 1]; b = idx[k - 2]; c = idx[k];
+                }
+                prim.indices.insert(prim.indices.end(), {a, b, c});
+            }
+        }
+        mesh.primitives.push_back(std::move(prim));
+    }
+    return mesh;
+}
 
+void read_cameras(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
     for (std::size_t i = 0; i < model.cameras.size(); ++i) {
         const auto& gc = model.cameras[i];
         Camera cam;
@@ -440,7 +431,9 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         }
         scene.cameras.push_back(cam);
     }
+}
 
+void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     scene.nodes.resize(model.nodes.size());
     for (std::size_t i = 0; i < model.nodes.size(); ++i) {
         const auto& gn = model.nodes[i];
@@ -457,7 +450,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         if (gn.mesh >= 0 && !gn.weights.empty() &&
             gn.weights != model.meshes[std::size_t(gn.mesh)].weights) {
             n.mesh = int(scene.meshes.size());
-            scene.meshes.push_back(build_mesh(std::size_t(gn.mesh), gn.weights));
+            scene.meshes.push_back(build_mesh(model, rd, scene, warn, std::size_t(gn.mesh), gn.weights));
         }
         if (gn.matrix.size() == 16) {
             glm::dmat4 m;
@@ -493,8 +486,9 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             p = scene.nodes[static_cast<std::size_t>(p)].parent;
         }
     }
-    show_scene(model, rd, scene_choice, scene);
+}
 
+void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     for (std::size_t a = 0; a < model.animations.size(); ++a) {
         const auto& ga = model.animations[a];
         for (std::size_t c = 0; c < ga.channels.size(); ++c) {
@@ -535,6 +529,45 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
             scene.channels.push_back(std::move(ch));
         }
     }
+}
+
+}  // namespace
+
+Scene load_gltf_scene(const std::string& path, std::vector<std::string>* warnings,
+                      const std::string& scene_choice) {
+    if (!std::filesystem::is_regular_file(path))
+        throw InputError(path + ": no such scene file");
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".glb" && ext != ".gltf")
+        throw InputError(path + ": not a glTF file (expected .gltf or .glb)");
+    return load_gltf_scene_from_memory(read_whole_file(path, "scene file"), path, ext == ".glb",
+                                       warnings, scene_choice);
+}
+
+Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const std::string& path,
+                                  bool binary, std::vector<std::string>* warnings,
+                                  const std::string& scene_choice) {
+    auto warn = [&](const std::string& w) {
+        if (warnings) warnings->push_back(path + ": " + w);
+    };
+    std::string wrn;
+    const tinygltf::Model model = parse_model(bytes, path, binary, &wrn);
+    GltfReader rd(model, path);
+    check_extensions(model, rd, warn);
+
+    Scene scene;
+    scene.path = path;
+    scene.name = std::filesystem::path(path).stem().string();
+    scene.content_hash = fnv1a(bytes.data(), bytes.size());
+    read_materials(model, rd, scene, warn);
+    read_textures(model, rd, scene);
+    for (std::size_t i = 0; i < model.meshes.size(); ++i)
+        scene.meshes.push_back(build_mesh(model, rd, scene, warn, i, model.meshes[i].weights));
+    read_cameras(model, rd, scene);
+    read_nodes(model, rd, scene, warn);
+    show_scene(model, rd, scene_choice, scene);
+    read_animations(model, rd, scene, warn);
     if (!wrn.empty()) warn(wrn);
     scene.origin = far_origin(scene);
     return scene;
