@@ -8,13 +8,13 @@
 namespace mflm {
 
 
-std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, LineBatcher& batcher,
+std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, const PatchRoles& roles,
+                                          LineBatcher& batcher,
                                           std::uint64_t seed, std::uint64_t first_ray,
                                           const std::vector<std::uint32_t>& sources, int frames,
                                           std::uint32_t batch, StageTimes& times) {
     const std::size_t F = std::size_t(frames);
     std::vector<std::uint32_t> out(sources.size() * F, kNoReceiver);
-    const PatchRoles roles = patch_roles(ps);
     const float reach = 2.0f * ps.radius;
     std::vector<MfLine> lines;
     BatchHits bh;

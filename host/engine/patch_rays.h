@@ -101,7 +101,8 @@ void for_each_frame_list(const BatchHits& bh, std::uint64_t r, int frames,
 // generator (stream 2, index first_ray + p: the same ray whichever frames are solved and
 // whichever other patches draw): the patch its first place gives at each of `frames` frames,
 // [source][frame] (kNoReceiver: the void, a place met from behind, or a patch that absorbs all).
-std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, LineBatcher& batcher,
+std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, const PatchRoles& roles,
+                                          LineBatcher& batcher,
                                           std::uint64_t seed, std::uint64_t first_ray,
                                           const std::vector<std::uint32_t>& sources, int frames,
                                           std::uint32_t batch, StageTimes& times);

@@ -158,23 +158,38 @@ std::uint64_t transfer_on_threads(std::uint64_t first_line, std::uint64_t bank_e
     return total;
 }
 
+// Patches in each pool (PatchScene::pool), by its first patch; empty when nothing is pooled.
+std::vector<std::uint32_t> pool_sizes(const PatchScene& ps) {
+    const std::size_t P = ps.patch_count();
+    if (ps.pool.size() != P) return {};
+    std::vector<std::uint32_t> members(P, 0);
+    bool pooled = false;
+    for (std::size_t p = 0; p < P; ++p) {
+        ++members[ps.pool[p]];
+        pooled |= ps.pool[p] != p;
+    }
+    if (!pooled) members.clear();
+    return members;
+}
+
 // One chain's radiosity at frame f, [patch][rgb]: B = E + accumulated / A, except that the
-// pieces of a pool (PatchScene::pool) share their irradiance (accumulated / reflectance, over
-// the pool's area), each reflecting it with its own reflectance.
-void chain_radiosity(const PatchScene& ps, const MultipathCounters& counters, int f,
-                     std::vector<double>& b) {
+// pieces of a pool (PatchScene::pool; pool_members from pool_sizes) share their irradiance
+// (accumulated / reflectance, over the pool's area), each reflecting it with its own reflectance.
+void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
+                     const MultipathCounters& counters, int f, std::vector<double>& b,
+                     std::vector<double>& incident, std::vector<double>& area) {
     const std::size_t P = ps.patch_count();
     b.resize(3 * P);
     for (std::size_t p = 0; p < P; ++p)
         for (int c = 0; c < 3; ++c)
             b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) +
                                         double(counters.accumulated(p, f, c)) / double(ps.area[p]);
-    if (ps.pool.size() != P) return;
-    std::vector<double> incident(3 * P, 0.0), area(3 * P, 0.0);
-    std::vector<std::uint32_t> members(P, 0);
+    if (pool_members.empty()) return;
+    incident.assign(3 * P, 0.0);
+    area.assign(3 * P, 0.0);
     for (std::size_t p = 0; p < P; ++p) {
         const std::size_t root = ps.pool[p];
-        ++members[root];
+        if (pool_members[root] < 2) continue;  // a patch not cut keeps its own estimate
         for (int c = 0; c < 3; ++c) {
             const double rho = ps.reflectance[p][c];
             if (!(rho > 0.0)) continue;
@@ -184,12 +199,28 @@ void chain_radiosity(const PatchScene& ps, const MultipathCounters& counters, in
     }
     for (std::size_t p = 0; p < P; ++p) {
         const std::size_t root = ps.pool[p];
-        if (members[root] < 2) continue;  // a patch not cut keeps its own estimate
+        if (pool_members[root] < 2) continue;
         for (int c = 0; c < 3; ++c) {
             const double rho = ps.reflectance[p][c];
             const std::size_t at = 3 * root + std::size_t(c);
             if (rho > 0.0 && area[at] > 0.0)
                 b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) + rho * incident[at] / area[at];
+        }
+    }
+}
+
+// A finished chain's radiosity, every frame, added to the chains' sums of B and B^2.
+void add_chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
+                         const MultipathCounters& counters, int frame_offset,
+                         std::vector<double>& sum, std::vector<double>& sumsq) {
+    const std::size_t P = ps.patch_count();
+    std::vector<double> b, incident, area;
+    for (int f = 0; f < counters.frames(); ++f) {
+        chain_radiosity(ps, pool_members, counters, f, b, incident, area);
+        for (std::size_t i = 0; i < 3 * P; ++i) {
+            const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
+            sum[at] += b[i];
+            sumsq[at] += b[i] * b[i];
         }
     }
 }
@@ -216,6 +247,7 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
     const PatchRoles roles = patch_roles(ps);
     std::vector<std::uint8_t> static_patches(P);
     for (std::size_t p = 0; p < P; ++p) static_patches[p] = ps.group[p] < 0;
+    const std::vector<std::uint32_t> pool_members = pool_sizes(ps);
     LineBatcher batcher(cl, ps, opt.seed, frame_offset, n_frames, space.bundle_side);
     // Transfer threads own disjoint frames of every patch's counters, so they share the cache
     // lines where their frames meet: below kFramesPerTransferThread frames each, that sharing
@@ -394,19 +426,11 @@ void solve_pass(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, in
         if (!jacobi) {  // fair receivers for static patches crossed once (patch_rays.h)
             const std::vector<std::uint32_t> once = counters.needing_receivers(static_patches);
             if (!once.empty())
-                counters.give_receivers(once, draw_receivers(ps, batcher, opt.seed, chain << 32, once,
-                                                             n_frames, batch, sol.times));
+                counters.give_receivers(once, draw_receivers(ps, roles, batcher, opt.seed, chain << 32,
+                                                             once, n_frames, batch, sol.times));
         }
         counters.close_chain();
-        std::vector<double> b;
-        for (int f = 0; f < n_frames; ++f) {
-            chain_radiosity(ps, counters, f, b);
-            for (std::size_t i = 0; i < 3 * P; ++i) {
-                const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
-                sum[at] += b[i];
-                sumsq[at] += b[i] * b[i];
-            }
-        }
+        add_chain_radiosity(ps, pool_members, counters, frame_offset, sum, sumsq);
         if (chain + 1 < M && opt.at_boundary)
             opt.at_boundary([&] {
                 SolverCheckpoint cp = snapshot(chain + 1, N * (chain + 1) / M, nullptr);
