@@ -58,7 +58,8 @@ target_compile_options(mflm_flags INTERFACE -Wall -Wextra -ffp-contract=off)
 
 # Kernels embedded at build time, shared headers inlined.
 set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl intersect_bundles.cl)
-set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/all_hits.clh)
+set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/all_hits.clh
+                     kernels/shared/bundle_grid.clh)
 foreach(k IN LISTS MFLM_KERNELS)
   list(APPEND MFLM_KERNEL_DEPS kernels/${k})
 endforeach()
@@ -76,6 +77,8 @@ add_library(mflm_core STATIC
   host/cl/cl_context.cpp
   host/cl/kernel_args.cpp
   host/scene/gltf_scene.cpp
+  host/scene/gltf_materials.cpp
+  host/scene/gltf_meshes.cpp
   host/scene/animation.cpp
   host/scene/draco_primitive.cpp
   host/scene/gltf_prepass.cpp
@@ -85,11 +88,19 @@ add_library(mflm_core STATIC
   host/engine/patch_scene.cpp
   host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
+  host/engine/sphere_lines.cpp
+  host/engine/bundle_lines.cpp
+  host/engine/hit_sort.cpp
+  host/engine/line_params.cpp
+  host/engine/device_scene.cpp
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp
   host/engine/first_shot.cpp
   host/engine/patch_rays.cpp
   host/engine/solver.cpp
+  host/engine/line_plan.cpp
+  host/engine/batch_pipeline.cpp
+  host/engine/chain_sums.cpp
   host/io/binary_file.cpp
   host/io/radani.cpp
   host/io/checkpoint.cpp
@@ -102,10 +113,13 @@ add_library(mflm_core STATIC
   host/render/tone_map.cpp
   host/io/image_io.cpp
   host/study/study.cpp
+  host/study/reference.cpp
+  host/study/figures.cpp
   host/study/error_measures.cpp
   host/study/plot.cpp
   host/util/progress.cpp
   host/util/parse.cpp
+  host/util/bytes.cpp
   host/util/interrupt.cpp
   host/util/memory.cpp
   host/util/atomic_file.cpp)
@@ -116,7 +130,7 @@ target_link_libraries(mflm_core
   PRIVATE TinyGLTF::TinyGLTF mflm_draco meshoptimizer::meshoptimizer OpenImageIO::OpenImageIO mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
 
-add_executable(mflm host/cli/main.cpp)
+add_executable(mflm host/cli/main.cpp host/cli/commands.cpp host/cli/options.cpp)
 target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)
 target_compile_options(mflm PRIVATE -Wdouble-promotion)
 target_compile_definitions(mflm PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

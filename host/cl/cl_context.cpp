@@ -112,7 +112,7 @@ ClContext::ClContext(const std::string& spec_in) {
     if (!chosen) {
         std::string known;
         for (const auto& line : list_devices()) known += "\n  " + line;
-        throw UsageError("--device '" + spec_in + "' matches no OpenCL device; devices:" + known);
+        throw UsageError("no OpenCL device matches '" + spec_in + "'; devices:" + known);
     }
     device_ = chosen->device;
     context_ = cl::Context(device_);

@@ -1,11 +1,14 @@
 // line_batch.h — one batch of global lines through the kernels: static hits of every line, and
-// the frame-labelled dynamic hits of the lines that cross a motion volume.
+// the frame-labelled dynamic hits of the lines that cross a motion volume, each line's lists
+// sorted along it. Lines with more hits than a kernel keeps are redone exactly by the C++
+// reference, and buffers that fill up are grown and the launch repeated: no hit is ever dropped.
 #pragma once
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "cl/cl_context.h"
+#include "engine/line_params.h"
 #include "engine/patch_scene.h"
 
 namespace mflm {
@@ -37,26 +40,6 @@ inline bool hit_before(const MfHit& a, const MfHit& b) {
     return (a.patch_side & MF_PATCH_MASK) < (b.patch_side & MF_PATCH_MASK);
 }
 
-// The bounding sphere and box of a scene with a seed and the line construction, as the kernels
-// take it: bundle_side 0 = lines through two uniform points on the sphere, M = parallel bundles
-// of M x M lines (mf_bundle_line).
-MfLineParams line_params(const PatchScene& ps, std::uint64_t seed, std::uint32_t bundle_side = 0);
-
-// Bundle lines: the expected share of a bundle's M x M lines that meet the scene's box (Cauchy:
-// a convex body's mean projected area is S/4; the grid covers the square (2R)^2), so that many
-// lines of the sphere construction have the same density.
-double bundle_line_share(const PatchScene& ps);
-
-// The bundle side that makes a bundle's cells about a patch wide, 2R / patch_size rounded down
-// (within 2 .. 4096): as accurate per line as the sphere's lines, or more, on every scene of data/
-// measured (docs/benchmarks.md); narrower cells put several lines of one direction on a patch
-// and lose accuracy, wider ones waste nothing but speed.
-std::uint32_t bundle_side_for(double radius, double patch_size);
-
-// Bundles of side M: how many a batch should hold for the static kernel, which traverses the
-// hierarchy once per packet of 64 and wants about eight packets (or strips of them) a launch.
-std::uint32_t bundles_per_batch(std::uint32_t bundle_side);
-
 struct StageTimes {
     double line_generation = 0.0;  // first-shot rays made on the host (global lines are made
                                    // inside the intersection kernels, and count there)
@@ -64,6 +47,14 @@ struct StageTimes {
     double merge = 0.0;      // sorting and assembling the hit lists
     double transfer = 0.0;
     double first_shot = 0.0;  // emitter rays: intersection and deposit
+    StageTimes& operator+=(const StageTimes& o) {
+        line_generation += o.line_generation;
+        intersect += o.intersect;
+        merge += o.merge;
+        transfer += o.transfer;
+        first_shot += o.first_shot;
+        return *this;
+    }
 };
 
 class LineBatcher {

@@ -15,6 +15,9 @@ namespace mflm {
 // (Jacobi) iteration: one bounce per pass over the lines, a crossing carrying the source of this
 // iteration only.
 enum class TransferRule { MultiPath, Jacobi };
+inline const char* transfer_rule_name(TransferRule r) {
+    return r == TransferRule::Jacobi ? "jacobi" : "multipath";
+}
 
 class MultipathCounters {
 public:

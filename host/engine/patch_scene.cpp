@@ -316,7 +316,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                                std::vector<std::string>* warnings) {
     PatchScene ps;
     ps.frames = frames;
-    if (frames.count() <= 0) throw UsageError("the frame range is empty");
+    MFLM_CHECK(frames.count() > 0, "frames " << frames.first << "-" << frames.last);
     ps.patch_size = patch_size > 0.0f ? patch_size : default_patch_size(scene);
     const int k = frames.count();
 

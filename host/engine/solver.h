@@ -72,6 +72,18 @@ struct SolveCounts {
     std::uint64_t first_shot_rays = 0;  // per pass
     std::uint64_t lost_sends = 0;       // static-list sends that met the void or a back face
     std::uint64_t iterations = 0;       // Jacobi: further passes over the stored lines
+    SolveCounts& operator+=(const SolveCounts& o) {
+        lines += o.lines;
+        static_hits += o.static_hits;
+        dynamic_hits += o.dynamic_hits;
+        motion_volume_lines += o.motion_volume_lines;
+        overflow_lines += o.overflow_lines;
+        sends += o.sends;
+        first_shot_rays += o.first_shot_rays;
+        lost_sends += o.lost_sends;
+        iterations += o.iterations;
+        return *this;
+    }
 };
 
 // The bundle side a solve of ps with opt uses: opt.bundle_side, or for 0 the default

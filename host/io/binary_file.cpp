@@ -9,14 +9,6 @@
 
 namespace mflm {
 
-std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h) {
-    for (std::size_t i = 0; i < n; ++i) {
-        h ^= p[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
 void ByteWriter::put_string(const std::string& s) {
     put(static_cast<std::uint32_t>(s.size()));
     bytes.insert(bytes.end(), s.begin(), s.end());
@@ -73,13 +65,6 @@ std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const s
         at += 12 + static_cast<std::size_t>(len);
     }
     throw InputError(path + ": truncated " + kind + " (no end chunk)");
-}
-
-std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot open the " + kind);
-    return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
-                                      std::istreambuf_iterator<char>());
 }
 
 }  // namespace mflm

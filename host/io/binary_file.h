@@ -7,11 +7,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "util/bytes.h"
 
 namespace mflm {
-
-std::uint64_t fnv1a(const unsigned char* p, std::size_t n,
-                    std::uint64_t h = 1469598103934665603ull);
 
 // Bytes of a file (or of one chunk's body) being built.
 class ByteWriter {
@@ -90,8 +88,5 @@ struct Chunk {
 // END! checksum; `kind` names the file type in messages (".radani file", "checkpoint").
 std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const std::string& path,
                                 const std::string& kind);
-
-// Reads a whole file; throws InputError when it cannot be opened.
-std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind);
 
 }  // namespace mflm

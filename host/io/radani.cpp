@@ -218,6 +218,138 @@ void check_corner_vertices(const Radani& r, const std::string& path) {
                 throw InputError(path + ": corrupt .radani file (corner vertex index)");
 }
 
+void read_meta(ByteReader& rd, Radani& r, const std::string&) {
+    r.scene_name = rd.get_string();
+    r.scene_hash = rd.get<std::uint64_t>();
+    r.lines = rd.get<std::uint64_t>();
+    r.seed = rd.get<std::uint64_t>();
+    r.fps = rd.get<float>();
+    r.first_frame = rd.get<std::int32_t>();
+    r.last_frame = rd.get<std::int32_t>();
+    r.patch_size = rd.get<float>();
+    r.independent = rd.get<std::uint32_t>() != 0;
+    r.mflm_version = rd.get_string();
+}
+
+void read_meshes(ByteReader& rd, Radani& r, const std::string&) {
+    auto n = rd.get<std::uint32_t>();
+    for (std::uint32_t i = 0; i < n; ++i) {
+        RadaniMesh m;
+        m.name = rd.get_string();
+        m.node = rd.get<std::int32_t>();
+        m.first = rd.get<std::uint32_t>();
+        m.count = rd.get<std::uint32_t>();
+        m.group = rd.get<std::int32_t>();
+        r.meshes.push_back(m);
+    }
+}
+
+void read_patches(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (patch count)");
+    r.patches.resize(n);
+    for (auto& p : r.patches) {
+        p.area = rd.get<float>();
+        p.normal = rd.get<glm::vec3>();
+        p.reflectance = rd.get<glm::vec3>();
+        p.emission = rd.get<glm::vec3>();
+        p.group = rd.get<std::int32_t>();
+        p.n_corners = rd.get<std::uint32_t>();
+        for (auto& c : p.corners) c = rd.get<glm::vec3>();
+    }
+}
+
+void read_groups(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    for (std::uint32_t g = 0; g < n; ++g) {
+        r.group_nodes.push_back(rd.get<std::int32_t>());
+        auto m = rd.get<std::uint32_t>();
+        if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (groups)");
+        r.group_forward.emplace_back(m);
+        rd.get_array(r.group_forward.back().data(), m);
+    }
+}
+
+void read_cameras(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    for (std::uint32_t i = 0; i < n; ++i) {
+        RadaniCamera c;
+        c.name = rd.get_string();
+        c.camera_name = rd.get_string();
+        c.node = rd.get<std::int32_t>();
+        c.yfov = rd.get<float>();
+        c.aspect = rd.get<float>();
+        c.znear = rd.get<float>();
+        c.zfar = rd.get<float>();
+        auto m = rd.get<std::uint32_t>();
+        if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (cameras)");
+        c.world.resize(m);
+        rd.get_array(c.world.data(), m);
+        r.cameras.push_back(std::move(c));
+    }
+}
+
+void read_orthographic(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    if (n != r.cameras.size())
+        throw InputError(path + ": corrupt .radani file (orthographic cameras)");
+    for (auto& c : r.cameras) {
+        c.orthographic = rd.get<std::uint32_t>() != 0;
+        c.xmag = rd.get<float>();
+        c.ymag = rd.get<float>();
+        if (c.orthographic && !(c.xmag > 0.0f && c.ymag > 0.0f && std::isfinite(c.xmag) &&
+                                std::isfinite(c.ymag)))
+            throw InputError(path + ": corrupt .radani file (orthographic cameras)");
+    }
+}
+
+void read_vertices(ByteReader& rd, Radani& r, const std::string& path) {
+    auto nv = rd.get<std::uint32_t>();
+    if (nv > rd.left() / 12) throw InputError(path + ": corrupt .radani file (vertices)");
+    r.vertices.resize(nv);
+    for (auto& v : r.vertices) v = rd.get<glm::vec3>();
+    auto nc = rd.get<std::uint64_t>();
+    if (nc > rd.left() / 4) throw InputError(path + ": corrupt .radani file (corner vertices)");
+    r.corner_vertex.resize(static_cast<std::size_t>(nc));
+    for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
+}
+
+void read_cover(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    if (n > rd.left()) throw InputError(path + ": corrupt .radani file (cover)");
+    r.cover.resize(n);
+    rd.get_array(r.cover.data(), r.cover.size());
+}
+
+void read_standard_error(ByteReader& rd, Radani& r, const std::string& path) {
+    r.error_batches = rd.get<std::uint32_t>();
+    auto n = rd.get<std::uint64_t>();
+    if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (standard error)");
+    r.standard_error.resize(static_cast<std::size_t>(n));
+    rd.get_array(r.standard_error.data(), r.standard_error.size());
+}
+
+void read_radiosity(ByteReader& rd, Radani& r, const std::string& path) {
+    auto n = rd.get<std::uint64_t>();
+    if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
+    r.radiosity.resize(static_cast<std::size_t>(n));
+    rd.get_array(r.radiosity.data(), r.radiosity.size());
+}
+
+// The chunks this version reads, each by its reader (docs/radani.md); others are skipped.
+using ChunkReader = void (*)(ByteReader&, Radani&, const std::string& path);
+const std::pair<const char*, ChunkReader> kChunkReaders[] = {
+    {"META", read_meta},
+    {"MESH", read_meshes},
+    {"PTCH", read_patches},
+    {"GRPS", read_groups},
+    {"CAMS", read_cameras},
+    {"ORTH", read_orthographic},
+    {"VIDX", read_vertices},
+    {"CVRD", read_cover},
+    {"SERR", read_standard_error},
+    {"RADI", read_radiosity}};
+
 }  // namespace
 
 Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path) {
@@ -233,109 +365,11 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
     bool have_meta = false, have_rad = false, have_vidx = false;
     for (const Chunk& ch : split_chunks(bytes, path, kKind)) {
         ByteReader rd(ch.body, ch.size, path, std::string(kKind) + ", chunk " + ch.tag);
-        const std::string& t = ch.tag;
-        if (t == "META") {
-            r.scene_name = rd.get_string();
-            r.scene_hash = rd.get<std::uint64_t>();
-            r.lines = rd.get<std::uint64_t>();
-            r.seed = rd.get<std::uint64_t>();
-            r.fps = rd.get<float>();
-            r.first_frame = rd.get<std::int32_t>();
-            r.last_frame = rd.get<std::int32_t>();
-            r.patch_size = rd.get<float>();
-            r.independent = rd.get<std::uint32_t>() != 0;
-            r.mflm_version = rd.get_string();
-            have_meta = true;
-        } else if (t == "MESH") {
-            auto n = rd.get<std::uint32_t>();
-            for (std::uint32_t i = 0; i < n; ++i) {
-                RadaniMesh m;
-                m.name = rd.get_string();
-                m.node = rd.get<std::int32_t>();
-                m.first = rd.get<std::uint32_t>();
-                m.count = rd.get<std::uint32_t>();
-                m.group = rd.get<std::int32_t>();
-                r.meshes.push_back(m);
-            }
-        } else if (t == "PTCH") {
-            auto n = rd.get<std::uint32_t>();
-            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (patch count)");
-            r.patches.resize(n);
-            for (auto& p : r.patches) {
-                p.area = rd.get<float>();
-                p.normal = rd.get<glm::vec3>();
-                p.reflectance = rd.get<glm::vec3>();
-                p.emission = rd.get<glm::vec3>();
-                p.group = rd.get<std::int32_t>();
-                p.n_corners = rd.get<std::uint32_t>();
-                for (auto& c : p.corners) c = rd.get<glm::vec3>();
-            }
-        } else if (t == "GRPS") {
-            auto n = rd.get<std::uint32_t>();
-            for (std::uint32_t g = 0; g < n; ++g) {
-                r.group_nodes.push_back(rd.get<std::int32_t>());
-                auto m = rd.get<std::uint32_t>();
-                if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (groups)");
-                r.group_forward.emplace_back(m);
-                rd.get_array(r.group_forward.back().data(), m);
-            }
-        } else if (t == "CAMS") {
-            auto n = rd.get<std::uint32_t>();
-            for (std::uint32_t i = 0; i < n; ++i) {
-                RadaniCamera c;
-                c.name = rd.get_string();
-                c.camera_name = rd.get_string();
-                c.node = rd.get<std::int32_t>();
-                c.yfov = rd.get<float>();
-                c.aspect = rd.get<float>();
-                c.znear = rd.get<float>();
-                c.zfar = rd.get<float>();
-                auto m = rd.get<std::uint32_t>();
-                if (m > rd.left() / 4) throw InputError(path + ": corrupt .radani file (cameras)");
-                c.world.resize(m);
-                rd.get_array(c.world.data(), m);
-                r.cameras.push_back(std::move(c));
-            }
-        } else if (t == "ORTH") {
-            auto n = rd.get<std::uint32_t>();
-            if (n != r.cameras.size())
-                throw InputError(path + ": corrupt .radani file (orthographic cameras)");
-            for (auto& c : r.cameras) {
-                c.orthographic = rd.get<std::uint32_t>() != 0;
-                c.xmag = rd.get<float>();
-                c.ymag = rd.get<float>();
-                if (c.orthographic && !(c.xmag > 0.0f && c.ymag > 0.0f && std::isfinite(c.xmag) &&
-                                        std::isfinite(c.ymag)))
-                    throw InputError(path + ": corrupt .radani file (orthographic cameras)");
-            }
-        } else if (t == "VIDX") {
-            auto nv = rd.get<std::uint32_t>();
-            if (nv > rd.left() / 12) throw InputError(path + ": corrupt .radani file (vertices)");
-            r.vertices.resize(nv);
-            for (auto& v : r.vertices) v = rd.get<glm::vec3>();
-            auto nc = rd.get<std::uint64_t>();
-            if (nc > rd.left() / 4) throw InputError(path + ": corrupt .radani file (corner vertices)");
-            r.corner_vertex.resize(static_cast<std::size_t>(nc));
-            for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
-            have_vidx = true;
-        } else if (t == "CVRD") {
-            auto n = rd.get<std::uint32_t>();
-            if (n > rd.left()) throw InputError(path + ": corrupt .radani file (cover)");
-            r.cover.resize(n);
-            rd.get_array(r.cover.data(), r.cover.size());
-        } else if (t == "SERR") {
-            r.error_batches = rd.get<std::uint32_t>();
-            auto n = rd.get<std::uint64_t>();
-            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (standard error)");
-            r.standard_error.resize(static_cast<std::size_t>(n));
-            rd.get_array(r.standard_error.data(), r.standard_error.size());
-        } else if (t == "RADI") {
-            auto n = rd.get<std::uint64_t>();
-            if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
-            r.radiosity.resize(static_cast<std::size_t>(n));
-            rd.get_array(r.radiosity.data(), r.radiosity.size());
-            have_rad = true;
-        }  // unknown chunks of the same version are skipped
+        for (const auto& [tag, read] : kChunkReaders)
+            if (ch.tag == tag) read(rd, r, path);
+        have_meta = have_meta || ch.tag == "META";
+        have_rad = have_rad || ch.tag == "RADI";
+        have_vidx = have_vidx || ch.tag == "VIDX";
     }
     if (!have_meta || !have_rad) throw InputError(path + ": corrupt .radani file (chunks missing)");
     check_sizes(r, path);

@@ -20,24 +20,9 @@
 
 namespace mflm {
 
-void parse_size(const std::string& text, int* width, int* height) {
-    auto x = text.find('x');
-    auto whole = [&](const std::string& s) {
-        if (s.empty() || s.size() > 5 || s.find_first_not_of("0123456789") != std::string::npos)
-            throw UsageError("--size '" + text + "' is not WIDTHxHEIGHT (e.g. 640x480)");
-        return std::atoi(s.c_str());
-    };
-    if (x == std::string::npos) throw UsageError("--size '" + text + "' is not WIDTHxHEIGHT (e.g. 640x480)");
-    *width = whole(text.substr(0, x));
-    *height = whole(text.substr(x + 1));
-    if (*width < 1 || *height < 1 || *width > 16384 || *height > 16384)
-        throw UsageError("--size '" + text + "': each side must be from 1 to 16384 pixels");
-}
-
 RenderResult run_render_job(const Radani& r, const RenderJob& job) {
     auto t0 = std::chrono::steady_clock::now();
-    if (job.format != "png" && job.format != "exr")
-        throw UsageError("--format '" + job.format + "': use png or exr");
+    MFLM_CHECK(job.format == "png" || job.format == "exr", job.format);
     const int first = job.first_frame.value_or(r.first_frame);
     const int last = job.last_frame.value_or(r.last_frame);
     if (first < r.first_frame || last > r.last_frame || last < first)

@@ -28,7 +28,4 @@ struct RenderResult {
 
 RenderResult run_render_job(const Radani& r, const RenderJob& job);
 
-// "640x480" -> width, height; throws UsageError.
-void parse_size(const std::string& text, int* width, int* height);
-
 }  // namespace mflm

@@ -24,7 +24,7 @@ namespace mflm {
 
 FrameRange select_frames(const Scene& scene, std::optional<int> first, std::optional<int> last,
                          float fps) {
-    if (!(fps > 0.0f)) throw UsageError("--fps must be positive");
+    MFLM_CHECK(fps > 0.0f, "fps " << fps);
     FrameRange r = default_frames(scene, fps);
     if (first) r.first = *first;
     if (last) r.last = *last;
@@ -61,7 +61,8 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         rp.emission = ps.emission[p];
         rp.group = ps.group[p];
         rp.n_corners = static_cast<std::uint32_t>(ps.polygon[p].n_corners);
-        for (int c = 0; c < 4; ++c) rp.corners[c] = ps.polygon[p].corners[static_cast<std::size_t>(c)];
+        for (int c = 0; c < 4; ++c)  // a triangle's fourth corner is written as zeros, never as what memory held
+            rp.corners[c] = c < ps.polygon[p].n_corners ? ps.polygon[p].corners[static_cast<std::size_t>(c)] : glm::vec3(0.0f);
     }
     for (const auto& g : ps.groups) {
         r.group_nodes.push_back(g.node);

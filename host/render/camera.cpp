@@ -17,7 +17,7 @@ int find_camera(const Radani& r, const std::string& name) {
         if (r.cameras[i].name == name || r.cameras[i].camera_name == name) return static_cast<int>(i);
         known += (known.empty() ? "" : ", ") + r.cameras[i].name;
     }
-    throw UsageError("--camera '" + name + "': the scene has no such camera" +
+    throw InputError("camera '" + name + "': the scene has no such camera" +
                      (known.empty() ? std::string(" (it has none)") : " (it has: " + known + ")"));
 }
 

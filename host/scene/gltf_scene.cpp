@@ -1,5 +1,6 @@
-// gltf_scene.cpp — tinygltf → Scene: node hierarchy, meshes, materials, animation, cameras, with
-// every accessor checked before it is read.
+// gltf_scene.cpp — tinygltf → Scene: the file parsed and its extensions checked, the scene shown,
+// its node hierarchy, cameras and animation (materials: gltf_materials.cpp; meshes:
+// gltf_meshes.cpp), with every accessor checked before it is read.
 #include "scene/gltf_scene.h"
 
 #include <algorithm>
@@ -11,19 +12,16 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
-#include "io/binary_file.h"
 #include "scene/gltf_accessors.h"
+#include "scene/gltf_parts.h"
 #include "scene/draco_primitive.h"
 #include "scene/gltf_prepass.h"
 #include "scene/meshopt_views.h"
+#include "util/bytes.h"
 #include "util/error.h"
 
 namespace mflm {
 namespace {
-
-glm::vec3 vec3_or(const std::vector<double>& v, glm::vec3 def) {
-    return v.size() >= 3 ? glm::vec3(float(v[0]), float(v[1]), float(v[2])) : def;
-}
 
 // The scene's origin (Scene::origin): the centre of its box at rest, composed in double, when the
 // box lies farther from the file's origin than 8 of its diagonals (float coordinates there would
@@ -47,83 +45,6 @@ glm::dvec3 far_origin(const Scene& scene) {
     const double far = std::max({std::fabs(centre.x), std::fabs(centre.y), std::fabs(centre.z)});
     if (!std::isfinite(far) || !(far > 8.0 * glm::length(hi - lo))) return glm::dvec3(0.0);
     return glm::dvec3(glm::vec3(centre));
-}
-
-// KHR_texture_transform of a base colour texture into the material (Material::uv_offset ...).
-void read_texture_transform(const tinygltf::ExtensionMap& extensions, const GltfReader& rd,
-                            Material& mat) {
-    auto tt = extensions.find("KHR_texture_transform");
-    if (tt == extensions.end()) return;
-    const tinygltf::Value& v = tt->second;
-    auto number = [&](const tinygltf::Value& x) {
-        const double d = x.IsNumber() ? x.GetNumberAsDouble() : 0.0;
-        if (!x.IsNumber() || !std::isfinite(d))
-            rd.fail("material '" + mat.name + "': KHR_texture_transform holds a "
-                    "value that is not a finite number");
-        return float(d);
-    };
-    auto pair = [&](const char* key, glm::vec2 def) {
-        if (!v.Has(key)) return def;
-        const tinygltf::Value& a = v.Get(key);
-        if (!a.IsArray() || a.ArrayLen() != 2)
-            rd.fail("material '" + mat.name + "': KHR_texture_transform " + key +
-                    " is not two numbers");
-        return glm::vec2(number(a.Get(0)), number(a.Get(1)));
-    };
-    mat.uv_offset = pair("offset", glm::vec2(0.0f));
-    mat.uv_scale = pair("scale", glm::vec2(1.0f));
-    if (v.Has("rotation")) mat.uv_rotation = number(v.Get("rotation"));
-    if (v.Has("texCoord")) mat.base_color_texcoord = int(number(v.Get("texCoord")));
-}
-
-// Where a primitive's vertices come from: a KHR_draco_mesh_compression stream, or its accessors.
-// uv_name: the TEXCOORD set the material's texture reads ("" when untextured).
-struct PrimitiveSource {
-    std::vector<float> pos, uv;
-    std::vector<std::uint32_t> idx;
-    bool have_uv = false, have_idx = false, draco = false;
-};
-
-PrimitiveSource read_primitive_source(const tinygltf::Primitive& gp, const GltfReader& rd,
-                                      const std::string& uv_name, const std::string& where,
-                                      const std::string& what) {
-    PrimitiveSource out;
-    auto draco_it = gp.extensions.find("KHR_draco_mesh_compression");
-    if (draco_it != gp.extensions.end()) {
-        const tinygltf::Value& ext = draco_it->second;
-        const tinygltf::Value& attrs = ext.Get("attributes");
-        auto id_of = [&](const std::string& name) {
-            return attrs.IsObject() && attrs.Has(name) && attrs.Get(name).IsNumber()
-                       ? attrs.Get(name).GetNumberAsInt()
-                       : -1;
-        };
-        if (!ext.Has("bufferView") || !ext.Get("bufferView").IsNumber() || id_of("POSITION") < 0)
-            rd.fail(what + ": KHR_draco_mesh_compression without a bufferView and a POSITION");
-        const int uv_id = uv_name.empty() ? -1 : id_of(uv_name);
-        const auto bytes = rd.view_bytes(ext.Get("bufferView").GetNumberAsInt(), what);
-        const DracoPrimitive d =
-            decode_draco_primitive(bytes.first, bytes.second, id_of("POSITION"), uv_id, where);
-        for (const auto& q : d.positions) out.pos.insert(out.pos.end(), {q.x, q.y, q.z});
-        for (const auto& q : d.texcoords) out.uv.insert(out.uv.end(), {q.x, q.y});
-        out.have_uv = uv_id >= 0;
-        out.idx = d.indices;
-        out.have_idx = true;
-        out.draco = true;
-        return out;
-    }
-    auto pos_it = gp.attributes.find("POSITION");
-    if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
-    out.pos = rd.floats(pos_it->second, 3, what + " POSITION");
-    auto uv_it = uv_name.empty() ? gp.attributes.end() : gp.attributes.find(uv_name);
-    if (uv_it != gp.attributes.end()) {
-        out.uv = rd.floats(uv_it->second, 2, what + " " + uv_name);
-        out.have_uv = true;
-    }
-    if (gp.indices >= 0) {
-        out.idx = rd.indices(gp.indices, what + " indices");
-        out.have_idx = true;
-    }
-    return out;
 }
 
 // The scene shown: the one chosen (an index or a name), else the file's default, else the first;
@@ -174,8 +95,6 @@ void show_scene(const tinygltf::Model& model, const GltfReader& rd, const std::s
     }
 }
 
-using Warn = std::function<void(const std::string&)>;
-
 // The file parsed by tinygltf (after the prepass) with its EXT_meshopt_compression views decoded;
 // tinygltf's own warnings go to *wrn.
 tinygltf::Model parse_model(const std::vector<unsigned char>& bytes, const std::string& path,
@@ -216,192 +135,6 @@ void check_extensions(const tinygltf::Model& model, const GltfReader& rd, const 
             rd.fail("requires the glTF extension " + e + ", which mflm does not implement");
     for (const auto& e : model.extensionsUsed)
         if (!implemented(e)) warn("uses the glTF extension " + e + ", which mflm ignores");
-}
-
-void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
-    for (std::size_t i = 0; i < model.materials.size(); ++i) {
-        const auto& gm = model.materials[i];
-        Material mat;
-        mat.name = gm.name.empty() ? "material" + std::to_string(i) : gm.name;
-        mat.reflectance = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
-        // the metallic workflow: a metal reflects specularly, so the diffuse part is
-        // baseColor x (1 - metallic) (metallicFactor defaults to 1 in glTF)
-        const double metallic = gm.pbrMetallicRoughness.metallicFactor;
-        if (!std::isfinite(metallic) || metallic < 0.0 || metallic > 1.0)
-            rd.fail("material '" + mat.name + "': metallicFactor must lie in [0, 1]");
-        if (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0)
-            warn("material '" + mat.name + "': metallicRoughnessTexture is not read; metallic "
-                 "is metallicFactor (" + std::to_string(metallic) + ")");
-        glm::vec3 le = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
-        float strength = 1.0f;
-        auto it = gm.extensions.find("KHR_materials_emissive_strength");
-        if (it != gm.extensions.end() && it->second.Has("emissiveStrength"))
-            strength = static_cast<float>(it->second.Get("emissiveStrength").GetNumberAsDouble());
-        if (!std::isfinite(strength) || strength < 0.0f)
-            rd.fail("material '" + mat.name + "': emissiveStrength must be finite and >= 0");
-        for (int c = 0; c < 3; ++c) {
-            if (!std::isfinite(mat.reflectance[c]) || mat.reflectance[c] < 0.0f ||
-                mat.reflectance[c] > 1.0f)
-                rd.fail("material '" + mat.name + "': baseColorFactor must lie in [0, 1]");
-            if (!std::isfinite(le[c]) || le[c] < 0.0f)
-                rd.fail("material '" + mat.name + "': emissiveFactor must be finite and >= 0");
-        }
-        mat.emission = glm::pi<float>() * le * strength;
-        mat.reflectance *= float(1.0 - metallic);
-        mat.double_sided = gm.doubleSided;
-        const auto& tex = gm.pbrMetallicRoughness.baseColorTexture;
-        if (tex.index >= 0) {
-            if (tex.index >= int(model.textures.size()))
-                rd.fail("material '" + mat.name + "': texture " + std::to_string(tex.index) +
-                        " does not exist");
-            mat.base_color_texture = tex.index;
-            mat.base_color_texcoord = tex.texCoord;
-            read_texture_transform(tex.extensions, rd, mat);
-        }
-        scene.materials.push_back(mat);
-    }
-}
-
-void read_textures(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
-    // textures: decoded by tinygltf; baseColor is sRGB-encoded, the reflectance is linear
-    for (std::size_t i = 0; i < model.textures.size(); ++i) {
-        const auto& gt = model.textures[i];
-        Texture t;
-        if (gt.source < 0 || gt.source >= int(model.images.size()))
-            rd.fail("texture " + std::to_string(i) + " has no image");
-        const auto& img = model.images[std::size_t(gt.source)];
-        if (img.width <= 0 || img.height <= 0 || img.image.empty() || img.component < 1)
-            rd.fail("texture " + std::to_string(i) + ": image '" + img.uri + "' could not be read");
-        if (img.bits != 8 && img.bits != 16)
-            rd.fail("texture " + std::to_string(i) + ": images of " + std::to_string(img.bits) +
-                    " bits are not supported");
-        t.width = img.width;
-        t.height = img.height;
-        t.rgb.resize(std::size_t(t.width) * std::size_t(t.height) * 3);
-        const std::size_t bpc = img.bits == 16 ? 2 : 1, comp = std::size_t(img.component);
-        if (img.image.size() < std::size_t(t.width) * std::size_t(t.height) * comp * bpc)
-            rd.fail("texture " + std::to_string(i) + ": the image data is short");
-        auto srgb_to_linear = [](float c) {
-            return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-        };
-        for (std::size_t px = 0; px < std::size_t(t.width) * std::size_t(t.height); ++px)
-            for (std::size_t c = 0; c < 3; ++c) {
-                const std::size_t ch = std::min(c, comp >= 3 ? c : std::size_t(0));
-                const std::size_t at = (px * comp + ch) * bpc;
-                float v = bpc == 2 ? float(img.image[at] | (img.image[at + 1] << 8)) / 65535.0f
-                                   : float(img.image[at]) / 255.0f;
-                t.rgb[px * 3 + c] = srgb_to_linear(v);
-            }
-        if (gt.sampler >= 0 && gt.sampler < int(model.samplers.size())) {
-            auto mode = [](int w) {
-                return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? Wrap::Clamp
-                       : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Wrap::Mirror
-                                                                   : Wrap::Repeat;
-            };
-            t.wrap_s = mode(model.samplers[std::size_t(gt.sampler)].wrapS);
-            t.wrap_t = mode(model.samplers[std::size_t(gt.sampler)].wrapT);
-        }
-        scene.textures.push_back(std::move(t));
-    }
-}
-
-// A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
-// node's own): POSITION plus the weighted targets' displacements.
-Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene& scene,
-            const Warn& warn, std::size_t i, const std::vector<double>& weights) {
-    const auto& gmesh = model.meshes[i];
-    Mesh mesh;
-    mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
-    for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
-        const auto& gp = gmesh.primitives[p];
-        std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
-        int mode = gp.mode < 0 ? TINYGLTF_MODE_TRIANGLES : gp.mode;
-        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-            mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-            warn(what + ": points and lines carry no area; skipped");
-            continue;
-        }
-        const Material* textured =
-            gp.material >= 0 && gp.material < static_cast<int>(scene.materials.size()) &&
-                    scene.materials[std::size_t(gp.material)].base_color_texture >= 0
-                ? &scene.materials[std::size_t(gp.material)]
-                : nullptr;
-        const std::string uv_name =
-            textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
-        const PrimitiveSource src = read_primitive_source(gp, rd, textured ? uv_name : "",
-                                                          scene.path + ": " + what, what);
-        if (src.draco) {
-            mode = TINYGLTF_MODE_TRIANGLES;
-            if (!gp.targets.empty())
-                warn(what + ": morph targets of a Draco-compressed primitive are not applied");
-        }
-        std::vector<float> pos = src.pos;
-        const std::vector<float>& uv = src.uv;
-        std::vector<std::uint32_t> idx = src.idx;
-        const bool have_uv = src.have_uv, have_idx = src.have_idx;
-        Primitive prim;
-        prim.material = gp.material;
-        if (gp.material >= static_cast<int>(model.materials.size()))
-            rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
-        for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
-            const double w = t < weights.size() ? weights[t] : 0.0;
-            auto d_it = gp.targets[t].find("POSITION");
-            if (w == 0.0 || d_it == gp.targets[t].end()) continue;
-            if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
-            const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
-            if (d.size() != pos.size())
-                rd.fail(what + ": morph target " + std::to_string(t) +
-                        " and POSITION counts differ");
-            for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
-        }
-        prim.positions.resize(pos.size() / 3);
-        for (std::size_t v = 0; v < prim.positions.size(); ++v)
-            prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-        if (textured) {
-            if (!have_uv) {
-                warn(what + ": textured material without " + uv_name +
-                     "; the texture is ignored there");
-            } else {
-                if (uv.size() / 2 != prim.positions.size())
-                    rd.fail(what + ": TEXCOORD and POSITION counts differ");
-                const Material& m = *textured;
-                const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
-                prim.texcoords.resize(uv.size() / 2);
-                for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
-                    const glm::vec2 q = m.uv_scale * glm::vec2(uv[2 * v], uv[2 * v + 1]);
-                    prim.texcoords[v] =
-                        m.uv_offset + glm::vec2(c * q.x + sn * q.y, -sn * q.x + c * q.y);
-                }
-            }
-        }
-        if (!have_idx) {
-            idx.resize(prim.positions.size());
-            for (std::size_t v = 0; v < idx.size(); ++v) idx[v] = static_cast<std::uint32_t>(v);
-        }
-        for (auto v : idx)
-            if (v >= prim.positions.size())
-                rd.fail(what + ": index " + std::to_string(v) + " is past the vertex count " +
-                        std::to_string(prim.positions.size()));
-        if (mode == TINYGLTF_MODE_TRIANGLES) {
-            if (idx.size() % 3 != 0)
-                rd.fail(what + ": the index count is not a multiple of 3");
-            prim.indices = std::move(idx);
-        } else {
-            for (std::size_t k = 2; k < idx.size(); ++k) {
-                std::uint32_t a, b, c;
-                if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-                    a = idx[0]; b = idx[k - 1]; c = idx[k];
-                } else if (k % 2 == 0) {
-                    a = idx[k - 2]; b = idx[k - 1]; c = idx[k];
-                } else {
-                    a = idx[k - 1]; b = idx[k - 2]; c = idx[k];
-                }
-                prim.indices.insert(prim.indices.end(), {a, b, c});
-            }
-        }
-        mesh.primitives.push_back(std::move(prim));
-    }
-    return mesh;
 }
 
 void read_cameras(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {

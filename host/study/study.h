@@ -18,13 +18,13 @@ struct StudyOptions {
     // frames one solve covers; empty: 1, 2, 4, 8, 16, 32, 60 capped at the scene's frames (a
     // still scene: 1). Counts past the scene's end are solved as asked (its last pose held).
     std::vector<int> frames_together;
-    int seeds = 1;
+    int seeds = 1;  // at least 1
     std::string reference = "auto";  // auto | a .radani file
     std::optional<int> first_frame;  // the first frame of every run (default: the scene's first)
     float fps = 24.0f;
     float patch_size = 0.0f;
     double first_shot = 1.0;
-    std::vector<std::string> transfers{"multipath"};  // multipath and/or jacobi
+    std::vector<TransferRule> transfers{TransferRule::MultiPath};  // compared side by side
     // the construction of the sweep's lines (a converged reference always uses the sphere's)
     LineSource lines_from = LineSource::Sphere;
     std::uint32_t bundle_side = SolveOptions{}.bundle_side;
@@ -33,7 +33,7 @@ struct StudyOptions {
 };
 
 struct StudyRow {
-    std::string rule = "multipath";  // the transfer rule
+    TransferRule rule = TransferRule::MultiPath;
     std::uint64_t lines = 0;
     int frames_together = 0;
     std::uint64_t seed = 0;
@@ -52,9 +52,5 @@ struct StudyResult {
 };
 
 StudyResult run_study(const StudyOptions& opt);
-
-// "1e4,1e5,1M" -> counts; "1,2,4" -> frame counts; throws UsageError.
-std::vector<std::uint64_t> parse_count_list(const std::string& text, const std::string& option);
-std::vector<int> parse_int_list(const std::string& text, const std::string& option);
 
 }  // namespace mflm

@@ -14,7 +14,7 @@ struct InputError : std::runtime_error {
 struct UsageError : InputError {
     using InputError::InputError;
 };
-// The machine lacks something (no OpenCL device, unwritable output). Exit code 1.
+// The machine lacks something (no OpenCL device, unwritable output). Exit code 2.
 struct EnvironmentError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };

@@ -3,14 +3,23 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 #include "util/error.h"
 
 namespace mflm {
+namespace {
+
+// "OPTION 'TEXT'" or, without an option (a CLI11 validator, which names it), "'TEXT'".
+std::string quoted(const std::string& option, const std::string& text) {
+    return (option.empty() ? "" : option + " ") + "'" + text + "'";
+}
+
+}  // namespace
 
 std::uint64_t parse_count(const std::string& text, const std::string& option) {
     auto bad = [&]() {
-        return UsageError(option + " '" + text + "' is not a count (e.g. 200000, 2e5, 200k, 2M)");
+        return UsageError(quoted(option, text) + " is not a count (e.g. 200000, 2e5, 200k, 2M)");
     };
     if (text.empty()) throw bad();
     std::string num = text;
@@ -27,13 +36,31 @@ std::uint64_t parse_count(const std::string& text, const std::string& option) {
     if (end != num.c_str() + num.size() || !std::isfinite(v)) throw bad();
     v *= mult;
     if (v < 1.0 || v > 1e15 || std::floor(v) != v)
-        throw UsageError(option + " '" + text + "' must be a whole number from 1 to 1e15");
+        throw UsageError(quoted(option, text) + " must be a whole number from 1 to 1e15");
     return static_cast<std::uint64_t>(v);
+}
+
+std::vector<std::uint64_t> parse_count_list(const std::string& text, const std::string& option) {
+    std::vector<std::uint64_t> out;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(parse_count(item, option));
+    if (out.empty()) throw UsageError(option + " needs at least one value");
+    return out;
+}
+
+std::vector<int> parse_int_list(const std::string& text, const std::string& option) {
+    std::vector<int> out;
+    for (std::uint64_t v : parse_count_list(text, option)) {
+        if (v > 100000) throw UsageError(quoted(option, std::to_string(v)) + " is too large");
+        out.push_back(int(v));
+    }
+    return out;
 }
 
 std::pair<int, int> parse_frame_range(const std::string& text, const std::string& option) {
     auto bad = [&]() {
-        return UsageError(option + " '" + text + "' is not a frame or range (e.g. 12 or 0-47)");
+        return UsageError(quoted(option, text) + " is not a frame or range (e.g. 12 or 0-47)");
     };
     auto whole = [&](const std::string& s) {
         if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos)
@@ -46,8 +73,26 @@ std::pair<int, int> parse_frame_range(const std::string& text, const std::string
         return {f, f};
     }
     int a = whole(text.substr(0, dash)), b = whole(text.substr(dash + 1));
-    if (b < a) throw UsageError(option + " '" + text + "' is reversed (the first frame is after the last)");
+    if (b < a) throw UsageError(quoted(option, text) + " is reversed (the first frame is after the last)");
     return {a, b};
+}
+
+}  // namespace mflm
+
+namespace mflm {
+
+void parse_size(const std::string& text, const std::string& option, int* width, int* height) {
+    const auto bad = [&]() { return UsageError(quoted(option, text) + " is not WIDTHxHEIGHT (e.g. 640x480)"); };
+    const auto whole = [&](const std::string& s) {
+        if (s.empty() || s.size() > 5 || s.find_first_not_of("0123456789") != std::string::npos) throw bad();
+        return std::atoi(s.c_str());
+    };
+    const auto x = text.find('x');
+    if (x == std::string::npos) throw bad();
+    *width = whole(text.substr(0, x));
+    *height = whole(text.substr(x + 1));
+    if (*width < 1 || *height < 1 || *width > 16384 || *height > 16384)
+        throw UsageError(quoted(option, text) + ": each side must be from 1 to 16384 pixels");
 }
 
 }  // namespace mflm

@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "engine/multipath_transfer.h"
-#include "study/study.h"
 #include "util/error.h"
 #include "util/parse.h"
 

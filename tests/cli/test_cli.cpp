@@ -308,7 +308,7 @@ TEST(Environment, NoMatchingDeviceListsTheDevices) {
     write_gltf(small_scene(), d + "/scene.gltf");
     const CliRun r = mflm({"solve", "scene.gltf", "-o", "out.radani", "--device", "quantum"}, d);
     EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_NE(r.err.find("--device 'quantum'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no OpenCL device matches 'quantum'"), std::string::npos) << r.err;
     EXPECT_TRUE(outputs_in(d).empty());
 }
 

@@ -1,0 +1,141 @@
+// batch_pipeline.cpp — batches intersected ahead on a worker; one batch transferred frame by
+// frame on the transfer threads.
+#include "engine/batch_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "util/clock.h"
+
+namespace mflm {
+namespace {
+
+// lines ahead whose counters are fetched while a line is applied
+constexpr std::uint32_t kPrefetchAhead = 2;
+
+// Transfers the lines of one batch for frames [fa, fb) of the counters.
+void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
+                     MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
+    const BatchHits& bh = b.hits;
+    std::vector<float> scratch;
+    std::vector<MfHit> merged, frame_dyn;
+    std::vector<Send> sends;
+    std::uint64_t count = 0;
+    // banked at fixed line indices (multiples of bank_every), so batch sizes and checkpoints
+    // change no rounding
+    std::uint64_t next_bank = (b.first + bank_every - 1) / bank_every * bank_every;
+    for (std::uint32_t i = 0; i < bh.n; ++i) {
+        if (b.first + i == next_bank) {
+            counters.bank_accumulated(fa, fb);
+            next_bank += bank_every;
+        }
+        const Send* ss = b.static_sends.data() + b.send_offsets[i];
+        const std::size_t ns = b.send_offsets[i + 1] - b.send_offsets[i];
+        if (i + kPrefetchAhead < bh.n) {
+            const std::uint32_t a = b.send_offsets[i + kPrefetchAhead];
+            counters.prefetch(b.static_sends.data() + a, b.send_offsets[i + kPrefetchAhead + 1] - a, fa, fb);
+        }
+        const FrameHit* dyn = bh.dynamic_hits.data() + bh.dynamic_offsets[i];
+        const FrameHit* dyn_end = bh.dynamic_hits.data() + bh.dynamic_offsets[i + 1];
+        // frames with no dynamic hit on this line share the static visibility list
+        while (dyn != dyn_end && int(dyn->frame) < fa) ++dyn;
+        int f = fa;
+        while (f < fb) {
+            const int next_dyn = (dyn != dyn_end) ? std::min(int(dyn->frame), fb) : fb;
+            if (next_dyn > f) {
+                counters.apply(ss, ns, f, next_dyn, scratch);
+                count += ns * std::size_t(next_dyn - f);
+                f = next_dyn;
+                continue;
+            }
+            // frame f has dynamic hits: its own visibility list
+            frame_dyn.clear();
+            while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
+            merge_lists(bh.static_hits.data() + bh.static_offsets[i],
+                        bh.static_offsets[i + 1] - bh.static_offsets[i], frame_dyn.data(),
+                        frame_dyn.size(), merged);
+            sends.clear();
+            append_sends(merged.data(), merged.size(), roles, sends);
+            counters.apply(sends.data(), sends.size(), f, f + 1, scratch);
+            count += sends.size();
+            ++f;
+        }
+    }
+    *n_sends = count;
+}
+
+}  // namespace
+
+BatchPipeline::BatchPipeline(LineBatcher& batcher, const PatchRoles& roles, std::uint64_t first,
+                             std::uint64_t end, std::uint64_t split, std::uint32_t batch)
+    : batcher_(batcher), roles_(roles), next_first_(first), end_(end), split_(split), batch_(batch) {
+    if (!done()) intersect_ahead(first);
+}
+
+BatchPipeline::~BatchPipeline() {
+    if (intersecting_.valid()) intersecting_.wait();  // (what it threw is dropped with it)
+}
+
+std::uint32_t BatchPipeline::lines_from(std::uint64_t first) const {
+    const std::uint64_t stop = first < split_ ? split_ : end_;
+    return static_cast<std::uint32_t>(std::min<std::uint64_t>(batch_, stop - first));
+}
+
+void BatchPipeline::intersect_ahead(std::uint64_t first) {
+    ahead_times_ = StageTimes{};
+    intersecting_ = std::async(std::launch::async, [this, first, n = lines_from(first)] {
+        batcher_.run(first, n, ahead_, ahead_times_);
+    });
+}
+
+LineBatch& BatchPipeline::next(StageTimes& times) {
+    const std::uint64_t first = next_first_;
+    const std::uint32_t n = lines_from(first);
+    intersecting_.get();  // rethrows what the worker threw
+    std::swap(current_.hits, ahead_);
+    current_.first = first;
+    times += ahead_times_;
+    next_first_ = first + n;
+    if (!done()) intersect_ahead(next_first_);
+    const auto t0 = std::chrono::steady_clock::now();
+    const BatchHits& bh = current_.hits;
+    SolveCounts& counts = current_.counts;
+    counts = SolveCounts{};
+    current_.static_sends.clear();
+    current_.send_offsets.assign(n + 1, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        append_sends(bh.static_hits.data() + bh.static_offsets[i],
+                     bh.static_offsets[i + 1] - bh.static_offsets[i], roles_, current_.static_sends);
+        current_.send_offsets[i + 1] = static_cast<std::uint32_t>(current_.static_sends.size());
+        for (std::size_t k = current_.send_offsets[i]; k < current_.static_sends.size(); ++k)
+            counts.lost_sends += current_.static_sends[k].to == kNoReceiver;
+        if (bh.dynamic_offsets[i + 1] > bh.dynamic_offsets[i]) ++counts.motion_volume_lines;
+    }
+    times.merge += seconds_since(t0);
+    counts.static_hits += bh.static_hits.size();
+    counts.dynamic_hits += bh.dynamic_hits.size();
+    counts.overflow_lines += bh.overflow_lines;
+    return current_;
+}
+
+std::uint64_t transfer_batch(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
+                             MultipathCounters& counters, int n_frames, int threads) {
+    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
+    if (threads == 1) {
+        transfer_frames(b, bank_every, roles, counters, 0, n_frames, &sends[0]);
+    } else {
+        std::vector<std::thread> pool;
+        for (int t = 0; t < threads; ++t) {
+            const int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
+            pool.emplace_back(transfer_frames, std::cref(b), bank_every, std::cref(roles),
+                              std::ref(counters), fa, fb, &sends[std::size_t(t)]);
+        }
+        for (auto& th : pool) th.join();
+    }
+    std::uint64_t total = 0;
+    for (auto v : sends) total += v;
+    return total;
+}
+
+}  // namespace mflm

@@ -1,0 +1,91 @@
+// chain_sums.cpp — a chain's radiosity (pools sharing their irradiance) and the chains' sums.
+#include "engine/chain_sums.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mflm {
+namespace {
+
+// One chain's radiosity at frame f, [patch][rgb]: B = E + accumulated / A, except that the
+// pieces of a pool (PatchScene::pool; pool_members from pool_sizes) share their irradiance
+// (accumulated / reflectance, over the pool's area), each reflecting it with its own reflectance.
+void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
+                     const MultipathCounters& counters, int f, std::vector<double>& b,
+                     std::vector<double>& incident, std::vector<double>& area) {
+    const std::size_t P = ps.patch_count();
+    b.resize(3 * P);
+    for (std::size_t p = 0; p < P; ++p)
+        for (int c = 0; c < 3; ++c)
+            b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) +
+                                        double(counters.accumulated(p, f, c)) / double(ps.area[p]);
+    if (pool_members.empty()) return;
+    incident.assign(3 * P, 0.0);
+    area.assign(3 * P, 0.0);
+    for (std::size_t p = 0; p < P; ++p) {
+        const std::size_t root = ps.pool[p];
+        if (pool_members[root] < 2) continue;  // a patch not cut keeps its own estimate
+        for (int c = 0; c < 3; ++c) {
+            const double rho = ps.reflectance[p][c];
+            if (!(rho > 0.0)) continue;
+            incident[3 * root + std::size_t(c)] += double(counters.accumulated(p, f, c)) / rho;
+            area[3 * root + std::size_t(c)] += double(ps.area[p]);
+        }
+    }
+    for (std::size_t p = 0; p < P; ++p) {
+        const std::size_t root = ps.pool[p];
+        if (pool_members[root] < 2) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double rho = ps.reflectance[p][c];
+            const std::size_t at = 3 * root + std::size_t(c);
+            if (rho > 0.0 && area[at] > 0.0)
+                b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) + rho * incident[at] / area[at];
+        }
+    }
+}
+
+}  // namespace
+
+// Patches in each pool (PatchScene::pool), by its first patch; empty when nothing is pooled.
+std::vector<std::uint32_t> pool_sizes(const PatchScene& ps) {
+    const std::size_t P = ps.patch_count();
+    if (ps.pool.size() != P) return {};
+    std::vector<std::uint32_t> members(P, 0);
+    bool pooled = false;
+    for (std::size_t p = 0; p < P; ++p) {
+        ++members[ps.pool[p]];
+        pooled |= ps.pool[p] != p;
+    }
+    if (!pooled) members.clear();
+    return members;
+}
+
+void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
+                          const MultipathCounters& counters, int frame_offset) {
+    const std::size_t P = ps.patch_count();
+    std::vector<double> b, incident, area;
+    for (int f = 0; f < counters.frames(); ++f) {
+        chain_radiosity(ps, pool_members, counters, f, b, incident, area);
+        for (std::size_t i = 0; i < 3 * P; ++i) {
+            const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
+            sum[at] += b[i];
+            sumsq[at] += b[i] * b[i];
+        }
+    }
+}
+
+void ChainSums::finish(double M, std::vector<float>& mean_out, std::vector<float>& standard_error) const {
+    const std::size_t n = sum.size();
+    mean_out.resize(n);
+    if (M > 1) standard_error.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double mean = sum[i] / M;
+        mean_out[i] = static_cast<float>(mean);
+        if (M > 1) {
+            const double var = std::max(0.0, (sumsq[i] - M * mean * mean) / (M - 1.0));
+            standard_error[i] = static_cast<float>(std::sqrt(var / M));
+        }
+    }
+}
+
+}  // namespace mflm

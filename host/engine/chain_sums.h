@@ -1,0 +1,29 @@
+// chain_sums.h — from a finished chain's counters to radiosity, and the chains' sums from which
+// the answer (their mean) and each patch's standard error (their spread) come.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/multipath_transfer.h"
+#include "engine/patch_scene.h"
+
+namespace mflm {
+
+// Patches in each pool (PatchScene::pool), by its first patch; empty when nothing is pooled.
+std::vector<std::uint32_t> pool_sizes(const PatchScene& ps);
+
+// The sums over chains of B and B^2, [frame of the range][patch][rgb].
+struct ChainSums {
+    std::vector<double> sum, sumsq;
+    explicit ChainSums(std::size_t n = 0) : sum(n, 0.0), sumsq(n, 0.0) {}
+    // A finished chain's radiosity, frames [frame_offset, frame_offset + counters.frames()): B =
+    // E + accumulated / A, except that the pieces of a pool (pool_members from pool_sizes) share
+    // their irradiance (accumulated / reflectance, over the pool's area), each reflecting it with
+    // its own reflectance.
+    void add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
+                   const MultipathCounters& counters, int frame_offset);
+    // The mean of `chains` chains, and (chains > 1) its standard error from their spread.
+    void finish(double chains, std::vector<float>& mean, std::vector<float>& standard_error) const;
+};
+
+}  // namespace mflm

@@ -1,0 +1,54 @@
+// device_scene.cpp — the device copy of a patch scene's hierarchies and motion.
+#include "engine/device_scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mflm {
+
+DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams& line_prm)
+    : prm(c, 1, CL_MEM_READ_ONLY), static_nodes(c, 1, CL_MEM_READ_ONLY),
+      group_nodes(c, 1, CL_MEM_READ_ONLY), static_tris(c, 1, CL_MEM_READ_ONLY),
+      group_tris(c, 1, CL_MEM_READ_ONLY), groups(c, 1, CL_MEM_READ_ONLY),
+      forward(c, 1, CL_MEM_READ_ONLY), inverse(c, 1, CL_MEM_READ_ONLY),
+      frame_boxes(c, 1, CL_MEM_READ_ONLY) {
+    float extent = ps.radius;
+    for (int a = 0; a < 3; ++a) extent = std::max(extent, ps.radius + std::fabs(ps.centre[a]));
+    margin = 1e-5f * extent;
+    prm.upload(&line_prm, 1);
+    {
+        const std::vector<MfWideNode> wide = widen_bvh(ps.static_bvh);
+        n_static_nodes = wide.size();
+        static_nodes.upload(wide);
+    }
+    static_tris.upload(ps.static_bvh.triangles);
+    std::vector<MfWideNode> gnodes;
+    std::vector<MfTriangle> gtris;
+    std::vector<MfAffine> fwd, inv;
+    std::vector<float> boxes;
+    for (const auto& g : ps.groups) {
+        MfMotionGroup mg{};
+        mg.node_base = static_cast<mf_u32>(gnodes.size());
+        mg.tri_base = static_cast<mf_u32>(gtris.size());
+        mg.frame_base = static_cast<mf_u32>(inv.size());
+        for (int a = 0; a < 3; ++a) {
+            mg.vol_min[a] = g.volume_min[a];
+            mg.vol_max[a] = g.volume_max[a];
+        }
+        const std::vector<MfWideNode> wide = widen_bvh(g.bvh);
+        gnodes.insert(gnodes.end(), wide.begin(), wide.end());
+        gtris.insert(gtris.end(), g.bvh.triangles.begin(), g.bvh.triangles.end());
+        fwd.insert(fwd.end(), g.forward.begin(), g.forward.end());
+        inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
+        boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());
+        host_groups.push_back(mg);
+    }
+    groups.upload(host_groups);
+    group_nodes.upload(gnodes);
+    group_tris.upload(gtris);
+    forward.upload(fwd);
+    inverse.upload(inv);
+    frame_boxes.upload(boxes);
+}
+
+}  // namespace mflm

@@ -1,0 +1,165 @@
+// gltf_meshes.cpp — glTF meshes into the scene's triangles: each primitive's vertices from its
+// accessors or its Draco stream, morph targets blended.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "scene/draco_primitive.h"
+#include "scene/gltf_parts.h"
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+// Where a primitive's vertices come from: a KHR_draco_mesh_compression stream, or its accessors.
+// uv_name: the TEXCOORD set the material's texture reads ("" when untextured).
+struct PrimitiveSource {
+    std::vector<float> pos, uv;
+    std::vector<std::uint32_t> idx;
+    bool have_uv = false, have_idx = false, draco = false;
+};
+
+PrimitiveSource read_primitive_source(const tinygltf::Primitive& gp, const GltfReader& rd,
+                                      const std::string& uv_name, const std::string& where,
+                                      const std::string& what) {
+    PrimitiveSource out;
+    auto draco_it = gp.extensions.find("KHR_draco_mesh_compression");
+    if (draco_it != gp.extensions.end()) {
+        const tinygltf::Value& ext = draco_it->second;
+        const tinygltf::Value& attrs = ext.Get("attributes");
+        auto id_of = [&](const std::string& name) {
+            return attrs.IsObject() && attrs.Has(name) && attrs.Get(name).IsNumber()
+                       ? attrs.Get(name).GetNumberAsInt()
+                       : -1;
+        };
+        if (!ext.Has("bufferView") || !ext.Get("bufferView").IsNumber() || id_of("POSITION") < 0)
+            rd.fail(what + ": KHR_draco_mesh_compression without a bufferView and a POSITION");
+        const int uv_id = uv_name.empty() ? -1 : id_of(uv_name);
+        const auto bytes = rd.view_bytes(ext.Get("bufferView").GetNumberAsInt(), what);
+        const DracoPrimitive d =
+            decode_draco_primitive(bytes.first, bytes.second, id_of("POSITION"), uv_id, where);
+        for (const auto& q : d.positions) out.pos.insert(out.pos.end(), {q.x, q.y, q.z});
+        for (const auto& q : d.texcoords) out.uv.insert(out.uv.end(), {q.x, q.y});
+        out.have_uv = uv_id >= 0;
+        out.idx = d.indices;
+        out.have_idx = true;
+        out.draco = true;
+        return out;
+    }
+    auto pos_it = gp.attributes.find("POSITION");
+    if (pos_it == gp.attributes.end()) rd.fail(what + " has no POSITION attribute");
+    out.pos = rd.floats(pos_it->second, 3, what + " POSITION");
+    auto uv_it = uv_name.empty() ? gp.attributes.end() : gp.attributes.find(uv_name);
+    if (uv_it != gp.attributes.end()) {
+        out.uv = rd.floats(uv_it->second, 2, what + " " + uv_name);
+        out.have_uv = true;
+    }
+    if (gp.indices >= 0) {
+        out.idx = rd.indices(gp.indices, what + " indices");
+        out.have_idx = true;
+    }
+    return out;
+}
+
+}  // namespace
+
+// A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
+// node's own): POSITION plus the weighted targets' displacements.
+Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene& scene,
+            const Warn& warn, std::size_t i, const std::vector<double>& weights) {
+    const auto& gmesh = model.meshes[i];
+    Mesh mesh;
+    mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
+    for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
+        const auto& gp = gmesh.primitives[p];
+        std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
+        int mode = gp.mode < 0 ? TINYGLTF_MODE_TRIANGLES : gp.mode;
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+            warn(what + ": points and lines carry no area; skipped");
+            continue;
+        }
+        const Material* textured =
+            gp.material >= 0 && gp.material < static_cast<int>(scene.materials.size()) &&
+                    scene.materials[std::size_t(gp.material)].base_color_texture >= 0
+                ? &scene.materials[std::size_t(gp.material)]
+                : nullptr;
+        const std::string uv_name =
+            textured ? "TEXCOORD_" + std::to_string(textured->base_color_texcoord) : "";
+        const PrimitiveSource src = read_primitive_source(gp, rd, textured ? uv_name : "",
+                                                          scene.path + ": " + what, what);
+        if (src.draco) {
+            mode = TINYGLTF_MODE_TRIANGLES;
+            if (!gp.targets.empty())
+                warn(what + ": morph targets of a Draco-compressed primitive are not applied");
+        }
+        std::vector<float> pos = src.pos;
+        const std::vector<float>& uv = src.uv;
+        std::vector<std::uint32_t> idx = src.idx;
+        const bool have_uv = src.have_uv, have_idx = src.have_idx;
+        Primitive prim;
+        prim.material = gp.material;
+        if (gp.material >= static_cast<int>(model.materials.size()))
+            rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
+        for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
+            const double w = t < weights.size() ? weights[t] : 0.0;
+            auto d_it = gp.targets[t].find("POSITION");
+            if (w == 0.0 || d_it == gp.targets[t].end()) continue;
+            if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
+            const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
+            if (d.size() != pos.size())
+                rd.fail(what + ": morph target " + std::to_string(t) +
+                        " and POSITION counts differ");
+            for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
+        }
+        prim.positions.resize(pos.size() / 3);
+        for (std::size_t v = 0; v < prim.positions.size(); ++v)
+            prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        if (textured) {
+            if (!have_uv) {
+                warn(what + ": textured material without " + uv_name +
+                     "; the texture is ignored there");
+            } else {
+                if (uv.size() / 2 != prim.positions.size())
+                    rd.fail(what + ": TEXCOORD and POSITION counts differ");
+                const Material& m = *textured;
+                const float c = std::cos(m.uv_rotation), sn = std::sin(m.uv_rotation);
+                prim.texcoords.resize(uv.size() / 2);
+                for (std::size_t v = 0; v < prim.texcoords.size(); ++v) {
+                    const glm::vec2 q = m.uv_scale * glm::vec2(uv[2 * v], uv[2 * v + 1]);
+                    prim.texcoords[v] =
+                        m.uv_offset + glm::vec2(c * q.x + sn * q.y, -sn * q.x + c * q.y);
+                }
+            }
+        }
+        if (!have_idx) {
+            idx.resize(prim.positions.size());
+            for (std::size_t v = 0; v < idx.size(); ++v) idx[v] = static_cast<std::uint32_t>(v);
+        }
+        for (auto v : idx)
+            if (v >= prim.positions.size())
+                rd.fail(what + ": index " + std::to_string(v) + " is past the vertex count " +
+                        std::to_string(prim.positions.size()));
+        if (mode == TINYGLTF_MODE_TRIANGLES) {
+            if (idx.size() % 3 != 0)
+                rd.fail(what + ": the index count is not a multiple of 3");
+            prim.indices = std::move(idx);
+        } else {
+            for (std::size_t k = 2; k < idx.size(); ++k) {
+                std::uint32_t a, b, c;
+                if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+                    a = idx[0]; b = idx[k - 1]; c = idx[k];
+                } else if (k % 2 == 0) {
+                    a = idx[k - 2]; b = idx[k - 1]; c = idx[k];
+                } else {
+                    a = idx[k - 1]; b = idx[k - 2]; c = idx[k];
+                }
+                prim.indices.insert(prim.indices.end(), {a, b, c});
+            }
+        }
+        mesh.primitives.push_back(std::move(prim));
+    }
+    return mesh;
+}
+
+}  // namespace mflm
