@@ -103,6 +103,7 @@ add_library(mflm_core STATIC
   host/engine/chain_sums.cpp
   host/io/binary_file.cpp
   host/io/radani.cpp
+  host/animation/radiosity_animation.cpp
   host/io/checkpoint.cpp
   host/io/stats_json.cpp
   host/pipeline/solve_job.cpp

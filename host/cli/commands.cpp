@@ -104,7 +104,7 @@ Command add_render_command(CLI::App& app) {
     CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame");
     cmd->add_option("--threads", st->threads, "render threads (0 = all cores)")->check(CLI::NonNegativeNumber);
     return {cmd, [st, frames] {
-                const Radani r = read_radani(st->radani);
+                const RadiosityAnimation r = read_radani(st->radani);
                 RenderJob job = render_job_of(st->flags, st->dir, st->threads);
                 if (frames->count() > 0) {
                     const auto fr = frame_range_of(st->frames);

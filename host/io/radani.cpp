@@ -24,53 +24,15 @@ const char* const kKind = ".radani file";
 
 }  // namespace
 
-void index_patch_vertices(Radani& r) {
-    struct Key {
-        std::int32_t node;
-        float x, y, z;
-        bool operator==(const Key& o) const {
-            return node == o.node && x == o.x && y == o.y && z == o.z;
-        }
-    };
-    struct KeyHash {
-        std::size_t operator()(const Key& k) const {
-            std::uint32_t b[4];
-            std::memcpy(&b[0], &k.node, 4);
-            std::memcpy(&b[1], &k.x, 4);
-            std::memcpy(&b[2], &k.y, 4);
-            std::memcpy(&b[3], &k.z, 4);
-            std::uint64_t h = 1469598103934665603ull;
-            for (auto v : b) h = (h ^ v) * 1099511628211ull;
-            return static_cast<std::size_t>(h);
-        }
-    };
-    const std::size_t P = r.patches.size();
-    std::vector<std::int32_t> node_of(P, -1);
-    for (const auto& m : r.meshes)
-        for (std::uint32_t p = m.first; p < m.first + m.count && p < P; ++p) node_of[p] = m.node;
-    std::unordered_map<Key, std::uint32_t, KeyHash> index;
-    index.reserve(2 * P);
-    r.vertices.clear();
-    r.corner_vertex.assign(4 * P, kNoVertex);
-    for (std::size_t p = 0; p < P; ++p)
-        for (std::uint32_t c = 0; c < r.patches[p].n_corners && c < 4; ++c) {
-            const glm::vec3& v = r.patches[p].corners[c];
-            auto [it, fresh] = index.emplace(Key{node_of[p], v.x, v.y, v.z},
-                                             static_cast<std::uint32_t>(r.vertices.size()));
-            if (fresh) r.vertices.push_back(v);
-            r.corner_vertex[4 * p + c] = it->second;
-        }
-}
-
-void write_radani(const Radani& in, const std::string& path) {
+void write_radani(const RadiosityAnimation& in, const std::string& path) {
     // a caller that did not index the vertices gets them indexed here
-    Radani indexed;
+    RadiosityAnimation indexed;
     const bool need_index = in.corner_vertex.size() != 4 * in.patches.size();
     if (need_index) {
         indexed = in;
         index_patch_vertices(indexed);
     }
-    const Radani& r = need_index ? indexed : in;
+    const RadiosityAnimation& r = need_index ? indexed : in;
     ByteWriter file;
     file.put_array(kMagic, 8);
     file.put(kRadaniVersion);
@@ -138,7 +100,7 @@ void write_radani(const Radani& in, const std::string& path) {
     file.chunk("CAMS", cams);
     // orthographic cameras, in a chunk of their own: a reader that skips it sees perspective ones
     if (std::any_of(r.cameras.begin(), r.cameras.end(),
-                    [](const RadaniCamera& c) { return c.orthographic; })) {
+                    [](const AnimationCamera& c) { return c.orthographic; })) {
         ByteWriter orth;
         orth.put(static_cast<std::uint32_t>(r.cameras.size()));
         for (const auto& c : r.cameras) {
@@ -180,14 +142,14 @@ void write_radani(const Radani& in, const std::string& path) {
     write_file_atomically(path, file.bytes);
 }
 
-Radani read_radani(const std::string& path) {
+RadiosityAnimation read_radani(const std::string& path) {
     return read_radani_from_memory(read_whole_file(path, kKind), path);
 }
 
 namespace {
 
 // Every count of one chunk against the others': frames, patches, groups, cameras, cover.
-void check_sizes(const Radani& r, const std::string& path) {
+void check_sizes(const RadiosityAnimation& r, const std::string& path) {
     const std::size_t k = std::size_t(std::max(0, r.frame_count()));
     if (r.radiosity.size() != k * r.patches.size() * 3)
         throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
@@ -209,7 +171,7 @@ void check_sizes(const Radani& r, const std::string& path) {
         throw InputError(path + ": corrupt .radani file (standard error size)");
 }
 
-void check_corner_vertices(const Radani& r, const std::string& path) {
+void check_corner_vertices(const RadiosityAnimation& r, const std::string& path) {
     if (r.corner_vertex.size() != 4 * r.patches.size())
         throw InputError(path + ": corrupt .radani file (corner vertex count)");
     for (std::size_t p = 0; p < r.patches.size(); ++p)
@@ -218,7 +180,7 @@ void check_corner_vertices(const Radani& r, const std::string& path) {
                 throw InputError(path + ": corrupt .radani file (corner vertex index)");
 }
 
-void read_meta(ByteReader& rd, Radani& r, const std::string&) {
+void read_meta(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
     r.scene_name = rd.get_string();
     r.scene_hash = rd.get<std::uint64_t>();
     r.lines = rd.get<std::uint64_t>();
@@ -231,10 +193,10 @@ void read_meta(ByteReader& rd, Radani& r, const std::string&) {
     r.mflm_version = rd.get_string();
 }
 
-void read_meshes(ByteReader& rd, Radani& r, const std::string&) {
+void read_meshes(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
     auto n = rd.get<std::uint32_t>();
     for (std::uint32_t i = 0; i < n; ++i) {
-        RadaniMesh m;
+        AnimationMesh m;
         m.name = rd.get_string();
         m.node = rd.get<std::int32_t>();
         m.first = rd.get<std::uint32_t>();
@@ -244,7 +206,7 @@ void read_meshes(ByteReader& rd, Radani& r, const std::string&) {
     }
 }
 
-void read_patches(ByteReader& rd, Radani& r, const std::string& path) {
+void read_patches(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (patch count)");
     r.patches.resize(n);
@@ -259,7 +221,7 @@ void read_patches(ByteReader& rd, Radani& r, const std::string& path) {
     }
 }
 
-void read_groups(ByteReader& rd, Radani& r, const std::string& path) {
+void read_groups(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     for (std::uint32_t g = 0; g < n; ++g) {
         r.group_nodes.push_back(rd.get<std::int32_t>());
@@ -270,10 +232,10 @@ void read_groups(ByteReader& rd, Radani& r, const std::string& path) {
     }
 }
 
-void read_cameras(ByteReader& rd, Radani& r, const std::string& path) {
+void read_cameras(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     for (std::uint32_t i = 0; i < n; ++i) {
-        RadaniCamera c;
+        AnimationCamera c;
         c.name = rd.get_string();
         c.camera_name = rd.get_string();
         c.node = rd.get<std::int32_t>();
@@ -289,7 +251,7 @@ void read_cameras(ByteReader& rd, Radani& r, const std::string& path) {
     }
 }
 
-void read_orthographic(ByteReader& rd, Radani& r, const std::string& path) {
+void read_orthographic(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     if (n != r.cameras.size())
         throw InputError(path + ": corrupt .radani file (orthographic cameras)");
@@ -303,7 +265,7 @@ void read_orthographic(ByteReader& rd, Radani& r, const std::string& path) {
     }
 }
 
-void read_vertices(ByteReader& rd, Radani& r, const std::string& path) {
+void read_vertices(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto nv = rd.get<std::uint32_t>();
     if (nv > rd.left() / 12) throw InputError(path + ": corrupt .radani file (vertices)");
     r.vertices.resize(nv);
@@ -314,14 +276,14 @@ void read_vertices(ByteReader& rd, Radani& r, const std::string& path) {
     for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
 }
 
-void read_cover(ByteReader& rd, Radani& r, const std::string& path) {
+void read_cover(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     if (n > rd.left()) throw InputError(path + ": corrupt .radani file (cover)");
     r.cover.resize(n);
     rd.get_array(r.cover.data(), r.cover.size());
 }
 
-void read_standard_error(ByteReader& rd, Radani& r, const std::string& path) {
+void read_standard_error(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     r.error_batches = rd.get<std::uint32_t>();
     auto n = rd.get<std::uint64_t>();
     if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (standard error)");
@@ -329,7 +291,7 @@ void read_standard_error(ByteReader& rd, Radani& r, const std::string& path) {
     rd.get_array(r.standard_error.data(), r.standard_error.size());
 }
 
-void read_radiosity(ByteReader& rd, Radani& r, const std::string& path) {
+void read_radiosity(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint64_t>();
     if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
     r.radiosity.resize(static_cast<std::size_t>(n));
@@ -337,7 +299,7 @@ void read_radiosity(ByteReader& rd, Radani& r, const std::string& path) {
 }
 
 // The chunks this version reads, each by its reader (docs/radani.md); others are skipped.
-using ChunkReader = void (*)(ByteReader&, Radani&, const std::string& path);
+using ChunkReader = void (*)(ByteReader&, RadiosityAnimation&, const std::string& path);
 const std::pair<const char*, ChunkReader> kChunkReaders[] = {
     {"META", read_meta},
     {"MESH", read_meshes},
@@ -352,7 +314,7 @@ const std::pair<const char*, ChunkReader> kChunkReaders[] = {
 
 }  // namespace
 
-Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path) {
+RadiosityAnimation read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path) {
     if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 8) != 0)
         throw InputError(path + ": not a .radani file");
     std::uint32_t version;
@@ -361,7 +323,7 @@ Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const st
         throw InputError(path + ": .radani version " + std::to_string(version) +
                          " is newer than this mflm reads (" + std::to_string(kRadaniVersion) +
                          "); update mflm");
-    Radani r;
+    RadiosityAnimation r;
     bool have_meta = false, have_rad = false, have_vidx = false;
     for (const Chunk& ch : split_chunks(bytes, path, kKind)) {
         ByteReader rd(ch.body, ch.size, path, std::string(kKind) + ", chunk " + ch.tag);

@@ -1,96 +1,22 @@
-// radani.h — the view-independent radiosity animation file (docs/radani.md): everything a
-// renderer needs, written atomically, read with every size and checksum verified.
+// radani.h — the .radani file (docs/radani.md): a radiosity animation (animation/
+// radiosity_animation.h) written atomically, read with every size and checksum verified.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include <glm/glm.hpp>
+#include "animation/radiosity_animation.h"
 
 namespace mflm {
 
 constexpr std::uint32_t kRadaniVersion = 1;
-constexpr std::uint32_t kNoVertex = 0xffffffffu;
-
-struct RadaniMesh {
-    std::string name;
-    std::int32_t node = -1;
-    std::uint32_t first = 0, count = 0;
-    std::int32_t group = -1;
-};
-
-struct RadaniPatch {
-    float area = 0.0f;
-    glm::vec3 normal{0.0f}, reflectance{0.0f}, emission{0.0f};
-    std::int32_t group = -1;
-    std::uint32_t n_corners = 3;
-    glm::vec3 corners[4];
-};
-
-// A glTF camera and its world transform (camera to world, 3x4 rows) at every frame; the camera
-// looks down its local -Z with +Y up. Perspective (yfov, aspect) or orthographic (xmag, ymag:
-// half the view's width and height).
-struct RadaniCamera {
-    std::string name;         // the name of the node carrying it (node<index> when unnamed)
-    std::string camera_name;  // the glTF camera's own name (camera<index> when unnamed)
-    std::int32_t node = -1;
-    float yfov = 0.8f, aspect = 0.0f, znear = 0.01f, zfar = 0.0f;
-    bool orthographic = false;
-    float xmag = 0.0f, ymag = 0.0f;
-    std::vector<float> world;  // [frame * 12]
-};
-
-struct Radani {
-    // what made it
-    std::string scene_name;
-    std::uint64_t scene_hash = 0;
-    std::uint64_t lines = 0, seed = 0;
-    float fps = 24.0f;
-    std::int32_t first_frame = 0, last_frame = 0;
-    float patch_size = 0.0f;
-    bool independent = false;
-    std::string mflm_version;
-
-    std::vector<RadaniMesh> meshes;
-    std::vector<RadaniPatch> patches;
-    // per motion group: its node and its local -> world matrix (3x4 rows) at every frame
-    std::vector<std::int32_t> group_nodes;
-    std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
-    std::vector<float> radiosity;                   // [frame][patch][rgb]
-    std::vector<float> standard_error;              // same layout; empty when not estimated
-    // per patch: a surface within the contact gap covers it nowhere (0), all over (1), or in
-    // part (2); empty when nothing is covered (CVRD)
-    std::vector<std::uint8_t> cover;
-    std::uint32_t error_batches = 1;                // independent chains behind the estimate
-    std::vector<RadaniCamera> cameras;              // in node order
-    // shared vertices for smooth shading: the distinct corner positions of each mesh node (in
-    // the patch's space), and the vertex of every patch corner (4 per patch, kNoVertex unused)
-    std::vector<glm::vec3> vertices;
-    std::vector<std::uint32_t> corner_vertex;
-
-    int frame_count() const { return last_frame - first_frame + 1; }
-
-    // Point p of motion group g's own space in world space at frame index f.
-    glm::vec3 place(int g, int f, glm::vec3 p) const {
-        const float* m = &group_forward[std::size_t(g)][std::size_t(f) * 12];
-        glm::vec3 q;
-        for (int row = 0; row < 3; ++row)
-            q[row] = m[4 * row] * p.x + m[4 * row + 1] * p.y + m[4 * row + 2] * p.z + m[4 * row + 3];
-        return q;
-    }
-};
-
-// Fills r.vertices and r.corner_vertex: corners of one mesh node at bit-identical positions share
-// a vertex (the mesher computes every grid point once, so neighbouring patches of a surface do).
-void index_patch_vertices(Radani& r);
-
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.
-void write_radani(const Radani& r, const std::string& path);
+void write_radani(const RadiosityAnimation& r, const std::string& path);
 
 // Reads and verifies `path`; throws InputError for a missing, truncated, corrupt or newer file.
-Radani read_radani(const std::string& path);
+RadiosityAnimation read_radani(const std::string& path);
 // The same from the file's bytes; `path` names it in messages.
-Radani read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path);
+RadiosityAnimation read_radani_from_memory(const std::vector<unsigned char>& bytes, const std::string& path);
 
 }  // namespace mflm

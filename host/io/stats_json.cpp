@@ -6,7 +6,7 @@
 
 namespace mflm {
 
-std::string stats_json(const Radani& r, bool patches) {
+std::string stats_json(const RadiosityAnimation& r, bool patches) {
     using nlohmann::json;
     json doc;
     doc["lines"] = r.lines;

@@ -7,6 +7,6 @@
 namespace mflm {
 
 // The JSON document `mflm stats --json` prints (README, "stats"); `patches` adds patch_radiosity.
-std::string stats_json(const Radani& r, bool patches);
+std::string stats_json(const RadiosityAnimation& r, bool patches);
 
 }  // namespace mflm

@@ -20,7 +20,7 @@
 
 namespace mflm {
 
-RenderResult run_render_job(const Radani& r, const RenderJob& job) {
+RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
     auto t0 = std::chrono::steady_clock::now();
     MFLM_CHECK(job.format == "png" || job.format == "exr", job.format);
     const int first = job.first_frame.value_or(r.first_frame);
@@ -32,7 +32,7 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
     const int camera = find_camera(r, job.camera);
     int width = job.width, height = job.height;
     if (width <= 0 || height <= 0) {
-        const RadaniCamera* c = camera >= 0 ? &r.cameras[std::size_t(camera)] : nullptr;
+        const AnimationCamera* c = camera >= 0 ? &r.cameras[std::size_t(camera)] : nullptr;
         const float aspect = c && c->orthographic ? c->xmag / c->ymag
                              : c && c->aspect > 0.0f ? c->aspect
                                                      : 4.0f / 3.0f;
@@ -71,7 +71,7 @@ RenderResult run_render_job(const Radani& r, const RenderJob& job) {
                 else rast.begin(cam.view, cam.yfov, cam.znear);
                 vertex.evaluate(r, f, vrad);
                 for (std::size_t p = 0; p < r.patches.size(); ++p) {
-                    const RadaniPatch& pp = r.patches[p];
+                    const AnimationPatch& pp = r.patches[p];
                     glm::vec3 w[4];
                     for (std::uint32_t c = 0; c < pp.n_corners; ++c) {
                         w[c] = pp.group >= 0 ? r.place(pp.group, f, pp.corners[c]) : pp.corners[c];

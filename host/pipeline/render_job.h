@@ -3,7 +3,7 @@
 #include <optional>
 #include <string>
 
-#include "io/radani.h"
+#include "animation/radiosity_animation.h"
 
 namespace mflm {
 
@@ -26,6 +26,6 @@ struct RenderResult {
     double seconds = 0.0;
 };
 
-RenderResult run_render_job(const Radani& r, const RenderJob& job);
+RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job);
 
 }  // namespace mflm

@@ -38,9 +38,9 @@ FrameRange select_frames(const Scene& scene, std::optional<int> first, std::opti
     return r;
 }
 
-Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
+RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
                    bool independent) {
-    Radani r;
+    RadiosityAnimation r;
     r.scene_name = scene.name;
     r.scene_hash = scene.content_hash;
     r.lines = sol.lines;
@@ -54,7 +54,7 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
     for (const auto& m : ps.meshes) r.meshes.push_back({m.name, m.node, m.first, m.count, m.group});
     r.patches.resize(ps.patch_count());
     for (std::size_t p = 0; p < ps.patch_count(); ++p) {
-        RadaniPatch& rp = r.patches[p];
+        AnimationPatch& rp = r.patches[p];
         rp.area = ps.area[p];
         rp.normal = ps.normal[p];
         rp.reflectance = ps.reflectance[p];
@@ -85,7 +85,7 @@ Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol
         int ci = scene.nodes[n].camera;
         if (ci < 0) continue;
         const Camera& pc = scene.cameras[std::size_t(ci)];
-        RadaniCamera c;
+        AnimationCamera c;
         c.name = scene.nodes[n].name;
         c.camera_name = pc.name;
         c.node = static_cast<std::int32_t>(n);

@@ -30,7 +30,7 @@ struct SolveJob {
 
 struct SolveJobResult {
     Solution solution;
-    Radani radani;
+    RadiosityAnimation radani;
     double seconds_total = 0.0;
     double seconds_prepare = 0.0;
     double seconds_io = 0.0;  // reading the scene and writing the .radani
@@ -44,7 +44,7 @@ FrameRange select_frames(const Scene& scene, std::optional<int> first, std::opti
                          float fps);
 
 // Builds the .radani representation of a solution.
-Radani make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
+RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
                    bool independent);
 
 SolveJobResult run_solve_job(const SolveJob& job);

@@ -10,7 +10,7 @@
 
 namespace mflm {
 
-int find_camera(const Radani& r, const std::string& name) {
+int find_camera(const RadiosityAnimation& r, const std::string& name) {
     if (name.empty()) return r.cameras.empty() ? -1 : 0;
     std::string known;
     for (std::size_t i = 0; i < r.cameras.size(); ++i) {
@@ -24,11 +24,11 @@ int find_camera(const Radani& r, const std::string& name) {
 namespace {
 
 // Nearest hit of the ray o + t d (t > 0) with the static patches: its patch, or -1.
-int nearest_static_patch(const Radani& r, glm::vec3 o, glm::vec3 d) {
+int nearest_static_patch(const RadiosityAnimation& r, glm::vec3 o, glm::vec3 d) {
     float best = FLT_MAX;
     int hit = -1;
     for (std::size_t p = 0; p < r.patches.size(); ++p) {
-        const RadaniPatch& pp = r.patches[p];
+        const AnimationPatch& pp = r.patches[p];
         if (pp.group >= 0) continue;
         for (std::uint32_t k = 1; k + 1 < pp.n_corners; ++k) {
             const glm::vec3 a = pp.corners[0], e1 = pp.corners[k] - a, e2 = pp.corners[k + 1] - a;
@@ -50,10 +50,10 @@ int nearest_static_patch(const Radani& r, glm::vec3 o, glm::vec3 d) {
 
 }  // namespace
 
-FrameCamera frame_camera(const Radani& r, int camera, int f) {
+FrameCamera frame_camera(const RadiosityAnimation& r, int camera, int f) {
     FrameCamera fc;
     if (camera >= 0) {
-        const RadaniCamera& c = r.cameras[std::size_t(camera)];
+        const AnimationCamera& c = r.cameras[std::size_t(camera)];
         glm::mat4 w(1.0f);
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 4; ++col) w[col][row] = c.world[std::size_t(f) * 12 + std::size_t(row * 4 + col)];

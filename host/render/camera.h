@@ -5,7 +5,7 @@
 
 #include <glm/glm.hpp>
 
-#include "io/radani.h"
+#include "animation/radiosity_animation.h"
 
 namespace mflm {
 
@@ -27,11 +27,11 @@ struct FrameCamera {
 // Index of the camera whose node or camera is named `name` ("" = the first camera, in node
 // order); -1 when the scene has none and no
 // name was asked for. Throws InputError for an unknown name, listing the known ones.
-int find_camera(const Radani& r, const std::string& name);
+int find_camera(const RadiosityAnimation& r, const std::string& name);
 
 // The camera at frame index f (0 = the first frame of the file). camera < 0: the automatic view,
 // the same at every frame: from the centre of an enclosed scene (a room), looking along its longer
 // horizontal side; otherwise from the front-right-above, framing the box of every frame.
-FrameCamera frame_camera(const Radani& r, int camera, int f);
+FrameCamera frame_camera(const RadiosityAnimation& r, int camera, int f);
 
 }  // namespace mflm

@@ -6,12 +6,12 @@
 
 namespace mflm {
 
-float auto_exposure(const Radani& r, int first_index, int last_index) {
+float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index) {
     const std::size_t P = r.patches.size();
     double sum = 0.0, weight = 0.0;
     for (int f = first_index; f <= last_index; ++f)
         for (std::size_t p = 0; p < P; ++p) {
-            const RadaniPatch& pp = r.patches[p];
+            const AnimationPatch& pp = r.patches[p];
             if (pp.emission.x + pp.emission.y + pp.emission.z > 0.0f) continue;
             const float* b = &r.radiosity[(std::size_t(f) * P + p) * 3];
             const double lum = (0.2126 * double(b[0]) + 0.7152 * double(b[1]) + 0.0722 * double(b[2])) /

@@ -3,14 +3,14 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/radani.h"
+#include "animation/radiosity_animation.h"
 
 namespace mflm {
 
 // The exposure of a sequence: maps the area-weighted log-average radiance of the non-emitting
 // patches over every rendered frame to middle grey (0.18). View-independent and the same for
 // every frame, so the sequence cannot flicker from exposure.
-float auto_exposure(const Radani& r, int first_index, int last_index);
+float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index);
 
 // Filmic curve (the ACES fit of Narkowicz 2015) then the sRGB transfer, to 8 bits.
 void tone_map_srgb8(const std::vector<float>& radiance, float exposure,

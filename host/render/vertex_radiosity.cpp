@@ -10,7 +10,7 @@ namespace mflm {
 namespace {
 
 // Whether corner values of patch p take patch q's radiosity, by how near surfaces cover them
-// (Radani::cover): open patches average the open ones only, so the light caught under a lamp
+// (RadiosityAnimation::cover): open patches average the open ones only, so the light caught under a lamp
 // just below a ceiling does not darken the ceiling beside it; a patch covered in part shows the
 // open ones around it (its own value mixes both, and its open part is what is seen); a covered
 // one, hidden anyway, the covered ones.
@@ -22,7 +22,7 @@ bool shares_light(std::uint8_t cp, std::uint8_t cq) {
 
 }  // namespace
 
-VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
+VertexRadiosity::VertexRadiosity(const RadiosityAnimation& r, float crease_degrees) {
     const std::size_t P = r.patches.size();
     auto cover = [&](std::uint32_t p) { return r.cover.empty() ? std::uint8_t(0) : r.cover[p]; };
     // the patches around every vertex, in CSR form
@@ -37,7 +37,7 @@ VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
     const float cos_crease = std::cos(crease_degrees * 3.14159265f / 180.0f);
     offsets_.assign(4 * P + 1, 0);
     for (std::uint32_t p = 0; p < P; ++p) {
-        const RadaniPatch& pp = r.patches[p];
+        const AnimationPatch& pp = r.patches[p];
         for (std::uint32_t c = 0; c < 4; ++c) {
             const std::size_t i = 4 * std::size_t(p) + c;
             if (c < pp.n_corners) {
@@ -46,7 +46,7 @@ VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
                 const std::size_t begin = neighbours_.size();
                 for (std::uint32_t k = first[v]; k < first[v + 1]; ++k) {
                     const std::uint32_t q = around[k];
-                    const RadaniPatch& qq = r.patches[q];
+                    const AnimationPatch& qq = r.patches[q];
                     if (q != p && (glm::dot(qq.normal, pp.normal) < cos_crease ||
                                    qq.reflectance != pp.reflectance || qq.emission != pp.emission))
                         continue;
@@ -68,7 +68,7 @@ VertexRadiosity::VertexRadiosity(const Radani& r, float crease_degrees) {
     }
 }
 
-void VertexRadiosity::evaluate(const Radani& r, int f, std::vector<glm::vec3>& out) const {
+void VertexRadiosity::evaluate(const RadiosityAnimation& r, int f, std::vector<glm::vec3>& out) const {
     const std::size_t P = r.patches.size();
     out.assign(4 * P, glm::vec3(0.0f));
     const float* b = r.radiosity.data() + std::size_t(f) * P * 3;

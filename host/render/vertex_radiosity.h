@@ -7,15 +7,15 @@
 
 #include <glm/glm.hpp>
 
-#include "io/radani.h"
+#include "animation/radiosity_animation.h"
 
 namespace mflm {
 
 class VertexRadiosity {
 public:
-    explicit VertexRadiosity(const Radani& r, float crease_degrees = 30.0f);
+    explicit VertexRadiosity(const RadiosityAnimation& r, float crease_degrees = 30.0f);
     // Fills out[4 * p + c] with corner c of patch p at frame index f.
-    void evaluate(const Radani& r, int f, std::vector<glm::vec3>& out) const;
+    void evaluate(const RadiosityAnimation& r, int f, std::vector<glm::vec3>& out) const;
 
 private:
     // corner (4 * patch + c) averages patches neighbours[offsets[i] .. offsets[i + 1])

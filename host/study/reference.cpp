@@ -66,7 +66,7 @@ std::vector<MeshAnswer> read_answers(const fs::path& path, const PatchScene& ps)
 std::vector<float> radiosity_from_file(const std::string& path, const PatchScene& ps) {
     const std::size_t P = ps.patch_count();
     const FrameRange& span = ps.frames;
-    Radani r = read_radani(path);
+    RadiosityAnimation r = read_radani(path);
     if (r.patches.size() != P || r.first_frame > span.first || r.last_frame < span.last)
         throw InputError(path + ": the reference does not cover this scene's " + std::to_string(P) +
                          " patches and frames " + std::to_string(span.first) + "-" +
@@ -118,7 +118,7 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
     const std::size_t size = std::size_t(ps.frames.count()) * ps.patch_count() * 3;
     if (fs::exists(cached)) {
         try {
-            Radani r = read_radani(cached);
+            RadiosityAnimation r = read_radani(cached);
             if (r.patches.size() == ps.patch_count() && r.radiosity.size() == size) return r.radiosity;
         } catch (const InputError&) {
             // a damaged cache entry is solved again

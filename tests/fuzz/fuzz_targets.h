@@ -36,7 +36,7 @@ inline bool scene_target(const std::uint8_t* data, std::size_t size) {
 inline bool radani_target(const std::uint8_t* data, std::size_t size) {
     const std::vector<unsigned char> bytes(data, data + size);
     try {
-        Radani r = read_radani_from_memory(bytes, "fuzz.radani");
+        RadiosityAnimation r = read_radani_from_memory(bytes, "fuzz.radani");
         (void)stats_json(r, true);
         return true;
     } catch (const InputError&) {

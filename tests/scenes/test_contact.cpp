@@ -80,11 +80,11 @@ TEST(Contact, CutPiecesPoolTheirLightAndKeepTheCeilingsTotal) {
 // Corners of open ceiling patches average open patches only: a covered neighbour (the dark gap
 // under the lamp) would darken the ceiling beside the lamp.
 TEST(Contact, OpenCornersDoNotAverageTheCoveredGap) {
-    Radani r;
+    RadiosityAnimation r;
     r.first_frame = r.last_frame = 0;
     // three unit squares in a row sharing edges: open, covered, part-covered
     for (int k = 0; k < 3; ++k) {
-        RadaniPatch p;
+        AnimationPatch p;
         p.area = 1.0f;
         p.normal = glm::vec3(0, 0, 1);
         p.reflectance = glm::vec3(0.5f);

@@ -11,8 +11,8 @@
 using namespace mflm;
 
 namespace {
-Radani sample() {
-    Radani r;
+RadiosityAnimation sample() {
+    RadiosityAnimation r;
     r.scene_name = "room";
     r.scene_hash = 0x1234567890abcdefull;
     r.lines = 1000;
@@ -22,14 +22,14 @@ Radani sample() {
     r.patch_size = 0.5f;
     r.mflm_version = "test";
     r.meshes.push_back({"wall", 0, 0, 2, -1});
-    RadaniPatch p;
+    AnimationPatch p;
     p.area = 1.5f;
     p.corners[1] = glm::vec3(1, 0, 0);
     r.patches = {p, p};
     r.group_nodes = {3};
     r.group_forward = {std::vector<float>(36, 0.5f)};
     for (int i = 0; i < 3 * 2 * 3; ++i) r.radiosity.push_back(float(i));
-    RadaniCamera cam;
+    AnimationCamera cam;
     cam.name = "cam";
     cam.camera_name = "Camera";
     cam.node = 5;
@@ -48,10 +48,10 @@ void write_bytes(const std::string& p, const std::vector<char>& b) {
 }
 }  // namespace
 
-TEST(Radani, RoundTrip) {
+TEST(RadiosityAnimation, RoundTrip) {
     std::string path = mflm::testing::temp_path("rt.radani");
     write_radani(sample(), path);
-    Radani r = read_radani(path);
+    RadiosityAnimation r = read_radani(path);
     EXPECT_EQ(r.scene_name, "room");
     EXPECT_EQ(r.scene_hash, 0x1234567890abcdefull);
     EXPECT_EQ(r.frame_count(), 3);
@@ -68,15 +68,15 @@ TEST(Radani, RoundTrip) {
         EXPECT_EQ(e.path().filename().string().find("rt.tmp."), std::string::npos) << e.path();
 }
 
-TEST(Radani, OrthographicCamerasRoundTrip) {
+TEST(RadiosityAnimation, OrthographicCamerasRoundTrip) {
     std::string path = mflm::testing::temp_path("rt_orth.radani");
-    Radani in = sample();
+    RadiosityAnimation in = sample();
     in.cameras.push_back(in.cameras[0]);
     in.cameras[1].orthographic = true;
     in.cameras[1].xmag = 3.0f;
     in.cameras[1].ymag = 2.0f;
     write_radani(in, path);
-    Radani r = read_radani(path);
+    RadiosityAnimation r = read_radani(path);
     ASSERT_EQ(r.cameras.size(), 2u);
     EXPECT_FALSE(r.cameras[0].orthographic);
     EXPECT_TRUE(r.cameras[1].orthographic);
@@ -84,9 +84,9 @@ TEST(Radani, OrthographicCamerasRoundTrip) {
     EXPECT_EQ(r.cameras[1].ymag, 2.0f);
 }
 
-TEST(Radani, CoverRoundTripsAndIsChecked) {
+TEST(RadiosityAnimation, CoverRoundTripsAndIsChecked) {
     std::string path = mflm::testing::temp_path("rt_cover.radani");
-    Radani in = sample();
+    RadiosityAnimation in = sample();
     write_radani(in, path);
     EXPECT_TRUE(read_radani(path).cover.empty());  // nothing covered: no CVRD chunk
     in.cover = {1, 2};
@@ -100,7 +100,7 @@ TEST(Radani, CoverRoundTripsAndIsChecked) {
     EXPECT_THROW(read_radani(path), InputError);
 }
 
-TEST(Radani, TruncatedCorruptAndNewerFilesAreRejected) {
+TEST(RadiosityAnimation, TruncatedCorruptAndNewerFilesAreRejected) {
     std::string path = mflm::testing::temp_path("bad.radani");
     write_radani(sample(), path);
     auto good = bytes_of(path);
@@ -129,6 +129,6 @@ TEST(Radani, TruncatedCorruptAndNewerFilesAreRejected) {
     EXPECT_THROW(read_radani(mflm::testing::temp_path("missing.radani")), InputError);
 }
 
-TEST(Radani, UnwritableDirectoryIsAnEnvironmentError) {
+TEST(RadiosityAnimation, UnwritableDirectoryIsAnEnvironmentError) {
     EXPECT_THROW(write_radani(sample(), "/nonexistent-dir/x.radani"), EnvironmentError);
 }

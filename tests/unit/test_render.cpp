@@ -137,10 +137,10 @@ TEST(ToneMap, FilmicIsMonotoneAndBounded) {
 }
 
 TEST(Camera, AnimatedCameraFollowsItsNode) {
-    Radani r;
+    RadiosityAnimation r;
     r.first_frame = 0;
     r.last_frame = 1;
-    RadaniCamera c;
+    AnimationCamera c;
     c.name = "cam";
     c.yfov = 0.5f;
     // frame 0 at (1, 2, 3), frame 1 at (4, 5, 6); identity rotation
