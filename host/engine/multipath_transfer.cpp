@@ -92,8 +92,7 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
     }
     // One frame (independent solves, frames with their own visibility list) and the few-frame
     // solves have their sweeps unrolled: a loop over a run-time width costs about as much per
-    // send as the memory it touches (1M lines, one frame: 67 -> 35 ms once unrolled; a transfer
-    // on its own, 2 frames 36 -> 26 ms, 4 frames 59 -> 42 ms; 8 frames unrolled were slower).
+    // send as the memory it touches (bench_transfer's figures: docs/benchmarks.md).
     switch (fb - fa) {
     case 1: apply_sweeps<3>(sends, n, fa, 3, scratch); break;
     case 2: apply_sweeps<6>(sends, n, fa, 6, scratch); break;
