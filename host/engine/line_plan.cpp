@@ -77,7 +77,10 @@ PassPlan plan_pass(const PatchScene& ps, const SolveOptions& opt, int n_frames) 
     PassPlan plan;
     plan.space = line_space(ps, opt);
     plan.chains = chain_count(opt);
-    plan.shots_total = static_cast<std::uint64_t>(std::ceil(opt.first_shot * double(opt.lines)));
+    // punctual lights reach the scene through the first shot alone: with none asked for, they
+    // get as many rays as there are lines
+    const double shot = opt.first_shot > 0.0 || ps.lights.empty() ? opt.first_shot : 1.0;
+    plan.shots_total = static_cast<std::uint64_t>(std::ceil(shot * double(opt.lines)));
     plan.bank_every = bank_period(ps, plan.space.share);
     plan.box_area = ps.box_area();
     plan.threads = opt.threads > 0 ? opt.threads

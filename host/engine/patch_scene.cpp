@@ -259,10 +259,11 @@ void set_line_space(PatchScene& ps, Bounds all, float scale) {
 
 void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
     if (!warnings) return;
-    if (std::none_of(ps.emission.begin(), ps.emission.end(),
+    if (ps.lights.empty() &&
+        std::none_of(ps.emission.begin(), ps.emission.end(),
                      [](glm::vec3 e) { return glm::any(glm::greaterThan(e, glm::vec3(0.0f))); }))
-        warnings->push_back(scene.path + ": no surface emits light (no emissiveFactor): every "
-                            "frame will be black");
+        warnings->push_back(scene.path + ": no surface emits light (no emissiveFactor) and no "
+                            "punctual light shines: every frame will be black");
     if (ps.meshing.dropped_degenerate > 0)
         warnings->push_back(scene.path + ": dropped " +
                             std::to_string(ps.meshing.dropped_degenerate) +
@@ -409,6 +410,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (ps.area.empty()) throw InputError(scene.path + ": the scene has no surface with area");
     ps.static_bvh = build_bvh(static_tris);
     set_line_space(ps, all, scale);
+    ps.lights = place_lights(scene, world, scale);
     warn_about(scene, ps, warnings);
     return ps;
 }

@@ -1,11 +1,13 @@
 // patch_scene.h — the scene ready for the solver: patches (structure of arrays), the static BVH in
-// world space, and every motion group with its own BVH, per-frame matrices and motion volume.
+// world space, every motion group with its own BVH, per-frame matrices and motion volume, and the
+// punctual lights.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "accel/bvh.h"
+#include "engine/light_sources.h"
 #include "meshing/patch_mesher.h"
 #include "scene/scene.h"
 
@@ -77,6 +79,7 @@ struct PatchScene {
     std::vector<MeshPatches> meshes;
     Bvh static_bvh;
     std::vector<MotionGroup> groups;
+    std::vector<LightSource> lights;  // punctual lights, shot by the first shot only
 
     // the box every line must meet (the scene at every frame) and the sphere around it
     float box_min[3], box_max[3];

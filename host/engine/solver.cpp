@@ -33,8 +33,8 @@ public:
         : ps_(ps), opt_(opt), pass_(pass), passes_(passes), frame_offset_(frame_offset),
           n_frames_(n_frames), sol_(sol), sums_(sums), plan_(plan_pass(ps, opt, n_frames)),
           jacobi_(opt.transfer == TransferRule::Jacobi),
-          shot_emitters_(plan_.shots_total > 0 ? first_shot_emitters(ps)
-                                               : std::vector<std::uint8_t>(ps.patch_count(), 0)),
+          shot_emitters_(opt.first_shot > 0.0 ? first_shot_emitters(ps)
+                                              : std::vector<std::uint8_t>(ps.patch_count(), 0)),
           roles_(patch_roles(ps)), pool_members_(pool_sizes(ps)),
           batcher_(cl, ps, opt.seed, frame_offset, n_frames, plan_.space.bundle_side) {
         static_patches_.resize(ps.patch_count());
@@ -117,7 +117,7 @@ private:
         const auto progress = [&](std::uint64_t done) { report(work_done_ + done); };
         const FirstShotCounts fs = first_shot(ps_, batcher_, opt_.seed, span.first_ray, span.shots,
                                               double(span.inject()) * plan_.space.share, shot_emitters_,
-                                              counters, plan_.ray_batch, sol_.times, progress);
+                                              counters, frame_offset_, plan_.ray_batch, sol_.times, progress);
         if (pass_ == 0) sol_.counts.first_shot_rays += fs.rays;
         work_done_ += span.shots;
         if (jacobi_) counters.next_iteration(crossing_scale, false);  // bank the first shot

@@ -88,6 +88,7 @@ void show_scene(const tinygltf::Model& model, const GltfReader& rd, const std::s
             if (!shown[i]) {
                 scene.nodes[i].mesh = -1;
                 scene.nodes[i].camera = -1;
+                scene.nodes[i].light = -1;
             }
     } else {
         for (std::size_t i = 0; i < scene.nodes.size(); ++i)
@@ -128,13 +129,58 @@ void check_extensions(const tinygltf::Model& model, const GltfReader& rd, const 
     auto implemented = [](const std::string& e) {
         return e == "KHR_materials_emissive_strength" || e == "KHR_mesh_quantization" ||
                e == "KHR_texture_transform" || e == "KHR_draco_mesh_compression" ||
-               e == "EXT_meshopt_compression";
+               e == "EXT_meshopt_compression" || e == "KHR_lights_punctual";
     };
     for (const auto& e : model.extensionsRequired)
         if (!implemented(e))
             rd.fail("requires the glTF extension " + e + ", which mflm does not implement");
     for (const auto& e : model.extensionsUsed)
         if (!implemented(e)) warn("uses the glTF extension " + e + ", which mflm ignores");
+}
+
+// KHR_lights_punctual's lights, each checked: a known type, a finite colour and intensity of no
+// less than zero, spot cones with 0 <= inner <= outer <= pi/2. The intensity is photometric
+// (candela; directional: lux) and becomes radiometric at 683 lm/W, the efficacy the glTF
+// exporters assume (Blender writes a lamp of P watts as P / (4 pi) x 683 cd). (`range`, a
+// cut-off hint, is not read: the light falls off as the inverse square of the distance.)
+constexpr double kLumensPerWatt = 683.0;
+void read_lights(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
+    for (std::size_t i = 0; i < model.lights.size(); ++i) {
+        const auto& gl = model.lights[i];
+        Light light;
+        light.name = gl.name.empty() ? "light" + std::to_string(i) : gl.name;
+        const std::string what = "light '" + light.name + "'";
+        if (gl.type == "point") light.kind = LightKind::Point;
+        else if (gl.type == "spot") light.kind = LightKind::Spot;
+        else if (gl.type == "directional") light.kind = LightKind::Directional;
+        else rd.fail(what + ": unknown type '" + gl.type + "' (point, spot or directional)");
+        const glm::vec3 colour = vec3_or(gl.color, glm::vec3(1.0f));
+        if (!(gl.intensity >= 0.0) || !std::isfinite(gl.intensity) || !(glm::all(glm::greaterThanEqual(colour, glm::vec3(0.0f)))) ||
+            !std::isfinite(colour.x + colour.y + colour.z))
+            rd.fail(what + ": its colour and intensity must be finite and not negative");
+        light.intensity = colour * float(gl.intensity / kLumensPerWatt);
+        if (light.kind == LightKind::Spot) {
+            const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
+            // (inner == outer, a hard edge, is what Blender writes for a spot without blend)
+            if (!(inner >= 0.0 && inner <= outer && outer > 0.0 && outer <= 1.5707963267948966))
+                rd.fail(what + ": its cone angles must be 0 <= inner <= outer <= pi/2, outer > 0");
+            light.inner_cone = float(inner);
+            light.outer_cone = float(outer);
+        }
+        scene.lights.push_back(light);
+    }
+}
+
+// A node's KHR_lights_punctual light, checked.
+int node_light(const tinygltf::Node& gn, const GltfReader& rd, const Scene& scene, const std::string& what) {
+    const auto ext = gn.extensions.find("KHR_lights_punctual");
+    if (ext == gn.extensions.end()) return -1;
+    if (!ext->second.IsObject() || !ext->second.Has("light") || !ext->second.Get("light").IsNumber())
+        rd.fail(what + ": KHR_lights_punctual without a light index");
+    const double l = ext->second.Get("light").GetNumberAsDouble();
+    if (!(l >= 0.0 && l < double(scene.lights.size())) || l != std::floor(l))
+        rd.fail(what + ": light " + std::to_string(l) + " does not exist");
+    return int(l);
 }
 
 void read_cameras(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
@@ -179,6 +225,7 @@ void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene
             rd.fail(what + ": camera " + std::to_string(gn.camera) + " does not exist");
         n.mesh = gn.mesh;
         n.camera = gn.camera;
+        n.light = node_light(gn, rd, scene, what);
         // a node's own morph weights: its own copy of the mesh, blended at them
         if (gn.mesh >= 0 && !gn.weights.empty() &&
             gn.weights != model.meshes[std::size_t(gn.mesh)].weights) {
@@ -298,6 +345,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
     for (std::size_t i = 0; i < model.meshes.size(); ++i)
         scene.meshes.push_back(build_mesh(model, rd, scene, warn, i, model.meshes[i].weights));
     read_cameras(model, rd, scene);
+    read_lights(model, rd, scene);
     read_nodes(model, rd, scene, warn);
     show_scene(model, rd, scene_choice, scene);
     read_animations(model, rd, scene, warn);

@@ -73,6 +73,18 @@ struct Camera {
     float zfar = 0.0f;         // 0 = infinite
 };
 
+// A punctual light (KHR_lights_punctual) shining from its node: a point, a spot about the node's
+// -Z axis, or a directional light along -Z.
+enum class LightKind { Point, Spot, Directional };
+struct Light {
+    std::string name;
+    LightKind kind = LightKind::Point;
+    // color x intensity / 683 lm/W: radiant intensity (W/sr) for points and spots, the
+    // irradiance of a plane facing the light (W/m^2) for directional lights
+    glm::vec3 intensity{1.0f};
+    float inner_cone = 0.0f, outer_cone = 0.78539816f;  // spot: radians from its axis
+};
+
 struct Node {
     std::string name;  // the glTF name, or node<index> when unnamed
     int parent = -1;
@@ -85,6 +97,7 @@ struct Node {
     std::optional<glm::dmat4> matrix;  // a node given by matrix (not animatable)
     int mesh = -1;
     int camera = -1;
+    int light = -1;  // index into Scene::lights
 };
 
 struct Scene {
@@ -98,6 +111,7 @@ struct Scene {
     std::vector<Texture> textures;
     std::vector<Channel> channels;
     std::vector<Camera> cameras;
+    std::vector<Light> lights;
 
     // The last keyframe time of any channel (0 without animation).
     float duration() const;

@@ -158,3 +158,16 @@ TEST(Blender, RugRoomWithNearCoincidentSurfacesMatchesCycles) {
     EXPECT_LE(e.p90, 0.10);
     EXPECT_LE(e.whole, 0.02);
 }
+
+// A room lit by Blender lamps alone (data/blender/make_lamp_room.py): a 100 W point lamp and a
+// 300 W spot, exported as KHR_lights_punctual in Blender's "Standard" units (a lamp of P watts
+// written as P / (4 pi) x 683 cd), against Cycles at 1024 samples (data/
+// blender_lamp_room_cycles_0001.exr): read at 683 lm/W, a Blender watt is a watt. 10 x 10
+// blocks of 160 x 120.
+TEST(Blender, LampRoomMatchesCycles) {
+    const BlockErrors e = against_cycles("blender_lamp_room.glb", 1,
+                                         "blender_lamp_room_cycles_0001.exr", 160, 120, 10, 1000000);
+    EXPECT_LE(e.median, 0.03);
+    EXPECT_LE(e.p90, 0.10);
+    EXPECT_LE(e.whole, 0.02);
+}

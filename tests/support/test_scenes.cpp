@@ -186,6 +186,34 @@ void write_gltf(const GScene& scene, const std::string& path) {
         }
     }
     if (!cameras.empty()) doc["cameras"] = cameras;
+    json lights = json::array();
+    for (std::size_t l = 0; l < scene.lights.size(); ++l) {
+        const auto& gl = scene.lights[l];
+        json light = {{"name", gl.name}, {"type", gl.type}, {"color", {gl.color.x, gl.color.y, gl.color.z}},
+                      {"intensity", gl.intensity}};
+        if (gl.type == "spot") light["spot"] = {{"innerConeAngle", gl.inner_cone}, {"outerConeAngle", gl.outer_cone}};
+        lights.push_back(light);
+        const std::size_t node_index = nodes.size();
+        nodes.push_back({{"name", gl.name},
+                         {"translation", {gl.translation.x, gl.translation.y, gl.translation.z}},
+                         {"rotation", {gl.rotation.x, gl.rotation.y, gl.rotation.z, gl.rotation.w}},
+                         {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
+        roots.push_back(node_index);
+        if (!gl.key_times.empty()) {
+            int ta = blob.add(gl.key_times.data(), gl.key_times.size() * 4, 5126, gl.key_times.size(), "SCALAR",
+                              {{"min", {gl.key_times.front()}}, {"max", {gl.key_times.back()}}});
+            int va = blob.add(gl.key_translations.data(), gl.key_translations.size() * 12, 5126,
+                              gl.key_translations.size(), "VEC3");
+            samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", "LINEAR"}});
+            channels.push_back({{"sampler", samplers.size() - 1},
+                                {"target", {{"node", node_index}, {"path", "translation"}}}});
+        }
+    }
+    if (!lights.empty()) {
+        doc["extensions"]["KHR_lights_punctual"]["lights"] = lights;
+        if (!doc.contains("extensionsUsed")) doc["extensionsUsed"] = json::array();
+        doc["extensionsUsed"].push_back("KHR_lights_punctual");
+    }
     doc["meshes"] = meshes;
     doc["nodes"] = nodes;
     doc["scenes"] = {{{"nodes", roots}}};

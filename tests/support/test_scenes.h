@@ -50,10 +50,25 @@ struct GCamera {
     std::vector<glm::vec3> key_translations;
 };
 
+// A KHR_lights_punctual light on a node of its own (spots and directional lights shine down the
+// node's local -Z); optional LINEAR translation keys.
+struct GLight {
+    std::string name;
+    std::string type = "point";  // point | spot | directional
+    glm::vec3 color{1.0f};
+    float intensity = 1.0f;
+    float inner_cone = 0.0f, outer_cone = 0.7853982f;
+    glm::vec3 translation{0.0f};
+    glm::vec4 rotation{0.0f, 0.0f, 0.0f, 1.0f};  // quaternion xyzw
+    std::vector<float> key_times;
+    std::vector<glm::vec3> key_translations;
+};
+
 struct GScene {
     std::vector<GMaterial> materials;
     std::vector<GMesh> meshes;
     std::vector<GCamera> cameras;
+    std::vector<GLight> lights;
 };
 
 // Writes `scene` as a .gltf file (binary data embedded as base64), or a .glb when the path ends
