@@ -30,7 +30,7 @@ namespace {
 struct ShotSource {
     std::uint32_t patch = kNoReceiver;  // or the light:
     int light = -1;
-    double power = 0.0;                 // W, channels summed: what sets its share of the rays
+    double power = 0.0;  // W, channels summed: what sets its share of the rays (a light's greatest)
     bool per_frame = false;
 };
 
@@ -63,10 +63,8 @@ std::vector<ShotSource> shot_sources(const PatchScene& ps, const std::vector<std
         const double phi = double(ps.area[p]) * double(ps.emission[p].x + ps.emission[p].y + ps.emission[p].z);
         if (phi > 0.0) out.push_back({static_cast<std::uint32_t>(p), -1, phi, false});
     }
-    for (std::size_t l = 0; l < ps.lights.size(); ++l) {
-        const glm::vec3 w = ps.lights[l].power(ps.radius);
-        out.push_back({kNoReceiver, int(l), double(w.x) + double(w.y) + double(w.z), ps.lights[l].moves});
-    }
+    for (std::size_t l = 0; l < ps.lights.size(); ++l)
+        out.push_back({kNoReceiver, int(l), ps.lights[l].share_power, ps.lights[l].varies});
     return out;
 }
 

@@ -410,7 +410,9 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (ps.area.empty()) throw InputError(scene.path + ": the scene has no surface with area");
     ps.static_bvh = build_bvh(static_tris);
     set_line_space(ps, all, scale);
-    ps.lights = place_lights(scene, world, scale);
+    std::vector<float> times;
+    for (int f = 0; f < k; ++f) times.push_back(frames.time(frames.first + f));
+    ps.lights = place_lights(scene, times, world, scale, ps.radius);
     warn_about(scene, ps, warnings);
     return ps;
 }

@@ -72,10 +72,32 @@ glm::dmat4 Scene::local_matrix(int n, float t) const {
             case Path::Translation: tr = glm::dvec3(v); break;
             case Path::Scale: sc = glm::dvec3(v); break;
             case Path::Rotation: rot = glm::normalize(glm::dquat(v.w, v.x, v.y, v.z)); break;
+            default: break;  // (a light's channel has no node)
         }
     }
     return glm::translate(glm::dmat4(1.0), tr) * glm::mat4_cast(rot) *
            glm::scale(glm::dmat4(1.0), sc);
+}
+
+Light Scene::light_at(int l, float t) const {
+    Light light = lights[static_cast<std::size_t>(l)];
+    glm::vec3 colour = light.colour;
+    float intensity = light.file_intensity;
+    for (const auto& c : channels) {
+        if (c.light != l) continue;
+        const glm::vec4 v = sample(c, t);
+        switch (c.path) {
+            case Path::LightIntensity: intensity = std::max(0.0f, v.x); break;
+            case Path::LightColor: colour = glm::max(glm::vec3(v), glm::vec3(0.0f)); break;
+            case Path::LightInnerCone: light.inner_cone = v.x; break;
+            case Path::LightOuterCone: light.outer_cone = v.x; break;
+            default: break;
+        }
+    }
+    light.outer_cone = std::clamp(light.outer_cone, 1e-6f, 1.5707963f);
+    light.inner_cone = std::clamp(light.inner_cone, 0.0f, light.outer_cone);
+    light.intensity = colour * (intensity / kLumensPerWatt);
+    return light;
 }
 
 std::vector<glm::dmat4> Scene::world_matrices_double(float t) const {

@@ -59,6 +59,25 @@ bool stand_in_fallback_buffers(json& doc, bool binary, std::vector<PlaceholderBu
     return changed;
 }
 
+// KHR_animation_pointer channels name their target by a pointer, not a node, which tinygltf 2.7
+// requires: they get node 0 (read_animations reads the pointer and ignores the node).
+bool give_pointer_channels_a_node(json& doc) {
+    bool changed = false;
+    if (!doc.is_object() || !doc.contains("animations") || !doc["animations"].is_array()) return false;
+    for (json& a : doc["animations"]) {
+        if (!a.is_object() || !a.contains("channels") || !a["channels"].is_array()) continue;
+        for (json& c : a["channels"]) {
+            if (!c.is_object() || !c.contains("target") || !c["target"].is_object()) continue;
+            json& t = c["target"];
+            if (!t.contains("node") && t.value("path", "") == "pointer") {
+                t["node"] = 0;
+                changed = true;
+            }
+        }
+    }
+    return changed;
+}
+
 std::uint32_t u32_at(const std::vector<unsigned char>& b, std::size_t at) {
     std::uint32_t v;
     std::memcpy(&v, b.data() + at, 4);
@@ -80,13 +99,15 @@ PrepassedGltf gltf_prepass(const std::vector<unsigned char>& bytes, bool binary,
     };
     const bool draco = mentions("KHR_draco_mesh_compression");
     const bool meshopt = mentions("EXT_meshopt_compression");
+    const bool pointer = mentions("KHR_animation_pointer");
     PrepassedGltf out;
     auto rewrite = [&](json& doc) {  // true when the document was changed
         const bool a = draco && drop_draco_indices(doc);
         const bool b = meshopt && stand_in_fallback_buffers(doc, binary, out.placeholders);
-        return a || b;
+        const bool c = pointer && give_pointer_channels_a_node(doc);
+        return a || b || c;
     };
-    if (!draco && !meshopt) {
+    if (!draco && !meshopt && !pointer) {
         out.bytes = bytes;
         return out;
     }

@@ -1,7 +1,8 @@
 // gltf_prepass.h — what the glTF spec allows and tinygltf 2.7 refuses, rewritten before tinygltf
 // reads the file: the indices accessor of a KHR_draco_mesh_compression primitive carries no
-// buffer view (its indices are in the Draco stream), and an EXT_meshopt_compression fallback
-// buffer carries no data (its views are decoded from the compressed buffer).
+// buffer view (its indices are in the Draco stream), an EXT_meshopt_compression fallback buffer
+// carries no data (its views are decoded from the compressed buffer), and a KHR_animation_pointer
+// channel targets no node.
 #pragma once
 #include <cstddef>
 #include <string>

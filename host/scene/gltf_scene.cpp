@@ -134,16 +134,15 @@ void check_extensions(const tinygltf::Model& model, const GltfReader& rd, const 
     for (const auto& e : model.extensionsRequired)
         if (!implemented(e))
             rd.fail("requires the glTF extension " + e + ", which mflm does not implement");
-    for (const auto& e : model.extensionsUsed)
-        if (!implemented(e)) warn("uses the glTF extension " + e + ", which mflm ignores");
+    for (const auto& e : model.extensionsUsed)  // (KHR_animation_pointer: warned pointer by pointer)
+        if (!implemented(e) && e != "KHR_animation_pointer")
+            warn("uses the glTF extension " + e + ", which mflm ignores");
 }
 
 // KHR_lights_punctual's lights, each checked: a known type, a finite colour and intensity of no
 // less than zero, spot cones with 0 <= inner <= outer <= pi/2. The intensity is photometric
-// (candela; directional: lux) and becomes radiometric at 683 lm/W, the efficacy the glTF
-// exporters assume (Blender writes a lamp of P watts as P / (4 pi) x 683 cd). (`range`, a
-// cut-off hint, is not read: the light falls off as the inverse square of the distance.)
-constexpr double kLumensPerWatt = 683.0;
+// (candela; directional: lux) and becomes radiometric at kLumensPerWatt. (`range`, a cut-off
+// hint, is not read: the light falls off as the inverse square of the distance.)
 void read_lights(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
     for (std::size_t i = 0; i < model.lights.size(); ++i) {
         const auto& gl = model.lights[i];
@@ -158,7 +157,9 @@ void read_lights(const tinygltf::Model& model, const GltfReader& rd, Scene& scen
         if (!(gl.intensity >= 0.0) || !std::isfinite(gl.intensity) || !(glm::all(glm::greaterThanEqual(colour, glm::vec3(0.0f)))) ||
             !std::isfinite(colour.x + colour.y + colour.z))
             rd.fail(what + ": its colour and intensity must be finite and not negative");
-        light.intensity = colour * float(gl.intensity / kLumensPerWatt);
+        light.colour = colour;
+        light.file_intensity = float(gl.intensity);
+        light.intensity = colour * (light.file_intensity / kLumensPerWatt);
         if (light.kind == LightKind::Spot) {
             const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
             // (inner == outer, a hard edge, is what Blender writes for a spot without blend)
@@ -268,7 +269,46 @@ void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene
     }
 }
 
+// A KHR_animation_pointer channel's target, when it is one mflm reads: a punctual light's
+// intensity, colour or spot cone (the light and the property); else a warning naming it, once.
+bool pointer_target(const tinygltf::AnimationChannel& gc, const GltfReader& rd, const Scene& scene,
+                    const std::string& what, const Warn& warn, std::vector<std::string>& warned, Channel& ch) {
+    const auto ext = gc.target_extensions.find("KHR_animation_pointer");
+    if (ext == gc.target_extensions.end() || !ext->second.IsObject() || !ext->second.Has("pointer") ||
+        !ext->second.Get("pointer").IsString())
+        rd.fail(what + ": a 'pointer' channel without KHR_animation_pointer's pointer");
+    const std::string pointer = ext->second.Get("pointer").Get<std::string>();
+    const std::string lights = "/extensions/KHR_lights_punctual/lights/";
+    if (pointer.compare(0, lights.size(), lights) == 0) {
+        std::size_t used = 0;
+        const std::string rest = pointer.substr(lights.size());
+        int l = -1;
+        try {
+            l = std::stoi(rest, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        const std::string property = used > 0 ? rest.substr(used) : "";
+        if (l < 0 || l >= int(scene.lights.size()))
+            rd.fail(what + ": pointer '" + pointer + "' names no light of the file");
+        ch.light = l;
+        if (property == "/intensity") ch.path = Path::LightIntensity;
+        else if (property == "/color") ch.path = Path::LightColor;
+        else if (property == "/spot/innerConeAngle") ch.path = Path::LightInnerCone;
+        else if (property == "/spot/outerConeAngle") ch.path = Path::LightOuterCone;
+        else ch.light = -1;
+        if (ch.light >= 0) return true;
+    }
+    if (std::find(warned.begin(), warned.end(), pointer) == warned.end()) {
+        warned.push_back(pointer);
+        warn(what + ": KHR_animation_pointer '" + pointer + "' is not read (mflm reads the punctual "
+             "lights' intensity, color and spot cones); ignored");
+    }
+    return false;
+}
+
 void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
+    std::vector<std::string> warned;
     for (std::size_t a = 0; a < model.animations.size(); ++a) {
         const auto& ga = model.animations[a];
         for (std::size_t c = 0; c < ga.channels.size(); ++c) {
@@ -278,16 +318,18 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
             if (gc.target_path == "translation") ch.path = Path::Translation;
             else if (gc.target_path == "rotation") ch.path = Path::Rotation;
             else if (gc.target_path == "scale") ch.path = Path::Scale;
-            else {
+            else if (gc.target_path == "pointer") {
+                if (!pointer_target(gc, rd, scene, what, warn, warned, ch)) continue;
+            } else {
                 warn(what + ": '" + gc.target_path + "' animation is not supported; ignored");
                 continue;
             }
-            if (gc.target_node < 0 || gc.target_node >= static_cast<int>(model.nodes.size()))
+            if (ch.light < 0 && (gc.target_node < 0 || gc.target_node >= static_cast<int>(model.nodes.size())))
                 rd.fail(what + ": target node " + std::to_string(gc.target_node) +
                         " does not exist");
             if (gc.sampler < 0 || gc.sampler >= static_cast<int>(ga.samplers.size()))
                 rd.fail(what + ": sampler " + std::to_string(gc.sampler) + " does not exist");
-            ch.node = gc.target_node;
+            ch.node = ch.light < 0 ? gc.target_node : -1;
             const auto& gs = ga.samplers[static_cast<std::size_t>(gc.sampler)];
             if (gs.interpolation == "STEP") ch.interpolation = Interpolation::Step;
             else if (gs.interpolation == "CUBICSPLINE") ch.interpolation = Interpolation::CubicSpline;
@@ -297,14 +339,17 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
             for (std::size_t k = 1; k < ch.times.size(); ++k)
                 if (ch.times[k] < ch.times[k - 1])
                     rd.fail(what + ": keyframe times are not increasing");
-            int ncomp = ch.path == Path::Rotation ? 4 : 3;
+            const int ncomp = ch.path == Path::Rotation ? 4
+                              : ch.path == Path::Translation || ch.path == Path::Scale || ch.path == Path::LightColor ? 3
+                                                                                                          : 1;
             auto vals = rd.floats(gs.output, ncomp, what + " output");
             std::size_t per_key = ch.interpolation == Interpolation::CubicSpline ? 3 : 1;
             if (vals.size() != ch.times.size() * per_key * static_cast<std::size_t>(ncomp))
                 rd.fail(what + ": output count does not match the keyframe count");
             for (std::size_t v = 0; v < vals.size() / static_cast<std::size_t>(ncomp); ++v) {
                 const float* q = &vals[v * static_cast<std::size_t>(ncomp)];
-                ch.values.push_back(glm::vec4(q[0], q[1], q[2], ncomp == 4 ? q[3] : 0.0f));
+                ch.values.push_back(glm::vec4(q[0], ncomp > 1 ? q[1] : 0.0f, ncomp > 2 ? q[2] : 0.0f,
+                                              ncomp == 4 ? q[3] : 0.0f));
             }
             scene.channels.push_back(std::move(ch));
         }

@@ -49,12 +49,14 @@ struct Mesh {
 };
 
 enum class Interpolation { Step, Linear, CubicSpline };
-enum class Path { Translation, Rotation, Scale };
+// A node's TRS, or (KHR_animation_pointer) a punctual light's intensity, colour or spot cone.
+enum class Path { Translation, Rotation, Scale, LightIntensity, LightColor, LightInnerCone, LightOuterCone };
 
 // One animated property of one node: keyframe times and values (vec3 or quaternion xyzw,
 // with in/out tangents around each value for cubic splines).
 struct Channel {
     int node = -1;
+    int light = -1;  // a light's channel (node -1)
     Path path = Path::Translation;
     Interpolation interpolation = Interpolation::Linear;
     std::vector<float> times;
@@ -76,12 +78,19 @@ struct Camera {
 // A punctual light (KHR_lights_punctual) shining from its node: a point, a spot about the node's
 // -Z axis, or a directional light along -Z.
 enum class LightKind { Point, Spot, Directional };
+// The luminous efficacy at which a light's photometric intensity (candela, lux) is read as
+// radiometric (W/sr, W/m^2): the one glTF exporters assume (Blender writes a lamp of P watts as
+// P / (4 pi) x 683 cd).
+constexpr float kLumensPerWatt = 683.0f;
+
 struct Light {
     std::string name;
     LightKind kind = LightKind::Point;
-    // color x intensity / 683 lm/W: radiant intensity (W/sr) for points and spots, the
-    // irradiance of a plane facing the light (W/m^2) for directional lights
-    glm::vec3 intensity{1.0f};
+    glm::vec3 colour{1.0f};
+    float file_intensity = 1.0f;  // as the file gives it: candela (lux for directional lights)
+    // colour x file_intensity / kLumensPerWatt: radiant intensity (W/sr) for points and spots,
+    // the irradiance of a plane facing the light (W/m^2) for directional lights
+    glm::vec3 intensity{1.0f / kLumensPerWatt};
     float inner_cone = 0.0f, outer_cone = 0.78539816f;  // spot: radians from its axis
 };
 
@@ -120,6 +129,8 @@ struct Scene {
     // lies far from the file's origin (georeferenced models), else leaves it at 0.
     glm::dvec3 origin{0.0};
 
+    // Light l at time t, with its animation applied (intensity in W/sr or W/m^2, as Light).
+    Light light_at(int l, float t) const;
     // Local transform of node n at time t, with its animation applied.
     glm::dmat4 local_matrix(int n, float t) const;
     // World transforms of every node at time t, composed in double, less the origin.

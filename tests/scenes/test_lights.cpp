@@ -17,8 +17,7 @@ using namespace mflm::testing;
 
 namespace {
 
-// a file's candela (lux) per W/sr (W/m^2): the lights below are written in the file's units
-constexpr float kLumensPerWatt = 683.0f;
+// (the lights below are written in the file's units: kLumensPerWatt candela (lux) per W/sr (W/m^2))
 
 Solution run(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0) {
     SolveOptions o;
@@ -46,6 +45,14 @@ double room_mean(const PatchScene& ps, const Solution& sol, int f) {
         b += double(ps.area[p]) * double(sol.radiosity_at(f, p, 0));
     }
     return b / a;
+}
+
+// A one-frame solve equals frame f of a solve of many (1e-5, relative).
+void expect_same_frame(const Solution& alone, const Solution& together, int f) {
+    for (std::size_t p = 0; p < alone.patches; ++p)
+        ASSERT_NEAR(alone.radiosity_at(0, p, 0), together.radiosity_at(f, p, 0),
+                    1e-5 * std::max(1e-3f, std::fabs(alone.radiosity_at(0, p, 0))))
+            << "patch " << p;
 }
 
 // A unit floor square (rho 0.5) at z = 0 facing up, alone, with one light above its centre.
@@ -94,7 +101,7 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
     s.lights[0].key_translations = {{0.5f, 0.5f, 0.5f}, {1.5f, 1.4f, 1.2f}};
     const PatchScene ps = prepared(s, "l_moving.gltf", 0.5f);
     ASSERT_EQ(ps.frames.count(), 5);
-    ASSERT_TRUE(ps.lights[0].moves);
+    ASSERT_TRUE(ps.lights[0].varies);
     const Solution together = run(ps, 300000);
     const Solution apart = run(ps, 300000, true);
     const double exact = 0.5 * 4.0 * kPi / (0.5 * 24.0);
@@ -112,9 +119,7 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
     // a frame solved alone from its own file range equals the same frame solved among the others
     const PatchScene one = prepared(s, "l_moving.gltf", 0.5f, 3, 3);
     const Solution alone = run(one, 300000);
-    for (std::size_t p = 0; p < ps.patch_count(); ++p)
-        ASSERT_NEAR(alone.radiosity_at(0, p, 0), together.radiosity_at(3, p, 0),
-                    1e-5 * std::max(1e-3f, std::fabs(alone.radiosity_at(0, p, 0))));
+    expect_same_frame(alone, together, 3);
 }
 
 TEST(Lights, PointSpotAndDirectionalOverAFloor) {
@@ -197,4 +202,50 @@ TEST(Lights, RequiredByTheFileTheyAreRead) {
     ASSERT_EQ(scene.lights.size(), 1u);
     EXPECT_EQ(scene.lights[0].name, "lamp");
     for (const auto& w : warnings) EXPECT_EQ(w.find("KHR_lights_punctual"), std::string::npos) << w;
+}
+
+TEST(Lights, AnimatedIntensityFollowsItsKeysAndEqualsIndependentFrames) {
+    // a light fading in over frames 0-4 (KHR_animation_pointer, LINEAR) and a still one
+    GScene s = lit_room(0.5f, 1.0f, {0.6f, 0.6f, 0.6f});
+    GLight fade = s.lights[0];
+    fade.name = "fade";
+    fade.translation = {1.4f, 1.3f, 1.2f};
+    fade.intensity_times = {0.0f, 4.0f / 24.0f};
+    fade.intensity_keys = {0.0f, 2.0f * kLumensPerWatt};
+    s.lights.push_back(fade);
+    std::vector<std::string> warnings;
+    const Scene scene = load_gltf_scene(write_temp(s, "l_fade.gltf"), &warnings);
+    for (const auto& w : warnings) EXPECT_EQ(w.find("KHR_animation_pointer"), std::string::npos) << w;
+    const PatchScene ps = prepared(s, "l_fade.gltf", 0.5f);
+    ASSERT_EQ(ps.frames.count(), 5);
+    ASSERT_EQ(ps.lights.size(), 2u);
+    EXPECT_FALSE(ps.lights[0].varies);
+    EXPECT_TRUE(ps.lights[1].varies);
+    const Solution together = run(ps, 400000);
+    const Solution apart = run(ps, 400000, true);
+    for (std::size_t i = 0; i < together.radiosity.size(); ++i)
+        ASSERT_NEAR(together.radiosity[i], apart.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(apart.radiosity[i])));
+    const double per_watt_sr = 0.5 * 4.0 * kPi / (0.5 * 24.0);  // the room's mean B per W/sr inside
+    for (int f = 0; f < 5; ++f) {
+        const double exact = per_watt_sr * (1.0 + 2.0 * f / 4.0);
+        const double got = room_mean(ps, together, f);
+        std::printf("fading light, frame %d: mean B %.5f, exact %.5f (%+.2f%%)\n", f, got, exact, 100 * (got / exact - 1));
+        EXPECT_NEAR(got / exact, 1.0, 0.01) << "frame " << f;
+    }
+    // frame 0: the fading light is off, and the room holds the still light's power alone
+    const PatchScene one = prepared(s, "l_fade.gltf", 0.5f, 2, 2);
+    const Solution alone = run(one, 400000);
+    expect_same_frame(alone, together, 2);
+}
+
+TEST(Lights, PointersMflmDoesNotReadAreNamedOnce) {
+    GScene s = lit_room(0.5f, 1.0f, {1.0f, 1.0f, 1.0f});
+    s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 1.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
+    s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 2.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
+    std::vector<std::string> warnings;
+    const Scene scene = load_gltf_scene(write_temp(s, "l_pointer_unread.gltf"), &warnings);
+    int named = 0;
+    for (const auto& w : warnings) named += w.find("/materials/0/emissiveFactor") != std::string::npos;
+    EXPECT_EQ(named, 1);
+    ASSERT_EQ(scene.lights.size(), 1u);
 }

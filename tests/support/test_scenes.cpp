@@ -209,6 +209,28 @@ void write_gltf(const GScene& scene, const std::string& path) {
                                 {"target", {{"node", node_index}, {"path", "translation"}}}});
         }
     }
+    std::vector<GPointerChannel> pointers = scene.pointer_channels;
+    for (std::size_t l = 0; l < scene.lights.size(); ++l)
+        if (!scene.lights[l].intensity_times.empty())
+            pointers.push_back({"/extensions/KHR_lights_punctual/lights/" + std::to_string(l) + "/intensity",
+                                scene.lights[l].intensity_times, scene.lights[l].intensity_keys, "SCALAR"});
+    for (std::size_t k = 0; k < pointers.size(); ++k) {
+        const auto& pc = pointers[k];
+        int ta = blob.add(pc.times.data(), pc.times.size() * 4, 5126, pc.times.size(), "SCALAR",
+                          {{"min", {pc.times.front()}}, {"max", {pc.times.back()}}});
+        const std::size_t comps = pc.type == "VEC3" ? 3 : 1;
+        int va = blob.add(pc.values.data(), pc.values.size() * 4, 5126, pc.values.size() / comps, pc.type.c_str());
+        const bool step = k >= scene.pointer_channels.size() &&
+                          scene.lights[0].intensity_interpolation == "STEP";
+        samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", step ? "STEP" : "LINEAR"}});
+        channels.push_back({{"sampler", samplers.size() - 1},
+                            {"target", {{"path", "pointer"},
+                                        {"extensions", {{"KHR_animation_pointer", {{"pointer", pc.pointer}}}}}}}});
+    }
+    if (!pointers.empty()) {
+        if (!doc.contains("extensionsUsed")) doc["extensionsUsed"] = json::array();
+        doc["extensionsUsed"].push_back("KHR_animation_pointer");
+    }
     if (!lights.empty()) {
         doc["extensions"]["KHR_lights_punctual"]["lights"] = lights;
         if (!doc.contains("extensionsUsed")) doc["extensionsUsed"] = json::array();

@@ -62,6 +62,17 @@ struct GLight {
     glm::vec4 rotation{0.0f, 0.0f, 0.0f, 1.0f};  // quaternion xyzw
     std::vector<float> key_times;
     std::vector<glm::vec3> key_translations;
+    // optional KHR_animation_pointer keys of its intensity (file units)
+    std::vector<float> intensity_times, intensity_keys;
+    std::string intensity_interpolation = "LINEAR";
+};
+
+// A KHR_animation_pointer channel of scalar or vec3 keys at any pointer (LINEAR).
+struct GPointerChannel {
+    std::string pointer;
+    std::vector<float> times;
+    std::vector<float> values;  // times.size() x components
+    std::string type = "SCALAR";  // SCALAR | VEC3
 };
 
 struct GScene {
@@ -69,6 +80,7 @@ struct GScene {
     std::vector<GMesh> meshes;
     std::vector<GCamera> cameras;
     std::vector<GLight> lights;
+    std::vector<GPointerChannel> pointer_channels;
 };
 
 // Writes `scene` as a .gltf file (binary data embedded as base64), or a .glb when the path ends
