@@ -45,7 +45,8 @@ struct RaySegment {
 // The generator stream of a light's rays at frame f: drawn from its place and direction there,
 // so that a frame gets the same rays whichever frames are solved with it (a light still over
 // the frames of a solve, moving over those of another, shines alike where it stands alike).
-// Streams 0 and 1 are the global lines' and the emitters'.
+// Streams 0, 1 and 2 are the global lines', the emitters' and the chain-end receivers'
+// (patch_rays.cpp).
 mf_u32 light_stream(const LightSource& light, int f) {
     float pose[6];
     for (int a = 0; a < 3; ++a) {
@@ -53,7 +54,7 @@ mf_u32 light_stream(const LightSource& light, int f) {
         pose[3 + a] = light.direction[std::size_t(f)][a] + 0.0f;
     }
     const std::uint64_t h = fnv1a(reinterpret_cast<const unsigned char*>(pose), sizeof pose);
-    return 2u + static_cast<mf_u32>(h % 0x7ffffff0u);
+    return 3u + static_cast<mf_u32>(h % 0x7ffffff0u);
 }
 
 std::vector<ShotSource> shot_sources(const PatchScene& ps, const std::vector<std::uint8_t>& emitters) {

@@ -26,8 +26,9 @@ struct FirstShotCounts {
 // every frame) and deposits what the first hit of each frame receives (MultipathCounters::
 // deposit); `global_lines` is the N of the pass that follows (bundles: the lines expected to meet
 // the box); the counters' frames are frames frame_offset.. of the scene's range.
-// Ray r is drawn from the counter-based generator (stream 1, index first_ray + r), so the same
-// rays come out for any frame subset, and disjoint ranges are independent.
+// A source's ray is drawn from the counter-based generator at index first_ray + its place among
+// the rays (stream 1 for patches; for a light, a stream drawn from its pose at the frame), so the
+// same rays come out for any frame subset, and disjoint ranges are independent.
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
                            std::uint64_t first_ray, std::uint64_t rays, double global_lines,
                            const std::vector<std::uint8_t>& emitters,

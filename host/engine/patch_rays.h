@@ -56,7 +56,10 @@ struct Place {
 };
 
 // A hit far enough along the ray not to be patch `from` itself (or its coincident back side).
+// From a punctual light (from == kNoReceiver) a surface the light sits on stops the rays that go
+// into it (met from behind) and lets those that leave its front go.
 inline bool past(const MfHit& h, std::uint32_t from) {
+    if (from == kNoReceiver) return h.t > 1e-6f || !(h.patch_side & MF_FRONT_BIT);
     return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != from;
 }
 

@@ -412,7 +412,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     set_line_space(ps, all, scale);
     std::vector<float> times;
     for (int f = 0; f < k; ++f) times.push_back(frames.time(frames.first + f));
-    ps.lights = place_lights(scene, times, world, scale, ps.radius);
+    ps.lights = place_lights(scene, times, world, ps.radius);
     warn_about(scene, ps, warnings);
     return ps;
 }

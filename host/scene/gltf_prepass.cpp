@@ -1,5 +1,6 @@
 // gltf_prepass.cpp — a Draco primitive's indices accessor without a buffer view is dropped from
-// the primitive; an EXT_meshopt_compression fallback buffer without data gets a one-byte stand-in.
+// the primitive; an EXT_meshopt_compression fallback buffer without data gets a one-byte stand-in;
+// a KHR_animation_pointer channel gets node 0.
 #include "scene/gltf_prepass.h"
 
 #include <algorithm>
@@ -69,7 +70,7 @@ bool give_pointer_channels_a_node(json& doc) {
         for (json& c : a["channels"]) {
             if (!c.is_object() || !c.contains("target") || !c["target"].is_object()) continue;
             json& t = c["target"];
-            if (!t.contains("node") && t.value("path", "") == "pointer") {
+            if (!t.contains("node") && t.contains("path") && t["path"].is_string() && t["path"] == "pointer") {
                 t["node"] = 0;
                 changed = true;
             }

@@ -153,10 +153,14 @@ void read_lights(const tinygltf::Model& model, const GltfReader& rd, Scene& scen
         else if (gl.type == "spot") light.kind = LightKind::Spot;
         else if (gl.type == "directional") light.kind = LightKind::Directional;
         else rd.fail(what + ": unknown type '" + gl.type + "' (point, spot or directional)");
+        if (!gl.color.empty() && gl.color.size() != 3) rd.fail(what + ": its color must have 3 components");
         const glm::vec3 colour = vec3_or(gl.color, glm::vec3(1.0f));
-        if (!(gl.intensity >= 0.0) || !std::isfinite(gl.intensity) || !(glm::all(glm::greaterThanEqual(colour, glm::vec3(0.0f)))) ||
-            !std::isfinite(colour.x + colour.y + colour.z))
-            rd.fail(what + ": its colour and intensity must be finite and not negative");
+        // (a bound that keeps colour x intensity, and a spot's or a sun's power, finite in float)
+        const auto sane = [](double v) { return v >= 0.0 && v <= 1e30; };
+        if (!sane(gl.intensity) || !sane(colour.x) || !sane(colour.y) || !sane(colour.z) ||
+            !(double(colour.x) * gl.intensity <= 1e30 && double(colour.y) * gl.intensity <= 1e30 &&
+              double(colour.z) * gl.intensity <= 1e30))
+            rd.fail(what + ": its colour and intensity must be finite and not negative (at most 1e30)");
         light.colour = colour;
         light.file_intensity = float(gl.intensity);
         light.intensity = colour * (light.file_intensity / kLumensPerWatt);
@@ -280,15 +284,10 @@ bool pointer_target(const tinygltf::AnimationChannel& gc, const GltfReader& rd, 
     const std::string pointer = ext->second.Get("pointer").Get<std::string>();
     const std::string lights = "/extensions/KHR_lights_punctual/lights/";
     if (pointer.compare(0, lights.size(), lights) == 0) {
-        std::size_t used = 0;
         const std::string rest = pointer.substr(lights.size());
-        int l = -1;
-        try {
-            l = std::stoi(rest, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        const std::string property = used > 0 ? rest.substr(used) : "";
+        const std::size_t used = std::min(rest.find_first_not_of("0123456789"), rest.size());
+        const int l = used > 0 && used < 9 && (rest[0] != '0' || used == 1) ? std::stoi(rest.substr(0, used)) : -1;
+        const std::string property = rest.substr(used);
         if (l < 0 || l >= int(scene.lights.size()))
             rd.fail(what + ": pointer '" + pointer + "' names no light of the file");
         ch.light = l;
@@ -346,6 +345,10 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
             std::size_t per_key = ch.interpolation == Interpolation::CubicSpline ? 3 : 1;
             if (vals.size() != ch.times.size() * per_key * static_cast<std::size_t>(ncomp))
                 rd.fail(what + ": output count does not match the keyframe count");
+            if (ch.light >= 0)
+                for (float v : vals)
+                    if (!(std::fabs(v) <= 1e15f))
+                        rd.fail(what + ": a light's animated value " + std::to_string(v) + " is out of range");
             for (std::size_t v = 0; v < vals.size() / static_cast<std::size_t>(ncomp); ++v) {
                 const float* q = &vals[v * static_cast<std::size_t>(ncomp)];
                 ch.values.push_back(glm::vec4(q[0], ncomp > 1 ? q[1] : 0.0f, ncomp > 2 ? q[2] : 0.0f,

@@ -75,9 +75,10 @@ std::vector<float> radiosity_from_file(const std::string& path, const PatchScene
     return {from, from + std::ptrdiff_t(std::size_t(span.count()) * P * 3)};
 }
 
-// A closed furnace: every patch emits the same E > 0 and reflects the same rho < 1, so B = E /
-// (1 - rho) everywhere -- when no line escapes, which a quick solve checks.
+// A closed furnace: every patch emits the same E > 0 and reflects the same rho < 1 and no punctual
+// light shines, so B = E / (1 - rho) everywhere -- when no line escapes, which a quick solve checks.
 bool closed_furnace(const PatchScene& ps, ClContext& cl) {
+    if (!ps.lights.empty()) return false;
     for (std::size_t p = 0; p < ps.patch_count(); ++p)
         if (ps.emission[p] != ps.emission[0] || ps.reflectance[p] != ps.reflectance[0]) return false;
     if (!glm::all(glm::greaterThan(ps.emission[0], glm::vec3(0.0f))) ||
@@ -105,8 +106,9 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
                                        const PatchScene& ps, ClContext& cl,
                                        std::uint64_t ref_lines) {
     // the estimator's revision: a reference cached by an earlier one is solved again
-    // (2: the first shot's cluster rule, the chain end's completion, contact refinement)
-    constexpr int kEstimatorRevision = 2;
+    // (2: the first shot's cluster rule, the chain end's completion, contact refinement;
+    // 3: punctual lights)
+    constexpr int kEstimatorRevision = 3;
     const std::uint64_t which = fnv1a(reinterpret_cast<const unsigned char*>(opt.scene_choice.data()),
                                       opt.scene_choice.size(), scene.content_hash);
     char name[192];

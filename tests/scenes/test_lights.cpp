@@ -168,6 +168,7 @@ TEST(Lights, BadLightsAreRefusedByName) {
          std::vector<std::tuple<std::string, std::string, std::string>>{
              {"type", "\"laser\"", "unknown type"},
              {"intensity", "-1", "not negative"},
+             {"intensity", "1e39", "at most 1e30"},
              {"type", "\"spot\", \"spot\": {\"innerConeAngle\": 0.8, \"outerConeAngle\": 0.5}", "cone"}}) {
         std::ifstream in(base);
         std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -232,7 +233,8 @@ TEST(Lights, AnimatedIntensityFollowsItsKeysAndEqualsIndependentFrames) {
         std::printf("fading light, frame %d: mean B %.5f, exact %.5f (%+.2f%%)\n", f, got, exact, 100 * (got / exact - 1));
         EXPECT_NEAR(got / exact, 1.0, 0.01) << "frame " << f;
     }
-    // frame 0: the fading light is off, and the room holds the still light's power alone
+    // (frame 0 above: the fading light is off, and the room holds the still light's power alone)
+    // frame 2 solved alone equals frame 2 solved among the others
     const PatchScene one = prepared(s, "l_fade.gltf", 0.5f, 2, 2);
     const Solution alone = run(one, 400000);
     expect_same_frame(alone, together, 2);
@@ -248,4 +250,50 @@ TEST(Lights, PointersMflmDoesNotReadAreNamedOnce) {
     for (const auto& w : warnings) named += w.find("/materials/0/emissiveFactor") != std::string::npos;
     EXPECT_EQ(named, 1);
     ASSERT_EQ(scene.lights.size(), 1u);
+}
+
+TEST(Lights, HardEdgedAndFarAwaySpotsDeliverTheirWholePower) {
+    // spots whose cones fall wholly on the floor: B = rho 2 pi I (1 - cos outer) / A exactly in
+    // expectation; one hard-edged (inner == outer, as Blender writes a spot without blend), one
+    // far outside the lines' sphere (its rays start where they enter it)
+    GLight hard;
+    hard.name = "hard";
+    hard.type = "spot";
+    hard.intensity = 2.0f * kLumensPerWatt;
+    hard.inner_cone = hard.outer_cone = 0.3f;
+    hard.translation = {0.0f, 0.0f, 1.0f};
+    GLight far = hard;
+    far.name = "far";
+    far.inner_cone = 0.0f;
+    far.outer_cone = 0.004f;
+    far.translation = {0.0f, 0.0f, 60.0f};
+    for (const GLight& light : {hard, far}) {
+        const PatchScene ps = prepared(lit_floor(light), "l_spot_" + light.name + ".gltf", 0.25f);
+        const Solution sol = run(ps, 400000);
+        const double cone = 2.0 * kPi * (1.0 - std::cos(double(light.outer_cone)));
+        const double flux = light.inner_cone == light.outer_cone
+                                ? 2.0 * cone  // (I = 2 W/sr over the whole cone)
+                                : 2.0 * 2.0 * kPi * ((1.0 - std::cos(0.0)) + (std::cos(0.0) - std::cos(double(light.outer_cone))) / 3.0);
+        const double exact = 0.5 * flux / 1.0;
+        const double got = mesh_radiosity(ps, sol, "floor", 0);
+        std::printf("%s spot onto a floor: B %.6f, exact %.6f (%+.3f%%)\n", light.name.c_str(), got, exact,
+                    100.0 * (got / exact - 1.0));
+        EXPECT_NEAR(got / exact, 1.0, 0.01) << light.name;
+    }
+}
+
+TEST(Lights, ALightDarkAtEveryKeyStillShinesBetweenThem) {
+    // intensity 0 -> 2 W/sr while its colour goes 1 -> 0: dark at both keys, I = 0.5 W/sr midway
+    GScene s = lit_room(0.5f, 1.0f, {1.0f, 1.0f, 1.0f});
+    s.lights[0].intensity_times = {0.0f, 2.0f / 24.0f};
+    s.lights[0].intensity_keys = {0.0f, 2.0f * kLumensPerWatt};
+    s.pointer_channels.push_back({"/extensions/KHR_lights_punctual/lights/0/color", {0.0f, 2.0f / 24.0f},
+                                  {1, 1, 1, 0, 0, 0}, "VEC3"});
+    const PatchScene ps = prepared(s, "l_dark_keys.gltf", 0.5f);
+    ASSERT_EQ(ps.lights.size(), 1u);
+    const Solution sol = run(ps, 300000);
+    const double exact = 0.5 * 4.0 * kPi * 0.5 / (0.5 * 24.0);
+    EXPECT_EQ(room_mean(ps, sol, 0), 0.0);
+    EXPECT_NEAR(room_mean(ps, sol, 1) / exact, 1.0, 0.02);
+    EXPECT_EQ(room_mean(ps, sol, 2), 0.0);
 }

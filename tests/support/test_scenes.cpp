@@ -210,19 +210,20 @@ void write_gltf(const GScene& scene, const std::string& path) {
         }
     }
     std::vector<GPointerChannel> pointers = scene.pointer_channels;
+    std::vector<std::string> interpolation(pointers.size(), "LINEAR");
     for (std::size_t l = 0; l < scene.lights.size(); ++l)
-        if (!scene.lights[l].intensity_times.empty())
+        if (!scene.lights[l].intensity_times.empty()) {
             pointers.push_back({"/extensions/KHR_lights_punctual/lights/" + std::to_string(l) + "/intensity",
                                 scene.lights[l].intensity_times, scene.lights[l].intensity_keys, "SCALAR"});
+            interpolation.push_back(scene.lights[l].intensity_interpolation);
+        }
     for (std::size_t k = 0; k < pointers.size(); ++k) {
         const auto& pc = pointers[k];
         int ta = blob.add(pc.times.data(), pc.times.size() * 4, 5126, pc.times.size(), "SCALAR",
                           {{"min", {pc.times.front()}}, {"max", {pc.times.back()}}});
         const std::size_t comps = pc.type == "VEC3" ? 3 : 1;
         int va = blob.add(pc.values.data(), pc.values.size() * 4, 5126, pc.values.size() / comps, pc.type.c_str());
-        const bool step = k >= scene.pointer_channels.size() &&
-                          scene.lights[0].intensity_interpolation == "STEP";
-        samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", step ? "STEP" : "LINEAR"}});
+        samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", interpolation[k]}});
         channels.push_back({{"sampler", samplers.size() - 1},
                             {"target", {{"path", "pointer"},
                                         {"extensions", {{"KHR_animation_pointer", {{"pointer", pc.pointer}}}}}}}});
