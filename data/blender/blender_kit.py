@@ -46,6 +46,23 @@ def material(name, rgb, emission=None, strength=1.0, double_sided=True, specular
     return m
 
 
+def box(name, size, location, mat, inward=False):
+    """A box of `size` centred at `location` with material `mat`; inward: its normals flipped
+    (a room seen from inside)."""
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=location)
+    ob = bpy.context.active_object
+    ob.name = name
+    ob.scale = size
+    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
+    if inward:
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.mesh.select_all(action="SELECT")
+        bpy.ops.mesh.flip_normals()
+        bpy.ops.object.mode_set(mode="OBJECT")
+    ob.data.materials.append(mat)
+    return ob
+
+
 def diffuse_and_emission_only(one_sided_emission):
     """Principled materials -> diffuse + emission. one_sided_emission: emit from the front only
     (glTF's reading of a single-sided emitter); else from both sides, as a double-sided one."""

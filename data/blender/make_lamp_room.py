@@ -17,21 +17,6 @@ out_dir, ref_frame, ref_samples = blender_kit.command_line(1, 1024)
 scene = blender_kit.new_scene(1, 160, 120)
 
 
-def box(name, size, location, mat, inward=False):
-    bpy.ops.mesh.primitive_cube_add(size=1.0, location=location)
-    ob = bpy.context.active_object
-    ob.name = name
-    ob.scale = size
-    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
-    if inward:
-        bpy.ops.object.mode_set(mode="EDIT")
-        bpy.ops.mesh.select_all(action="SELECT")
-        bpy.ops.mesh.flip_normals()
-        bpy.ops.object.mode_set(mode="OBJECT")
-    ob.data.materials.append(mat)
-    return ob
-
-
 def lamp(name, kind, watts, location, rotation=(0.0, 0.0, 0.0)):
     data = bpy.data.lights.new(name, kind)
     data.energy = watts
@@ -45,8 +30,8 @@ def lamp(name, kind, watts, location, rotation=(0.0, 0.0, 0.0)):
 
 wall = blender_kit.material("wall", (0.7, 0.7, 0.7), double_sided=False)
 red = blender_kit.material("red", (0.7, 0.1, 0.1), double_sided=False)
-box("room", (4.0, 4.0, 3.0), (0.0, 0.0, 1.5), wall, inward=True)
-box("cube", (0.6, 0.6, 0.6), (-1.0, 0.3, 0.3), red)
+blender_kit.box("room", (4.0, 4.0, 3.0), (0.0, 0.0, 1.5), wall, inward=True)
+blender_kit.box("cube", (0.6, 0.6, 0.6), (-1.0, 0.3, 0.3), red)
 lamp("bulb", "POINT", 100.0, (0.6, 0.4, 2.2))
 spot = lamp("spot", "SPOT", 300.0, (-1.0, 0.3, 2.8))  # straight down onto the cube
 spot.data.spot_size = math.radians(50.0)

@@ -18,28 +18,13 @@ def material(name, rgb, emission=None, strength=1.0, double_sided=False):
     return blender_kit.material(name, rgb, emission, strength, double_sided=double_sided)
 
 
-def box(name, size, location, mat, inward=False):
-    bpy.ops.mesh.primitive_cube_add(size=1.0, location=location)
-    ob = bpy.context.active_object
-    ob.name = name
-    ob.scale = size
-    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
-    if inward:
-        bpy.ops.object.mode_set(mode="EDIT")
-        bpy.ops.mesh.select_all(action="SELECT")
-        bpy.ops.mesh.flip_normals()
-        bpy.ops.object.mode_set(mode="OBJECT")
-    ob.data.materials.append(mat)
-    return ob
-
-
 wall = material("wall", (0.7, 0.7, 0.7))
 red = material("red", (0.7, 0.1, 0.1))
 card = material("card", (0.2, 0.6, 0.2), double_sided=True)
 light = material("light", (0.0, 0.0, 0.0), emission=(1.0, 0.9, 0.8), strength=5.0)
 
-box("room", (4.0, 4.0, 3.0), (0.0, 0.0, 1.5), wall, inward=True)
-box("cube", (0.6, 0.6, 0.6), (-1.0, 0.0, 0.3), red)
+blender_kit.box("room", (4.0, 4.0, 3.0), (0.0, 0.0, 1.5), wall, inward=True)
+blender_kit.box("cube", (0.6, 0.6, 0.6), (-1.0, 0.0, 0.3), red)
 bpy.ops.mesh.primitive_plane_add(size=1.0, location=(0.0, 0.0, 2.99))
 lamp = bpy.context.active_object
 lamp.name = "lamp"
