@@ -219,6 +219,13 @@ void read_cameras(const tinygltf::Model& model, const GltfReader& rd, Scene& sce
 
 void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     scene.nodes.resize(model.nodes.size());
+    std::string skinned;  // the skinned nodes, named in one warning
+    for (std::size_t i = 0; i < model.nodes.size(); ++i)
+        if (model.nodes[i].skin >= 0 && model.nodes[i].mesh >= 0)
+            skinned += (skinned.empty() ? "'" : ", '") +
+                       (model.nodes[i].name.empty() ? "node" + std::to_string(i) : model.nodes[i].name) + "'";
+    if (!skinned.empty())
+        warn("skins are not read: node " + skinned + " stays in its bind pose, its skin's animation ignored");
     for (std::size_t i = 0; i < model.nodes.size(); ++i) {
         const auto& gn = model.nodes[i];
         Node& n = scene.nodes[i];

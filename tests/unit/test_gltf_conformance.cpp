@@ -70,6 +70,19 @@ TEST(GltfConformance, UsedExtensionsWeIgnoreAreNamedOnce) {
     EXPECT_EQ(named, 1);
 }
 
+TEST(GltfConformance, SkinnedMeshesAreNamedInAWarning) {
+    Doc d;
+    const int joint = d.node({{"name", "bone"}});
+    const int body = d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}, {"name", "body"}, {"skin", 0}});
+    d.j["skins"] = {{{"joints", {joint}}}};
+    d.j["scenes"] = {{{"nodes", {joint, body}}}};
+    std::vector<std::string> warnings;
+    load_gltf_scene(d.write("gc_skin.gltf"), &warnings);
+    int named = 0;
+    for (const auto& w : warnings) named += w.find("skins are not read") != std::string::npos && w.find("'body'") != std::string::npos;
+    EXPECT_EQ(named, 1);
+}
+
 TEST(GltfConformance, OnlyTheDefaultOrChosenSceneIsLoaded) {
     Doc d;
     const int small = d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}, {"name", "small"}});
