@@ -90,7 +90,6 @@ add_library(mflm_core STATIC
   host/engine/line_batch.cpp
   host/engine/sphere_lines.cpp
   host/engine/bundle_lines.cpp
-  host/engine/hit_sort.cpp
   host/engine/line_params.cpp
   host/engine/device_scene.cpp
   host/engine/visibility_list.cpp

@@ -94,7 +94,7 @@ std::vector<RaySegment> ray_segments(const std::vector<ShotSource>& sources, std
 
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
                            std::uint64_t first_ray, std::uint64_t rays, double global_lines,
-                           const std::vector<std::uint8_t>& emitters,
+                           const std::vector<std::uint8_t>& emitters, const PatchRoles& roles,
                            MultipathCounters& counters, int frame_offset, std::uint32_t batch,
                            StageTimes& times, const std::function<void(std::uint64_t)>& progress) {
     FirstShotCounts out;
@@ -157,7 +157,6 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     };
     RayBatch cur, next;
     std::vector<MfHit> frame_dyn, merged;
-    const PatchRoles roles = patch_roles(ps);
     std::future<void> ahead;  // (declared last: destroyed, so joined, first)
     ahead = std::async(std::launch::async, make_batch, std::ref(next), std::uint64_t(0));
     for (std::uint64_t first = 0; first < n_rays; first += batch) {

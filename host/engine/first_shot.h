@@ -10,6 +10,7 @@
 #include "engine/line_batch.h"
 #include "engine/multipath_transfer.h"
 #include "engine/patch_scene.h"
+#include "engine/visibility_list.h"
 
 namespace mflm {
 
@@ -25,13 +26,14 @@ struct FirstShotCounts {
 // Shoots `rays` rays (split among the emitters and lights by power; a moving light's share at
 // every frame) and deposits what the first hit of each frame receives (MultipathCounters::
 // deposit); `global_lines` is the N of the pass that follows (bundles: the lines expected to meet
-// the box); the counters' frames are frames frame_offset.. of the scene's range.
+// the box); the counters' frames are frames frame_offset.. of the scene's range; roles are
+// patch_roles(ps).
 // A source's ray is drawn from the counter-based generator at index first_ray + its place among
 // the rays (stream 1 for patches; for a light, a stream drawn from its pose at the frame), so the
 // same rays come out for any frame subset, and disjoint ranges are independent.
 FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint64_t seed,
                            std::uint64_t first_ray, std::uint64_t rays, double global_lines,
-                           const std::vector<std::uint8_t>& emitters,
+                           const std::vector<std::uint8_t>& emitters, const PatchRoles& roles,
                            MultipathCounters& counters, int frame_offset, std::uint32_t batch,
                            StageTimes& times, const std::function<void(std::uint64_t)>& progress = {});
 

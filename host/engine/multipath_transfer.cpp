@@ -37,6 +37,12 @@ void MultipathCounters::restart(std::vector<float> exit) {
     counting_ = true;
 }
 
+void MultipathCounters::set_rule(TransferRule rule) {
+    rule_ = rule;
+    if (rule_ == TransferRule::Jacobi && counting_ && crossings_.empty())
+        crossings_.assign(patches_ * std::size_t(frames_), 0.0f);
+}
+
 void MultipathCounters::carry_receivers_on() {
     // where a patch's last crossing of the chain sent is a draw independent of the next chain's
     // power: it becomes the crossing before the next chain's first
@@ -211,7 +217,8 @@ void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, i
     const std::size_t off = std::size_t(fa) * 3;
     const bool shot = !shot_exit_.empty();
     if (counting_) {
-        if (crossings_.empty()) crossings_.assign(patches_ * std::size_t(frames_), 0.0f);
+        // (allocated by set_rule: threads owning other frames count into it at the same time)
+        MFLM_CHECK(!crossings_.empty(), "Jacobi crossings counted before set_rule");
         for (std::size_t s = 0; s < n; ++s) {
             // a mirror send repeats its sender's crossing
             if (sends[s].to != kNoReceiver && (sends[s].to & kMirrorBit)) continue;

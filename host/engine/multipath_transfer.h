@@ -95,7 +95,8 @@ public:
     // transport never creates power); before any pass (banking the first shot) the expected
     // crossings are used instead: per_crossing[p] = S / (2 N A_p). The emission's part is spent,
     // and the received power joins the accumulated total.
-    void set_rule(TransferRule rule) { rule_ = rule; }
+    // (Jacobi's crossing counts are allocated here, before any transfer thread counts into them)
+    void set_rule(TransferRule rule);
     TransferRule rule() const { return rule_; }
     // returns the power received in the iteration just ended (rgb summed over patches and frames)
     // (spend_emission false keeps the constant emission for the coming iteration: used to bank

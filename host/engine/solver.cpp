@@ -116,7 +116,7 @@ private:
                      const std::vector<float>& crossing_scale) {
         const auto progress = [&](std::uint64_t done) { report(work_done_ + done); };
         const FirstShotCounts fs = first_shot(ps_, batcher_, opt_.seed, span.first_ray, span.shots,
-                                              double(span.inject()) * plan_.space.share, shot_emitters_,
+                                              double(span.inject()) * plan_.space.share, shot_emitters_, roles_,
                                               counters, frame_offset_, plan_.ray_batch, sol_.times, progress);
         if (pass_ == 0) sol_.counts.first_shot_rays += fs.rays;
         work_done_ += span.shots;

@@ -46,6 +46,24 @@ TEST(Identity, ThreadsAndBatchSizeDoNotChangeTheResult) {
     EXPECT_EQ(a.radiosity, b.radiosity);
 }
 
+// The same under Jacobi, whose first pass counts every patch's crossings per frame: the threads
+// owning other frames count into one table (once allocated by each as it first counted, a race).
+TEST(Identity, ThreadsDoNotChangeTheJacobiResult) {
+    // (data/test3_cubes_5.gltf, 60 frames of five moving cubes: the race showed there at 2 threads)
+    const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/test3_cubes_5.gltf");
+    const PatchScene ps = prepare_patch_scene(scene, default_frames(scene, 24.0f), 0.0f);
+    SolveOptions o;
+    o.lines = 200000;
+    o.transfer = TransferRule::Jacobi;
+    o.threads = 1;
+    const Solution a = solve(test_cl(), ps, o);
+    for (int run = 0; run < 2; ++run) {
+        o.threads = 2;
+        const Solution b = solve(test_cl(), ps, o);
+        EXPECT_EQ(a.radiosity, b.radiosity) << "run " << run;
+    }
+}
+
 TEST(Identity, SeedsGiveDifferentButConsistentAnswers) {
     PatchScene ps = prepared(parallel_squares(1.0f, 0.5f, 1.0f), "i_seed.gltf", 0.5f);
     SolveOptions o;
