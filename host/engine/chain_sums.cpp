@@ -7,17 +7,18 @@
 namespace mflm {
 namespace {
 
-// One chain's radiosity at frame f, [patch][rgb]: B = E + accumulated / A, except that the
-// pieces of a pool (PatchScene::pool; pool_members from pool_sizes) share their irradiance
-// (accumulated / reflectance, over the pool's area), each reflecting it with its own reflectance.
+// One chain's radiosity at the counters' frame f (the range's `frame`), [patch][rgb]:
+// B = E + accumulated / A, except that the pieces of a pool (PatchScene::pool; pool_members from
+// pool_sizes) share their irradiance (accumulated / reflectance, over the pool's area), each
+// reflecting it with its own reflectance.
 void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                     const MultipathCounters& counters, int f, std::vector<double>& b,
+                     const MultipathCounters& counters, int f, int frame, std::vector<double>& b,
                      std::vector<double>& incident, std::vector<double>& area) {
     const std::size_t P = ps.patch_count();
     b.resize(3 * P);
     for (std::size_t p = 0; p < P; ++p)
         for (int c = 0; c < 3; ++c)
-            b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) +
+            b[3 * p + std::size_t(c)] = double(ps.emission_at(p, frame)[c]) +
                                         double(counters.accumulated(p, f, c)) / double(ps.area[p]);
     if (pool_members.empty()) return;
     incident.assign(3 * P, 0.0);
@@ -26,7 +27,7 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
         const std::size_t root = ps.pool[p];
         if (pool_members[root] < 2) continue;  // a patch not cut keeps its own estimate
         for (int c = 0; c < 3; ++c) {
-            const double rho = ps.reflectance[p][c];
+            const double rho = ps.reflectance_at(p, frame)[c];
             if (!(rho > 0.0)) continue;
             incident[3 * root + std::size_t(c)] += double(counters.accumulated(p, f, c)) / rho;
             area[3 * root + std::size_t(c)] += double(ps.area[p]);
@@ -36,10 +37,10 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
         const std::size_t root = ps.pool[p];
         if (pool_members[root] < 2) continue;
         for (int c = 0; c < 3; ++c) {
-            const double rho = ps.reflectance[p][c];
+            const double rho = ps.reflectance_at(p, frame)[c];
             const std::size_t at = 3 * root + std::size_t(c);
             if (rho > 0.0 && area[at] > 0.0)
-                b[3 * p + std::size_t(c)] = double(ps.emission[p][c]) + rho * incident[at] / area[at];
+                b[3 * p + std::size_t(c)] = double(ps.emission_at(p, frame)[c]) + rho * incident[at] / area[at];
         }
     }
 }
@@ -65,7 +66,7 @@ void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>
     const std::size_t P = ps.patch_count();
     std::vector<double> b, incident, area;
     for (int f = 0; f < counters.frames(); ++f) {
-        chain_radiosity(ps, pool_members, counters, f, b, incident, area);
+        chain_radiosity(ps, pool_members, counters, f, frame_offset + f, b, incident, area);
         for (std::size_t i = 0; i < 3 * P; ++i) {
             const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
             sum[at] += b[i];

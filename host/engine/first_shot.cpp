@@ -189,14 +189,20 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 if (!to) return;  // the void, or a back face
                 const std::uint32_t j = to->patch_side & MF_PATCH_MASK;
                 if (!roles.can_receive[j]) return;  // black: absorbed
-                counters.deposit(j, fa, fb, phi, float(crossing_area / double(ps.area[j])));
                 out.received += std::uint64_t(fb - fa);
-                for (const MfHit* m = place.begin; m != place.end; ++m) {
-                    const std::uint32_t p = m->patch_side & MF_PATCH_MASK;
-                    if (m != to && (m->patch_side & MF_FRONT_BIT) && roles.can_receive[p] &&
-                        past(*m, e))
-                        counters.deposit_mirror(p, fa, fb, phi);
-                }
+                auto land = [&](int from, int to_frame, glm::vec3 power) {
+                    counters.deposit(j, from, to_frame, power, float(crossing_area / double(ps.area[j])));
+                    for (const MfHit* m = place.begin; m != place.end; ++m) {
+                        const std::uint32_t p = m->patch_side & MF_PATCH_MASK;
+                        if (m != to && (m->patch_side & MF_FRONT_BIT) && roles.can_receive[p] && past(*m, e))
+                            counters.deposit_mirror(p, from, to_frame, power);
+                    }
+                };
+                // an animated emitter's ray carries its emission of each frame
+                if (e == kNoReceiver || ps.material_frames.row_of(e) < 0) land(fa, fb, phi);
+                else
+                    for (int f = fa; f < fb; ++f)
+                        land(f, f + 1, ps.emission_at(e, frame_offset + f) * ps.area[e] / float(seg.count));
             });
         }
         times.first_shot += cur.inner.intersect + cur.inner.merge +

@@ -9,7 +9,7 @@
 namespace mflm {
 
 MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
-                                     std::vector<float> reflectance)
+                                     std::vector<float> reflectance, FrameMaterials varying)
     : patches_(patches), frames_(frames), exit_(std::move(exit)), rho_(std::move(reflectance)),
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
       acc_(patches * std::size_t(frames) * 3, 0.0f),
@@ -18,10 +18,38 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       receivers_(2 * patches * std::size_t(frames), kNotCrossed) {
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
+    if (!varying.row.empty()) {
+        MFLM_CHECK(varying.row.size() == patches, varying.row.size() << " rows for " << patches);
+        std::size_t rows = 0;
+        for (std::int32_t r : varying.row) rows = std::max(rows, std::size_t(r + 1));
+        const std::size_t n = rows * std::size_t(frames) * 3;
+        MFLM_CHECK(varying.reflectance.size() == n && varying.exit.size() == n,
+                   varying.reflectance.size() << " reflectance, " << varying.exit.size() << " exit for " << rows);
+        row_ = std::move(varying.row);
+        rho_rows_ = std::move(varying.reflectance);
+        exit_rows_ = std::move(varying.exit);
+        for (std::size_t p = 0; p < patches; ++p)  // (their constant exit is not used)
+            if (row_[p] >= 0) std::fill_n(exit_.begin() + std::ptrdiff_t(3 * p), 3, 0.0f);
+        add_varying_exit();
+    }
 }
 
-void MultipathCounters::restart(std::vector<float> exit) {
+void MultipathCounters::add_varying_exit() {
+    if (std::none_of(exit_rows_.begin(), exit_rows_.end(), [](float e) { return e != 0.0f; })) return;
+    const std::size_t stride = std::size_t(frames_) * 3;
+    if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
+    for (std::size_t p = 0; p < patches_; ++p) {
+        if (row_[p] < 0) continue;
+        const float* e = exit_rows_.data() + std::size_t(row_[p]) * stride;
+        float* q = shot_exit_.data() + p * stride;
+        for (std::size_t k = 0; k < stride; ++k) q[k] += e[k];
+    }
+}
+
+void MultipathCounters::restart(std::vector<float> exit, std::vector<float> varying_exit) {
     MFLM_CHECK(exit.size() == exit_.size(), exit.size() << " exit values for " << patches_);
+    MFLM_CHECK(varying_exit.size() == exit_rows_.size(),
+               varying_exit.size() << " varying exit values for " << exit_rows_.size());
     exit_ = std::move(exit);
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
@@ -35,6 +63,12 @@ void MultipathCounters::restart(std::vector<float> exit) {
     emitting_ = true;
     crossings_.clear();
     counting_ = true;
+    if (!row_.empty()) {
+        for (std::size_t p = 0; p < patches_; ++p)
+            if (row_[p] >= 0) std::fill_n(exit_.begin() + std::ptrdiff_t(3 * p), 3, 0.0f);
+        exit_rows_ = std::move(varying_exit);
+        add_varying_exit();
+    }
 }
 
 void MultipathCounters::set_rule(TransferRule rule) {
@@ -152,11 +186,21 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
             std::fill(last, last + nf, j);
         }
         if (j == kNoReceiver) continue;
-        if (j & kMirrorBit) {
-            j &= ~kMirrorBit;
-            const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
-            const float* __restrict t = T + s * w;
-            float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+        const bool mirror = (j & kMirrorBit) != 0;
+        j &= ~kMirrorBit;
+        const float* __restrict t = T + s * w;
+        float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
+        if (const float* __restrict r = rho_row(j, off)) {  // an animated material: per frame
+            float* __restrict u = mirror ? nullptr : unshot_.data() + std::size_t(j) * stride + off;
+            for (std::size_t x = 0; x < w; ++x) {
+                const float p = r[x] * t[x];
+                a[x] += p;
+                if (u) u[x] += p;
+            }
+            continue;
+        }
+        const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
+        if (mirror) {
             for (std::size_t x = 0; x < w; x += 3) {
                 a[x] += r0 * t[x];
                 a[x + 1] += r1 * t[x + 1];
@@ -164,10 +208,7 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
             }
             continue;
         }
-        const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
-        const float* __restrict t = T + s * w;
         float* __restrict u = unshot_.data() + std::size_t(j) * stride + off;
-        float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
         for (std::size_t x = 0; x < w; x += 3) {
             const float p0 = r0 * t[x], p1 = r1 * t[x + 1], p2 = r2 * t[x + 2];
             u[x] += p0;
@@ -231,12 +272,18 @@ void MultipathCounters::apply_jacobi(const Send* sends, std::size_t n, int fa, i
         if (sends[s].to == kNoReceiver) continue;
         const std::uint32_t j = sends[s].to & ~kMirrorBit;
         const float e0 = exit_[3 * i], e1 = exit_[3 * i + 1], e2 = exit_[3 * i + 2];
-        const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
         const float* __restrict q = shot ? shot_exit_.data() + std::size_t(i) * stride + off : nullptr;
         // a mirror's share is kept apart (in unshot_, unused by this rule): it joins the total
         // but is never the source of a further bounce
         float* __restrict a = ((sends[s].to & kMirrorBit) ? unshot_ : acc_).data() +
                               std::size_t(j) * stride + off;
+        if (const float* __restrict r = rho_row(j, off)) {  // an animated material: per frame
+            for (std::size_t x = 0; x < w; x += 3)
+                for (std::size_t c = 0; c < 3; ++c)
+                    a[x + c] += r[x + c] * (shot ? exit_[3 * i + c] + q[x + c] : exit_[3 * i + c]);
+            continue;
+        }
+        const float r0 = rho_[3 * j], r1 = rho_[3 * j + 1], r2 = rho_[3 * j + 2];
         for (std::size_t x = 0; x < w; x += 3) {
             const float t0 = shot ? e0 + q[x] : e0, t1 = shot ? e1 + q[x + 1] : e1,
                         t2 = shot ? e2 + q[x + 2] : e2;
@@ -269,13 +316,20 @@ double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
     if (spend_emission) {
         std::fill(exit_.begin(), exit_.end(), 0.0f);
         counting_ = false;
+    } else if (!row_.empty()) {
+        add_varying_exit();  // (the animated emitters' exit is still to be carried)
     }
     return received;
 }
 
 void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec3 phi) {
-    const double p0 = double(rho_[3 * j] * phi.x), p1 = double(rho_[3 * j + 1] * phi.y),
-                 p2 = double(rho_[3 * j + 2] * phi.z);
+    if (fb <= fa) return;
+    if (rho_row(j, 0) && fb - fa > 1) {  // an animated material: frame by frame
+        for (int f = fa; f < fb; ++f) deposit_mirror(j, f, f + 1, phi);
+        return;
+    }
+    const double p0 = double(rho_at(j, std::size_t(fa), 0) * phi.x), p1 = double(rho_at(j, std::size_t(fa), 1) * phi.y),
+                 p2 = double(rho_at(j, std::size_t(fa), 2) * phi.z);
     if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
     if (mirror_deposit_.empty()) mirror_deposit_.assign(acc_.size(), 0.0);
     double* a = mirror_deposit_.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
@@ -288,8 +342,13 @@ void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec
 
 void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
                                 float per_crossing) {
-    const double p0 = double(rho_[3 * j] * phi.x), p1 = double(rho_[3 * j + 1] * phi.y),
-                 p2 = double(rho_[3 * j + 2] * phi.z);
+    if (fb <= fa) return;
+    if (rho_row(j, 0) && fb - fa > 1) {  // an animated material: frame by frame
+        for (int f = fa; f < fb; ++f) deposit(j, f, f + 1, phi, per_crossing);
+        return;
+    }
+    const double p0 = double(rho_at(j, std::size_t(fa), 0) * phi.x), p1 = double(rho_at(j, std::size_t(fa), 1) * phi.y),
+                 p2 = double(rho_at(j, std::size_t(fa), 2) * phi.z);
     if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
     // the multi-path rule sums into total_, still zero: the first shot opens a chain
     std::vector<double>& into = rule_ == TransferRule::MultiPath ? total_ : deposit_;
@@ -424,7 +483,7 @@ void MultipathCounters::close_chain() {
                 if (j == kNoReceiver) continue;  // the void
                 const double* u = &carried[(p * F + f) * 3];
                 double* v = &next[(std::size_t(j) * F + f) * 3];
-                for (int c = 0; c < 3; ++c) v[c] += double(rho_[3 * std::size_t(j) + std::size_t(c)]) * u[c];
+                for (int c = 0; c < 3; ++c) v[c] += double(rho_at(j, f, c)) * u[c];
             }
         for (std::size_t f = 0; f < F; ++f)
             if (live[f]) {

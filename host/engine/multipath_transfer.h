@@ -19,18 +19,28 @@ inline const char* transfer_rule_name(TransferRule r) {
     return r == TransferRule::Jacobi ? "jacobi" : "multipath";
 }
 
+// Patches whose reflectance or emission the animation changes (animated materials), over the
+// counters' frames: row[p] is patch p's row (-1: still, its exit and reflectance constant);
+// rows [row][frame][rgb]. exit is power per crossing, as MultipathCounters' exit.
+struct FrameMaterials {
+    std::vector<std::int32_t> row;  // empty: no patch changes
+    std::vector<float> reflectance, exit;
+};
+
 class MultipathCounters {
 public:
     // a receiver slot of a patch not yet crossed (the mirror bit set: never a receiver recorded)
     static constexpr std::uint32_t kNotCrossed = 0xfffffffeu;
     // exit: power a patch injects per crossing (3 per patch, constant over frames);
-    // reflectance: 3 per patch.
+    // reflectance: 3 per patch; `varying`: the patches whose exit and reflectance change from
+    // frame to frame (their exit here is not used).
     MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
-                      std::vector<float> reflectance);
-    // As if new, with this exit (the next chain of a solve), keeping the memory: fresh counters
-    // of a many-frame solve cost more in page faults than their transfer. Each patch's receivers
-    // are carried on: its last crossing's becomes the crossing before the next chain's first.
-    void restart(std::vector<float> exit);
+                      std::vector<float> reflectance, FrameMaterials varying = {});
+    // As if new, with this exit (the next chain of a solve; varying_exit: the varying patches'
+    // rows, as FrameMaterials::exit), keeping the memory: fresh counters of a many-frame solve
+    // cost more in page faults than their transfer. Each patch's receivers are carried on: its
+    // last crossing's becomes the crossing before the next chain's first.
+    void restart(std::vector<float> exit, std::vector<float> varying_exit = {});
     // The receivers of a chain that ended (receivers(), saved between chains), carried on as
     // restart() carries them; throws InputError when they do not fit these counters.
     void continue_receivers(std::vector<std::uint32_t> ended_chain);
@@ -136,6 +146,17 @@ private:
     void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
     void carry_receivers_on();
+    // the varying patches' exit joins the per-frame exit (shot_exit_)
+    void add_varying_exit();
+    // patch j's reflectance row at frames off / 3.., null when it is constant (rho_)
+    const float* rho_row(std::uint32_t j, std::size_t off) const {
+        return row_.empty() || row_[j] < 0 ? nullptr
+                                           : rho_rows_.data() + std::size_t(row_[j]) * std::size_t(frames_) * 3 + off;
+    }
+    float rho_at(std::uint32_t j, std::size_t f, int c) const {
+        const float* r = rho_row(j, 3 * f);
+        return r ? r[c] : rho_[3 * std::size_t(j) + std::size_t(c)];
+    }
     void check_receivers(const std::vector<std::uint32_t>& r) const;
     // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)
     std::uint32_t completion_receiver(std::size_t p, std::size_t f) const;
@@ -144,7 +165,11 @@ private:
     int frames_;
     std::vector<float> exit_, rho_;
     std::vector<float> unshot_, acc_;
-    std::vector<float> shot_exit_;  // [patch][frame][rgb], first-shot exit; empty until used
+    // [patch][frame][rgb], the exit that changes from frame to frame: the first shot's, and the
+    // emission of animated emitters; empty until used
+    std::vector<float> shot_exit_;
+    std::vector<std::int32_t> row_;       // FrameMaterials::row
+    std::vector<float> rho_rows_, exit_rows_;
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <optional>
 
 #include "engine/contact_refine.h"
 #include "util/error.h"
@@ -153,9 +154,18 @@ void place_in_world(std::vector<PatchPolygon>& polys, const glm::mat4& to_world,
     stats.dropped_degenerate += before - polys.size();
 }
 
+// The patches of animated materials, row by row (MaterialFrames) until their frames are filled
+// in: each row's material and the average of its base colour texture over the patch.
+struct AnimatedRows {
+    std::vector<int> material;
+    std::vector<glm::vec3> texture;
+};
+
 // What one primitive's patches share.
 struct PrimitivePatches {
     const Material* mat = nullptr;
+    int material = -1;                 // its index
+    std::optional<Material> greatest;  // an animated material's greatest (Scene::material_greatest)
     const Texture* texture = nullptr;  // the base colour, when the primitive has its uvs
     int group = -1;                    // motion group, -1 static
     const glm::mat4* to_world = nullptr;  // a moving node's first-frame transform (areas)
@@ -164,7 +174,7 @@ struct PrimitivePatches {
 // Appends the patches of `refined` (both sides for a double-sided material, the back wound the
 // other way) to ps, and their triangles to `tris`.
 void add_patches(PatchScene& ps, const RefinedPolygons& refined, const PrimitivePatches& pp,
-                 std::vector<MfTriangle>& tris) {
+                 std::vector<MfTriangle>& tris, AnimatedRows& animated) {
     const auto& polys = refined.polys;
     for (int side = 0; side < (pp.mat->double_sided ? 2 : 1); ++side) {
         // the pieces of one patch, on one side, covered alike, pool their light
@@ -186,9 +196,15 @@ void add_patches(PatchScene& ps, const RefinedPolygons& refined, const Primitive
             // which rigid motion keeps at every frame
             ps.area.push_back(pp.to_world ? world_area(*pp.to_world, poly) : patch_area(poly));
             ps.normal.push_back(patch_normal(poly));
-            ps.reflectance.push_back(pp.texture ? pp.mat->reflectance * texture_average(*pp.texture, poly)
-                                                : pp.mat->reflectance);
-            ps.emission.push_back(pp.mat->emission);
+            const glm::vec3 texture = pp.texture ? texture_average(*pp.texture, poly) : glm::vec3(1.0f);
+            const Material& m = pp.greatest ? *pp.greatest : *pp.mat;
+            ps.reflectance.push_back(pp.texture ? m.reflectance * texture : m.reflectance);
+            ps.emission.push_back(m.emission);
+            if (pp.greatest) {
+                ps.material_frames.patch.push_back(pid);
+                animated.material.push_back(pp.material);
+                animated.texture.push_back(texture);
+            }
             ps.group.push_back(pp.group);
             ps.polygon.push_back(poly);
             auto add = [&](int a, int b, int c) {
@@ -255,6 +271,28 @@ void set_line_space(PatchScene& ps, Bounds all, float scale) {
         ps.centre[a] = c[a];
     }
     ps.radius = 0.5f * glm::length(all.hi - all.lo) * 1.001f;
+}
+
+// The reflectance and emission of the animated materials' patches at every frame of the range.
+void fill_material_frames(const Scene& scene, const FrameRange& frames, const AnimatedRows& animated,
+                          PatchScene& ps) {
+    MaterialFrames& mf = ps.material_frames;
+    if (mf.rows() == 0) return;
+    mf.row.assign(ps.patch_count(), -1);
+    for (std::size_t r = 0; r < mf.rows(); ++r) mf.row[mf.patch[r]] = std::int32_t(r);
+    mf.reflectance.resize(std::size_t(frames.count()) * mf.rows());
+    mf.emission.resize(mf.reflectance.size());
+    std::vector<Material> at(scene.materials.size());
+    for (int f = 0; f < frames.count(); ++f) {
+        for (std::size_t m = 0; m < at.size(); ++m)
+            if (scene.material_animated(int(m))) at[m] = scene.material_at(int(m), frames.time(frames.first + f));
+        for (std::size_t r = 0; r < mf.rows(); ++r) {
+            const Material& m = at[std::size_t(animated.material[r])];
+            const std::size_t i = std::size_t(f) * mf.rows() + r;
+            mf.reflectance[i] = m.reflectance * animated.texture[r];
+            mf.emission[i] = m.emission;
+        }
+    }
 }
 
 void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
@@ -338,6 +376,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
     const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
+    AnimatedRows animated;
     Bounds all;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         const Node& node = scene.nodes[n];
@@ -368,6 +407,9 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
         mp.group = pp.group;
         for (const auto& prim : scene.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
             pp.mat = &scene.material(prim.material);
+            pp.material = prim.material;
+            pp.greatest.reset();
+            if (scene.material_animated(prim.material)) pp.greatest = scene.material_greatest(prim.material);
             pp.texture = pp.mat->base_color_texture >= 0 && !prim.texcoords.empty()
                              ? &scene.textures[std::size_t(pp.mat->base_color_texture)]
                              : nullptr;
@@ -392,7 +434,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
             } else {
                 refined = refine_contacts(polys, ContactTest{}, false, 0);  // as they are
             }
-            add_patches(ps, refined, pp, moves ? group_tris : static_tris);
+            add_patches(ps, refined, pp, moves ? group_tris : static_tris, animated);
         }
         mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
         if (mp.count == 0) continue;
@@ -413,6 +455,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     std::vector<float> times;
     for (int f = 0; f < k; ++f) times.push_back(frames.time(frames.first + f));
     ps.lights = place_lights(scene, times, world, ps.radius);
+    fill_material_frames(scene, frames, animated, ps);
     warn_about(scene, ps, warnings);
     return ps;
 }

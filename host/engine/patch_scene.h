@@ -55,6 +55,19 @@ struct MeshPatches {
     int group = -1;  // -1 static
 };
 
+// Patches whose material the animation changes (KHR_animation_pointer): their reflectance and
+// emission at every frame of the range. For them PatchScene::reflectance and ::emission hold the
+// greatest over the whole animation (Scene::material_greatest): what decides whether a patch ever
+// reflects or emits, and an emitter's share of the first shot, alike for any frames solved.
+struct MaterialFrames {
+    std::vector<std::int32_t> row;                 // per patch: its row, -1 still; empty: no rows
+    std::vector<std::uint32_t> patch;              // per row, the patch
+    std::vector<glm::vec3> reflectance, emission;  // [frame][row]
+    std::size_t rows() const { return patch.size(); }
+    // the row of patch p, -1 when its material is still
+    std::int32_t row_of(std::size_t p) const { return row.empty() ? -1 : row[p]; }
+};
+
 struct PatchScene {
     FrameRange frames;
     float patch_size = 0.0f;
@@ -62,7 +75,7 @@ struct PatchScene {
     // patches, structure of arrays
     std::vector<float> area;
     std::vector<glm::vec3> normal;       // world (static) or group space (dynamic)
-    std::vector<glm::vec3> reflectance;
+    std::vector<glm::vec3> reflectance;  // (an animated material's: MaterialFrames)
     std::vector<glm::vec3> emission;     // exitance E
     std::vector<std::int32_t> group;     // -1 static
     std::vector<PatchPolygon> polygon;   // corners in world (static) or group space
@@ -75,6 +88,17 @@ struct PatchScene {
     // cut keeps the covered and the open parts apart; pooling keeps the open part as little
     // noisy as the patch it was (a piece of a 32th of its side gets a thousandth of its lines).
     std::vector<std::uint32_t> pool;
+
+    MaterialFrames material_frames;
+    // patch p's reflectance and emission at frame f of the range (0-based)
+    glm::vec3 reflectance_at(std::size_t p, int f) const {
+        const std::int32_t r = material_frames.row_of(p);
+        return r < 0 ? reflectance[p] : material_frames.reflectance[std::size_t(f) * material_frames.rows() + std::size_t(r)];
+    }
+    glm::vec3 emission_at(std::size_t p, int f) const {
+        const std::int32_t r = material_frames.row_of(p);
+        return r < 0 ? emission[p] : material_frames.emission[std::size_t(f) * material_frames.rows() + std::size_t(r)];
+    }
 
     std::vector<MeshPatches> meshes;
     Bvh static_bvh;

@@ -96,20 +96,46 @@ private:
     }
 
     // The chain's counters: every patch's exit power per crossing (emitters shot first carry
-    // none on the global lines) and reflectance; one set of counters restarted chain after chain.
+    // none on the global lines) and reflectance, frame by frame for animated materials; one set
+    // of counters restarted chain after chain.
     MultipathCounters& start_counters(const ChainSpan& span) {
         const std::size_t P = ps_.patch_count();
         std::vector<float> exit(3 * P), rho(3 * P);
         for (std::size_t p = 0; p < P; ++p)
             for (int c = 0; c < 3; ++c) {
-                exit[3 * p + std::size_t(c)] =
-                    shot_emitters_[p] ? 0.0f : static_cast<float>(double(ps_.emission[p][c]) * span.per_crossing);
+                exit[3 * p + std::size_t(c)] = exit_of(ps_.emission[p][c], p, span);
                 rho[3 * p + std::size_t(c)] = ps_.reflectance[p][c];
             }
-        if (counters_) counters_->restart(std::move(exit));
-        else counters_.emplace(P, n_frames_, std::move(exit), std::move(rho));
+        FrameMaterials varying = frame_materials(span);
+        if (counters_) counters_->restart(std::move(exit), std::move(varying.exit));
+        else counters_.emplace(P, n_frames_, std::move(exit), std::move(rho), std::move(varying));
         counters_->set_rule(opt_.transfer);
         return *counters_;
+    }
+
+    float exit_of(float emission, std::size_t p, const ChainSpan& span) const {
+        return shot_emitters_[p] ? 0.0f : static_cast<float>(double(emission) * span.per_crossing);
+    }
+
+    // The animated materials' patches over the pass's frames (MultipathCounters' FrameMaterials).
+    FrameMaterials frame_materials(const ChainSpan& span) const {
+        const MaterialFrames& mf = ps_.material_frames;
+        FrameMaterials out;
+        if (mf.rows() == 0) return out;
+        out.row = mf.row;
+        const std::size_t F = std::size_t(n_frames_);
+        out.reflectance.resize(mf.rows() * F * 3);
+        out.exit.resize(out.reflectance.size());
+        for (std::size_t r = 0; r < mf.rows(); ++r)
+            for (std::size_t f = 0; f < F; ++f) {
+                const std::size_t at = (std::size_t(frame_offset_) + f) * mf.rows() + r;
+                for (int c = 0; c < 3; ++c) {
+                    const std::size_t i = (r * F + f) * 3 + std::size_t(c);
+                    out.reflectance[i] = mf.reflectance[at][c];
+                    out.exit[i] = exit_of(mf.emission[at][c], mf.patch[r], span);
+                }
+            }
+        return out;
     }
 
     void shoot_first(const ChainSpan& span, MultipathCounters& counters,
@@ -281,6 +307,8 @@ int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions&
             mg.inverse.resize(std::size_t(n));
             mg.frame_boxes.resize(std::size_t(n) * 6);
         }
+        part.material_frames.reflectance.resize(std::size_t(n) * part.material_frames.rows());
+        part.material_frames.emission.resize(part.material_frames.reflectance.size());
         auto t0 = std::chrono::steady_clock::now();
         solve(cl, part, quick);
         per_frame.emplace_back(n, seconds_since(t0) / n);

@@ -1,9 +1,10 @@
-// animation.cpp — sampling TRS animation channels (STEP, LINEAR, CUBICSPLINE) and composing the
-// node hierarchy into world transforms at a time t.
+// animation.cpp — sampling animation channels (STEP, LINEAR, CUBICSPLINE): nodes' TRS composed
+// into world transforms at a time t, and the lights and materials KHR_animation_pointer animates.
 #include <algorithm>
 #include <cmath>
 #include <tuple>
 
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/scene.h"
@@ -163,6 +164,56 @@ const Material& Scene::material(int index) const {
     static const Material fallback{"default", glm::vec3(0.8f), glm::vec3(0.0f), false};
     if (index < 0 || static_cast<std::size_t>(index) >= materials.size()) return fallback;
     return materials[static_cast<std::size_t>(index)];
+}
+
+void Material::derive() {
+    reflectance = base_color * (1.0f - metallic);
+    emission = glm::pi<float>() * emissive * emissive_strength;
+}
+
+bool Scene::material_animated(int index) const {
+    if (index < 0) return false;
+    for (const auto& c : channels)
+        if (c.material == index) return true;
+    return false;
+}
+
+Material Scene::material_at(int index, float t) const {
+    Material m = material(index);
+    if (!material_animated(index)) return m;
+    for (const auto& c : channels) {
+        if (c.material != index) continue;
+        const glm::vec4 v = sample(c, t);  // (a cubic spline may overshoot the keys: clamped)
+        switch (c.path) {
+            case Path::MaterialBaseColor: m.base_color = glm::clamp(glm::vec3(v), 0.0f, 1.0f); break;
+            case Path::MaterialMetallic: m.metallic = std::clamp(v.x, 0.0f, 1.0f); break;
+            case Path::MaterialEmissive: m.emissive = glm::max(glm::vec3(v), glm::vec3(0.0f)); break;
+            case Path::MaterialEmissiveStrength: m.emissive_strength = std::max(v.x, 0.0f); break;
+            default: break;
+        }
+    }
+    m.derive();
+    return m;
+}
+
+Material Scene::material_greatest(int index) const {
+    Material m = material(index);
+    if (!material_animated(index)) return m;
+    for (const auto& c : channels) {
+        if (c.material != index) continue;
+        for (const glm::vec4& v : c.values) {
+            const glm::vec3 a = glm::abs(glm::vec3(v));
+            switch (c.path) {
+                case Path::MaterialBaseColor: m.base_color = glm::min(glm::max(m.base_color, a), 1.0f); break;
+                case Path::MaterialMetallic: m.metallic = std::clamp(std::min(m.metallic, v.x), 0.0f, 1.0f); break;
+                case Path::MaterialEmissive: m.emissive = glm::max(m.emissive, a); break;
+                case Path::MaterialEmissiveStrength: m.emissive_strength = std::max(m.emissive_strength, a.x); break;
+                default: break;
+            }
+        }
+    }
+    m.derive();
+    return m;
 }
 
 }  // namespace mflm

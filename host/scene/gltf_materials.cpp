@@ -44,7 +44,7 @@ void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& s
         const auto& gm = model.materials[i];
         Material mat;
         mat.name = gm.name.empty() ? "material" + std::to_string(i) : gm.name;
-        mat.reflectance = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
+        mat.base_color = vec3_or(gm.pbrMetallicRoughness.baseColorFactor, glm::vec3(1.0f));
         // the metallic workflow: a metal reflects specularly, so the diffuse part is
         // baseColor x (1 - metallic) (metallicFactor defaults to 1 in glTF)
         const double metallic = gm.pbrMetallicRoughness.metallicFactor;
@@ -53,22 +53,20 @@ void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& s
         if (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0)
             warn("material '" + mat.name + "': metallicRoughnessTexture is not read; metallic "
                  "is metallicFactor (" + std::to_string(metallic) + ")");
-        glm::vec3 le = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
-        float strength = 1.0f;
+        mat.metallic = float(metallic);
+        mat.emissive = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
         auto it = gm.extensions.find("KHR_materials_emissive_strength");
         if (it != gm.extensions.end() && it->second.Has("emissiveStrength"))
-            strength = static_cast<float>(it->second.Get("emissiveStrength").GetNumberAsDouble());
-        if (!std::isfinite(strength) || strength < 0.0f)
+            mat.emissive_strength = static_cast<float>(it->second.Get("emissiveStrength").GetNumberAsDouble());
+        if (!std::isfinite(mat.emissive_strength) || mat.emissive_strength < 0.0f)
             rd.fail("material '" + mat.name + "': emissiveStrength must be finite and >= 0");
         for (int c = 0; c < 3; ++c) {
-            if (!std::isfinite(mat.reflectance[c]) || mat.reflectance[c] < 0.0f ||
-                mat.reflectance[c] > 1.0f)
+            if (!std::isfinite(mat.base_color[c]) || mat.base_color[c] < 0.0f || mat.base_color[c] > 1.0f)
                 rd.fail("material '" + mat.name + "': baseColorFactor must lie in [0, 1]");
-            if (!std::isfinite(le[c]) || le[c] < 0.0f)
+            if (!std::isfinite(mat.emissive[c]) || mat.emissive[c] < 0.0f)
                 rd.fail("material '" + mat.name + "': emissiveFactor must be finite and >= 0");
         }
-        mat.emission = glm::pi<float>() * le * strength;
-        mat.reflectance *= float(1.0 - metallic);
+        mat.derive();
         mat.double_sided = gm.doubleSided;
         const auto& tex = gm.pbrMetallicRoughness.baseColorTexture;
         if (tex.index >= 0) {

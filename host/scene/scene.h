@@ -23,6 +23,13 @@ struct Material {
     // R turning the uv counter-clockwise (the image clockwise); applied as the uvs are read
     glm::vec2 uv_offset{0.0f}, uv_scale{1.0f};
     float uv_rotation = 0.0f;
+    // the factors reflectance and emission are made of, which KHR_animation_pointer animates:
+    // reflectance = base_color x (1 - metallic), emission = pi x emissive x emissive_strength
+    glm::vec3 base_color{0.8f};
+    float metallic = 0.0f;
+    glm::vec3 emissive{0.0f};
+    float emissive_strength = 1.0f;
+    void derive();  // reflectance and emission from the factors
 };
 
 // A decoded texture: linear rgb (the sRGB of baseColor textures undone), rows from the top.
@@ -49,14 +56,20 @@ struct Mesh {
 };
 
 enum class Interpolation { Step, Linear, CubicSpline };
-// A node's TRS, or (KHR_animation_pointer) a punctual light's intensity, colour or spot cone.
-enum class Path { Translation, Rotation, Scale, LightIntensity, LightColor, LightInnerCone, LightOuterCone };
+// A node's TRS, or (KHR_animation_pointer) a punctual light's intensity, colour or spot cone, or
+// a material's baseColorFactor, metallicFactor, emissiveFactor or emissiveStrength.
+enum class Path {
+    Translation, Rotation, Scale,
+    LightIntensity, LightColor, LightInnerCone, LightOuterCone,
+    MaterialBaseColor, MaterialMetallic, MaterialEmissive, MaterialEmissiveStrength
+};
 
 // One animated property of one node: keyframe times and values (vec3 or quaternion xyzw,
 // with in/out tangents around each value for cubic splines).
 struct Channel {
     int node = -1;
-    int light = -1;  // a light's channel (node -1)
+    int light = -1;     // a light's channel (node -1)
+    int material = -1;  // a material's channel (node -1)
     Path path = Path::Translation;
     Interpolation interpolation = Interpolation::Linear;
     std::vector<float> times;
@@ -139,6 +152,13 @@ struct Scene {
     std::vector<glm::dmat4> world_matrices_double(float t) const;
     // The material of a primitive (a default grey for -1).
     const Material& material(int index) const;
+    // Whether an animation channel changes material `index`.
+    bool material_animated(int index) const;
+    // The material at time t, with its animation applied (factors clamped to their ranges).
+    Material material_at(int index, float t) const;
+    // Reflectance and emission no less, per channel, than the material's at any time: its
+    // factors' greatest (metallic's least) over the file's value and every key, tangents too.
+    Material material_greatest(int index) const;
 };
 
 }  // namespace mflm

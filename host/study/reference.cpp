@@ -78,7 +78,7 @@ std::vector<float> radiosity_from_file(const std::string& path, const PatchScene
 // A closed furnace: every patch emits the same E > 0 and reflects the same rho < 1 and no punctual
 // light shines, so B = E / (1 - rho) everywhere -- when no line escapes, which a quick solve checks.
 bool closed_furnace(const PatchScene& ps, ClContext& cl) {
-    if (!ps.lights.empty()) return false;
+    if (!ps.lights.empty() || ps.material_frames.rows() > 0) return false;
     for (std::size_t p = 0; p < ps.patch_count(); ++p)
         if (ps.emission[p] != ps.emission[0] || ps.reflectance[p] != ps.reflectance[0]) return false;
     if (!glm::all(glm::greaterThan(ps.emission[0], glm::vec3(0.0f))) ||

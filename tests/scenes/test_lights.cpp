@@ -242,12 +242,12 @@ TEST(Lights, AnimatedIntensityFollowsItsKeysAndEqualsIndependentFrames) {
 
 TEST(Lights, PointersMflmDoesNotReadAreNamedOnce) {
     GScene s = lit_room(0.5f, 1.0f, {1.0f, 1.0f, 1.0f});
-    s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 1.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
-    s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 2.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
+    s.pointer_channels.push_back({"/materials/0/occlusionTexture/strength", {0.0f, 1.0f}, {0, 1}});
+    s.pointer_channels.push_back({"/materials/0/occlusionTexture/strength", {0.0f, 2.0f}, {0, 1}});
     std::vector<std::string> warnings;
     const Scene scene = load_gltf_scene(write_temp(s, "l_pointer_unread.gltf"), &warnings);
     int named = 0;
-    for (const auto& w : warnings) named += w.find("/materials/0/emissiveFactor") != std::string::npos;
+    for (const auto& w : warnings) named += w.find("/materials/0/occlusionTexture/strength") != std::string::npos;
     EXPECT_EQ(named, 1);
     ASSERT_EQ(scene.lights.size(), 1u);
 }

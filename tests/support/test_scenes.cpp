@@ -210,7 +210,8 @@ void write_gltf(const GScene& scene, const std::string& path) {
         }
     }
     std::vector<GPointerChannel> pointers = scene.pointer_channels;
-    std::vector<std::string> interpolation(pointers.size(), "LINEAR");
+    std::vector<std::string> interpolation;
+    for (const auto& pc : pointers) interpolation.push_back(pc.interpolation);
     for (std::size_t l = 0; l < scene.lights.size(); ++l)
         if (!scene.lights[l].intensity_times.empty()) {
             pointers.push_back({"/extensions/KHR_lights_punctual/lights/" + std::to_string(l) + "/intensity",
@@ -221,7 +222,7 @@ void write_gltf(const GScene& scene, const std::string& path) {
         const auto& pc = pointers[k];
         int ta = blob.add(pc.times.data(), pc.times.size() * 4, 5126, pc.times.size(), "SCALAR",
                           {{"min", {pc.times.front()}}, {"max", {pc.times.back()}}});
-        const std::size_t comps = pc.type == "VEC3" ? 3 : 1;
+        const std::size_t comps = pc.type == "VEC4" ? 4 : pc.type == "VEC3" ? 3 : 1;
         int va = blob.add(pc.values.data(), pc.values.size() * 4, 5126, pc.values.size() / comps, pc.type.c_str());
         samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", interpolation[k]}});
         channels.push_back({{"sampler", samplers.size() - 1},

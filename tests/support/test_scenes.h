@@ -67,12 +67,13 @@ struct GLight {
     std::string intensity_interpolation = "LINEAR";
 };
 
-// A KHR_animation_pointer channel of scalar or vec3 keys at any pointer (LINEAR).
+// A KHR_animation_pointer channel of scalar, vec3 or vec4 keys at any pointer.
 struct GPointerChannel {
     std::string pointer;
     std::vector<float> times;
-    std::vector<float> values;  // times.size() x components
-    std::string type = "SCALAR";  // SCALAR | VEC3
+    std::vector<float> values;  // times.size() x components (x 3 for CUBICSPLINE)
+    std::string type = "SCALAR";  // SCALAR | VEC3 | VEC4
+    std::string interpolation = "LINEAR";
 };
 
 struct GScene {

@@ -39,7 +39,7 @@ const std::vector<float> kUnitTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};  // area 0
 
 TEST(GltfConformance, UnknownRequiredExtensionIsRefusedByName) {
     for (const char* ext : {"KHR_texture_basisu", "KHR_materials_variants",
-                            "KHR_animation_pointer", "KHR_materials_pbrSpecularGlossiness"}) {
+                            "KHR_materials_pbrSpecularGlossiness"}) {
         Doc d;
         d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}});
         d.j["scenes"] = {{{"nodes", {0}}}};
