@@ -80,6 +80,7 @@ add_library(mflm_core STATIC
   host/scene/gltf_materials.cpp
   host/scene/gltf_meshes.cpp
   host/scene/animation.cpp
+  host/scene/deformation.cpp
   host/scene/draco_primitive.cpp
   host/scene/gltf_prepass.cpp
   host/scene/meshopt_views.cpp

@@ -295,6 +295,19 @@ void fill_material_frames(const Scene& scene, const FrameRange& frames, const An
     }
 }
 
+// Skinned or morphed nodes whose shape changes over the frames: solved in their first frame's.
+void warn_deforming(const Scene& scene, const FrameRange& frames, float scale, std::vector<std::string>& warnings) {
+    std::vector<float> times;
+    for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
+    std::string names;
+    for (int n : scene.deforming_nodes(times, scale))
+        names += (names.empty() ? "'" : ", '") + scene.nodes[std::size_t(n)].name + "'";
+    if (!names.empty())
+        warnings.push_back(scene.path + ": node " + names + " changes shape over frames " + std::to_string(frames.first) +
+                           "-" + std::to_string(frames.last) + " (skin or morph weights animation): mflm does not "
+                           "yet deform meshes, so it is solved in its shape at frame " + std::to_string(frames.first));
+}
+
 void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
     if (!warnings) return;
     if (ps.lights.empty() &&
@@ -351,8 +364,16 @@ float default_patch_size(const Scene& scene) {
     return static_cast<float>(std::round(l / p) * p);
 }
 
-PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, float patch_size,
+PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames, float patch_size,
                                std::vector<std::string>* warnings) {
+    // skinned and morphed meshes in their pose at the range's first frame (mflm does not yet
+    // deform a mesh from frame to frame: a shape that changes over the range is warned about)
+    std::optional<Scene> posed;
+    if (std::any_of(file_scene.nodes.begin(), file_scene.nodes.end(), [&](const Node& n) {
+            return file_scene.posed(int(&n - file_scene.nodes.data()));
+        }))
+        posed = file_scene.posed_at(frames.time(frames.first));
+    const Scene& scene = posed ? *posed : file_scene;
     PatchScene ps;
     ps.frames = frames;
     MFLM_CHECK(frames.count() > 0, "frames " << frames.first << "-" << frames.last);
@@ -369,6 +390,7 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
     if (!(scale <= 1e18f))
         throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
                          "(extent " + std::to_string(scale) + "); rescale it");
+    if (posed && warnings) warn_deforming(file_scene, frames, scale, *warnings);
     std::vector<char> node_moves(scene.nodes.size(), 0);
     for (std::size_t n = 0; n < scene.nodes.size(); ++n)
         for (int f = 1; f < k && !node_moves[n] && scene.nodes[n].mesh >= 0; ++f)

@@ -67,7 +67,7 @@ glm::dmat4 Scene::local_matrix(int n, float t) const {
     glm::dvec3 tr = node.translation, sc = node.scale;
     glm::dquat rot = node.rotation;
     for (const auto& c : channels) {
-        if (c.node != n) continue;
+        if (c.node != n || c.path == Path::Weights) continue;  // (weights: deformation.cpp)
         const glm::dvec4 v(sample(c, t));
         switch (c.path) {
             case Path::Translation: tr = glm::dvec3(v); break;

@@ -1,5 +1,5 @@
 // gltf_meshes.cpp — glTF meshes into the scene's triangles: each primitive's vertices from its
-// accessors or its Draco stream, morph targets blended.
+// accessors or its Draco stream, morph targets blended (and kept), skinning weights.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -61,6 +61,37 @@ PrimitiveSource read_primitive_source(const tinygltf::Primitive& gp, const GltfR
     return out;
 }
 
+// JOINTS_n / WEIGHTS_n, every set the primitive has, four influences each.
+void read_skinning(const tinygltf::Primitive& gp, const GltfReader& rd, Primitive& prim, const std::string& what) {
+    std::vector<std::vector<float>> joints, weights;
+    for (int set = 0;; ++set) {
+        const auto j = gp.attributes.find("JOINTS_" + std::to_string(set));
+        const auto w = gp.attributes.find("WEIGHTS_" + std::to_string(set));
+        if (j == gp.attributes.end() || w == gp.attributes.end()) break;
+        joints.push_back(rd.floats(j->second, 4, what + " JOINTS_" + std::to_string(set)));
+        weights.push_back(rd.floats(w->second, 4, what + " WEIGHTS_" + std::to_string(set)));
+        if (joints.back().size() != 4 * prim.positions.size() || weights.back().size() != joints.back().size())
+            rd.fail(what + ": JOINTS_" + std::to_string(set) + ", WEIGHTS_" + std::to_string(set) +
+                    " and POSITION counts differ");
+    }
+    if (joints.empty()) return;
+    const std::size_t sets = joints.size(), m = 4 * sets;
+    prim.influences = int(m);
+    prim.joints.resize(prim.positions.size() * m);
+    prim.weights.resize(prim.joints.size());
+    for (std::size_t v = 0; v < prim.positions.size(); ++v)
+        for (std::size_t s = 0; s < sets; ++s)
+            for (std::size_t i = 0; i < 4; ++i) {
+                const float jv = joints[s][4 * v + i], wv = weights[s][4 * v + i];
+                if (!(jv >= 0.0f && jv < 65536.0f) || jv != std::floor(jv))
+                    rd.fail(what + ": JOINTS_" + std::to_string(s) + " holds " + std::to_string(jv) + ", not a joint index");
+                if (!(wv >= 0.0f))
+                    rd.fail(what + ": WEIGHTS_" + std::to_string(s) + " holds a negative weight");
+                prim.joints[v * m + 4 * s + i] = std::uint32_t(jv);
+                prim.weights[v * m + 4 * s + i] = wv;
+            }
+}
+
 }  // namespace
 
 // A mesh with its morph targets blended at `weights` (the mesh's default weights, or a
@@ -70,6 +101,7 @@ Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene&
     const auto& gmesh = model.meshes[i];
     Mesh mesh;
     mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
+    for (double w : weights) mesh.weights.push_back(float(w));
     for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
         const auto& gp = gmesh.primitives[p];
         std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
@@ -103,18 +135,25 @@ Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene&
             rd.fail(what + ": material " + std::to_string(gp.material) + " does not exist");
         for (std::size_t t = 0; t < gp.targets.size() && !src.draco; ++t) {
             const double w = t < weights.size() ? weights[t] : 0.0;
-            auto d_it = gp.targets[t].find("POSITION");
-            if (w == 0.0 || d_it == gp.targets[t].end()) continue;
             if (!std::isfinite(w)) rd.fail(what + ": morph weight " + std::to_string(t) + " is not finite");
-            const auto d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
-            if (d.size() != pos.size())
-                rd.fail(what + ": morph target " + std::to_string(t) +
-                        " and POSITION counts differ");
-            for (std::size_t k = 0; k < pos.size(); ++k) pos[k] += float(w) * d[k];
+            auto d_it = gp.targets[t].find("POSITION");
+            std::vector<float> d;
+            if (d_it != gp.targets[t].end()) {
+                d = rd.floats(d_it->second, 3, what + " morph target " + std::to_string(t));
+                if (d.size() != pos.size())
+                    rd.fail(what + ": morph target " + std::to_string(t) + " and POSITION counts differ");
+            }
+            // every target kept (an animation of the weights poses the mesh frame by frame)
+            prim.morph_targets.emplace_back(pos.size() / 3, glm::vec3(0.0f));
+            for (std::size_t v = 0; v < d.size() / 3; ++v)
+                prim.morph_targets.back()[v] = glm::vec3(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
+            if (w != 0.0)
+                for (std::size_t k = 0; k < d.size(); ++k) pos[k] += float(w) * d[k];
         }
         prim.positions.resize(pos.size() / 3);
         for (std::size_t v = 0; v < prim.positions.size(); ++v)
             prim.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        if (!src.draco) read_skinning(gp, rd, prim, what);
         if (textured) {
             if (!have_uv) {
                 warn(what + ": textured material without " + uv_name +

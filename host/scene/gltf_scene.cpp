@@ -217,15 +217,43 @@ void read_cameras(const tinygltf::Model& model, const GltfReader& rd, Scene& sce
     }
 }
 
+// Every skin: its joints (nodes of the file) and inverse bind matrices (identity when not given).
+void read_skins(const tinygltf::Model& model, const GltfReader& rd, Scene& scene) {
+    for (std::size_t i = 0; i < model.skins.size(); ++i) {
+        const auto& gs = model.skins[i];
+        Skin skin;
+        skin.name = gs.name.empty() ? "skin" + std::to_string(i) : gs.name;
+        const std::string what = "skin '" + skin.name + "'";
+        if (gs.joints.empty()) rd.fail(what + " has no joints");
+        for (int j : gs.joints) {
+            if (j < 0 || j >= int(model.nodes.size()))
+                rd.fail(what + ": joint node " + std::to_string(j) + " does not exist");
+            skin.joints.push_back(j);
+        }
+        skin.inverse_bind.assign(skin.joints.size(), glm::dmat4(1.0));
+        if (gs.inverseBindMatrices >= 0) {
+            const std::vector<float> m = rd.floats(gs.inverseBindMatrices, 16, what + " inverseBindMatrices");
+            if (m.size() < 16 * skin.joints.size())
+                rd.fail(what + ": fewer inverse bind matrices than joints");
+            for (std::size_t j = 0; j < skin.joints.size(); ++j)
+                for (int k = 0; k < 16; ++k) glm::value_ptr(skin.inverse_bind[j])[k] = double(m[16 * j + std::size_t(k)]);
+        }
+        scene.skins.push_back(std::move(skin));
+    }
+}
+
+// A skinned node's joints must be its skin's.
+void check_skinned_node(const Scene& scene, const Node& n, const GltfReader& rd) {
+    const std::size_t joints = scene.skins[std::size_t(n.skin)].joints.size();
+    for (const Primitive& p : scene.meshes[std::size_t(n.mesh)].primitives)
+        for (std::size_t k = 0; k < p.joints.size(); ++k)
+            if (p.weights[k] > 0.0f && p.joints[k] >= joints)
+                rd.fail("node '" + n.name + "': joint " + std::to_string(p.joints[k]) + " of its mesh is past its skin's " +
+                        std::to_string(joints) + " joints");
+}
+
 void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     scene.nodes.resize(model.nodes.size());
-    std::string skinned;  // the skinned nodes, named in one warning
-    for (std::size_t i = 0; i < model.nodes.size(); ++i)
-        if (model.nodes[i].skin >= 0 && model.nodes[i].mesh >= 0)
-            skinned += (skinned.empty() ? "'" : ", '") +
-                       (model.nodes[i].name.empty() ? "node" + std::to_string(i) : model.nodes[i].name) + "'";
-    if (!skinned.empty())
-        warn("skins are not read: node " + skinned + " stays in its bind pose, its skin's animation ignored");
     for (std::size_t i = 0; i < model.nodes.size(); ++i) {
         const auto& gn = model.nodes[i];
         Node& n = scene.nodes[i];
@@ -243,6 +271,12 @@ void read_nodes(const tinygltf::Model& model, const GltfReader& rd, Scene& scene
             gn.weights != model.meshes[std::size_t(gn.mesh)].weights) {
             n.mesh = int(scene.meshes.size());
             scene.meshes.push_back(build_mesh(model, rd, scene, warn, std::size_t(gn.mesh), gn.weights));
+        }
+        if (gn.skin >= int(scene.skins.size()))
+            rd.fail(what + ": skin " + std::to_string(gn.skin) + " does not exist");
+        if (gn.skin >= 0 && n.mesh >= 0) {
+            n.skin = gn.skin;
+            check_skinned_node(scene, n, rd);
         }
         if (gn.matrix.size() == 16) {
             glm::dmat4 m;
@@ -356,6 +390,20 @@ void check_pointer_values(const Channel& ch, const std::vector<float>& vals, std
     }
 }
 
+// A morph weights channel's keys: as many weights per key as the node's mesh has targets.
+void read_weights_keys(const tinygltf::Model& model, const tinygltf::AnimationSampler& gs, const GltfReader& rd,
+                       const std::string& what, Channel& ch) {
+    const int mesh = model.nodes[std::size_t(ch.node)].mesh;
+    const std::size_t targets =
+        mesh >= 0 && !model.meshes[std::size_t(mesh)].primitives.empty() ? model.meshes[std::size_t(mesh)].primitives[0].targets.size() : 0;
+    if (targets == 0) rd.fail(what + ": a weights animation of a node without morph targets");
+    ch.targets = targets;
+    ch.weights = rd.floats(gs.output, 1, what + " output");
+    const std::size_t per_key = ch.interpolation == Interpolation::CubicSpline ? 3 : 1;
+    if (ch.weights.size() != ch.times.size() * per_key * targets)
+        rd.fail(what + ": output count does not match the keyframes times the morph targets");
+}
+
 void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
     std::vector<std::string> warned;
     for (std::size_t a = 0; a < model.animations.size(); ++a) {
@@ -367,6 +415,7 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
             if (gc.target_path == "translation") ch.path = Path::Translation;
             else if (gc.target_path == "rotation") ch.path = Path::Rotation;
             else if (gc.target_path == "scale") ch.path = Path::Scale;
+            else if (gc.target_path == "weights") ch.path = Path::Weights;
             else if (gc.target_path == "pointer") {
                 if (!pointer_target(gc, rd, scene, what, warn, warned, ch)) continue;
             } else {
@@ -389,6 +438,11 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
             for (std::size_t k = 1; k < ch.times.size(); ++k)
                 if (ch.times[k] < ch.times[k - 1])
                     rd.fail(what + ": keyframe times are not increasing");
+            if (ch.path == Path::Weights) {
+                read_weights_keys(model, gs, rd, what, ch);
+                scene.channels.push_back(std::move(ch));
+                continue;
+            }
             const int ncomp = ch.path == Path::Rotation || ch.path == Path::MaterialBaseColor ? 4
                               : ch.path == Path::Translation || ch.path == Path::Scale || ch.path == Path::LightColor ||
                                         ch.path == Path::MaterialEmissive
@@ -444,6 +498,7 @@ Scene load_gltf_scene_from_memory(const std::vector<unsigned char>& bytes, const
         scene.meshes.push_back(build_mesh(model, rd, scene, warn, i, model.meshes[i].weights));
     read_cameras(model, rd, scene);
     read_lights(model, rd, scene);
+    read_skins(model, rd, scene);
     read_nodes(model, rd, scene, warn);
     show_scene(model, rd, scene_choice, scene);
     read_animations(model, rd, scene, warn);

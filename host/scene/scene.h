@@ -44,15 +44,30 @@ struct Texture {
 
 // One triangle list of a mesh with one material; positions in the mesh's own space.
 struct Primitive {
-    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> positions;    // with the morph targets at the mesh's weights
     std::vector<glm::vec2> texcoords;    // the material's TEXCOORD set, when it has a texture
     std::vector<std::uint32_t> indices;  // three per triangle, counter-clockwise = front
     int material = -1;                   // index into Scene::materials, -1 = the default
+    // morph targets' POSITION displacements, one per position, target by target (empty: none)
+    std::vector<std::vector<glm::vec3>> morph_targets;
+    // skinning (JOINTS_n / WEIGHTS_n): `influences` joints per vertex, indices into the node's
+    // skin's joints, and their weights; empty: not skinned
+    int influences = 0;
+    std::vector<std::uint32_t> joints;
+    std::vector<float> weights;
 };
 
 struct Mesh {
     std::string name;
     std::vector<Primitive> primitives;
+    std::vector<float> weights;  // the morph weights its positions are blended at
+};
+
+// A glTF skin: its joint nodes and the inverse bind matrix of each.
+struct Skin {
+    std::string name;
+    std::vector<int> joints;
+    std::vector<glm::dmat4> inverse_bind;
 };
 
 enum class Interpolation { Step, Linear, CubicSpline };
@@ -61,7 +76,8 @@ enum class Interpolation { Step, Linear, CubicSpline };
 enum class Path {
     Translation, Rotation, Scale,
     LightIntensity, LightColor, LightInnerCone, LightOuterCone,
-    MaterialBaseColor, MaterialMetallic, MaterialEmissive, MaterialEmissiveStrength
+    MaterialBaseColor, MaterialMetallic, MaterialEmissive, MaterialEmissiveStrength,
+    Weights  // a node's morph weights
 };
 
 // One animated property of one node: keyframe times and values (vec3 or quaternion xyzw,
@@ -74,6 +90,10 @@ struct Channel {
     Interpolation interpolation = Interpolation::Linear;
     std::vector<float> times;
     std::vector<glm::vec4> values;  // CUBICSPLINE: 3 per key (in-tangent, value, out-tangent)
+    // Path::Weights: `values` is empty and these are the keys, one weight per morph target
+    // (CUBICSPLINE: in-tangents, values, out-tangents, each a target count of them)
+    std::vector<float> weights;
+    std::size_t targets = 0;
 };
 
 // A glTF camera: perspective (yfov, aspect) or orthographic (xmag, ymag: half the view's width
@@ -120,6 +140,7 @@ struct Node {
     int mesh = -1;
     int camera = -1;
     int light = -1;  // index into Scene::lights
+    int skin = -1;   // index into Scene::skins
 };
 
 struct Scene {
@@ -134,6 +155,7 @@ struct Scene {
     std::vector<Channel> channels;
     std::vector<Camera> cameras;
     std::vector<Light> lights;
+    std::vector<Skin> skins;
 
     // The last keyframe time of any channel (0 without animation).
     float duration() const;
@@ -150,6 +172,23 @@ struct Scene {
     std::vector<glm::mat4> world_matrices(float t) const;
     // The same in double and in the file's own frame (origin not taken off).
     std::vector<glm::dmat4> world_matrices_double(float t) const;
+    // Whether node n's mesh takes a pose other than its positions: a skin, or an animation of its
+    // morph weights.
+    bool posed(int n) const;
+    // Node n's morph weights at time t (its mesh's when nothing animates them).
+    std::vector<float> morph_weights(int n, float t) const;
+    // The positions of node n's primitive `prim` at time t, in the node's own space: its morph
+    // targets at the node's weights at t, then skinned (glTF: each vertex placed by its joints'
+    // world transforms times their inverse bind matrices) and brought back into the node's space,
+    // so that the node's world transform places them. Throws InputError when a skinned node's
+    // transform is singular.
+    std::vector<glm::vec3> posed_positions(int n, std::size_t prim, float t) const;
+    // A copy in which every posed node's mesh is a mesh of its own in its pose at time t, no
+    // longer posed (morph weights and skin kept aside).
+    Scene posed_at(float t) const;
+    // The posed nodes whose pose differs between times in `times` (by more than 1e-6 of the
+    // scene's extent `scale`).
+    std::vector<int> deforming_nodes(const std::vector<float>& times, float scale) const;
     // The material of a primitive (a default grey for -1).
     const Material& material(int index) const;
     // Whether an animation channel changes material `index`.

@@ -171,3 +171,18 @@ TEST(Blender, LampRoomMatchesCycles) {
     EXPECT_LE(e.p90, 0.10);
     EXPECT_LE(e.whole, 0.02);
 }
+
+// A room lit by a 25 W point lamp and a ceiling panel fading from strength 6 to 1.5 over frames
+// 1-9 (data/blender/make_fade_room.py: keyed LINEAR in Blender, written into the .glb as the
+// KHR_animation_pointer channel of its emissiveStrength), against Cycles at 1024 samples at both
+// ends of the fade (data/blender_fade_room_cycles_0001.exr, _0009.exr). 10 x 10 blocks of 160 x 120.
+TEST(Blender, FadingPanelMatchesCyclesAtEitherEndOfTheFade) {
+    for (int frame : {1, 9}) {
+        char reference[64];
+        std::snprintf(reference, sizeof reference, "blender_fade_room_cycles_%04d.exr", frame);
+        const BlockErrors e = against_cycles("blender_fade_room.glb", frame, reference, 160, 120, 10, 1000000);
+        EXPECT_LE(e.median, 0.03) << "frame " << frame;
+        EXPECT_LE(e.p90, 0.10) << "frame " << frame;
+        EXPECT_LE(e.whole, 0.02) << "frame " << frame;
+    }
+}

@@ -70,17 +70,19 @@ TEST(GltfConformance, UsedExtensionsWeIgnoreAreNamedOnce) {
     EXPECT_EQ(named, 1);
 }
 
-TEST(GltfConformance, SkinnedMeshesAreNamedInAWarning) {
+TEST(GltfConformance, ASkinWithoutJointsAttributesLeavesTheMeshAsItIs) {
     Doc d;
-    const int joint = d.node({{"name", "bone"}});
+    const int joint = d.node({{"name", "bone"}, {"translation", {0, 3, 0}}});
     const int body = d.node({{"mesh", d.mesh(d.positions(kUnitTriangle))}, {"name", "body"}, {"skin", 0}});
     d.j["skins"] = {{{"joints", {joint}}}};
     d.j["scenes"] = {{{"nodes", {joint, body}}}};
     std::vector<std::string> warnings;
-    load_gltf_scene(d.write("gc_skin.gltf"), &warnings);
-    int named = 0;
-    for (const auto& w : warnings) named += w.find("skins are not read") != std::string::npos && w.find("'body'") != std::string::npos;
-    EXPECT_EQ(named, 1);
+    const Scene scene = load_gltf_scene(d.write("gc_skin.gltf"), &warnings);
+    EXPECT_EQ(scene.nodes[std::size_t(body)].skin, 0);
+    const std::vector<glm::vec3> posed = scene.posed_positions(body, 0, 0.0f);
+    ASSERT_EQ(posed.size(), scene.meshes[0].primitives[0].positions.size());
+    for (std::size_t v = 0; v < posed.size(); ++v) EXPECT_EQ(posed[v], scene.meshes[0].primitives[0].positions[v]);
+    EXPECT_TRUE(warnings.empty());
 }
 
 TEST(GltfConformance, OnlyTheDefaultOrChosenSceneIsLoaded) {
