@@ -12,6 +12,7 @@ inline void mf_append_frame_hits(const MfFrameHit* h, uint n, uint capacity,
 }
 
 /* Work-item task = (line of the batch, motion group crossed), for every frame f of this solve
+   (a given ray with a frame of its own, use_given MF_GIVEN_EACH_AT_ITS_FRAME: that frame only)
    (frame frame_offset + f of the group's transform tables): the line is made once and each
    frame costs a box test unless the group's box at that frame is met. A met frame's hits are
    traversed into the work-item's own `cap` slots of `scratch` (one cache line, reused frame after
@@ -28,7 +29,8 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfWideNode* nodes, __global const MfTriangle* tris,
                                 uint cap, __global MfHit* scratch, uint capacity,
                                 __global MfFrameHit* out, __global uint* n_out,
-                                __global const MfLine* given, uint use_given) {
+                                __global const MfLine* given, uint use_given,
+                                __global const uint* given_frame) {
     uint task_id = get_global_id(0);
     if (task_id >= n_tasks) return;
     MfDynamicTask task = tasks[task_id];
@@ -43,7 +45,12 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
     __global MfHit* mine = scratch + (size_t)task_id * cap;
     MfFrameHit pending[MF_DYN_PENDING];
     uint n_pending = 0u;
-    for (uint f = 0; f < n_frames; ++f) {
+    uint f_begin = 0u, f_end = n_frames;
+    if (use_given == MF_GIVEN_EACH_AT_ITS_FRAME && given_frame[task.line] != MF_EVERY_FRAME) {
+        f_begin = min(given_frame[task.line], n_frames);
+        f_end = min(f_begin + 1u, n_frames);
+    }
+    for (uint f = f_begin; f < f_end; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
         float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
         float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};

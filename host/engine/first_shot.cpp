@@ -105,6 +105,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
     const std::uint64_t n_rays = segments.back().flat + segments.back().count;
     out.rays = n_rays;
     const float reach = 2.0f * ps.radius;
+    const bool per_frame = std::any_of(sources.begin(), sources.end(), [](const ShotSource& s) { return s.per_frame; });
     const double crossing_area = ps.box_area() / (2.0 * global_lines);  // S / (2N)
 
     // A batch of rays: made on the host, then intersected. The next batch is made and
@@ -115,6 +116,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
         std::vector<MfLine> lines;
         std::vector<std::uint32_t> segment;
         std::vector<glm::vec3> power;
+        std::vector<std::uint32_t> frame;  // per ray: its frame, when some source is shot per frame
         BatchHits bh;
         StageTimes inner;
         double making = 0.0;
@@ -130,6 +132,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
         rb.lines.resize(n);
         rb.segment.resize(n);
         rb.power.resize(n);
+        rb.frame.resize(per_frame ? n : 0);
         for (std::uint64_t r = 0; r < n; ++r) {
             const std::uint64_t ray = first + r;
             while (segments[sg].flat + segments[sg].count <= ray) ++sg;
@@ -150,10 +153,11 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 rb.lines[r] = light.ray(at_frame, ps.centre, ps.radius, rng, double(seg.count), &rb.power[r]);
             }
             rb.segment[r] = static_cast<std::uint32_t>(sg);
+            if (per_frame) rb.frame[r] = seg.frame < 0 ? MF_EVERY_FRAME : std::uint32_t(seg.frame);
         }
         rb.making = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         rb.inner = StageTimes{};
-        batcher.run_given(rb.lines, rb.bh, rb.inner);
+        batcher.run_given(rb.lines, rb.bh, rb.inner, per_frame ? &rb.frame : nullptr);
     };
     RayBatch cur, next;
     std::vector<MfHit> frame_dyn, merged;

@@ -18,7 +18,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
     : cl(c), ps(p), prm(line_params(p, seed, side)), frame_offset(fo), n_frames(nf),
       n_words(static_cast<std::uint32_t>((p.groups.size() + 31) / 32)), scene(c, p, prm),
       d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
-      d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY),
+      d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY), d_given_frames(c, 1, CL_MEM_READ_ONLY),
       d_bundles(c, 1, CL_MEM_READ_ONLY), d_region_hits(c, 1), d_item_counts(c, 1),
       d_frame_hits(c, 1), d_n_frame_hits(c, 1) {
     MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
@@ -29,7 +29,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
     k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
                              "groups", "inverse", "frame_boxes", "nodes", "tris", "cap", "scratch",
-                             "capacity", "out", "n_out", "given", "use_given"});
+                             "capacity", "out", "n_out", "given", "use_given", "given_frame"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
     k_bundle_static = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_static",
@@ -95,16 +95,21 @@ void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
     impl_->run(first_line, n, out, times);
 }
 
-void LineBatcher::run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times) {
+void LineBatcher::run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times,
+                            const std::vector<std::uint32_t>* frames) {
     MFLM_CHECK(lines.size() <= 0xffffffffu, lines.size() << " lines in one batch");
+    MFLM_CHECK(!frames || frames->size() == lines.size(), frames->size() << " frames for " << lines.size() << " rays");
     impl_->given = &lines;
+    impl_->given_frames = frames;
     try {
         impl_->run(0, static_cast<std::uint32_t>(lines.size()), out, times);
     } catch (...) {
         impl_->given = nullptr;
+        impl_->given_frames = nullptr;
         throw;
     }
     impl_->given = nullptr;
+    impl_->given_frames = nullptr;
 }
 
 }  // namespace mflm

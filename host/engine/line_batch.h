@@ -67,8 +67,11 @@ public:
     // Global lines first_line .. first_line + n - 1 (bundle lines: the bundles' triangles
     // rasterized, see intersect_bundles.cl).
     void run(std::uint64_t first_line, std::uint32_t n, BatchHits& out, StageTimes& times);
-    // Given lines (first-shot rays from emitters), intersected the same way.
-    void run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times);
+    // Given lines (first-shot rays from emitters), intersected the same way; `frames`: each
+    // ray's own frame of the pass (MF_EVERY_FRAME: all), the one frame at which the motion
+    // groups are met (a moving light's rays light their own frame only).
+    void run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times,
+                   const std::vector<std::uint32_t>* frames = nullptr);
 
 private:
     struct Impl;

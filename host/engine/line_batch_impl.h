@@ -67,7 +67,9 @@ struct LineBatcher::Impl {
     DeviceBuffer<std::uint32_t> d_counts, d_masks;
     DeviceBuffer<MfDynamicTask> d_tasks;
     DeviceBuffer<MfLine> d_given;
+    DeviceBuffer<std::uint32_t> d_given_frames;
     const std::vector<MfLine>* given = nullptr;  // set while run_given works
+    const std::vector<std::uint32_t>* given_frames = nullptr;  // and each ray's frame, when given
     // bundles: the batch's bundles; each work-item's static hits in its own region, and how
     // many it found
     DeviceBuffer<MfBundle> d_bundles;

@@ -86,7 +86,8 @@ void LineBatcher::Impl::run_lines(std::uint64_t first, std::uint32_t n, BatchHit
 // along the line. Returns the seconds of that gathering.
 double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
     double merge = 0.0;
-    const cl_uint use_given = given ? 1u : 0u;
+    const cl_uint use_given = !given ? 0u : given_frames ? MF_GIVEN_EACH_AT_ITS_FRAME : MF_GIVEN_AT_EVERY_FRAME;
+    if (given_frames) d_given_frames.upload(*given_frames);
     const std::size_t per_launch = std::max<std::size_t>(1, kDynamicSlots / std::size_t(n_frames));
     std::uint32_t next_line = 0;  // first line whose start offset is not yet set
     std::vector<FrameHit> line_hits;
@@ -122,6 +123,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
             k_dynamic.set("n_out", d_n_frame_hits.get());
             k_dynamic.set("given", d_given.get());
             k_dynamic.set("use_given", use_given);
+            k_dynamic.set("given_frame", d_given_frames.get());
             cl.queue().enqueueNDRangeKernel(k_dynamic.kernel(), cl::NullRange,
                                             cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
         }, out);

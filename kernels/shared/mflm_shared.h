@@ -120,6 +120,11 @@ typedef struct {
     MfHit hit;
 } MfFrameHit;
 #define MF_OVERFLOW_SLOT 0x80000000u
+/* use_given of the intersection kernels: global lines (0), given rays met at every frame (1),
+   given rays each met at its own frame of the pass only, given_frame[ray] (MF_EVERY_FRAME: all) */
+#define MF_GIVEN_AT_EVERY_FRAME 1u
+#define MF_GIVEN_EACH_AT_ITS_FRAME 2u
+#define MF_EVERY_FRAME 0xffffffffu
 /* hits a work-item of intersect_dynamic gathers before appending them: at least the cap it is
    given (kDynamicCap), so one frame's hits always fit */
 #define MF_DYN_PENDING 32

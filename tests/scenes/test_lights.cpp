@@ -122,6 +122,29 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
     expect_same_frame(alone, together, 3);
 }
 
+// A moving light's rays meet the moving objects at their own frame only (intersect_dynamic's
+// given_frame): a light and a box moving apart, every frame equal to its independent solve, the
+// box's shadow where that frame's box stands.
+TEST(Lights, AMovingLightMeetsMovingObjectsAtItsOwnFrame) {
+    GScene s = lit_room(0.5f, 1.0f, {0.5f, 0.5f, 1.5f});
+    s.lights[0].key_times = {0.0f, 4.0f / 24.0f};
+    s.lights[0].key_translations = {{0.5f, 0.5f, 1.5f}, {1.5f, 1.5f, 1.6f}};
+    GMesh box;
+    box.name = "box";
+    box.box({0.7f, 0.7f, 0.4f}, {1.1f, 1.1f, 0.8f});
+    box.key_times = {0.0f, 4.0f / 24.0f};
+    box.key_translations = {{0.0f, 0.0f, 0.0f}, {0.3f, -0.4f, 0.2f}};
+    s.meshes.push_back(box);
+    const PatchScene ps = prepared(s, "l_moving_both.gltf", 0.4f);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    ASSERT_TRUE(ps.lights[0].varies);
+    const Solution together = run(ps, 200000);
+    const Solution apart = run(ps, 200000, true);
+    for (std::size_t i = 0; i < together.radiosity.size(); ++i)
+        ASSERT_NEAR(together.radiosity[i], apart.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(apart.radiosity[i]))) << i;
+    EXPECT_GT(together.counts.first_shot_rays, 0u);
+}
+
 TEST(Lights, PointSpotAndDirectionalOverAFloor) {
     const double a = 0.5, h = 1.0, rho = 0.5, area = 1.0;
     const double omega = rectangle_solid_angle(a, a, h);
