@@ -133,15 +133,20 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
     // One frame (independent solves, frames with their own visibility list) and the few-frame
     // solves have their sweeps unrolled: a loop over a run-time width costs about as much per
     // send as the memory it touches (bench_transfer's figures: docs/benchmarks.md).
+    // (animated materials take the general sweeps: the still scene's keep their loops as they were)
+    if (!row_.empty()) {
+        apply_sweeps<0, true>(sends, n, fa, std::size_t(fb - fa) * 3, scratch);
+        return;
+    }
     switch (fb - fa) {
-    case 1: apply_sweeps<3>(sends, n, fa, 3, scratch); break;
-    case 2: apply_sweeps<6>(sends, n, fa, 6, scratch); break;
-    case 4: apply_sweeps<12>(sends, n, fa, 12, scratch); break;
-    default: apply_sweeps<0>(sends, n, fa, std::size_t(fb - fa) * 3, scratch);
+    case 1: apply_sweeps<3, false>(sends, n, fa, 3, scratch); break;
+    case 2: apply_sweeps<6, false>(sends, n, fa, 6, scratch); break;
+    case 4: apply_sweeps<12, false>(sends, n, fa, 12, scratch); break;
+    default: apply_sweeps<0, false>(sends, n, fa, std::size_t(fb - fa) * 3, scratch);
     }
 }
 
-template <std::size_t W>
+template <std::size_t W, bool kVarying>
 void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w_run,
                                      std::vector<float>& scratch) {
     const std::size_t w = W > 0 ? W : w_run;
@@ -190,7 +195,7 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
         j &= ~kMirrorBit;
         const float* __restrict t = T + s * w;
         float* __restrict a = acc_.data() + std::size_t(j) * stride + off;
-        if (const float* __restrict r = rho_row(j, off)) {  // an animated material: per frame
+        if (const float* __restrict r = kVarying ? rho_row(j, off) : nullptr) {  // an animated material
             float* __restrict u = mirror ? nullptr : unshot_.data() + std::size_t(j) * stride + off;
             for (std::size_t x = 0; x < w; ++x) {
                 const float p = r[x] * t[x];

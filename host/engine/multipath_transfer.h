@@ -141,8 +141,9 @@ public:
     }
 
 private:
-    // apply()'s three sweeps over frames [fa, fa + w / 3); W > 0 fixes the width at compile time
-    template <std::size_t W>
+    // apply()'s three sweeps over frames [fa, fa + w / 3); W > 0 fixes the width at compile time;
+    // kVarying: some patches' reflectance changes from frame to frame (rho_row)
+    template <std::size_t W, bool kVarying>
     void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
     void carry_receivers_on();

@@ -248,3 +248,35 @@ TEST(Materials, KhrAnimationPointerMayBeRequired) {
     EXPECT_TRUE(scene.material_animated(0));
     EXPECT_FLOAT_EQ(scene.material_at(0, 0.5f).emission.y, float(kPi) * 0.5f);
 }
+
+// A solve of animated materials stopped inside or between chains and resumed from its
+// checkpoint gives the uninterrupted numbers (the animated emitters' exit is part of the
+// counters' per-frame exit, saved with them).
+TEST(Materials, ResumingGivesTheUninterruptedResult) {
+    GScene s = panel_room(0.6f, 0.3f);
+    s.pointer_channels.push_back({"/materials/1/emissiveFactor", {0.0f, 3.0f / 24.0f}, {0.3f, 0.3f, 0.3f, 0.0f, 0.1f, 0.2f}, "VEC3"});
+    s.pointer_channels.push_back({"/materials/0/pbrMetallicRoughness/baseColorFactor", {0.0f, 3.0f / 24.0f},
+                                  {0.3f, 0.6f, 0.9f, 1.0f, 0.9f, 0.6f, 0.3f, 1.0f}, "VEC4"});
+    for (double first_shot : {1.0, 0.0}) {
+        const PatchScene ps = prepared(s, "m_resume.gltf", 0.5f);
+        SolveOptions o;
+        o.lines = 500000;  // four chains of 125k
+        o.error_batches = 4;
+        o.first_shot = first_shot;
+        std::vector<SolverCheckpoint> between, inside;
+        o.at_boundary = [&](const std::function<SolverCheckpoint()>& snapshot) {
+            SolverCheckpoint cp = snapshot();
+            if (!cp.in_chain && cp.chain == 2 && between.empty()) between.push_back(cp);
+            if (cp.in_chain && cp.chain == 1 && inside.empty()) inside.push_back(cp);
+        };
+        const Solution whole = solve(test_cl(), ps, o);
+        ASSERT_EQ(between.size(), 1u);
+        ASSERT_EQ(inside.size(), 1u);
+        o.at_boundary = nullptr;
+        for (const SolverCheckpoint* cp : {&between[0], &inside[0]}) {
+            o.resume = cp;
+            EXPECT_EQ(solve(test_cl(), ps, o).radiosity, whole.radiosity)
+                << (cp->in_chain ? "inside" : "between") << ", first shot " << first_shot;
+        }
+    }
+}
