@@ -85,8 +85,10 @@ add_library(mflm_core STATIC
   host/scene/gltf_prepass.cpp
   host/scene/meshopt_views.cpp
   meshing/patch_mesher.cpp
+  meshing/triangle_grid.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
+  host/engine/deforming_mesh.cpp
   host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
   host/engine/sphere_lines.cpp

@@ -50,6 +50,11 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         f_begin = min(given_frame[task.line], n_frames);
         f_end = min(f_begin + 1u, n_frames);
     }
+    if (g.only_frame != MF_EVERY_FRAME) {  /* a deforming mesh's group of one frame of the range */
+        const uint own = g.only_frame >= frame_offset ? g.only_frame - frame_offset : n_frames;
+        f_begin = max(f_begin, min(own, n_frames));
+        f_end = min(f_end, min(own + 1u, n_frames));
+    }
     for (uint f = f_begin; f < f_end; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
         float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};

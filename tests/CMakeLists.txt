@@ -32,7 +32,7 @@ mflm_test(kernel_tests kernel
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp scenes/test_contact.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp
-  scenes/test_materials.cpp)
+  scenes/test_materials.cpp scenes/test_deforming.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
 mflm_test(cli_tests cli cli/test_cli.cpp)
 target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>")

@@ -68,8 +68,25 @@ struct RadiosityAnimation {
     // the patch's space), and the vertex of every patch corner (4 per patch, kNoVertex unused)
     std::vector<glm::vec3> vertices;
     std::vector<std::uint32_t> corner_vertex;
+    // deforming meshes (skins, morph weights; DFRM): deformed_row[p] is patch p's row (-1: it
+    // keeps its corners; empty: nothing deforms); deformed_corners [frame][row][3], each
+    // triangle's corners at that frame in its group's space
+    std::vector<std::int32_t> deformed_row;
+    std::vector<glm::vec3> deformed_corners;
 
     int frame_count() const { return last_frame - first_frame + 1; }
+    std::size_t deformed_rows() const {
+        return frame_count() > 0 ? deformed_corners.size() / (3 * std::size_t(frame_count())) : 0;
+    }
+
+    // Corner c of patch p at frame index f, in world space.
+    glm::vec3 world_corner(std::size_t p, int f, std::uint32_t c) const {
+        const AnimationPatch& pp = patches[p];
+        const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
+        const glm::vec3 q = row < 0 ? pp.corners[c]
+                                    : deformed_corners[(std::size_t(f) * deformed_rows() + std::size_t(row)) * 3 + c];
+        return pp.group >= 0 ? place(pp.group, f, q) : q;
+    }
 
     // Point p of motion group g's own space in world space at frame index f.
     glm::vec3 place(int g, int f, glm::vec3 p) const {

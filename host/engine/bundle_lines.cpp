@@ -113,6 +113,10 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
         for (std::size_t gi = 0; gi < scene.host_groups.size(); ++gi) {
             if (ps.groups[gi].bvh.triangles.empty()) continue;
             const MfMotionGroup& g = scene.host_groups[gi];
+            // a deforming mesh's group of one frame: that frame alone (the frame labels are the
+            // work-items' second index, so it starts there), when it is one of this pass's
+            const int own = ps.groups[gi].only_frame - frame_offset;
+            if (ps.groups[gi].only_frame >= 0 && (own < 0 || own >= n_frames)) continue;
             // work-items: packets of up to 64 bundles, one a frame
             const std::size_t per_item = std::min<std::size_t>(kMaxBundlesPerItem, bundles.size());
             BoundKernel& k = k_bundle_dynamic;
@@ -129,9 +133,13 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
             k.set("capacity", capacity);
             k.set("out", d_frame_hits.get());
             k.set("n_out", d_n_frame_hits.get());
-            cl.queue().enqueueNDRangeKernel(
-                k.kernel(), cl::NullRange,
-                cl::NDRange((bundles.size() + per_item - 1) / per_item, std::size_t(n_frames)), cl::NDRange(1, 1));
+            const std::size_t items = (bundles.size() + per_item - 1) / per_item;
+            if (ps.groups[gi].only_frame >= 0)
+                cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NDRange(0, std::size_t(own)), cl::NDRange(items, 1),
+                                                cl::NDRange(1, 1));
+            else
+                cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(items, std::size_t(n_frames)),
+                                                cl::NDRange(1, 1));
         }
     }, out);
     times.intersect += seconds_since(t2);

@@ -19,7 +19,7 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
     for (std::size_t p = 0; p < P; ++p)
         for (int c = 0; c < 3; ++c)
             b[3 * p + std::size_t(c)] = double(ps.emission_at(p, frame)[c]) +
-                                        double(counters.accumulated(p, f, c)) / double(ps.area[p]);
+                                        double(counters.accumulated(p, f, c)) / double(ps.area_at(p, frame));
     if (pool_members.empty()) return;
     incident.assign(3 * P, 0.0);
     area.assign(3 * P, 0.0);

@@ -31,6 +31,7 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
         mg.node_base = static_cast<mf_u32>(gnodes.size());
         mg.tri_base = static_cast<mf_u32>(gtris.size());
         mg.frame_base = static_cast<mf_u32>(inv.size());
+        mg.only_frame = g.only_frame < 0 ? MF_EVERY_FRAME : static_cast<mf_u32>(g.only_frame);
         for (int a = 0; a < 3; ++a) {
             mg.vol_min[a] = g.volume_min[a];
             mg.vol_max[a] = g.volume_max[a];

@@ -9,7 +9,7 @@
 namespace mflm {
 
 MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
-                                     std::vector<float> reflectance, FrameMaterials varying)
+                                     std::vector<float> reflectance, FrameVarying varying)
     : patches_(patches), frames_(frames), exit_(std::move(exit)), rho_(std::move(reflectance)),
       unshot_(patches * std::size_t(frames) * 3, 0.0f),
       acc_(patches * std::size_t(frames) * 3, 0.0f),
@@ -23,11 +23,13 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
         std::size_t rows = 0;
         for (std::int32_t r : varying.row) rows = std::max(rows, std::size_t(r + 1));
         const std::size_t n = rows * std::size_t(frames) * 3;
-        MFLM_CHECK(varying.reflectance.size() == n && varying.exit.size() == n,
-                   varying.reflectance.size() << " reflectance, " << varying.exit.size() << " exit for " << rows);
+        MFLM_CHECK(varying.reflectance.size() == n && varying.exit.size() == n && varying.crossing_scale.size() == n / 3,
+                   varying.reflectance.size() << " reflectance, " << varying.exit.size() << " exit, "
+                                              << varying.crossing_scale.size() << " scales for " << rows);
         row_ = std::move(varying.row);
         rho_rows_ = std::move(varying.reflectance);
         exit_rows_ = std::move(varying.exit);
+        scale_rows_ = std::move(varying.crossing_scale);
         for (std::size_t p = 0; p < patches; ++p)  // (their constant exit is not used)
             if (row_[p] >= 0) std::fill_n(exit_.begin() + std::ptrdiff_t(3 * p), 3, 0.0f);
         add_varying_exit();
@@ -314,7 +316,7 @@ double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
                 const float n = crossings_[p * std::size_t(frames_) + k / 3];
                 shot_exit_[i] = n > 0.0f ? acc_[i] / n : 0.0f;  // uncrossed: it cannot be sent
             } else {
-                shot_exit_[i] = acc_[i] * per_crossing[p];
+                shot_exit_[i] = acc_[i] * (per_crossing[p] * crossing_scale(p, k / 3));
             }
             acc_[i] = 0.0f;
         }
@@ -382,7 +384,7 @@ void MultipathCounters::end_deposits() {
                 // the multi-path rule has it banked already; Jacobi's next_iteration takes it
                 // from acc_
                 const double d = multipath ? total_[i] : deposit_[i];
-                shot_exit_[i] += static_cast<float>(d * double(deposit_per_crossing_[p]));
+                shot_exit_[i] += static_cast<float>(d * double(deposit_per_crossing_[p] * crossing_scale(p, k / 3)));
                 if (!multipath) acc_[i] += static_cast<float>(d);
             }
         deposit_.clear();

@@ -19,12 +19,14 @@ inline const char* transfer_rule_name(TransferRule r) {
     return r == TransferRule::Jacobi ? "jacobi" : "multipath";
 }
 
-// Patches whose reflectance or emission the animation changes (animated materials), over the
-// counters' frames: row[p] is patch p's row (-1: still, its exit and reflectance constant);
-// rows [row][frame][rgb]. exit is power per crossing, as MultipathCounters' exit.
-struct FrameMaterials {
+// Patches whose reflectance, emission or area changes from frame to frame (animated materials,
+// deforming meshes), over the counters' frames: row[p] is patch p's row (-1: its exit,
+// reflectance and area constant). reflectance and exit [row][frame][rgb], exit as power per
+// crossing (MultipathCounters' exit); crossing_scale [row][frame]: the patch's area over its area
+// at the frame, by which the power per crossing of what it received grows (S / (2 N A_f)).
+struct FrameVarying {
     std::vector<std::int32_t> row;  // empty: no patch changes
-    std::vector<float> reflectance, exit;
+    std::vector<float> reflectance, exit, crossing_scale;
 };
 
 class MultipathCounters {
@@ -35,9 +37,9 @@ public:
     // reflectance: 3 per patch; `varying`: the patches whose exit and reflectance change from
     // frame to frame (their exit here is not used).
     MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
-                      std::vector<float> reflectance, FrameMaterials varying = {});
+                      std::vector<float> reflectance, FrameVarying varying = {});
     // As if new, with this exit (the next chain of a solve; varying_exit: the varying patches'
-    // rows, as FrameMaterials::exit), keeping the memory: fresh counters of a many-frame solve
+    // rows, as FrameVarying::exit), keeping the memory: fresh counters of a many-frame solve
     // cost more in page faults than their transfer. Each patch's receivers are carried on: its
     // last crossing's becomes the crossing before the next chain's first.
     void restart(std::vector<float> exit, std::vector<float> varying_exit = {});
@@ -169,8 +171,12 @@ private:
     // [patch][frame][rgb], the exit that changes from frame to frame: the first shot's, and the
     // emission of animated emitters; empty until used
     std::vector<float> shot_exit_;
-    std::vector<std::int32_t> row_;       // FrameMaterials::row
-    std::vector<float> rho_rows_, exit_rows_;
+    std::vector<std::int32_t> row_;       // FrameVarying::row
+    std::vector<float> rho_rows_, exit_rows_, scale_rows_;
+    // patch p's crossing scale at frame f (FrameVarying::crossing_scale; 1 without a row)
+    float crossing_scale(std::size_t p, std::size_t f) const {
+        return row_.empty() || row_[p] < 0 ? 1.0f : scale_rows_[std::size_t(row_[p]) * std::size_t(frames_) + f];
+    }
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)

@@ -8,10 +8,11 @@
 #include <optional>
 
 #include "engine/contact_refine.h"
+#include "engine/deforming_mesh.h"
+#include "engine/patch_scene_parts.h"
 #include "util/error.h"
 
 namespace mflm {
-namespace {
 
 MfAffine to_affine(const glm::mat4& m) {
     MfAffine a;
@@ -20,14 +21,7 @@ MfAffine to_affine(const glm::mat4& m) {
     return a;
 }
 
-struct Bounds {
-    glm::vec3 lo{FLT_MAX}, hi{-FLT_MAX};
-    void grow(glm::vec3 p) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-    }
-    bool empty() const { return lo.x > hi.x; }
-};
+namespace {
 
 // Surface area and bounds of the scene's meshes at time t, and every triangle's longest edge.
 void measure(const Scene& scene, float t, double* area, Bounds* b,
@@ -54,11 +48,15 @@ void measure(const Scene& scene, float t, double* area, Bounds* b,
 
 constexpr std::uint32_t kNoPool = 0xffffffffu;
 
+}  // namespace
+
 float world_area(const glm::mat4& to_world, PatchPolygon poly) {
     for (int c = 0; c < poly.n_corners; ++c)
         poly.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
     return patch_area(poly);
 }
+
+namespace {
 
 // true when the node keeps its shape over the frames (its motion from the first frame is a
 // rotation and a translation): then its patches' areas hold at every frame
@@ -83,8 +81,8 @@ bool same_matrix(const glm::mat4& a, const glm::mat4& b, float scale) {
     return true;
 }
 
-// The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a
-// quad, barycentric over a triangle).
+}  // namespace
+
 glm::vec3 texture_average(const Texture& tex, const PatchPolygon& poly) {
     constexpr int n = 4;
     glm::vec3 sum(0.0f);
@@ -106,6 +104,8 @@ glm::vec3 texture_average(const Texture& tex, const PatchPolygon& poly) {
         }
     return glm::clamp(sum / float(n * n), glm::vec3(0.0f), glm::vec3(1.0f));
 }
+
+namespace {
 
 // The static surfaces as the file gives them (world space, at the first frame), for the contact
 // test (contact_refine.h).
@@ -153,13 +153,6 @@ void place_in_world(std::vector<PatchPolygon>& polys, const glm::mat4& to_world,
                 polys.end());
     stats.dropped_degenerate += before - polys.size();
 }
-
-// The patches of animated materials, row by row (MaterialFrames) until their frames are filled
-// in: each row's material and the average of its base colour texture over the patch.
-struct AnimatedRows {
-    std::vector<int> material;
-    std::vector<glm::vec3> texture;
-};
 
 // What one primitive's patches share.
 struct PrimitivePatches {
@@ -295,19 +288,6 @@ void fill_material_frames(const Scene& scene, const FrameRange& frames, const An
     }
 }
 
-// Skinned or morphed nodes whose shape changes over the frames: solved in their first frame's.
-void warn_deforming(const Scene& scene, const FrameRange& frames, float scale, std::vector<std::string>& warnings) {
-    std::vector<float> times;
-    for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
-    std::string names;
-    for (int n : scene.deforming_nodes(times, scale))
-        names += (names.empty() ? "'" : ", '") + scene.nodes[std::size_t(n)].name + "'";
-    if (!names.empty())
-        warnings.push_back(scene.path + ": node " + names + " changes shape over frames " + std::to_string(frames.first) +
-                           "-" + std::to_string(frames.last) + " (skin or morph weights animation): mflm does not "
-                           "yet deform meshes, so it is solved in its shape at frame " + std::to_string(frames.first));
-}
-
 void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
     if (!warnings) return;
     if (ps.lights.empty() &&
@@ -366,8 +346,8 @@ float default_patch_size(const Scene& scene) {
 
 PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames, float patch_size,
                                std::vector<std::string>* warnings) {
-    // skinned and morphed meshes in their pose at the range's first frame (mflm does not yet
-    // deform a mesh from frame to frame: a shape that changes over the range is warned about)
+    // skinned and morphed meshes in their pose at the range's first frame; those whose shape
+    // changes over the range are then deforming nodes (deforming_mesh.h)
     std::optional<Scene> posed;
     if (std::any_of(file_scene.nodes.begin(), file_scene.nodes.end(), [&](const Node& n) {
             return file_scene.posed(int(&n - file_scene.nodes.data()));
@@ -390,15 +370,23 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     if (!(scale <= 1e18f))
         throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
                          "(extent " + std::to_string(scale) + "); rescale it");
-    if (posed && warnings) warn_deforming(file_scene, frames, scale, *warnings);
+    // skinned and morphed nodes whose shape changes over the frames: a group per frame
+    std::vector<char> deforms(scene.nodes.size(), 0);
+    if (posed) {
+        std::vector<float> times;
+        for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
+        for (int n : file_scene.deforming_nodes(times, scale)) deforms[std::size_t(n)] = 1;
+    }
     std::vector<char> node_moves(scene.nodes.size(), 0);
     for (std::size_t n = 0; n < scene.nodes.size(); ++n)
         for (int f = 1; f < k && !node_moves[n] && scene.nodes[n].mesh >= 0; ++f)
             node_moves[n] = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) node_moves[n] |= deforms[n];
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
     const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
     AnimatedRows animated;
+    DeformedRows deformed;
     Bounds all;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         const Node& node = scene.nodes[n];
@@ -414,6 +402,10 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
         if (!(local_patch > 0.0f) || !std::isfinite(local_patch))
             throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
                              std::to_string(node_scale) + ", too large to mesh");
+        if (deforms[n]) {
+            add_deforming_node(file_scene, n, frames, world, scale, local_patch, ps, animated, deformed, all);
+            continue;
+        }
         PrimitivePatches pp;
         pp.group = moves ? static_cast<int>(ps.groups.size()) : -1;
         pp.to_world = moves ? &world[0][n] : nullptr;
@@ -478,6 +470,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     for (int f = 0; f < k; ++f) times.push_back(frames.time(frames.first + f));
     ps.lights = place_lights(scene, times, world, ps.radius);
     fill_material_frames(scene, frames, animated, ps);
+    finish_deformed(deformed, ps);
     warn_about(scene, ps, warnings);
     return ps;
 }

@@ -45,6 +45,9 @@ struct MotionGroup {
     std::vector<MfAffine> inverse;      // per frame: world -> local
     std::vector<float> frame_boxes;     // per frame: world box, 6 floats (min xyz, max xyz)
     float volume_min[3], volume_max[3]; // motion volume: the box over every frame
+    // a deforming mesh: one group per frame of the range, each holding that frame's shape and met
+    // at that frame only (-1: a rigid group, met at every frame)
+    int only_frame = -1;
 };
 
 // One glTF mesh node's patches, [first, first + count) in patch order.
@@ -65,6 +68,19 @@ struct MaterialFrames {
     std::vector<glm::vec3> reflectance, emission;  // [frame][row]
     std::size_t rows() const { return patch.size(); }
     // the row of patch p, -1 when its material is still
+    std::int32_t row_of(std::size_t p) const { return row.empty() ? -1 : row[p]; }
+};
+
+// Patches of deforming meshes (skins, morph weights animated): their corners, in their motion
+// group's space, and their world areas at every frame of the range. A deforming node is a motion
+// group per frame (MotionGroup::only_frame) sharing these patches; PatchScene::polygon and ::area
+// hold the range's first frame's.
+struct DeformedPatches {
+    std::vector<std::int32_t> row;       // per patch: its row, -1 rigid; empty: nothing deforms
+    std::vector<std::uint32_t> patch;    // per row, the patch
+    std::vector<glm::vec3> corners;      // [frame][row][3]
+    std::vector<float> area;             // [frame][row]
+    std::size_t rows() const { return patch.size(); }
     std::int32_t row_of(std::size_t p) const { return row.empty() ? -1 : row[p]; }
 };
 
@@ -98,6 +114,13 @@ struct PatchScene {
     glm::vec3 emission_at(std::size_t p, int f) const {
         const std::int32_t r = material_frames.row_of(p);
         return r < 0 ? emission[p] : material_frames.emission[std::size_t(f) * material_frames.rows() + std::size_t(r)];
+    }
+
+    DeformedPatches deformed;
+    // patch p's area at frame f of the range
+    float area_at(std::size_t p, int f) const {
+        const std::int32_t r = deformed.row_of(p);
+        return r < 0 ? area[p] : deformed.area[std::size_t(f) * deformed.rows() + std::size_t(r)];
     }
 
     std::vector<MeshPatches> meshes;

@@ -106,7 +106,7 @@ private:
                 exit[3 * p + std::size_t(c)] = exit_of(ps_.emission[p][c], p, span);
                 rho[3 * p + std::size_t(c)] = ps_.reflectance[p][c];
             }
-        FrameMaterials varying = frame_materials(span);
+        FrameVarying varying = frame_materials(span);
         if (counters_) counters_->restart(std::move(exit), std::move(varying.exit));
         else counters_.emplace(P, n_frames_, std::move(exit), std::move(rho), std::move(varying));
         counters_->set_rule(opt_.transfer);
@@ -117,24 +117,32 @@ private:
         return shot_emitters_[p] ? 0.0f : static_cast<float>(double(emission) * span.per_crossing);
     }
 
-    // The animated materials' patches over the pass's frames (MultipathCounters' FrameMaterials).
-    FrameMaterials frame_materials(const ChainSpan& span) const {
-        const MaterialFrames& mf = ps_.material_frames;
-        FrameMaterials out;
-        if (mf.rows() == 0) return out;
-        out.row = mf.row;
-        const std::size_t F = std::size_t(n_frames_);
-        out.reflectance.resize(mf.rows() * F * 3);
+    // The patches of animated materials and deforming meshes over the pass's frames
+    // (MultipathCounters' FrameVarying): a row each, in patch order.
+    FrameVarying frame_materials(const ChainSpan& span) const {
+        FrameVarying out;
+        if (ps_.material_frames.rows() == 0 && ps_.deformed.rows() == 0) return out;
+        const std::size_t P = ps_.patch_count(), F = std::size_t(n_frames_);
+        out.row.assign(P, -1);
+        std::int32_t rows = 0;
+        for (std::size_t p = 0; p < P; ++p)
+            if (ps_.material_frames.row_of(p) >= 0 || ps_.deformed.row_of(p) >= 0) out.row[p] = rows++;
+        out.reflectance.resize(std::size_t(rows) * F * 3);
         out.exit.resize(out.reflectance.size());
-        for (std::size_t r = 0; r < mf.rows(); ++r)
+        out.crossing_scale.resize(std::size_t(rows) * F);
+        for (std::size_t p = 0; p < P; ++p) {
+            if (out.row[p] < 0) continue;
+            const std::size_t r = std::size_t(out.row[p]);
             for (std::size_t f = 0; f < F; ++f) {
-                const std::size_t at = (std::size_t(frame_offset_) + f) * mf.rows() + r;
+                const int frame = frame_offset_ + int(f);
+                const glm::vec3 rho = ps_.reflectance_at(p, frame), e = ps_.emission_at(p, frame);
                 for (int c = 0; c < 3; ++c) {
-                    const std::size_t i = (r * F + f) * 3 + std::size_t(c);
-                    out.reflectance[i] = mf.reflectance[at][c];
-                    out.exit[i] = exit_of(mf.emission[at][c], mf.patch[r], span);
+                    out.reflectance[(r * F + f) * 3 + std::size_t(c)] = rho[c];
+                    out.exit[(r * F + f) * 3 + std::size_t(c)] = exit_of(e[c], p, span);
                 }
+                out.crossing_scale[r * F + f] = ps_.area[p] / ps_.area_at(p, frame);
             }
+        }
         return out;
     }
 
@@ -309,6 +317,8 @@ int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions&
         }
         part.material_frames.reflectance.resize(std::size_t(n) * part.material_frames.rows());
         part.material_frames.emission.resize(part.material_frames.reflectance.size());
+        part.deformed.corners.resize(std::size_t(n) * part.deformed.rows() * 3);
+        part.deformed.area.resize(std::size_t(n) * part.deformed.rows());
         auto t0 = std::chrono::steady_clock::now();
         solve(cl, part, quick);
         per_frame.emplace_back(n, seconds_since(t0) / n);

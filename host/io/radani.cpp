@@ -118,6 +118,15 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         file.chunk("CVRD", cvrd);
     }
 
+    if (!r.deformed_row.empty()) {  // deforming meshes' corners per frame: a reader may skip it
+        ByteWriter dfrm;
+        dfrm.put(static_cast<std::uint32_t>(r.deformed_row.size()));
+        for (std::int32_t row : r.deformed_row) dfrm.put(row);
+        dfrm.put(static_cast<std::uint64_t>(r.deformed_corners.size()));
+        for (const auto& c : r.deformed_corners) dfrm.put(c);
+        file.chunk("DFRM", dfrm);
+    }
+
     ByteWriter vidx;
     vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
     for (const auto& v : r.vertices) vidx.put(v);
@@ -149,6 +158,21 @@ RadiosityAnimation read_radani(const std::string& path) {
 namespace {
 
 // Every count of one chunk against the others': frames, patches, groups, cameras, cover.
+// The deformed rows: one per deforming patch, numbered 0.. in patch order, triangles of a group,
+// with their corners at every frame.
+void check_deformed(const RadiosityAnimation& r, const std::string& path) {
+    if (r.deformed_row.empty()) return;
+    const auto bad = [&] { throw InputError(path + ": corrupt .radani file (deformed patches)"); };
+    if (r.deformed_row.size() != r.patches.size()) bad();
+    std::size_t rows = 0;
+    for (std::size_t p = 0; p < r.patches.size(); ++p) {
+        const std::int32_t row = r.deformed_row[p];
+        if (row < 0) continue;
+        if (std::size_t(row) != rows++ || r.patches[p].group < 0 || r.patches[p].n_corners != 3) bad();
+    }
+    if (r.deformed_corners.size() != rows * 3 * std::size_t(std::max(0, r.frame_count()))) bad();
+}
+
 void check_sizes(const RadiosityAnimation& r, const std::string& path) {
     const std::size_t k = std::size_t(std::max(0, r.frame_count()));
     if (r.radiosity.size() != k * r.patches.size() * 3)
@@ -169,6 +193,7 @@ void check_sizes(const RadiosityAnimation& r, const std::string& path) {
             throw InputError(path + ": corrupt .radani file (patch record)");
     if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
         throw InputError(path + ": corrupt .radani file (standard error size)");
+    check_deformed(r, path);
 }
 
 void check_corner_vertices(const RadiosityAnimation& r, const std::string& path) {
@@ -276,6 +301,17 @@ void read_vertices(ByteReader& rd, RadiosityAnimation& r, const std::string& pat
     for (auto& c : r.corner_vertex) c = rd.get<std::uint32_t>();
 }
 
+void read_deformed(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
+    auto n = rd.get<std::uint32_t>();
+    if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (deformed patches)");
+    r.deformed_row.resize(n);
+    for (auto& row : r.deformed_row) row = rd.get<std::int32_t>();
+    auto nc = rd.get<std::uint64_t>();
+    if (nc > rd.left() / 12) throw InputError(path + ": corrupt .radani file (deformed corners)");
+    r.deformed_corners.resize(static_cast<std::size_t>(nc));
+    for (auto& c : r.deformed_corners) c = rd.get<glm::vec3>();
+}
+
 void read_cover(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint32_t>();
     if (n > rd.left()) throw InputError(path + ": corrupt .radani file (cover)");
@@ -309,6 +345,7 @@ const std::pair<const char*, ChunkReader> kChunkReaders[] = {
     {"ORTH", read_orthographic},
     {"VIDX", read_vertices},
     {"CVRD", read_cover},
+    {"DFRM", read_deformed},
     {"SERR", read_standard_error},
     {"RADI", read_radiosity}};
 

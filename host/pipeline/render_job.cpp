@@ -73,9 +73,7 @@ RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
                 for (std::size_t p = 0; p < r.patches.size(); ++p) {
                     const AnimationPatch& pp = r.patches[p];
                     glm::vec3 w[4];
-                    for (std::uint32_t c = 0; c < pp.n_corners; ++c) {
-                        w[c] = pp.group >= 0 ? r.place(pp.group, f, pp.corners[c]) : pp.corners[c];
-                    }
+                    for (std::uint32_t c = 0; c < pp.n_corners; ++c) w[c] = r.world_corner(p, f, c);
                     glm::vec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
                     if (pp.n_corners == 4) n += glm::cross(w[2] - w[0], w[3] - w[0]);
                     if (!cam.sees_front(n, w[0])) continue;  // seen from behind

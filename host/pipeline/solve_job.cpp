@@ -64,6 +64,10 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         for (int c = 0; c < 4; ++c)  // a triangle's fourth corner is written as zeros, never as what memory held
             rp.corners[c] = c < ps.polygon[p].n_corners ? ps.polygon[p].corners[static_cast<std::size_t>(c)] : glm::vec3(0.0f);
     }
+    if (ps.deformed.rows() > 0) {
+        r.deformed_row = ps.deformed.row;
+        r.deformed_corners = ps.deformed.corners;
+    }
     for (const auto& g : ps.groups) {
         r.group_nodes.push_back(g.node);
         std::vector<float> fw;

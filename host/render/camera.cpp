@@ -77,15 +77,10 @@ FrameCamera frame_camera(const RadiosityAnimation& r, int camera, int f) {
     // the box of every patch at every frame
     glm::vec3 lo(FLT_MAX), hi(-FLT_MAX);
     const int k = r.frame_count();
-    for (const auto& p : r.patches) {
-        for (std::uint32_t c = 0; c < p.n_corners; ++c) {
-            if (p.group < 0) {
-                lo = glm::min(lo, p.corners[c]);
-                hi = glm::max(hi, p.corners[c]);
-                continue;
-            }
-            for (int g = 0; g < k; ++g) {
-                const glm::vec3 q = r.place(p.group, g, p.corners[c]);
+    for (std::size_t p = 0; p < r.patches.size(); ++p) {
+        for (std::uint32_t c = 0; c < r.patches[p].n_corners; ++c) {
+            for (int g = 0; g < (r.patches[p].group < 0 ? 1 : k); ++g) {
+                const glm::vec3 q = r.world_corner(p, g, c);
                 lo = glm::min(lo, q);
                 hi = glm::max(hi, q);
             }

@@ -135,12 +135,14 @@ typedef struct {
 } MfAffine;
 
 /* A motion group as the kernels see it: its local BVH and triangles, and its per-frame inverse
-   transforms and world boxes (frame f of the solve at index frame_base + f). */
+   transforms and world boxes (frame f of the solve at index frame_base + f). A deforming mesh is
+   a group per frame of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
+   rigid group, met at every frame). */
 typedef struct {
     mf_u32 node_base;
     mf_u32 tri_base;
     mf_u32 frame_base;
-    mf_u32 pad;
+    mf_u32 only_frame;
     float vol_min[3]; /* motion volume: the world box over every frame */
     float pad1;
     float vol_max[3];

@@ -143,10 +143,19 @@ void write_gltf(const GScene& scene, const std::string& path) {
         if (!m.texcoords.empty())
             attributes["TEXCOORD_0"] = blob.add(m.texcoords.data(), m.texcoords.size() * 8, 5126,
                                                 m.texcoords.size(), "VEC2");
-        meshes.push_back({{"name", m.name},
-                          {"primitives",
-                           {{{"attributes", attributes}, {"indices", ia}, {"material", m.material}}}}});
+        json primitive = {{"attributes", attributes}, {"indices", ia}, {"material", m.material}};
+        for (const auto& target : m.morph_targets)
+            primitive["targets"].push_back(
+                {{"POSITION", blob.add(target.data(), target.size() * 12, 5126, target.size(), "VEC3")}});
+        meshes.push_back({{"name", m.name}, {"primitives", {primitive}}});
         json node = {{"name", m.name}, {"mesh", i}};
+        if (!m.weight_times.empty()) {
+            int ta = blob.add(m.weight_times.data(), m.weight_times.size() * 4, 5126, m.weight_times.size(), "SCALAR",
+                              {{"min", {m.weight_times.front()}}, {"max", {m.weight_times.back()}}});
+            int va = blob.add(m.weight_keys.data(), m.weight_keys.size() * 4, 5126, m.weight_keys.size(), "SCALAR");
+            samplers.push_back({{"input", ta}, {"output", va}, {"interpolation", "LINEAR"}});
+            channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"node", i}, {"path", "weights"}}}});
+        }
         if (m.translation != glm::vec3(0.0f))
             node["translation"] = {m.translation.x, m.translation.y, m.translation.z};
         nodes.push_back(node);

@@ -29,6 +29,10 @@ struct GMesh {
     std::vector<float> key_times;
     std::vector<glm::vec3> key_translations;
     std::string interpolation = "LINEAR";
+    // optional morph targets (POSITION displacements, one per position) and a LINEAR animation
+    // of their weights (weight_keys: weight_times.size() x targets)
+    std::vector<std::vector<glm::vec3>> morph_targets;
+    std::vector<float> weight_times, weight_keys;
 
     // a planar quad a-b-c-d, counter-clockwise seen from its front
     void quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);

@@ -1,6 +1,6 @@
 // test_deformation.cpp — skinned and morphed meshes posed at a time: the Khronos samples
-// SimpleMorph and SimpleSkin (data/khronos/) against their poses worked out by hand, and a
-// posed mesh solved in its pose at the range's first frame, with a warning when it deforms.
+// SimpleMorph and SimpleSkin (data/khronos/) against their poses worked out by hand, and a posed
+// mesh meshed in its pose, its patches' areas following it over the frames.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -71,7 +71,7 @@ TEST(Deformation, SimpleSkinBendsAboutItsJoint) {
     }
 }
 
-TEST(Deformation, APosedMeshIsSolvedInItsFirstFramesShapeWithAWarning) {
+TEST(Deformation, APosedMeshIsMeshedInItsPoseAndDeformsOverTheFrames) {
     const Scene scene = load_gltf_scene(khronos("SimpleMorph.gltf"));
     FrameRange frames;
     frames.fps = 1.0f;
@@ -85,13 +85,18 @@ TEST(Deformation, APosedMeshIsSolvedInItsFirstFramesShapeWithAWarning) {
         EXPECT_NEAR(area, first == 1 ? 0.75 : 1.25, 1e-4) << "frame " << first;
         for (const auto& w : warnings) EXPECT_EQ(w.find("changes shape"), std::string::npos) << w;
     }
+    // over frames 0-4 it deforms: a group per frame, its patches' areas frame by frame
     frames.first = 0;
     frames.last = 4;
-    std::vector<std::string> warnings;
-    prepare_patch_scene(scene, frames, 0.25f, &warnings);
-    int named = 0;
-    for (const auto& w : warnings) named += w.find("changes shape over frames 0-4") != std::string::npos;
-    EXPECT_EQ(named, 1);
+    const PatchScene ps = prepare_patch_scene(scene, frames, 0.25f);
+    EXPECT_EQ(ps.groups.size(), 5u);
+    ASSERT_EQ(ps.deformed.rows(), ps.patch_count());
+    const double height[] = {0.5, 1.5, 2.5, 1.5, 0.5};  // the apex's at t = 0..4
+    for (int f = 0; f < 5; ++f) {
+        double area = 0.0;
+        for (std::size_t p = 0; p < ps.patch_count(); ++p) area += ps.area_at(p, f);
+        EXPECT_NEAR(area, 0.5 * height[f], 1e-4) << "frame " << f;
+    }
 }
 
 TEST(Deformation, TheLoaderRefusesABrokenSkin) {

@@ -1,0 +1,147 @@
+// deforming_mesh.cpp — deforming nodes as one motion group per frame sharing their patches
+// (deforming_mesh.h).
+#include "engine/deforming_mesh.h"
+
+#include <cmath>
+
+#include "engine/contact_refine.h"
+#include "meshing/triangle_grid.h"
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+// The group of node n at frame f of the range: that frame's triangles in the node's space, its
+// transform at every frame (only frame f's is used) and its world box at frame f alone.
+MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_frame,
+                        const std::vector<std::vector<glm::mat4>>& world, const std::vector<MfTriangle>& tris,
+                        float scale) {
+    MotionGroup g;
+    g.node = int(n);
+    g.only_frame = f;
+    g.bvh = build_bvh(tris);
+    const glm::mat4& m = world[std::size_t(f)][n];
+    if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
+        throw InputError(scene.path + ": node '" + scene.nodes[n].name + "' has a singular transform at frame " +
+                         std::to_string(first_frame + f));
+    Bounds box;
+    for (const auto& t : tris)
+        for (const float* v : {t.v0, t.v1, t.v2}) box.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
+    const glm::vec3 pad = 1e-5f * (box.hi - box.lo) + glm::vec3(1e-6f * scale);
+    box.lo -= pad;
+    box.hi += pad;
+    for (std::size_t ff = 0; ff < world.size(); ++ff) {
+        g.forward.push_back(to_affine(world[ff][n]));
+        g.inverse.push_back(to_affine(glm::inverse(world[ff][n])));
+        const bool own = int(ff) == f;  // other frames: an empty box, never met
+        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(own ? box.lo[a] : FLT_MAX);
+        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(own ? box.hi[a] : -FLT_MAX);
+    }
+    for (int a = 0; a < 3; ++a) {
+        g.volume_min[a] = box.lo[a];
+        g.volume_max[a] = box.hi[a];
+    }
+    return g;
+}
+
+MfTriangle patch_triangle(const PatchPolygon& p, std::uint32_t pid) {
+    MfTriangle t;
+    for (int j = 0; j < 3; ++j) {
+        t.v0[j] = p.corners[0][j];
+        t.v1[j] = p.corners[1][j];
+        t.v2[j] = p.corners[2][j];
+    }
+    t.patch = pid;
+    return t;
+}
+
+}  // namespace
+
+void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& frames,
+                        const std::vector<std::vector<glm::mat4>>& world, float scale, float local_patch,
+                        PatchScene& ps, AnimatedRows& animated, DeformedRows& rows, Bounds& all) {
+    const Node& node = scene.nodes[n];
+    const Mesh& mesh = scene.meshes[std::size_t(node.mesh)];
+    const std::size_t k = std::size_t(frames.count());
+    MeshPatches mp;
+    mp.name = node.name;
+    mp.node = int(n);
+    mp.first = static_cast<std::uint32_t>(ps.area.size());
+    mp.group = int(ps.groups.size());
+    rows.corners.resize(k);
+    rows.area.resize(k);
+    std::vector<std::vector<MfTriangle>> tris(k);
+    for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+        const Primitive& prim = mesh.primitives[pi];
+        const Material& mat = scene.material(prim.material);
+        const bool animated_material = scene.material_animated(prim.material);
+        const Material shown = animated_material ? scene.material_greatest(prim.material) : mat;
+        const Texture* texture = mat.base_color_texture >= 0 && !prim.texcoords.empty()
+                                     ? &scene.textures[std::size_t(mat.base_color_texture)]
+                                     : nullptr;
+        std::vector<std::vector<glm::vec3>> pose(k);
+        for (std::size_t f = 0; f < k; ++f) pose[f] = scene.posed_positions(int(n), pi, frames.time(frames.first + int(f)));
+        const std::vector<GridPatch> grid = grid_triangles(pose[0], prim.indices, local_patch, &ps.meshing);
+        if (double(ps.area.size()) + double(grid.size()) * (mat.double_sided ? 2 : 1) > kMaxPatches)
+            throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
+                             std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
+        for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side)
+            for (const GridPatch& gp : grid) {
+                const auto pid = static_cast<std::uint32_t>(ps.area.size());
+                auto polygon_at = [&](std::size_t f) {
+                    PatchPolygon p = grid_polygon(gp, pose[f], prim.indices, texture ? prim.texcoords : std::vector<glm::vec2>{});
+                    if (side == 1) {  // the back side, wound the other way
+                        std::swap(p.corners[1], p.corners[2]);
+                        std::swap(p.uv[1], p.uv[2]);
+                    }
+                    return p;
+                };
+                const PatchPolygon first = polygon_at(0);
+                const glm::vec3 tex = texture ? texture_average(*texture, first) : glm::vec3(1.0f);
+                ps.area.push_back(world_area(world[0][n], first));
+                ps.normal.push_back(patch_normal(first));
+                ps.reflectance.push_back(texture ? shown.reflectance * tex : shown.reflectance);
+                ps.emission.push_back(shown.emission);
+                ps.group.push_back(mp.group);
+                ps.polygon.push_back(first);
+                ps.cover.push_back(kOpen);
+                ps.pool.push_back(pid);
+                if (animated_material) {
+                    ps.material_frames.patch.push_back(pid);
+                    animated.material.push_back(prim.material);
+                    animated.texture.push_back(tex);
+                }
+                ps.deformed.patch.push_back(pid);
+                for (std::size_t f = 0; f < k; ++f) {
+                    const PatchPolygon p = f == 0 ? first : polygon_at(f);
+                    rows.corners[f].insert(rows.corners[f].end(), p.corners.begin(), p.corners.begin() + 3);
+                    rows.area[f].push_back(world_area(world[f][n], p));
+                    tris[f].push_back(patch_triangle(p, pid));
+                }
+            }
+    }
+    mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
+    if (mp.count == 0) return;
+    ps.meshes.push_back(mp);
+    for (std::size_t f = 0; f < k; ++f) {
+        ps.groups.push_back(frame_group(scene, n, int(f), frames.first, world, tris[f], scale));
+        const MotionGroup& g = ps.groups.back();
+        all.grow(glm::vec3(g.volume_min[0], g.volume_min[1], g.volume_min[2]));
+        all.grow(glm::vec3(g.volume_max[0], g.volume_max[1], g.volume_max[2]));
+    }
+}
+
+void finish_deformed(const DeformedRows& rows, PatchScene& ps) {
+    DeformedPatches& d = ps.deformed;
+    if (d.rows() == 0) return;
+    d.row.assign(ps.patch_count(), -1);
+    for (std::size_t r = 0; r < d.rows(); ++r) d.row[d.patch[r]] = std::int32_t(r);
+    d.corners.clear();
+    d.area.clear();
+    for (std::size_t f = 0; f < rows.corners.size(); ++f) {
+        d.corners.insert(d.corners.end(), rows.corners[f].begin(), rows.corners[f].end());
+        d.area.insert(d.area.end(), rows.area[f].begin(), rows.area[f].end());
+    }
+}
+
+}  // namespace mflm

@@ -1,0 +1,38 @@
+// patch_scene_parts.h — what the two builders of a PatchScene share: rigid meshes
+// (patch_scene.cpp) and deforming ones (deforming_mesh.cpp).
+#pragma once
+#include <cfloat>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shared/mflm_shared.h"
+#include "meshing/patch_mesher.h"
+#include "scene/scene.h"
+
+namespace mflm {
+
+struct Bounds {
+    glm::vec3 lo{FLT_MAX}, hi{-FLT_MAX};
+    void grow(glm::vec3 p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    bool empty() const { return lo.x > hi.x; }
+};
+
+MfAffine to_affine(const glm::mat4& m);
+// The area of a patch given in a node's own space, in the world.
+float world_area(const glm::mat4& to_world, PatchPolygon poly);
+// The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a
+// quad, barycentric over a triangle).
+glm::vec3 texture_average(const Texture& tex, const PatchPolygon& poly);
+
+// The patches of animated materials, row by row (MaterialFrames) until their frames are filled
+// in: each row's material and the average of its base colour texture over the patch.
+struct AnimatedRows {
+    std::vector<int> material;
+    std::vector<glm::vec3> texture;
+};
+
+}  // namespace mflm

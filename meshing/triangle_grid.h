@@ -1,0 +1,33 @@
+// triangle_grid.h — a deforming mesh cut into patches that move with it: every triangle into a
+// regular grid of k x k sub-triangles, each patch corner kept as barycentric coordinates of its
+// source triangle, so the patch follows the triangle's vertices from frame to frame.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "meshing/patch_mesher.h"
+
+namespace mflm {
+
+// One patch of a deforming mesh: its source triangle (index into the triangle list) and the
+// barycentric coordinates of its three corners there (weights of the triangle's vertices).
+struct GridPatch {
+    std::uint32_t triangle = 0;
+    std::array<glm::vec3, 3> bary{};
+};
+
+// Cuts every triangle of (positions, indices) into k^2 sub-triangles, k the least for which no
+// edge is longer than patch_size; triangles without area are dropped and counted in `stats`.
+std::vector<GridPatch> grid_triangles(const std::vector<glm::vec3>& positions,
+                                      const std::vector<std::uint32_t>& indices, float patch_size,
+                                      MeshingStats* stats = nullptr);
+
+// The patch's polygon over the triangle list's vertices `positions` (a frame's pose), uvs
+// interpolated when given.
+PatchPolygon grid_polygon(const GridPatch& g, const std::vector<glm::vec3>& positions,
+                          const std::vector<std::uint32_t>& indices, const std::vector<glm::vec2>& uvs = {});
+
+}  // namespace mflm

@@ -1,0 +1,161 @@
+// test_deforming.cpp — meshes that change shape (morph weights animated, skins): a closed furnace
+// stays exact while a plate inside it stretches (per-frame areas in the transfer), every frame
+// equals its independent solve, and the Khronos SimpleSkin under a lamp moves its light and its
+// image frame to frame.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/image_io.h"
+#include "io/radani.h"
+#include "pipeline/render_job.h"
+#include "pipeline/solve_job.h"
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Solution run(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0) {
+    SolveOptions o;
+    o.lines = lines;
+    o.independent = independent;
+    o.first_shot = first_shot;
+    return solve(test_cl(), ps, o);
+}
+
+void expect_equal_solutions(const Solution& a, const Solution& b, const std::string& what) {
+    ASSERT_EQ(a.radiosity.size(), b.radiosity.size());
+    for (std::size_t i = 0; i < a.radiosity.size(); ++i)
+        ASSERT_NEAR(a.radiosity[i], b.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(b.radiosity[i])))
+            << what << ", value " << i;
+}
+
+// A closed furnace (side 2, every face emitting le and reflecting rho) holding a double-sided
+// plate of the same material whose morph target stretches it to twice its area and tilts it
+// over frames 0-4: B = pi le / (1 - rho) on every patch at every frame, whatever the plate's shape.
+GScene stretching_plate_furnace(float rho, float le) {
+    GScene s = furnace_room(2.0f, rho, le);
+    s.materials[0].double_sided = false;
+    s.materials.push_back({"plate", glm::vec3(rho), glm::vec3(le), 1.0f, true});
+    GMesh plate;
+    plate.name = "plate";
+    plate.material = 1;
+    plate.quad({0.5f, 0.5f, 1.0f}, {1.5f, 0.5f, 1.0f}, {1.5f, 1.0f, 1.0f}, {0.5f, 1.0f, 1.0f});
+    plate.morph_targets.push_back(std::vector<glm::vec3>(plate.positions.size(), glm::vec3(0.0f)));
+    for (std::size_t v = 0; v < plate.positions.size(); ++v)
+        if (plate.positions[v].y > 0.75f) plate.morph_targets[0][v] = glm::vec3(0.0f, 0.5f, 0.3f);
+    plate.weight_times = {0.0f, 4.0f / 24.0f};
+    plate.weight_keys = {0.0f, 1.0f};
+    s.meshes.push_back(plate);
+    return s;
+}
+
+}  // namespace
+
+TEST(Deforming, AFurnaceStaysExactWhileAPlateInsideStretches) {
+    const float rho = 0.5f, le = 0.2f;
+    const PatchScene ps = prepared(stretching_plate_furnace(rho, le), "d_plate.gltf", 0.25f);
+    ASSERT_EQ(ps.frames.count(), 5);
+    ASSERT_GT(ps.deformed.rows(), 0u);
+    EXPECT_EQ(ps.groups.size(), 5u);  // the plate at each frame
+    double first = 0.0, last = 0.0;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p)
+        if (ps.deformed.row_of(p) >= 0) {
+            first += ps.area_at(p, 0);
+            last += ps.area_at(p, 4);
+        }
+    EXPECT_NEAR(first, 2 * 0.5, 1e-4);  // both sides
+    EXPECT_NEAR(last, 2 * 1.0 * std::sqrt(1.0 * 1.0 + 0.3 * 0.3), 1e-3);
+    const Solution together = run(ps, 300000);
+    const double exact = kPi * le / (1.0 - rho);
+    for (int f = 0; f < 5; ++f)
+        for (const char* mesh : {"room", "plate"}) {
+            const double got = mesh_radiosity(ps, together, mesh, f);
+            std::printf("stretching plate, frame %d, %s: B %.5f, exact %.5f\n", f, mesh, got, exact);
+            EXPECT_NEAR(got / exact, 1.0, 0.01) << mesh << " at frame " << f;
+        }
+    expect_equal_solutions(together, run(ps, 300000, true), "multi-frame against independent");
+    expect_equal_solutions(run(ps, 100000, false, 0.0), run(ps, 100000, true, 0.0), "without the first shot");
+    // bundles of parallel lines meet each frame's group at its own frame too
+    SolveOptions o;
+    o.lines = 300000;
+    o.lines_from = LineSource::Bundles;
+    const Solution bundles = solve(test_cl(), ps, o);
+    o.independent = true;
+    expect_equal_solutions(bundles, solve(test_cl(), ps, o), "bundles");
+    for (int f = 0; f < 5; ++f)
+        EXPECT_NEAR(mesh_radiosity(ps, bundles, "plate", f) / exact, 1.0, 0.01) << "bundles, frame " << f;
+}
+
+// The Khronos SimpleSkin strip (data/khronos/SimpleSkin.gltf) bending about its joint, lit by a
+// point lamp in front of it and seen by a camera: its patches follow the skin, its light changes
+// frame to frame, every frame equals its independent solve, and the rendered frames differ.
+TEST(Deforming, TheKhronosSimpleSkinMovesItsLightAndItsImage) {
+    std::ifstream in(std::string(MFLM_DATA_DIR) + "/khronos/SimpleSkin.gltf");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["materials"] = {{{"name", "grey"}, {"doubleSided", true},
+                       {"pbrMetallicRoughness", {{"baseColorFactor", {0.6, 0.6, 0.6, 1.0}}, {"metallicFactor", 0.0}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    j["extensionsUsed"] = {"KHR_lights_punctual"};
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 2.0 * kLumensPerWatt}}};
+    j["nodes"].push_back({{"name", "lamp"}, {"translation", {0.3, 1.2, 1.0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.01}}}}};
+    j["nodes"].push_back({{"name", "eye"}, {"camera", 0}, {"translation", {0.0, 1.0, 4.0}}});
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 2);
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    const std::string path = temp_path("d_simple_skin.gltf");
+    std::ofstream(path) << j.dump();
+
+    const Scene scene = load_gltf_scene(path);
+    FrameRange frames = default_frames(scene, 2.0f);  // 0 .. 5.5 s at 2 fps: 12 frames
+    ASSERT_EQ(frames.count(), 12);
+    const PatchScene ps = prepare_patch_scene(scene, frames, 0.1f);
+    ASSERT_GT(ps.deformed.rows(), 0u);
+    const Solution together = run(ps, 200000);
+    expect_equal_solutions(together, run(ps, 200000, true), "SimpleSkin");
+    // the strip's upper end turns away from the lamp and back: its light changes
+    const double upper0 = mesh_radiosity(ps, together, "node0", 0), upper2 = mesh_radiosity(ps, together, "node0", 2);
+    std::printf("SimpleSkin: mean B at frame 0 %.5f, at frame 2 (1 s, turned 90 degrees) %.5f\n", upper0, upper2);
+    EXPECT_GT(std::fabs(upper0 - upper2), 0.01 * upper0);
+
+    SolveJob job;
+    job.scene_path = path;
+    job.fps = 2.0f;
+    job.patch_size = 0.1f;
+    job.quiet = true;
+    job.solve.lines = 100000;
+    const std::string radani = temp_path("d_simple_skin.radani");
+    job.output_path = radani;
+    run_solve_job(job);
+    const RadiosityAnimation r = read_radani(radani);
+    ASSERT_FALSE(r.deformed_row.empty());
+    const std::string dir = temp_path("d_simple_skin_frames");
+    std::filesystem::remove_all(dir);
+    RenderJob rj;
+    rj.output_dir = dir;
+    rj.format = "exr";
+    rj.width = 64;
+    rj.height = 64;
+    rj.exposure = 1.0f;
+    rj.quiet = true;
+    run_render_job(r, rj);
+    int w = 0, h = 0;
+    const std::vector<float> a = read_image(dir + "/frame_0000.exr", &w, &h), b = read_image(dir + "/frame_0002.exr", &w, &h);
+    ASSERT_EQ(a.size(), b.size());
+    double lit_a = 0, lit_b = 0, differ = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        lit_a += a[i] > 0.0f;
+        lit_b += b[i] > 0.0f;
+        differ += std::fabs(a[i] - b[i]) > 1e-4f;
+    }
+    EXPECT_GT(lit_a, 0.02 * double(a.size()));
+    EXPECT_GT(lit_b, 0.02 * double(b.size()));
+    EXPECT_GT(differ, 0.01 * double(a.size()));  // the strip's upper half stands elsewhere
+}
