@@ -1,6 +1,6 @@
 # mflm — radiosity animations with the Multi-Frame Lighting Method on OpenCL.
 cmake_minimum_required(VERSION 3.20)
-project(mflm VERSION 0.2.0 LANGUAGES CXX)
+project(mflm VERSION 0.3.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

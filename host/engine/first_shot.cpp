@@ -30,7 +30,7 @@ namespace {
 struct ShotSource {
     std::uint32_t patch = kNoReceiver;  // or the light:
     int light = -1;
-    double power = 0.0;  // W, channels summed: what sets its share of the rays (a light's greatest)
+    double power = 0.0;  // W, channels summed: its share of the rays (a light's, an animated emitter's greatest)
     bool per_frame = false;
 };
 

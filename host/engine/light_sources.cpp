@@ -60,20 +60,20 @@ glm::vec3 power_of(LightKind kind, glm::vec3 intensity, float vi, float vo, floa
 double summed(glm::vec3 v) { return double(v.x) + double(v.y) + double(v.z); }
 
 // No less than light l's greatest power over the animation, whichever frames are solved: its
-// greatest intensity, colour (per channel) and cones, each over the file's value and every key
-// (a cubic spline's tangents too).
+// greatest intensity, colour (per channel) and cones, each over the file's value and every time
+// (Scene::channel_bounds).
 double greatest_power(const Scene& scene, int l, float radius) {
     const Light& base = scene.lights[std::size_t(l)];
     float intensity = base.file_intensity, inner = base.inner_cone, outer = base.outer_cone;
     glm::vec3 colour = base.colour;
     for (const auto& c : scene.channels) {
         if (c.light != l) continue;
-        for (const glm::vec4& v : c.values) {
-            if (c.path == Path::LightIntensity) intensity = std::max(intensity, std::fabs(v.x));
-            if (c.path == Path::LightColor) colour = glm::max(colour, glm::abs(glm::vec3(v)));
-            if (c.path == Path::LightInnerCone) inner = std::max(inner, v.x);
-            if (c.path == Path::LightOuterCone) outer = std::max(outer, v.x);
-        }
+        glm::vec4 lo, hi;
+        Scene::channel_bounds(c, lo, hi);
+        if (c.path == Path::LightIntensity) intensity = std::max(intensity, hi.x);
+        if (c.path == Path::LightColor) colour = glm::max(colour, glm::vec3(hi));
+        if (c.path == Path::LightInnerCone) inner = std::max(inner, hi.x);
+        if (c.path == Path::LightOuterCone) outer = std::max(outer, hi.x);
     }
     outer = std::clamp(outer, 1e-6f, 1.5707963f);
     inner = std::clamp(inner, 0.0f, outer);

@@ -393,7 +393,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
         if (node.mesh < 0) continue;
         const bool moves = node_moves[n] != 0;
         // Meshing happens in the mesh's own space, so the patches are the same whichever frames
-        // are solved (a node static over some range and moving over another meshes alike);
+        // are solved (a node static over some range and moving over another meshes alike; a
+        // skinned or morphed one is meshed in its pose at the range's first frame);
         // static patches are then placed in world space. The patch size is a world length: in
         // mesh space it shrinks by the node's largest scale.
         const glm::mat3 lin(world[0][n]);

@@ -92,7 +92,7 @@ struct PatchScene {
     std::vector<float> area;
     std::vector<glm::vec3> normal;       // world (static) or group space (dynamic)
     std::vector<glm::vec3> reflectance;  // (an animated material's: MaterialFrames)
-    std::vector<glm::vec3> emission;     // exitance E
+    std::vector<glm::vec3> emission;     // exitance E (an animated material's: MaterialFrames)
     std::vector<std::int32_t> group;     // -1 static
     std::vector<PatchPolygon> polygon;   // corners in world (static) or group space
     // Cover: a surface within the contact gap in front of the patch nowhere, all over, or in part

@@ -238,9 +238,11 @@ private:
 };
 
 // Counters of one group (float x 3 + double per patch, frame, channel), and the sums and
-// answers of every frame: refuse what the machine cannot hold, saying what to change.
-void check_memory(std::size_t patches, int group, int k) {
-    const double need = double(patches) * 3.0 * (20.0 * group + 32.0 * k);
+// answers of every frame, and the per-frame rows of animated materials and deforming meshes
+// (the scene's, over every frame; the counters', over a group): refuse what the machine cannot
+// hold, saying what to change.
+void check_memory(std::size_t patches, int group, int k, std::size_t varying_rows) {
+    const double need = double(patches) * 3.0 * (20.0 * group + 32.0 * k) + double(varying_rows) * (64.0 * k + 28.0 * group);
     const double have = double(physical_memory_bytes());
     if (have > 0.0 && need > 0.75 * have)
         throw InputError("solving " + std::to_string(patches) + " patches x " + std::to_string(group) +
@@ -271,7 +273,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     const std::size_t n = std::size_t(k) * sol.patches * 3;
     const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
     const int passes = (k + group - 1) / group;
-    check_memory(sol.patches, group, k);
+    check_memory(sol.patches, group, k, ps.material_frames.rows() + ps.deformed.rows());
     ChainSums sums(n);
     const SolverCheckpoint* resume = opt.resume;
     if (resume) {

@@ -167,7 +167,7 @@ const Material& Scene::material(int index) const {
 }
 
 void Material::derive() {
-    reflectance = base_color * (1.0f - metallic);
+    reflectance = base_color * float(1.0 - metallic);
     emission = glm::pi<float>() * emissive * emissive_strength;
 }
 
@@ -186,7 +186,7 @@ Material Scene::material_at(int index, float t) const {
         const glm::vec4 v = sample(c, t);  // (a cubic spline may overshoot the keys: clamped)
         switch (c.path) {
             case Path::MaterialBaseColor: m.base_color = glm::clamp(glm::vec3(v), 0.0f, 1.0f); break;
-            case Path::MaterialMetallic: m.metallic = std::clamp(v.x, 0.0f, 1.0f); break;
+            case Path::MaterialMetallic: m.metallic = double(std::clamp(v.x, 0.0f, 1.0f)); break;
             case Path::MaterialEmissive: m.emissive = glm::max(glm::vec3(v), glm::vec3(0.0f)); break;
             case Path::MaterialEmissiveStrength: m.emissive_strength = std::max(v.x, 0.0f); break;
             default: break;
@@ -196,20 +196,43 @@ Material Scene::material_at(int index, float t) const {
     return m;
 }
 
+void Scene::channel_bounds(const Channel& c, glm::vec4& least, glm::vec4& greatest) {
+    const std::size_t n = c.times.size();
+    if (c.interpolation != Interpolation::CubicSpline) {
+        least = greatest = c.values[0];
+        for (const glm::vec4& v : c.values) {
+            least = glm::min(least, v);
+            greatest = glm::max(greatest, v);
+        }
+        return;
+    }
+    // Hermite: p(s) = h00 p0 + h01 p1 + dt (h10 m0 + h11 m1), h00 + h01 = 1, |h10|, |h11| <= 4/27
+    least = greatest = c.values[1];
+    for (std::size_t k = 0; k < n; ++k) {
+        least = glm::min(least, c.values[3 * k + 1]);
+        greatest = glm::max(greatest, c.values[3 * k + 1]);
+        if (k + 1 == n) break;
+        const glm::vec4 p0 = c.values[3 * k + 1], p1 = c.values[3 * (k + 1) + 1];
+        const glm::vec4 reach = (4.0f / 27.0f) * (c.times[k + 1] - c.times[k]) *
+                                (glm::abs(c.values[3 * k + 2]) + glm::abs(c.values[3 * (k + 1)]));
+        least = glm::min(least, glm::min(p0, p1) - reach);
+        greatest = glm::max(greatest, glm::max(p0, p1) + reach);
+    }
+}
+
 Material Scene::material_greatest(int index) const {
     Material m = material(index);
     if (!material_animated(index)) return m;
     for (const auto& c : channels) {
         if (c.material != index) continue;
-        for (const glm::vec4& v : c.values) {
-            const glm::vec3 a = glm::abs(glm::vec3(v));
-            switch (c.path) {
-                case Path::MaterialBaseColor: m.base_color = glm::min(glm::max(m.base_color, a), 1.0f); break;
-                case Path::MaterialMetallic: m.metallic = std::clamp(std::min(m.metallic, v.x), 0.0f, 1.0f); break;
-                case Path::MaterialEmissive: m.emissive = glm::max(m.emissive, a); break;
-                case Path::MaterialEmissiveStrength: m.emissive_strength = std::max(m.emissive_strength, a.x); break;
-                default: break;
-            }
+        glm::vec4 lo, hi;
+        channel_bounds(c, lo, hi);
+        switch (c.path) {
+            case Path::MaterialBaseColor: m.base_color = glm::min(glm::max(m.base_color, glm::vec3(hi)), 1.0f); break;
+            case Path::MaterialMetallic: m.metallic = std::clamp(std::min(m.metallic, double(lo.x)), 0.0, 1.0); break;
+            case Path::MaterialEmissive: m.emissive = glm::max(m.emissive, glm::vec3(hi)); break;
+            case Path::MaterialEmissiveStrength: m.emissive_strength = std::max(m.emissive_strength, hi.x); break;
+            default: break;
         }
     }
     m.derive();

@@ -53,7 +53,7 @@ void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& s
         if (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0)
             warn("material '" + mat.name + "': metallicRoughnessTexture is not read; metallic "
                  "is metallicFactor (" + std::to_string(metallic) + ")");
-        mat.metallic = float(metallic);
+        mat.metallic = metallic;
         mat.emissive = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
         auto it = gm.extensions.find("KHR_materials_emissive_strength");
         if (it != gm.extensions.end() && it->second.Has("emissiveStrength"))

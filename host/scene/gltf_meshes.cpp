@@ -102,6 +102,13 @@ Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene&
     Mesh mesh;
     mesh.name = gmesh.name.empty() ? "mesh" + std::to_string(i) : gmesh.name;
     for (double w : weights) mesh.weights.push_back(float(w));
+    // (glTF: every primitive has as many morph targets, and weights name one each)
+    for (const auto& gp : gmesh.primitives)
+        if (gp.targets.size() != gmesh.primitives[0].targets.size())
+            rd.fail("mesh '" + mesh.name + "': its primitives have different morph target counts");
+    if (!weights.empty() && !gmesh.primitives.empty() && weights.size() != gmesh.primitives[0].targets.size())
+        rd.fail("mesh '" + mesh.name + "': " + std::to_string(weights.size()) + " morph weights for " +
+                std::to_string(gmesh.primitives[0].targets.size()) + " targets");
     for (std::size_t p = 0; p < gmesh.primitives.size(); ++p) {
         const auto& gp = gmesh.primitives[p];
         std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p);
@@ -124,6 +131,8 @@ Mesh build_mesh(const tinygltf::Model& model, const GltfReader& rd, const Scene&
             mode = TINYGLTF_MODE_TRIANGLES;
             if (!gp.targets.empty())
                 warn(what + ": morph targets of a Draco-compressed primitive are not applied");
+            if (gp.attributes.count("JOINTS_0"))
+                warn(what + ": the skin of a Draco-compressed primitive is not applied (it keeps its bind pose)");
         }
         std::vector<float> pos = src.pos;
         const std::vector<float>& uv = src.uv;

@@ -331,9 +331,22 @@ bool pointer_target(const tinygltf::AnimationChannel& gc, const GltfReader& rd, 
         !ext->second.Get("pointer").IsString())
         rd.fail(what + ": a 'pointer' channel without KHR_animation_pointer's pointer");
     const std::string pointer = ext->second.Get("pointer").Get<std::string>();
-    const std::string lights = "/extensions/KHR_lights_punctual/lights/", materials = "/materials/";
+    const std::string lights = "/extensions/KHR_lights_punctual/lights/", materials = "/materials/", nodes = "/nodes/";
     std::string property;
-    if (pointer.compare(0, lights.size(), lights) == 0) {
+    if (pointer.compare(0, nodes.size(), nodes) == 0) {  // the node paths' own channels, by pointer
+        const int n = leading_index(pointer.substr(nodes.size()), property);
+        if (n < 0 || n >= int(scene.nodes.size()))
+            rd.fail(what + ": pointer '" + pointer + "' names no node of the file");
+        if (property == "/translation") ch.path = Path::Translation;
+        else if (property == "/rotation") ch.path = Path::Rotation;
+        else if (property == "/scale") ch.path = Path::Scale;
+        else if (property == "/weights") ch.path = Path::Weights;
+        else property.clear();
+        if (!property.empty()) {
+            ch.node = n;
+            return true;
+        }
+    } else if (pointer.compare(0, lights.size(), lights) == 0) {
         const int l = leading_index(pointer.substr(lights.size()), property);
         if (l < 0 || l >= int(scene.lights.size()))
             rd.fail(what + ": pointer '" + pointer + "' names no light of the file");
@@ -364,8 +377,9 @@ bool pointer_target(const tinygltf::AnimationChannel& gc, const GltfReader& rd, 
     if (std::find(warned.begin(), warned.end(), pointer) == warned.end()) {
         warned.push_back(pointer);
         warn(what + ": KHR_animation_pointer '" + pointer + "' is not read (mflm reads the punctual "
-             "lights' intensity, color and spot cones, and the materials' baseColorFactor, "
-             "metallicFactor, emissiveFactor and emissiveStrength); ignored");
+             "nodes' translation, rotation, scale and weights, the punctual lights' intensity, color "
+             "and spot cones, and the materials' baseColorFactor, metallicFactor, emissiveFactor and "
+             "emissiveStrength); ignored");
     }
     return false;
 }
@@ -390,18 +404,23 @@ void check_pointer_values(const Channel& ch, const std::vector<float>& vals, std
     }
 }
 
-// A morph weights channel's keys: as many weights per key as the node's mesh has targets.
-void read_weights_keys(const tinygltf::Model& model, const tinygltf::AnimationSampler& gs, const GltfReader& rd,
-                       const std::string& what, Channel& ch) {
+// A morph weights channel's keys: as many weights per key as the node's mesh has targets (false,
+// with a warning, for a node without any: nothing to animate).
+bool read_weights_keys(const tinygltf::Model& model, const tinygltf::AnimationSampler& gs, const GltfReader& rd,
+                       const std::string& what, const Warn& warn, Channel& ch) {
     const int mesh = model.nodes[std::size_t(ch.node)].mesh;
     const std::size_t targets =
         mesh >= 0 && !model.meshes[std::size_t(mesh)].primitives.empty() ? model.meshes[std::size_t(mesh)].primitives[0].targets.size() : 0;
-    if (targets == 0) rd.fail(what + ": a weights animation of a node without morph targets");
+    if (targets == 0) {
+        warn(what + ": a weights animation of a node without morph targets; ignored");
+        return false;
+    }
     ch.targets = targets;
     ch.weights = rd.floats(gs.output, 1, what + " output");
     const std::size_t per_key = ch.interpolation == Interpolation::CubicSpline ? 3 : 1;
     if (ch.weights.size() != ch.times.size() * per_key * targets)
         rd.fail(what + ": output count does not match the keyframes times the morph targets");
+    return true;
 }
 
 void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& scene, const Warn& warn) {
@@ -423,12 +442,12 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
                 continue;
             }
             const bool pointed = ch.light >= 0 || ch.material >= 0;
-            if (!pointed && (gc.target_node < 0 || gc.target_node >= static_cast<int>(model.nodes.size())))
+            if (ch.node < 0 && !pointed && (gc.target_node < 0 || gc.target_node >= static_cast<int>(model.nodes.size())))
                 rd.fail(what + ": target node " + std::to_string(gc.target_node) +
                         " does not exist");
             if (gc.sampler < 0 || gc.sampler >= static_cast<int>(ga.samplers.size()))
                 rd.fail(what + ": sampler " + std::to_string(gc.sampler) + " does not exist");
-            ch.node = pointed ? -1 : gc.target_node;
+            if (ch.node < 0) ch.node = pointed ? -1 : gc.target_node;  // (a node's pointer names it)
             const auto& gs = ga.samplers[static_cast<std::size_t>(gc.sampler)];
             if (gs.interpolation == "STEP") ch.interpolation = Interpolation::Step;
             else if (gs.interpolation == "CUBICSPLINE") ch.interpolation = Interpolation::CubicSpline;
@@ -439,8 +458,7 @@ void read_animations(const tinygltf::Model& model, const GltfReader& rd, Scene& 
                 if (ch.times[k] < ch.times[k - 1])
                     rd.fail(what + ": keyframe times are not increasing");
             if (ch.path == Path::Weights) {
-                read_weights_keys(model, gs, rd, what, ch);
-                scene.channels.push_back(std::move(ch));
+                if (read_weights_keys(model, gs, rd, what, warn, ch)) scene.channels.push_back(std::move(ch));
                 continue;
             }
             const int ncomp = ch.path == Path::Rotation || ch.path == Path::MaterialBaseColor ? 4

@@ -26,7 +26,7 @@ struct Material {
     // the factors reflectance and emission are made of, which KHR_animation_pointer animates:
     // reflectance = base_color x (1 - metallic), emission = pi x emissive x emissive_strength
     glm::vec3 base_color{0.8f};
-    float metallic = 0.0f;
+    double metallic = 0.0;  // (in double, as the file gives it: 1 - metallic is formed there)
     glm::vec3 emissive{0.0f};
     float emissive_strength = 1.0f;
     void derive();  // reflectance and emission from the factors
@@ -80,8 +80,9 @@ enum class Path {
     Weights  // a node's morph weights
 };
 
-// One animated property of one node: keyframe times and values (vec3 or quaternion xyzw,
-// with in/out tangents around each value for cubic splines).
+// One animated property of a node, a light or a material: keyframe times and values (vec3, vec4
+// colour or quaternion xyzw, a scalar in x; with in/out tangents around each value for cubic
+// splines), or a node's morph weights.
 struct Channel {
     int node = -1;
     int light = -1;     // a light's channel (node -1)
@@ -193,6 +194,9 @@ struct Scene {
     const Material& material(int index) const;
     // Whether an animation channel changes material `index`.
     bool material_animated(int index) const;
+    // A channel's bounds over every time, per component: the least and greatest it takes (a cubic
+    // spline's bounded by its keys and tangents, segment by segment).
+    static void channel_bounds(const Channel& c, glm::vec4& least, glm::vec4& greatest);
     // The material at time t, with its animation applied (factors clamped to their ranges).
     Material material_at(int index, float t) const;
     // Reflectance and emission no less, per channel, than the material's at any time: its

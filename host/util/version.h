@@ -1,5 +1,5 @@
 // version.h — the mflm version written into every output.
 #pragma once
 namespace mflm {
-inline constexpr const char* kMflmVersion = "0.2.0";
+inline constexpr const char* kMflmVersion = "0.3.0";
 }

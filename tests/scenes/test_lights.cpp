@@ -123,8 +123,9 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
 }
 
 // A moving light's rays meet the moving objects at their own frame only (intersect_dynamic's
-// given_frame): a light and a box moving apart, every frame equal to its independent solve, the
-// box's shadow where that frame's box stands.
+// given_frame): a light and a box moving apart, every frame equal to its independent solve (a
+// ray met at another frame than its own would cast that frame's shadow). (That it skips the
+// other frames shows in the first shot's time only: docs/benchmarks.md.)
 TEST(Lights, AMovingLightMeetsMovingObjectsAtItsOwnFrame) {
     GScene s = lit_room(0.5f, 1.0f, {0.5f, 0.5f, 1.5f});
     s.lights[0].key_times = {0.0f, 4.0f / 24.0f};

@@ -89,12 +89,49 @@ TEST(Materials, AFadedRoomFollowsItsEmissionAtEveryFrame) {
         else EXPECT_NEAR(got / exact, 1.0, 0.01) << "frame " << f;
     }
     expect_equal_solutions(together, run(ps, 200000, true), "multi-frame against independent");
+    // the emission carried by the global lines, without the first shot, under both rules
+    for (TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi}) {
+        const Solution lines_only = run(ps, 200000, false, 0.0, rule);
+        for (int f = 1; f < 5; ++f)
+            EXPECT_NEAR(scene_mean(ps, lines_only, f) / (kPi * (f / 4.0) / (1.0 - rho)), 1.0, 0.01)
+                << transfer_rule_name(rule) << " without the first shot, frame " << f;
+    }
     const PatchScene one = prepared(s, "m_fade.gltf", 0.5f, 3, 3);
     const Solution alone = run(one, 200000);
     for (std::size_t p = 0; p < ps.patch_count(); ++p)
         ASSERT_NEAR(alone.radiosity_at(0, p, 0), together.radiosity_at(3, p, 0),
                     1e-5 * std::fabs(alone.radiosity_at(0, p, 0)))
             << "patch " << p;
+}
+
+// A box moving through a dark closed room (both reflecting rho) while its emission fades in:
+// its exit travels on the global lines frame by frame, and all the light it gives stays in the
+// room: sum B A = sum E A / (1 - rho) at every frame.
+TEST(Materials, AMovingEmitterFadingInKeepsTheRoomsBalance) {
+    const float rho = 0.5f;
+    GScene s = furnace_room(2.0f, rho, 0.0f);
+    s.materials.push_back({"lamp", glm::vec3(rho), glm::vec3(0.0f), 1.0f, false});
+    GMesh box;
+    box.name = "box";
+    box.material = 1;
+    box.box({0.6f, 0.6f, 0.6f}, {1.0f, 1.0f, 1.0f});
+    box.key_times = {0.0f, 4.0f / 24.0f};
+    box.key_translations = {{0.0f, 0.0f, 0.0f}, {0.5f, 0.3f, 0.2f}};
+    s.meshes.push_back(box);
+    s.pointer_channels.push_back({"/materials/1/emissiveFactor", {0.0f, 4.0f / 24.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
+    const PatchScene ps = prepared(s, "m_moving_fade.gltf", 0.25f);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    for (TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi}) {
+        const Solution sol = run(ps, 300000, false, 1.0, rule);
+        for (int f = 1; f < 5; ++f) {
+            double ba = 0.0, ea = 0.0;
+            for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+                ba += double(ps.area[p]) * double(sol.radiosity_at(f, p, 0));
+                ea += double(ps.area[p]) * double(ps.emission_at(p, f).x);
+            }
+            EXPECT_NEAR(ba / (ea / (1.0 - rho)), 1.0, 0.01) << transfer_rule_name(rule) << ", frame " << f;
+        }
+    }
 }
 
 TEST(Materials, AnAnimatedBaseColourReflectsFrameByFrame) {
@@ -195,6 +232,10 @@ TEST(Materials, MaterialAtClampsASplineAndGreatestBoundsEveryFrame) {
     c.interpolation = "CUBICSPLINE";
     s.pointer_channels.push_back(c);
     s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 1.0f}, {0.1f, 0.1f, 0.1f, 0.4f, 0.0f, 0.2f}, "VEC3"});
+    // metallic keyed 1 and 1, its tangents dipping it to 0.904 between: the patch reflects there
+    GPointerChannel metal{"/materials/0/pbrMetallicRoughness/metallicFactor", {0.0f, 1.0f}, {0, 1, 1, 1, 1, 0}};
+    metal.interpolation = "CUBICSPLINE";
+    s.pointer_channels.push_back(metal);
     const Scene scene = load_gltf_scene(write_temp(s, "m_spline.gltf"));
     const Material greatest = scene.material_greatest(0);
     bool overshot = false;
@@ -206,10 +247,11 @@ TEST(Materials, MaterialAtClampsASplineAndGreatestBoundsEveryFrame) {
             EXPECT_LE(m.reflectance[a], greatest.reflectance[a]);
             EXPECT_LE(m.emission[a], greatest.emission[a]);
         }
-        overshot |= m.reflectance.x == 1.0f;
+        overshot |= m.base_color.x == 1.0f;
     }
     EXPECT_TRUE(overshot);
-    EXPECT_FLOAT_EQ(scene.material_at(0, 1.0f).reflectance.x, 0.9f);
+    EXPECT_GT(scene.material_at(0, 0.79f).reflectance.x, 0.05f);
+    EXPECT_EQ(scene.material_at(0, 1.0f).reflectance.x, 0.0f);  // metallic 1 at the keys
     EXPECT_FLOAT_EQ(scene.material_at(0, 0.5f).emission.x, float(kPi) * 0.25f);
 }
 
@@ -237,6 +279,7 @@ TEST(Materials, TheLoaderRefusesWhatAMaterialCannotTake) {
 TEST(Materials, KhrAnimationPointerMayBeRequired) {
     GScene s = furnace_room(2.0f, 0.5f, 0.0f);
     s.pointer_channels.push_back({"/materials/0/emissiveFactor", {0.0f, 1.0f}, {0, 0, 0, 1, 1, 1}, "VEC3"});
+    s.pointer_channels.push_back({"/nodes/0/translation", {0.0f, 1.0f}, {0, 0, 0, 1, 0, 0}, "VEC3"});  // a node's, too
     const std::string path = write_temp(s, "m_required.gltf");
     std::ifstream in(path);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -247,6 +290,7 @@ TEST(Materials, KhrAnimationPointerMayBeRequired) {
     const Scene scene = load_gltf_scene(path);
     EXPECT_TRUE(scene.material_animated(0));
     EXPECT_FLOAT_EQ(scene.material_at(0, 0.5f).emission.y, float(kPi) * 0.5f);
+    EXPECT_FLOAT_EQ(scene.world_matrices(0.5f)[0][3].x, 0.5f);
 }
 
 // A solve of animated materials stopped inside or between chains and resumed from its
