@@ -454,8 +454,12 @@ void MultipathCounters::give_receivers(const std::vector<std::uint32_t>& sources
     MFLM_CHECK(drawn.size() == sources.size() * F, drawn.size() << " receivers for " << sources.size());
     for (std::size_t s = 0; s < sources.size(); ++s) {
         std::uint32_t* before = &receivers_[2 * std::size_t(sources[s]) * F];
+        const float* u = &unshot_[std::size_t(sources[s]) * F * 3];
+        // only at the frames that need one (needing_receivers' rule, frame by frame): a frame
+        // solved alone draws none where its patch holds nothing, and the receiver kept would
+        // be carried into the next chain (carry_receivers_on), so multi-frame would differ
         for (std::size_t f = 0; f < F; ++f)
-            if (before[f] == kNotCrossed) before[f] = drawn[s * F + f];
+            if (before[f] == kNotCrossed && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) before[f] = drawn[s * F + f];
     }
 }
 

@@ -122,3 +122,27 @@ TEST(Identity, ResumingBetweenOrInsideChainsGivesTheUninterruptedResult) {
         EXPECT_EQ(resumed.radiosity, whole.radiosity) << (cp->in_chain ? "inside" : "between");
     }
 }
+
+// The same on the test-1 rooms of data/ (the arrow moving rigidly, and skinned, bending as it
+// flies), where patches crossed once in a chain draw their chain-end receivers: a receiver drawn
+// for a frame that needs none was carried into the next chain, and frame f solved among others
+// differed from frame f alone (up to 37% on dark patches at 100k lines).
+TEST(Identity, MultiFrameEqualsIndependentOnTheTestOneRooms) {
+    for (const char* name : {"test1_room.gltf", "test1_room_skinned.gltf"}) {
+        const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/" + name);
+        FrameRange frames = default_frames(scene, 24.0f);
+        frames.last = 11;
+        const PatchScene ps = prepare_patch_scene(scene, frames, 0.0f);
+        SolveOptions o;
+        o.lines = 100000;
+        const Solution together = solve(test_cl(), ps, o);
+        o.independent = true;
+        const Solution apart = solve(test_cl(), ps, o);
+        ASSERT_EQ(together.radiosity.size(), apart.radiosity.size());
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < together.radiosity.size(); ++i)
+            differ += std::fabs(together.radiosity[i] - apart.radiosity[i]) >
+                      1e-5f * std::max(1e-3f, std::fabs(apart.radiosity[i]));
+        EXPECT_EQ(differ, 0u) << name;
+    }
+}

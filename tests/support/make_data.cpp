@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     using namespace mflm::testing;
     std::string dir = argc > 1 ? argv[1] : "data";
     write_gltf(test1_room(60), dir + "/test1_room.gltf");
+    write_gltf(test1_room_skinned(60), dir + "/test1_room_skinned.gltf");
     write_gltf(furnace_room(1.0f, 0.6f, 1.0f), dir + "/furnace_room.gltf");
     write_gltf(parallel_squares(1.0f, 0.5f, 1.0f), dir + "/parallel_squares.gltf");
     write_gltf(perpendicular_squares(0.5f, 1.0f), dir + "/perpendicular_squares.gltf");

@@ -129,6 +129,7 @@ void write_gltf(const GScene& scene, const std::string& path) {
     json meshes = json::array(), nodes = json::array(), channels = json::array(),
          samplers = json::array();
     json roots = json::array();
+    std::vector<std::size_t> skinned;  // meshes with a skin, in skin order
     for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
         const auto& m = scene.meshes[i];
         glm::vec3 lo(1e30f), hi(-1e30f);
@@ -149,6 +150,10 @@ void write_gltf(const GScene& scene, const std::string& path) {
                 {{"POSITION", blob.add(target.data(), target.size() * 12, 5126, target.size(), "VEC3")}});
         meshes.push_back({{"name", m.name}, {"primitives", {primitive}}});
         json node = {{"name", m.name}, {"mesh", i}};
+        if (!m.joint1_weight.empty()) {  // its joints follow the other nodes (add_skin)
+            node["skin"] = skinned.size();
+            skinned.push_back(i);
+        }
         if (!m.weight_times.empty()) {
             int ta = blob.add(m.weight_times.data(), m.weight_times.size() * 4, 5126, m.weight_times.size(), "SCALAR",
                               {{"min", {m.weight_times.front()}}, {"max", {m.weight_times.back()}}});
@@ -160,7 +165,7 @@ void write_gltf(const GScene& scene, const std::string& path) {
             node["translation"] = {m.translation.x, m.translation.y, m.translation.z};
         nodes.push_back(node);
         roots.push_back(i);
-        if (!m.key_times.empty()) {
+        if (!m.key_times.empty() && m.joint1_weight.empty()) {  // (a skinned mesh's joint carries them)
             float tmin = m.key_times.front(), tmax = m.key_times.back();
             int ta = blob.add(m.key_times.data(), m.key_times.size() * 4, 5126, m.key_times.size(),
                               "SCALAR", {{"min", {tmin}}, {"max", {tmax}}});
@@ -248,6 +253,40 @@ void write_gltf(const GScene& scene, const std::string& path) {
         doc["extensionsUsed"].push_back("KHR_lights_punctual");
     }
     doc["meshes"] = meshes;
+    json skins = json::array();
+    for (std::size_t i : skinned) {
+        const GMesh& m = scene.meshes[i];
+        const std::size_t root = nodes.size(), tail = root + 1;
+        nodes.push_back({{"name", m.name + "_root"}, {"children", {tail}},
+                         {"translation", {m.translation.x, m.translation.y, m.translation.z}}});
+        nodes.push_back({{"name", m.name + "_tail"}, {"translation", {m.bend_pivot.x, m.bend_pivot.y, m.bend_pivot.z}}});
+        roots.push_back(root);
+        // bind pose: the root at the mesh's origin, the tail at the pivot
+        const float ibm[32] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,
+                               1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -m.bend_pivot.x, -m.bend_pivot.y, -m.bend_pivot.z, 1};
+        skins.push_back({{"joints", {root, tail}}, {"inverseBindMatrices", blob.add(ibm, sizeof ibm, 5126, 2, "MAT4")}});
+        std::vector<std::uint16_t> joints;
+        std::vector<float> weights;
+        for (float w : m.joint1_weight) {
+            joints.insert(joints.end(), {0, 1, 0, 0});
+            weights.insert(weights.end(), {1.0f - w, w, 0.0f, 0.0f});
+        }
+        json& attributes = doc["meshes"][i]["primitives"][0]["attributes"];  // (doc holds the meshes by now)
+        attributes["JOINTS_0"] = blob.add(joints.data(), joints.size() * 2, 5123, m.joint1_weight.size(), "VEC4");
+        attributes["WEIGHTS_0"] = blob.add(weights.data(), weights.size() * 4, 5126, m.joint1_weight.size(), "VEC4");
+        std::vector<float> turns;
+        for (float a : m.bend_angles) turns.insert(turns.end(), {0.0f, 0.0f, std::sin(0.5f * a), std::cos(0.5f * a)});
+        const int ta = blob.add(m.key_times.data(), m.key_times.size() * 4, 5126, m.key_times.size(), "SCALAR",
+                                {{"min", {m.key_times.front()}}, {"max", {m.key_times.back()}}});
+        const int tr = blob.add(m.key_translations.data(), m.key_translations.size() * 12, 5126,
+                                m.key_translations.size(), "VEC3");
+        const int rr = blob.add(turns.data(), turns.size() * 4, 5126, m.bend_angles.size(), "VEC4");
+        samplers.push_back({{"input", ta}, {"output", tr}, {"interpolation", "LINEAR"}});
+        channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"node", root}, {"path", "translation"}}}});
+        samplers.push_back({{"input", ta}, {"output", rr}, {"interpolation", "LINEAR"}});
+        channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"node", tail}, {"path", "rotation"}}}});
+    }
+    if (!skins.empty()) doc["skins"] = skins;
     doc["nodes"] = nodes;
     doc["scenes"] = {{{"nodes", roots}}};
     doc["scene"] = 0;
@@ -394,6 +433,20 @@ GScene sliding_plate(int frames) {
     plate.key_times = {0.0f, last > 0.0f ? last : 1.0f};
     plate.key_translations = {glm::vec3(0.0f), glm::vec3(2.0f, 0.0f, 0.0f)};
     s.meshes.push_back(plate);
+    return s;
+}
+
+GScene test1_room_skinned(int frames) {
+    GScene s = test1_room(frames);
+    GMesh& arrow = s.meshes.back();
+    arrow.bend_pivot = glm::vec3(-0.1f, 0.0f, 0.0f);
+    for (const glm::vec3& p : arrow.positions)  // the tail behind the pivot turns, blended over 0.4
+        arrow.joint1_weight.push_back(std::clamp((0.1f - p.x) / 0.4f, 0.0f, 1.0f));
+    const float last = arrow.key_times.back();
+    arrow.key_times = {0.0f, 0.25f * last, 0.75f * last, last};
+    arrow.key_translations = {arrow.key_translations[0], glm::mix(arrow.key_translations[0], arrow.key_translations[1], 0.25f),
+                              glm::mix(arrow.key_translations[0], arrow.key_translations[1], 0.75f), arrow.key_translations[1]};
+    arrow.bend_angles = {0.0f, 0.5236f, -0.5236f, 0.0f};
     return s;
 }
 

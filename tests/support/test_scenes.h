@@ -33,6 +33,12 @@ struct GMesh {
     // of their weights (weight_keys: weight_times.size() x targets)
     std::vector<std::vector<glm::vec3>> morph_targets;
     std::vector<float> weight_times, weight_keys;
+    // optional skin of two joints: the first where the node stands, carrying its translation
+    // keys; the second its child at bend_pivot (the mesh's space), turning about z by
+    // bend_angles (radians, one per key time); joint1_weight: each position's weight on it
+    std::vector<float> joint1_weight;
+    glm::vec3 bend_pivot{0.0f};
+    std::vector<float> bend_angles;
 
     // a planar quad a-b-c-d, counter-clockwise seen from its front
     void quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);
@@ -107,6 +113,9 @@ GScene sliding_plate(int frames);
 // The paper's test 1 in our make: a lit room of about 1400 polygons in which a 44-polygon arrow
 // moves through `frames` frames at 24 fps.
 GScene test1_room(int frames);
+// test1_room with its arrow skinned: the tail bending 30 degrees either way about the shaft's
+// middle as the arrow flies (a deforming mesh).
+GScene test1_room_skinned(int frames);
 // The paper's second test-1 sequence in our make: the test-1 room with three arrows (132 dynamic
 // polygons) on different paths through `frames` frames.
 GScene test1_sequence(int frames);
