@@ -79,6 +79,7 @@ add_library(mflm_core STATIC
   host/scene/gltf_scene.cpp
   host/scene/gltf_materials.cpp
   host/scene/gltf_meshes.cpp
+  host/scene/gltf_animations.cpp
   host/scene/animation.cpp
   host/scene/deformation.cpp
   host/scene/draco_primitive.cpp
@@ -97,6 +98,7 @@ add_library(mflm_core STATIC
   host/engine/device_scene.cpp
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp
+  host/engine/multipath_chain_end.cpp
   host/engine/first_shot.cpp
   host/engine/light_sources.cpp
   host/engine/patch_rays.cpp

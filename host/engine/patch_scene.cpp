@@ -288,6 +288,25 @@ void fill_material_frames(const Scene& scene, const FrameRange& frames, const An
     }
 }
 
+// Per node: 1 for a skinned or morphed one whose shape changes over the frames (a group per frame).
+std::vector<char> deforming(const Scene& scene, const FrameRange& frames, float scale) {
+    std::vector<char> out(scene.nodes.size(), 0);
+    std::vector<float> times;
+    for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
+    for (int n : scene.deforming_nodes(times, scale)) out[std::size_t(n)] = 1;
+    return out;
+}
+
+// Per node with a mesh: 1 when its world transform changes over the frames, or it deforms.
+std::vector<char> moving_nodes(const Scene& scene, const std::vector<std::vector<glm::mat4>>& world,
+                               const std::vector<char>& deforms, float scale) {
+    std::vector<char> out(deforms);
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+        for (std::size_t f = 1; f < world.size() && !out[n] && scene.nodes[n].mesh >= 0; ++f)
+            out[n] = !same_matrix(world[0][n], world[f][n], scale);
+    return out;
+}
+
 void warn_about(const Scene& scene, const PatchScene& ps, std::vector<std::string>* warnings) {
     if (!warnings) return;
     if (ps.lights.empty() &&
@@ -370,18 +389,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     if (!(scale <= 1e18f))
         throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
                          "(extent " + std::to_string(scale) + "); rescale it");
-    // skinned and morphed nodes whose shape changes over the frames: a group per frame
-    std::vector<char> deforms(scene.nodes.size(), 0);
-    if (posed) {
-        std::vector<float> times;
-        for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
-        for (int n : file_scene.deforming_nodes(times, scale)) deforms[std::size_t(n)] = 1;
-    }
-    std::vector<char> node_moves(scene.nodes.size(), 0);
-    for (std::size_t n = 0; n < scene.nodes.size(); ++n)
-        for (int f = 1; f < k && !node_moves[n] && scene.nodes[n].mesh >= 0; ++f)
-            node_moves[n] = !same_matrix(world[0][n], world[static_cast<std::size_t>(f)][n], scale);
-    for (std::size_t n = 0; n < scene.nodes.size(); ++n) node_moves[n] |= deforms[n];
+    const std::vector<char> deforms = posed ? deforming(file_scene, frames, scale) : std::vector<char>(scene.nodes.size(), 0);
+    const std::vector<char> node_moves = moving_nodes(scene, world, deforms, scale);
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
     const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;

@@ -22,6 +22,38 @@ namespace {
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'R', 'A', 'D', 'A'};
 const char* const kKind = ".radani file";
 
+// The chunks a reader may skip: orthographic cameras, the contact cover, deforming meshes.
+void write_optional_chunks(const RadiosityAnimation& r, ByteWriter& file) {
+    // orthographic cameras, in a chunk of their own: a reader that skips it sees perspective ones
+    if (std::any_of(r.cameras.begin(), r.cameras.end(),
+                    [](const AnimationCamera& c) { return c.orthographic; })) {
+        ByteWriter orth;
+        orth.put(static_cast<std::uint32_t>(r.cameras.size()));
+        for (const auto& c : r.cameras) {
+            orth.put(static_cast<std::uint32_t>(c.orthographic));
+            orth.put(c.xmag);
+            orth.put(c.ymag);
+        }
+        file.chunk("ORTH", orth);
+    }
+
+    if (!r.cover.empty()) {  // which patches a near surface covers: a reader may skip it
+        ByteWriter cvrd;
+        cvrd.put(static_cast<std::uint32_t>(r.cover.size()));
+        cvrd.put_array(r.cover.data(), r.cover.size());
+        file.chunk("CVRD", cvrd);
+    }
+
+    if (!r.deformed_row.empty()) {  // deforming meshes' corners per frame: a reader may skip it
+        ByteWriter dfrm;
+        dfrm.put(static_cast<std::uint32_t>(r.deformed_row.size()));
+        for (std::int32_t row : r.deformed_row) dfrm.put(row);
+        dfrm.put(static_cast<std::uint64_t>(r.deformed_corners.size()));
+        for (const auto& c : r.deformed_corners) dfrm.put(c);
+        file.chunk("DFRM", dfrm);
+    }
+}
+
 }  // namespace
 
 void write_radani(const RadiosityAnimation& in, const std::string& path) {
@@ -98,34 +130,7 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         cams.put_array(c.world.data(), c.world.size());
     }
     file.chunk("CAMS", cams);
-    // orthographic cameras, in a chunk of their own: a reader that skips it sees perspective ones
-    if (std::any_of(r.cameras.begin(), r.cameras.end(),
-                    [](const AnimationCamera& c) { return c.orthographic; })) {
-        ByteWriter orth;
-        orth.put(static_cast<std::uint32_t>(r.cameras.size()));
-        for (const auto& c : r.cameras) {
-            orth.put(static_cast<std::uint32_t>(c.orthographic));
-            orth.put(c.xmag);
-            orth.put(c.ymag);
-        }
-        file.chunk("ORTH", orth);
-    }
-
-    if (!r.cover.empty()) {  // which patches a near surface covers: a reader may skip it
-        ByteWriter cvrd;
-        cvrd.put(static_cast<std::uint32_t>(r.cover.size()));
-        cvrd.put_array(r.cover.data(), r.cover.size());
-        file.chunk("CVRD", cvrd);
-    }
-
-    if (!r.deformed_row.empty()) {  // deforming meshes' corners per frame: a reader may skip it
-        ByteWriter dfrm;
-        dfrm.put(static_cast<std::uint32_t>(r.deformed_row.size()));
-        for (std::int32_t row : r.deformed_row) dfrm.put(row);
-        dfrm.put(static_cast<std::uint64_t>(r.deformed_corners.size()));
-        for (const auto& c : r.deformed_corners) dfrm.put(c);
-        file.chunk("DFRM", dfrm);
-    }
+    write_optional_chunks(r, file);
 
     ByteWriter vidx;
     vidx.put(static_cast<std::uint32_t>(r.vertices.size()));
