@@ -20,16 +20,7 @@ MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_fram
     g.node = int(n);
     g.only_frame = f;
     g.bvh = build_bvh(tris);
-    const glm::mat4& m = world[std::size_t(f)][n];
-    if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
-        throw InputError(scene.path + ": node '" + scene.nodes[n].name + "' has a singular transform at frame " +
-                         std::to_string(first_frame + f));
-    Bounds box;
-    for (const auto& t : tris)
-        for (const float* v : {t.v0, t.v1, t.v2}) box.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
-    const glm::vec3 pad = 1e-5f * (box.hi - box.lo) + glm::vec3(1e-6f * scale);
-    box.lo -= pad;
-    box.hi += pad;
+    const Bounds box = frame_box(tris, world[std::size_t(f)][n], scale, scene.path, scene.nodes[n].name, first_frame + f);
     for (std::size_t ff = 0; ff < world.size(); ++ff) {
         g.forward.push_back(to_affine(world[ff][n]));
         g.inverse.push_back(to_affine(glm::inverse(world[ff][n])));

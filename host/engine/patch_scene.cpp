@@ -21,6 +21,19 @@ MfAffine to_affine(const glm::mat4& m) {
     return a;
 }
 
+Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world, float scale,
+                 const std::string& path, const std::string& node, int frame) {
+    if (std::fabs(glm::determinant(glm::mat3(to_world))) < 1e-30f)
+        throw InputError(path + ": node '" + node + "' has a singular transform at frame " + std::to_string(frame));
+    Bounds b;
+    for (const auto& t : tris)
+        for (const float* v : {t.v0, t.v1, t.v2}) b.grow(glm::vec3(to_world * glm::vec4(v[0], v[1], v[2], 1.0f)));
+    const glm::vec3 pad = 1e-5f * (b.hi - b.lo) + glm::vec3(1e-6f * scale);
+    b.lo -= pad;
+    b.hi += pad;
+    return b;
+}
+
 namespace {
 
 // Surface area and bounds of the scene's meshes at time t, and every triangle's longest edge.
@@ -227,18 +240,9 @@ MotionGroup make_motion_group(const Scene& scene, const FrameRange& frames, std:
     Bounds vol;
     for (int f = 0; f < frames.count(); ++f) {
         const glm::mat4& m = world[static_cast<std::size_t>(f)][n];
-        if (std::fabs(glm::determinant(glm::mat3(m))) < 1e-30f)
-            throw InputError(scene.path + ": node '" + scene.nodes[n].name +
-                             "' has a singular transform at frame " + std::to_string(frames.first + f));
+        const Bounds fb = frame_box(tris, m, scale, scene.path, scene.nodes[n].name, frames.first + f);
         g.forward.push_back(to_affine(m));
         g.inverse.push_back(to_affine(glm::inverse(m)));
-        Bounds fb;
-        for (const auto& t : tris)
-            for (const float* v : {t.v0, t.v1, t.v2}) fb.grow(glm::vec3(m * glm::vec4(v[0], v[1], v[2], 1.0f)));
-        // widen by a relative epsilon: the box is a cull, it must never lose a hit
-        const glm::vec3 pad = 1e-5f * (fb.hi - fb.lo) + glm::vec3(1e-6f * scale);
-        fb.lo -= pad;
-        fb.hi += pad;
         for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.lo[a]);
         for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.hi[a]);
         vol.grow(fb.lo);

@@ -2,6 +2,7 @@
 // (patch_scene.cpp) and deforming ones (deforming_mesh.cpp).
 #pragma once
 #include <cfloat>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -22,6 +23,11 @@ struct Bounds {
 };
 
 MfAffine to_affine(const glm::mat4& m);
+// The world box of triangles (in a node's space) under `to_world`, widened by a relative epsilon:
+// a motion group's box is a cull, it must never lose a hit. Throws InputError naming the node and
+// the frame when the transform is singular.
+Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world, float scale,
+                 const std::string& path, const std::string& node, int frame);
 // The area of a patch given in a node's own space, in the world.
 float world_area(const glm::mat4& to_world, PatchPolygon poly);
 // The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a

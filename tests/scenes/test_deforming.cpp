@@ -22,21 +22,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Solution run(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0) {
-    SolveOptions o;
-    o.lines = lines;
-    o.independent = independent;
-    o.first_shot = first_shot;
-    return solve(test_cl(), ps, o);
-}
-
-void expect_equal_solutions(const Solution& a, const Solution& b, const std::string& what) {
-    ASSERT_EQ(a.radiosity.size(), b.radiosity.size());
-    for (std::size_t i = 0; i < a.radiosity.size(); ++i)
-        ASSERT_NEAR(a.radiosity[i], b.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(b.radiosity[i])))
-            << what << ", value " << i;
-}
-
 // A closed furnace (side 2, every face emitting le and reflecting rho) holding a double-sided
 // plate of the same material whose morph target stretches it to twice its area and tilts it
 // over frames 0-4: B = pi le / (1 - rho) on every patch at every frame, whatever the plate's shape.
@@ -73,7 +58,7 @@ TEST(Deforming, AFurnaceStaysExactWhileAPlateInsideStretches) {
         }
     EXPECT_NEAR(first, 2 * 0.5, 1e-4);  // both sides
     EXPECT_NEAR(last, 2 * 1.0 * std::sqrt(1.0 * 1.0 + 0.3 * 0.3), 1e-3);
-    const Solution together = run(ps, 300000);
+    const Solution together = run_solve(ps, 300000);
     const double exact = kPi * le / (1.0 - rho);
     for (int f = 0; f < 5; ++f)
         for (const char* mesh : {"room", "plate"}) {
@@ -81,15 +66,15 @@ TEST(Deforming, AFurnaceStaysExactWhileAPlateInsideStretches) {
             std::printf("stretching plate, frame %d, %s: B %.5f, exact %.5f\n", f, mesh, got, exact);
             EXPECT_NEAR(got / exact, 1.0, 0.01) << mesh << " at frame " << f;
         }
-    expect_equal_solutions(together, run(ps, 300000, true), "multi-frame against independent");
-    expect_equal_solutions(run(ps, 100000, false, 0.0), run(ps, 100000, true, 0.0), "without the first shot");
+    expect_same_radiosity(together, run_solve(ps, 300000, true), "multi-frame against independent");
+    expect_same_radiosity(run_solve(ps, 100000, false, 0.0), run_solve(ps, 100000, true, 0.0), "without the first shot");
     // bundles of parallel lines meet each frame's group at its own frame too
     SolveOptions o;
     o.lines = 300000;
     o.lines_from = LineSource::Bundles;
     const Solution bundles = solve(test_cl(), ps, o);
     o.independent = true;
-    expect_equal_solutions(bundles, solve(test_cl(), ps, o), "bundles");
+    expect_same_radiosity(bundles, solve(test_cl(), ps, o), "bundles");
     for (int f = 0; f < 5; ++f)
         EXPECT_NEAR(mesh_radiosity(ps, bundles, "plate", f) / exact, 1.0, 0.01) << "bundles, frame " << f;
 }
@@ -118,8 +103,8 @@ TEST(Deforming, TheKhronosSimpleSkinMovesItsLightAndItsImage) {
     ASSERT_EQ(frames.count(), 12);
     const PatchScene ps = prepare_patch_scene(scene, frames, 0.1f);
     ASSERT_GT(ps.deformed.rows(), 0u);
-    const Solution together = run(ps, 200000);
-    expect_equal_solutions(together, run(ps, 200000, true), "SimpleSkin");
+    const Solution together = run_solve(ps, 200000);
+    expect_same_radiosity(together, run_solve(ps, 200000, true), "SimpleSkin");
     // the strip's upper end turns away from the lamp and back: its light changes
     const double upper0 = mesh_radiosity(ps, together, "node0", 0), upper2 = mesh_radiosity(ps, together, "node0", 2);
     std::printf("SimpleSkin: mean B at frame 0 %.5f, at frame 2 (1 s, turned 90 degrees) %.5f\n", upper0, upper2);

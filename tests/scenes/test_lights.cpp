@@ -19,14 +19,6 @@ namespace {
 
 // (the lights below are written in the file's units: kLumensPerWatt candela (lux) per W/sr (W/m^2))
 
-Solution run(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0) {
-    SolveOptions o;
-    o.lines = lines;
-    o.independent = independent;
-    o.first_shot = first_shot;
-    return solve(test_cl(), ps, o);
-}
-
 // A dark closed cube room of side 2 reflecting rho, a point light of intensity `i` (W/sr) inside.
 GScene lit_room(float rho, float i, glm::vec3 at) {
     GScene s = furnace_room(2.0f, rho, 0.0f);
@@ -78,7 +70,7 @@ TEST(Lights, PointLightInAClosedRoomGivesTheExactMean) {
     const float rho = 0.5f, intensity = 2.0f;
     const PatchScene ps = prepared(lit_room(rho, intensity, {0.7f, 1.1f, 1.3f}), "l_room.gltf", 0.25f);
     ASSERT_EQ(ps.lights.size(), 1u);
-    const Solution sol = run(ps, 1000000);
+    const Solution sol = run_solve(ps, 1000000);
     // every ray lands on a wall: rho 4 pi I is reflected first, then rho of it again and again
     const double exact = rho * 4.0 * kPi * intensity / ((1.0 - rho) * 24.0);
     const double got = room_mean(ps, sol, 0);
@@ -89,7 +81,7 @@ TEST(Lights, PointLightInAClosedRoomGivesTheExactMean) {
 
 TEST(Lights, PointLightWithoutFirstShotStillShines) {
     const PatchScene ps = prepared(lit_room(0.5f, 1.0f, {1.0f, 1.0f, 1.0f}), "l_room_nofs.gltf", 0.5f);
-    const Solution sol = run(ps, 300000, false, 0.0);
+    const Solution sol = run_solve(ps, 300000, false, 0.0);
     EXPECT_GT(sol.counts.first_shot_rays, 0u);
     const double exact = 0.5 * 4.0 * kPi / (0.5 * 24.0);
     EXPECT_NEAR(room_mean(ps, sol, 0) / exact, 1.0, 0.02);
@@ -102,8 +94,8 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
     const PatchScene ps = prepared(s, "l_moving.gltf", 0.5f);
     ASSERT_EQ(ps.frames.count(), 5);
     ASSERT_TRUE(ps.lights[0].varies);
-    const Solution together = run(ps, 300000);
-    const Solution apart = run(ps, 300000, true);
+    const Solution together = run_solve(ps, 300000);
+    const Solution apart = run_solve(ps, 300000, true);
     const double exact = 0.5 * 4.0 * kPi / (0.5 * 24.0);
     double worst = 0.0;
     for (std::size_t i = 0; i < together.radiosity.size(); ++i)
@@ -118,7 +110,7 @@ TEST(Lights, MovingPointLightKeepsTheMeanAndEqualsIndependentFrames) {
     for (int f = 0; f < 5; ++f) EXPECT_NEAR(room_mean(ps, together, f) / exact, 1.0, 0.02) << "frame " << f;
     // a frame solved alone from its own file range equals the same frame solved among the others
     const PatchScene one = prepared(s, "l_moving.gltf", 0.5f, 3, 3);
-    const Solution alone = run(one, 300000);
+    const Solution alone = run_solve(one, 300000);
     expect_same_frame(alone, together, 3);
 }
 
@@ -139,8 +131,8 @@ TEST(Lights, AMovingLightMeetsMovingObjectsAtItsOwnFrame) {
     const PatchScene ps = prepared(s, "l_moving_both.gltf", 0.4f);
     ASSERT_EQ(ps.groups.size(), 1u);
     ASSERT_TRUE(ps.lights[0].varies);
-    const Solution together = run(ps, 200000);
-    const Solution apart = run(ps, 200000, true);
+    const Solution together = run_solve(ps, 200000);
+    const Solution apart = run_solve(ps, 200000, true);
     for (std::size_t i = 0; i < together.radiosity.size(); ++i)
         ASSERT_NEAR(together.radiosity[i], apart.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(apart.radiosity[i]))) << i;
     EXPECT_GT(together.counts.first_shot_rays, 0u);
@@ -166,7 +158,7 @@ TEST(Lights, PointSpotAndDirectionalOverAFloor) {
     const std::uint64_t rays = 1000000;
     for (const GLight& light : {point, spot, sun}) {
         const PatchScene ps = prepared(lit_floor(light), "l_floor_" + light.name + ".gltf", 0.25f);
-        const Solution sol = run(ps, rays);
+        const Solution sol = run_solve(ps, rays);
         double exact = 0.0, p_hit = 0.0;
         const double intensity = light.intensity / kLumensPerWatt;
         if (light.type == "directional") {
@@ -246,8 +238,8 @@ TEST(Lights, AnimatedIntensityFollowsItsKeysAndEqualsIndependentFrames) {
     ASSERT_EQ(ps.lights.size(), 2u);
     EXPECT_FALSE(ps.lights[0].varies);
     EXPECT_TRUE(ps.lights[1].varies);
-    const Solution together = run(ps, 400000);
-    const Solution apart = run(ps, 400000, true);
+    const Solution together = run_solve(ps, 400000);
+    const Solution apart = run_solve(ps, 400000, true);
     for (std::size_t i = 0; i < together.radiosity.size(); ++i)
         ASSERT_NEAR(together.radiosity[i], apart.radiosity[i], 1e-5 * std::max(1e-3f, std::fabs(apart.radiosity[i])));
     const double per_watt_sr = 0.5 * 4.0 * kPi / (0.5 * 24.0);  // the room's mean B per W/sr inside
@@ -260,7 +252,7 @@ TEST(Lights, AnimatedIntensityFollowsItsKeysAndEqualsIndependentFrames) {
     // (frame 0 above: the fading light is off, and the room holds the still light's power alone)
     // frame 2 solved alone equals frame 2 solved among the others
     const PatchScene one = prepared(s, "l_fade.gltf", 0.5f, 2, 2);
-    const Solution alone = run(one, 400000);
+    const Solution alone = run_solve(one, 400000);
     expect_same_frame(alone, together, 2);
 }
 
@@ -293,7 +285,7 @@ TEST(Lights, HardEdgedAndFarAwaySpotsDeliverTheirWholePower) {
     far.translation = {0.0f, 0.0f, 60.0f};
     for (const GLight& light : {hard, far}) {
         const PatchScene ps = prepared(lit_floor(light), "l_spot_" + light.name + ".gltf", 0.25f);
-        const Solution sol = run(ps, 400000);
+        const Solution sol = run_solve(ps, 400000);
         const double cone = 2.0 * kPi * (1.0 - std::cos(double(light.outer_cone)));
         const double flux = light.inner_cone == light.outer_cone
                                 ? 2.0 * cone  // (I = 2 W/sr over the whole cone)
@@ -315,7 +307,7 @@ TEST(Lights, ALightDarkAtEveryKeyStillShinesBetweenThem) {
                                   {1, 1, 1, 0, 0, 0}, "VEC3"});
     const PatchScene ps = prepared(s, "l_dark_keys.gltf", 0.5f);
     ASSERT_EQ(ps.lights.size(), 1u);
-    const Solution sol = run(ps, 300000);
+    const Solution sol = run_solve(ps, 300000);
     const double exact = 0.5 * 4.0 * kPi * 0.5 / (0.5 * 24.0);
     EXPECT_EQ(room_mean(ps, sol, 0), 0.0);
     EXPECT_NEAR(room_mean(ps, sol, 1) / exact, 1.0, 0.02);

@@ -16,16 +16,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Solution run(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0,
-             TransferRule rule = TransferRule::MultiPath) {
-    SolveOptions o;
-    o.lines = lines;
-    o.independent = independent;
-    o.first_shot = first_shot;
-    o.transfer = rule;
-    return solve(test_cl(), ps, o);
-}
-
 // area-weighted mean radiosity of every patch at frame f, channel c
 double scene_mean(const PatchScene& ps, const Solution& sol, int f, int c = 0) {
     double a = 0, b = 0;
@@ -34,15 +24,6 @@ double scene_mean(const PatchScene& ps, const Solution& sol, int f, int c = 0) {
         b += double(ps.area[p]) * double(sol.radiosity_at(f, p, c));
     }
     return b / a;
-}
-
-// (Jacobi's iterations stop on the power received over every frame solved together, so a frame
-// may take a bounce more or less than alone: equal to 1e-4 there, to 1e-5 under the multi-path rule)
-void expect_equal_solutions(const Solution& a, const Solution& b, const char* what, double within = 1e-5) {
-    ASSERT_EQ(a.radiosity.size(), b.radiosity.size());
-    for (std::size_t i = 0; i < a.radiosity.size(); ++i)
-        ASSERT_NEAR(a.radiosity[i], b.radiosity[i], within * std::max(1e-3f, std::fabs(b.radiosity[i])))
-            << what << ", value " << i;
 }
 
 // A closed cube room of side 2 (material 0) whose ceiling is a panel of its own (material 1).
@@ -80,7 +61,7 @@ TEST(Materials, AFadedRoomFollowsItsEmissionAtEveryFrame) {
     const PatchScene ps = prepared(s, "m_fade.gltf", 0.5f);
     ASSERT_EQ(ps.frames.count(), 5);
     EXPECT_EQ(ps.material_frames.rows(), ps.patch_count());
-    const Solution together = run(ps, 200000);
+    const Solution together = run_solve(ps, 200000);
     for (int f = 0; f < 5; ++f) {
         const double exact = kPi * (f / 4.0) / (1.0 - rho);
         const double got = scene_mean(ps, together, f);
@@ -88,16 +69,16 @@ TEST(Materials, AFadedRoomFollowsItsEmissionAtEveryFrame) {
         if (f == 0) EXPECT_EQ(got, 0.0);
         else EXPECT_NEAR(got / exact, 1.0, 0.01) << "frame " << f;
     }
-    expect_equal_solutions(together, run(ps, 200000, true), "multi-frame against independent");
+    expect_same_radiosity(together, run_solve(ps, 200000, true), "multi-frame against independent");
     // the emission carried by the global lines, without the first shot, under both rules
     for (TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi}) {
-        const Solution lines_only = run(ps, 200000, false, 0.0, rule);
+        const Solution lines_only = run_solve(ps, 200000, false, 0.0, rule);
         for (int f = 1; f < 5; ++f)
             EXPECT_NEAR(scene_mean(ps, lines_only, f) / (kPi * (f / 4.0) / (1.0 - rho)), 1.0, 0.01)
                 << transfer_rule_name(rule) << " without the first shot, frame " << f;
     }
     const PatchScene one = prepared(s, "m_fade.gltf", 0.5f, 3, 3);
-    const Solution alone = run(one, 200000);
+    const Solution alone = run_solve(one, 200000);
     for (std::size_t p = 0; p < ps.patch_count(); ++p)
         ASSERT_NEAR(alone.radiosity_at(0, p, 0), together.radiosity_at(3, p, 0),
                     1e-5 * std::fabs(alone.radiosity_at(0, p, 0)))
@@ -122,7 +103,7 @@ TEST(Materials, AMovingEmitterFadingInKeepsTheRoomsBalance) {
     const PatchScene ps = prepared(s, "m_moving_fade.gltf", 0.25f);
     ASSERT_EQ(ps.groups.size(), 1u);
     for (TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi}) {
-        const Solution sol = run(ps, 300000, false, 1.0, rule);
+        const Solution sol = run_solve(ps, 300000, false, 1.0, rule);
         for (int f = 1; f < 5; ++f) {
             double ba = 0.0, ea = 0.0;
             for (std::size_t p = 0; p < ps.patch_count(); ++p) {
@@ -134,6 +115,9 @@ TEST(Materials, AMovingEmitterFadingInKeepsTheRoomsBalance) {
     }
 }
 
+// (Jacobi's iterations stop on the power received over every frame solved together, so a frame
+// may take a bounce more or less than alone: its frames equal their independent solves to 1e-4,
+// the multi-path rule's to 1e-5.)
 TEST(Materials, AnAnimatedBaseColourReflectsFrameByFrame) {
     // a closed furnace of constant emission whose base colour turns from blue to red:
     // B_c = pi le / (1 - rho_c(f)) in each channel, under both transfer rules
@@ -143,7 +127,7 @@ TEST(Materials, AnAnimatedBaseColourReflectsFrameByFrame) {
     const PatchScene ps = prepared(s, "m_colour.gltf", 0.5f);
     ASSERT_EQ(ps.frames.count(), 3);
     for (TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi}) {
-        const Solution sol = run(ps, 200000, false, 1.0, rule);
+        const Solution sol = run_solve(ps, 200000, false, 1.0, rule);
         for (int f = 0; f < 3; ++f)
             for (int c = 0; c < 3; ++c) {
                 const double rho_f = 0.2 + 0.5 * f / 2.0, rho = c == 0 ? rho_f : c == 1 ? 0.5 : 0.9 - rho_f;
@@ -152,7 +136,7 @@ TEST(Materials, AnAnimatedBaseColourReflectsFrameByFrame) {
                 EXPECT_NEAR(got / exact, 1.0, 0.01)
                     << transfer_rule_name(rule) << ", frame " << f << ", channel " << c << ": " << got << " against " << exact;
             }
-        expect_equal_solutions(sol, run(ps, 200000, true, 1.0, rule), transfer_rule_name(rule),
+        expect_same_radiosity(sol, run_solve(ps, 200000, true, 1.0, rule), transfer_rule_name(rule),
                                rule == TransferRule::Jacobi ? 1e-4 : 1e-5);
     }
 }
@@ -174,7 +158,7 @@ TEST(Materials, APanelSwitchedOffLeavesTheLampsPowerAlone) {
     s.pointer_channels.push_back(off);
     const PatchScene ps = prepared(s, "m_switch.gltf", 0.25f);
     ASSERT_EQ(ps.frames.count(), 4);
-    const Solution sol = run(ps, 400000);
+    const Solution sol = run_solve(ps, 400000);
     const double area = 24.0, panel = 4.0;
     for (int f = 0; f < 4; ++f) {
         const double e = f < 2 ? kPi * le : 0.0;
@@ -215,8 +199,8 @@ TEST(Materials, EveryFrameEqualsItsIndependentSolve) {
     };
     for (const Way& w : {Way{"multi-path", 1.0, TransferRule::MultiPath}, Way{"no first shot", 0.0, TransferRule::MultiPath},
                          Way{"jacobi", 1.0, TransferRule::Jacobi}}) {
-        const Solution together = run(ps, 100000, false, w.first_shot, w.rule);
-        expect_equal_solutions(together, run(ps, 100000, true, w.first_shot, w.rule), w.name,
+        const Solution together = run_solve(ps, 100000, false, w.first_shot, w.rule);
+        expect_same_radiosity(together, run_solve(ps, 100000, true, w.first_shot, w.rule), w.name,
                                w.rule == TransferRule::Jacobi ? 1e-4 : 1e-5);
         // the walls are lit differently at every frame
         EXPECT_NE(mesh_radiosity(ps, together, "room", 0), mesh_radiosity(ps, together, "room", 4)) << w.name;

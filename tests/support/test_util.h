@@ -1,7 +1,10 @@
 // test_util.h — shared helpers of the tests: a temporary directory, one OpenCL context, and a
 // solve of a generated scene.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <gtest/gtest.h>
 #include <string>
 
 #include "cl/cl_context.h"
@@ -37,6 +40,25 @@ inline PatchScene prepared(const GScene& s, const std::string& name, float patch
     if (first >= 0) fr.first = first;
     if (last >= 0) fr.last = last;
     return prepare_patch_scene(scene, fr, patch_size);
+}
+
+// A solve of `lines` lines (independent: frame by frame), the first shot and the transfer rule given.
+inline Solution run_solve(const PatchScene& ps, std::uint64_t lines, bool independent = false, double first_shot = 1.0,
+                          TransferRule rule = TransferRule::MultiPath) {
+    SolveOptions o;
+    o.lines = lines;
+    o.independent = independent;
+    o.first_shot = first_shot;
+    o.transfer = rule;
+    return solve(test_cl(), ps, o);
+}
+
+// Two solutions equal value by value, relatively (`within`, over a floor of 1e-3).
+inline void expect_same_radiosity(const Solution& a, const Solution& b, const std::string& what, double within = 1e-5) {
+    ASSERT_EQ(a.radiosity.size(), b.radiosity.size());
+    for (std::size_t i = 0; i < a.radiosity.size(); ++i)
+        ASSERT_NEAR(a.radiosity[i], b.radiosity[i], within * std::max(1e-3f, std::fabs(b.radiosity[i])))
+            << what << ", value " << i;
 }
 
 // area-weighted mean radiosity of a mesh at frame f (channel c)
