@@ -8,18 +8,25 @@
 
 namespace mflm {
 
-std::vector<GridPatch> grid_triangles(const std::vector<glm::vec3>& positions,
+std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
                                       const std::vector<std::uint32_t>& indices, float patch_size,
                                       MeshingStats* stats) {
-    MFLM_CHECK(patch_size > 0.0f, "patch size " << patch_size);
+    MFLM_CHECK(patch_size > 0.0f && !poses.empty(), "patch size " << patch_size << ", " << poses.size() << " poses");
     std::vector<GridPatch> out;
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
-        const glm::vec3 a = positions[indices[t]], b = positions[indices[t + 1]], c = positions[indices[t + 2]];
-        const float longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-        const float area = 0.5f * glm::length(glm::cross(b - a, c - a));
+        float longest = 0.0f;
+        bool has_area = false;
+        for (const auto& pose : poses) {
+            const glm::vec3 a = pose[indices[t]], b = pose[indices[t + 1]], c = pose[indices[t + 2]];
+            const float l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+            const float area = 0.5f * glm::length(glm::cross(b - a, c - a));
+            if (!std::isfinite(l) || !std::isfinite(area)) continue;
+            longest = std::max(longest, l);
+            // the mesher's rule for a triangle without area: under 1e-7 of its longest edge squared
+            has_area = has_area || area > 1e-7f * l * l;
+        }
         if (stats) ++stats->input_triangles;
-        // the mesher's rule for a triangle without area: under 1e-7 of its longest edge squared
-        if (!(area > 1e-7f * longest * longest) || !std::isfinite(area)) {
+        if (!has_area) {
             if (stats) ++stats->dropped_degenerate;
             continue;
         }

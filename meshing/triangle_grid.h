@@ -19,9 +19,11 @@ struct GridPatch {
     std::array<glm::vec3, 3> bary{};
 };
 
-// Cuts every triangle of (positions, indices) into k^2 sub-triangles, k the least for which no
-// edge is longer than patch_size; triangles without area are dropped and counted in `stats`.
-std::vector<GridPatch> grid_triangles(const std::vector<glm::vec3>& positions,
+// Cuts every triangle of `indices` into k^2 sub-triangles, k the least for which no edge is
+// longer than patch_size in any of `poses` (the vertices at each frame); triangles without area in
+// every pose are dropped and counted in `stats` (one that has area at some frame is kept: a part
+// that grows from nothing).
+std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
                                       const std::vector<std::uint32_t>& indices, float patch_size,
                                       MeshingStats* stats = nullptr);
 

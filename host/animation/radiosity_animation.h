@@ -79,6 +79,17 @@ struct RadiosityAnimation {
         return frame_count() > 0 ? deformed_corners.size() / (3 * std::size_t(frame_count())) : 0;
     }
 
+    // Patch p's area at frame index f (a deforming one's from that frame's corners, in its group's
+    // space: rigid motion keeps areas).
+    float area_at(std::size_t p, int f) const {
+        const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
+        if (row < 0) return patches[p].area;
+        const glm::vec3* c = &deformed_corners[(std::size_t(f) * deformed_rows() + std::size_t(row)) * 3];
+        const glm::vec3 a = place(patches[p].group, f, c[0]), b = place(patches[p].group, f, c[1]),
+                        d = place(patches[p].group, f, c[2]);
+        return 0.5f * glm::length(glm::cross(b - a, d - a));
+    }
+
     // Corner c of patch p at frame index f, in world space.
     glm::vec3 world_corner(std::size_t p, int f, std::uint32_t c) const {
         const AnimationPatch& pp = patches[p];

@@ -105,8 +105,9 @@ void LineBatcher::Impl::bundle_static(std::uint64_t first, std::uint32_t n, Batc
     times.merge += seconds_since(t1);
 }
 
-// The dynamic hits: every motion group's triangles at every frame, appended with their slot and
-// frame (a full buffer grown and the launches repeated); then by line, by frame and along it.
+// The dynamic hits: every motion group's triangles at every frame (a one-frame group's at its own),
+// appended with their slot and frame (a full buffer grown and the launches repeated); then by
+// line, by frame and along it.
 void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
     const auto t2 = std::chrono::steady_clock::now();
     const std::uint32_t found = append_frame_hits([&](cl_uint capacity) {

@@ -16,10 +16,12 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
                      std::vector<double>& incident, std::vector<double>& area) {
     const std::size_t P = ps.patch_count();
     b.resize(3 * P);
-    for (std::size_t p = 0; p < P; ++p)
+    for (std::size_t p = 0; p < P; ++p) {
+        const double a = double(ps.area_at(p, frame));  // (0: a deforming part scaled to nothing)
         for (int c = 0; c < 3; ++c)
             b[3 * p + std::size_t(c)] = double(ps.emission_at(p, frame)[c]) +
-                                        double(counters.accumulated(p, f, c)) / double(ps.area_at(p, frame));
+                                        (a > 0.0 ? double(counters.accumulated(p, f, c)) / a : 0.0);
+    }
     if (pool_members.empty()) return;
     incident.assign(3 * P, 0.0);
     area.assign(3 * P, 0.0);

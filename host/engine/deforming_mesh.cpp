@@ -2,6 +2,7 @@
 // (deforming_mesh.h).
 #include "engine/deforming_mesh.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/contact_refine.h"
@@ -72,7 +73,14 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                                      : nullptr;
         std::vector<std::vector<glm::vec3>> pose(k);
         for (std::size_t f = 0; f < k; ++f) pose[f] = scene.posed_positions(int(n), pi, frames.time(frames.first + int(f)));
-        const std::vector<GridPatch> grid = grid_triangles(pose[0], prim.indices, local_patch, &ps.meshing);
+        std::vector<GridPatch> grid;
+        try {
+            grid = grid_triangles(pose, prim.indices, local_patch, &ps.meshing);
+        } catch (const InputError& e) {
+            throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
+        }
+        const std::vector<glm::vec2> none;
+        const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
         if (double(ps.area.size()) + double(grid.size()) * (mat.double_sided ? 2 : 1) > kMaxPatches)
             throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
                              std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
@@ -80,7 +88,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
             for (const GridPatch& gp : grid) {
                 const auto pid = static_cast<std::uint32_t>(ps.area.size());
                 auto polygon_at = [&](std::size_t f) {
-                    PatchPolygon p = grid_polygon(gp, pose[f], prim.indices, texture ? prim.texcoords : std::vector<glm::vec2>{});
+                    PatchPolygon p = grid_polygon(gp, pose[f], prim.indices, f == 0 ? uvs : none);  // (uvs: frame 0's average)
                     if (side == 1) {  // the back side, wound the other way
                         std::swap(p.corners[1], p.corners[2]);
                         std::swap(p.uv[1], p.uv[2]);
@@ -89,7 +97,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                 };
                 const PatchPolygon first = polygon_at(0);
                 const glm::vec3 tex = texture ? texture_average(*texture, first) : glm::vec3(1.0f);
-                ps.area.push_back(world_area(world[0][n], first));
+                ps.area.push_back(0.0f);  // its greatest over the frames, below
                 ps.normal.push_back(patch_normal(first));
                 ps.reflectance.push_back(texture ? shown.reflectance * tex : shown.reflectance);
                 ps.emission.push_back(shown.emission);
@@ -106,7 +114,9 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                 for (std::size_t f = 0; f < k; ++f) {
                     const PatchPolygon p = f == 0 ? first : polygon_at(f);
                     rows.corners[f].insert(rows.corners[f].end(), p.corners.begin(), p.corners.begin() + 3);
-                    rows.area[f].push_back(world_area(world[f][n], p));
+                    const float a = world_area(world[f][n], p);
+                    rows.area[f].push_back(std::isfinite(a) ? a : 0.0f);
+                    ps.area.back() = std::max(ps.area.back(), rows.area[f].back());
                     tris[f].push_back(patch_triangle(p, pid));
                 }
             }

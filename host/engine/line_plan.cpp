@@ -32,6 +32,7 @@ constexpr int kFramesPerTransferThread = 24;
 std::uint64_t bank_period(const PatchScene& ps, double share) {
     float a_max = 0.0f;
     for (float a : ps.area) a_max = std::max(a_max, a);
+    for (float a : ps.deformed.area) a_max = std::max(a_max, a);  // (a deforming patch at any frame)
     const double per_line = 2.0 * double(a_max) / ps.box_area() * share;
     if (!(per_line > 0.0)) return std::uint64_t(1) << 24;
     const double lines = double(MultipathCounters::kBankAdditions) / per_line;

@@ -135,7 +135,7 @@ void MultipathCounters::apply(const Send* sends, std::size_t n, int fa, int fb,
     // One frame (independent solves, frames with their own visibility list) and the few-frame
     // solves have their sweeps unrolled: a loop over a run-time width costs about as much per
     // send as the memory it touches (bench_transfer's figures: docs/benchmarks.md).
-    // (animated materials take the general sweeps: the still scene's keep their loops as they were)
+    // (animated materials and deforming meshes take the general sweeps: the others keep their loops)
     if (!row_.empty()) {
         apply_sweeps<0, true>(sends, n, fa, std::size_t(fb - fa) * 3, scratch);
         return;

@@ -34,7 +34,7 @@ public:
     // a receiver slot of a patch not yet crossed (the mirror bit set: never a receiver recorded)
     static constexpr std::uint32_t kNotCrossed = 0xfffffffeu;
     // exit: power a patch injects per crossing (3 per patch, constant over frames);
-    // reflectance: 3 per patch; `varying`: the patches whose exit and reflectance change from
+    // reflectance: 3 per patch; `varying`: the patches whose exit, reflectance or area change from
     // frame to frame (their exit here is not used).
     MultipathCounters(std::size_t patches, int frames, std::vector<float> exit,
                       std::vector<float> reflectance, FrameVarying varying = {});
@@ -61,7 +61,8 @@ public:
 
     // First shot: patch j receives power `phi` (before its reflectance) at frames [fa, fb).
     // The reflected part is accumulated, and becomes patch j's emission on the global lines:
-    // `per_crossing` converts power into power per crossing (S / (2 N A_j)), so the global
+    // `per_crossing` converts power into power per crossing (S / (2 N A_j); a deforming patch's
+    // times its FrameVarying crossing scale at each frame), so the global
     // lines start from the first-shot distribution instead of carrying it as one lump.
     // Deposits are summed in double (a patch may take millions) until end_deposits().
     void deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi, float per_crossing);

@@ -44,7 +44,7 @@ struct MotionGroup {
     std::vector<MfAffine> forward;      // per frame of the range: local -> world
     std::vector<MfAffine> inverse;      // per frame: world -> local
     std::vector<float> frame_boxes;     // per frame: world box, 6 floats (min xyz, max xyz)
-    float volume_min[3], volume_max[3]; // motion volume: the box over every frame
+    float volume_min[3], volume_max[3]; // motion volume: the box over every frame (only_frame: that one's)
     // a deforming mesh: one group per frame of the range, each holding that frame's shape and met
     // at that frame only (-1: a rigid group, met at every frame)
     int only_frame = -1;
@@ -73,8 +73,9 @@ struct MaterialFrames {
 
 // Patches of deforming meshes (skins, morph weights animated): their corners, in their motion
 // group's space, and their world areas at every frame of the range. A deforming node is a motion
-// group per frame (MotionGroup::only_frame) sharing these patches; PatchScene::polygon and ::area
-// hold the range's first frame's.
+// group per frame (MotionGroup::only_frame) sharing these patches; PatchScene::polygon holds the
+// range's first frame's corners and ::area each patch's greatest area over the frames (what its
+// power per crossing is reckoned from, never zero: a part may grow from nothing).
 struct DeformedPatches {
     std::vector<std::int32_t> row;       // per patch: its row, -1 rigid; empty: nothing deforms
     std::vector<std::uint32_t> patch;    // per row, the patch
@@ -90,7 +91,7 @@ struct PatchScene {
 
     // patches, structure of arrays
     std::vector<float> area;
-    std::vector<glm::vec3> normal;       // world (static) or group space (dynamic)
+    std::vector<glm::vec3> normal;       // world (static) or group space (dynamic; deforming: frame 0's)
     std::vector<glm::vec3> reflectance;  // (an animated material's: MaterialFrames)
     std::vector<glm::vec3> emission;     // exitance E (an animated material's: MaterialFrames)
     std::vector<std::int32_t> group;     // -1 static

@@ -76,14 +76,14 @@ private:
         } else if (resume && chain == resume->chain && !resume->counters.receivers.empty()) {
             counters.continue_receivers(resume->counters.receivers);  // saved between chains
         }
-        std::vector<float> crossing_scale(ps_.patch_count());  // power -> per crossing, S / (2 N A_p)
+        std::vector<float> power_to_crossing(ps_.patch_count());  // power -> per crossing, S / (2 N A_p)
         for (std::size_t p = 0; p < ps_.patch_count(); ++p)
-            crossing_scale[p] = static_cast<float>(span.per_crossing / double(ps_.area[p]));
-        if (span.shots > 0 && !resumed) shoot_first(span, counters, crossing_scale);
+            power_to_crossing[p] = static_cast<float>(span.per_crossing / double(ps_.area[p]));
+        if (span.shots > 0 && !resumed) shoot_first(span, counters, power_to_crossing);
         std::vector<LineBatch> stored;  // Jacobi: the chain's lines, for every further bounce
         transfer_lines(chain, span, start_line, counters, jacobi_ ? &stored : nullptr);
         sol_.counter_bytes = std::max(sol_.counter_bytes, counters.bytes());
-        if (jacobi_) further_bounces(stored, crossing_scale, counters);
+        if (jacobi_) further_bounces(stored, power_to_crossing, counters);
         else receive_chain_end(chain, counters);
         counters.close_chain();
         sums_.add_chain(ps_, pool_members_, counters, frame_offset_);
@@ -140,21 +140,23 @@ private:
                     out.reflectance[(r * F + f) * 3 + std::size_t(c)] = rho[c];
                     out.exit[(r * F + f) * 3 + std::size_t(c)] = exit_of(e[c], p, span);
                 }
-                out.crossing_scale[r * F + f] = ps_.area[p] / ps_.area_at(p, frame);
+                // (a patch without area at this frame -- a part scaled to nothing -- takes none)
+                const float a = ps_.area_at(p, frame);
+                out.crossing_scale[r * F + f] = a > 0.0f && std::isfinite(ps_.area[p] / a) ? ps_.area[p] / a : 0.0f;
             }
         }
         return out;
     }
 
     void shoot_first(const ChainSpan& span, MultipathCounters& counters,
-                     const std::vector<float>& crossing_scale) {
+                     const std::vector<float>& power_to_crossing) {
         const auto progress = [&](std::uint64_t done) { report(work_done_ + done); };
         const FirstShotCounts fs = first_shot(ps_, batcher_, opt_.seed, span.first_ray, span.shots,
                                               double(span.inject()) * plan_.space.share, shot_emitters_, roles_,
                                               counters, frame_offset_, plan_.ray_batch, sol_.times, progress);
         if (pass_ == 0) sol_.counts.first_shot_rays += fs.rays;
         work_done_ += span.shots;
-        if (jacobi_) counters.next_iteration(crossing_scale, false);  // bank the first shot
+        if (jacobi_) counters.next_iteration(power_to_crossing, false);  // bank the first shot
     }
 
     // Lines [start_line, span.end()) through the counters; each batch kept in `store` (Jacobi)
@@ -179,11 +181,11 @@ private:
     }
 
     // Jacobi: bounce after bounce over the stored lines, until one carries under 1e-5 of the first.
-    void further_bounces(const std::vector<LineBatch>& stored, const std::vector<float>& crossing_scale,
+    void further_bounces(const std::vector<LineBatch>& stored, const std::vector<float>& power_to_crossing,
                          MultipathCounters& counters) {
         double first_bounce = -1.0;
         for (int it = 1; it < opt_.max_iterations; ++it) {
-            const double received = counters.next_iteration(crossing_scale);
+            const double received = counters.next_iteration(power_to_crossing);
             if (first_bounce < 0.0) first_bounce = received;
             if (!(received > 1e-5 * first_bounce)) break;
             const auto t0 = std::chrono::steady_clock::now();

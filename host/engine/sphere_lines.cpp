@@ -1,6 +1,7 @@
 // sphere_lines.cpp — lines through the sphere (and given rays, the first shot's) through
 // intersect_static.cl, which also marks the motion volumes each line crosses, then
-// intersect_dynamic.cl for those (line, group) tasks at every frame of the pass.
+// intersect_dynamic.cl for those (line, group) tasks at every frame of the pass (a deforming mesh's
+// group of one frame at that frame).
 #include <algorithm>
 #include <chrono>
 
@@ -52,9 +53,15 @@ void LineBatcher::Impl::launch_static(std::uint64_t first, std::uint32_t n) {
 
 void LineBatcher::Impl::make_dynamic_tasks(std::uint32_t n) {
     tasks.clear();
+    // a deforming mesh's group of a frame outside this pass has nothing to meet
+    std::vector<std::uint32_t> in_pass(n_words, 0);
+    for (std::size_t g = 0; g < ps.groups.size(); ++g) {
+        const int own = ps.groups[g].only_frame;
+        if (own < 0 || (own >= frame_offset && own < frame_offset + n_frames)) in_pass[g / 32] |= 1u << (g % 32);
+    }
     for (std::uint32_t i = 0; i < n; ++i)
         for (std::uint32_t w = 0; w < n_words; ++w)
-            for (std::uint32_t b = 0, m = masks[std::size_t(i) * n_words + w]; m; ++b, m >>= 1)
+            for (std::uint32_t b = 0, m = masks[std::size_t(i) * n_words + w] & in_pass[w]; m; ++b, m >>= 1)
                 if (m & 1u) tasks.push_back(MfDynamicTask{i, 32 * w + b});
 }
 

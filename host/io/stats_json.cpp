@@ -29,7 +29,7 @@ std::string stats_json(const RadiosityAnimation& r, bool patches) {
             for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
                 const std::size_t i = (std::size_t(f) * P + p) * 3;
                 const float* b = &r.radiosity[i];
-                const double a = double(r.patches[p].area);
+                const double a = double(r.area_at(p, f));
                 area += a;
                 for (int c = 0; c < 3; ++c) sum[c] += a * double(b[c]);
                 if (patches) per_patch.push_back({b[0], b[1], b[2]});

@@ -16,8 +16,10 @@ float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index
             const float* b = &r.radiosity[(std::size_t(f) * P + p) * 3];
             const double lum = (0.2126 * double(b[0]) + 0.7152 * double(b[1]) + 0.0722 * double(b[2])) /
                                3.14159265358979;
-            sum += double(pp.area) * std::log(lum + 1e-6);
-            weight += double(pp.area);
+            if (!std::isfinite(lum)) continue;  // (never averaged in: one would blacken every frame)
+            const double a = double(r.area_at(p, f));
+            sum += a * std::log(lum + 1e-6);
+            weight += a;
         }
     if (!(weight > 0.0)) return 1.0f;
     const double log_avg = std::exp(sum / weight);

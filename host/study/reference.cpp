@@ -107,8 +107,9 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
                                        std::uint64_t ref_lines) {
     // the estimator's revision: a reference cached by an earlier one is solved again
     // (2: the first shot's cluster rule, the chain end's completion, contact refinement;
-    // 3: punctual lights; 4: animated materials, skins and morph weights read)
-    constexpr int kEstimatorRevision = 4;
+    // 3: punctual lights; 4: animated materials, skins and morph weights read; 5: chain-end
+    // receivers drawn frame by frame, deforming meshes)
+    constexpr int kEstimatorRevision = 5;
     const std::uint64_t which = fnv1a(reinterpret_cast<const unsigned char*>(opt.scene_choice.data()),
                                       opt.scene_choice.size(), scene.content_hash);
     char name[192];

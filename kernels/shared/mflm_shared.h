@@ -135,7 +135,8 @@ typedef struct {
 } MfAffine;
 
 /* A motion group as the kernels see it: its local BVH and triangles, and its per-frame inverse
-   transforms and world boxes (frame f of the solve at index frame_base + f). A deforming mesh is
+   transforms and world boxes (frame f of a pass starting at frame_offset at index
+   frame_base + frame_offset + f). A deforming mesh is
    a group per frame of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
    rigid group, met at every frame). */
 typedef struct {

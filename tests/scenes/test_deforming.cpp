@@ -119,8 +119,12 @@ TEST(Deforming, TheKhronosSimpleSkinMovesItsLightAndItsImage) {
     const std::string radani = temp_path("d_simple_skin.radani");
     job.output_path = radani;
     run_solve_job(job);
-    const RadiosityAnimation r = read_radani(radani);
+    RadiosityAnimation r = read_radani(radani);
     ASSERT_FALSE(r.deformed_row.empty());
+    const PatchScene job_ps = prepare_patch_scene(scene, frames, 0.1f);
+    EXPECT_EQ(r.deformed_corners, job_ps.deformed.corners);  // the DFRM round trip
+    // the same light everywhere at every frame: the images can differ by the geometry alone
+    std::fill(r.radiosity.begin(), r.radiosity.end(), 1.0f);
     const std::string dir = temp_path("d_simple_skin_frames");
     std::filesystem::remove_all(dir);
     RenderJob rj;
@@ -143,4 +147,77 @@ TEST(Deforming, TheKhronosSimpleSkinMovesItsLightAndItsImage) {
     EXPECT_GT(lit_a, 0.02 * double(a.size()));
     EXPECT_GT(lit_b, 0.02 * double(b.size()));
     EXPECT_GT(differ, 0.01 * double(a.size()));  // the strip's upper half stands elsewhere
+}
+
+// A plate that grows from nothing (its morph target opens two coincident vertex pairs into a unit
+// square over frames 0-4) under the sun: no NaN where it has no area, and at every frame the
+// power it reflects is rho E A(f).
+TEST(Deforming, APlateGrowingFromNothingReflectsRhoEA) {
+    GScene s;
+    s.materials.push_back({"grey", glm::vec3(0.5f), glm::vec3(0.0f), 1.0f, false});
+    GMesh plate;
+    plate.name = "plate";
+    plate.quad({0, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 0, 0});  // collapsed: no area at weight 0
+    plate.morph_targets.push_back({glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0, 1, 0), glm::vec3(0, 1, 0)});
+    plate.weight_times = {0.0f, 4.0f / 24.0f};
+    plate.weight_keys = {0.0f, 1.0f};
+    s.meshes.push_back(plate);
+    GLight sun;
+    sun.name = "sun";
+    sun.type = "directional";
+    sun.intensity = 2.0f * kLumensPerWatt;
+    sun.translation = {0.5f, 0.5f, 3.0f};
+    s.lights.push_back(sun);
+    const PatchScene ps = prepared(s, "d_growing.gltf", 0.2f);
+    ASSERT_EQ(ps.frames.count(), 5);
+    ASSERT_GT(ps.deformed.rows(), 0u);
+    const Solution sol = run_solve(ps, 300000);
+    for (float b : sol.radiosity) ASSERT_TRUE(std::isfinite(b));
+    for (int f = 0; f < 5; ++f) {
+        double a = 0.0, power = 0.0;
+        for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+            a += ps.area_at(p, f);
+            power += double(ps.area_at(p, f)) * double(sol.radiosity_at(f, p, 0));
+        }
+        EXPECT_NEAR(a, f / 4.0, 1e-4) << "frame " << f;
+        if (f > 0) {
+            EXPECT_NEAR(power / (0.5 * 2.0 * a), 1.0, 0.03) << "frame " << f;
+        }
+    }
+}
+
+// The Khronos SimpleMorph triangle (its apex driven by two morph targets' animated weights) under
+// the sun: its area follows the weights (0.25, 0.75, 1.25, 0.75, 0.25 at t = 0..4), the power it
+// reflects is rho E A at every frame (a directional light of E = 2 W/m^2 straight down), and every
+// frame equals its independent solve.
+TEST(Deforming, TheKhronosSimpleMorphTakesLightInProportionToItsArea) {
+    std::ifstream in(std::string(MFLM_DATA_DIR) + "/khronos/SimpleMorph.gltf");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["materials"] = {{{"name", "grey"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    j["extensionsUsed"] = {"KHR_lights_punctual"};
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "directional"}, {"intensity", 2.0 * kLumensPerWatt}}};
+    j["nodes"].push_back({{"name", "sun"}, {"translation", {0.5, 1.0, 5.0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    const std::string path = temp_path("d_simple_morph.gltf");
+    std::ofstream(path) << j.dump();
+    const Scene scene = load_gltf_scene(path);
+    const FrameRange frames = default_frames(scene, 1.0f);  // t = 0 .. 4
+    ASSERT_EQ(frames.count(), 5);
+    const PatchScene ps = prepare_patch_scene(scene, frames, 0.1f);
+    ASSERT_EQ(ps.deformed.rows(), ps.patch_count());
+    const Solution together = run_solve(ps, 300000);
+    expect_same_radiosity(together, run_solve(ps, 300000, true), "SimpleMorph");
+    const double area[] = {0.25, 0.75, 1.25, 0.75, 0.25};
+    for (int f = 0; f < 5; ++f) {
+        double a = 0.0, power = 0.0;
+        for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+            a += ps.area_at(p, f);
+            power += double(ps.area_at(p, f)) * double(together.radiosity_at(f, p, 0));
+        }
+        EXPECT_NEAR(a, area[f], 1e-4) << "frame " << f;
+        const double exact = 0.5 * 2.0 * area[f];
+        std::printf("SimpleMorph frame %d: area %.4f, power %.6f W, about %.6f W\n", f, a, power, exact);
+        EXPECT_NEAR(power / exact, 1.0, 0.02) << "frame " << f;
+    }
 }
