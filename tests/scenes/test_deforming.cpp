@@ -68,6 +68,15 @@ TEST(Deforming, AFurnaceStaysExactWhileAPlateInsideStretches) {
         }
     expect_same_radiosity(together, run_solve(ps, 300000, true), "multi-frame against independent");
     expect_same_radiosity(run_solve(ps, 100000, false, 0.0), run_solve(ps, 100000, true, 0.0), "without the first shot");
+    // groups of frames solved in turn (passes starting past frame 0) equal the one pass, and
+    // Jacobi's frames their independent solves
+    SolveOptions g;
+    g.lines = 100000;
+    const Solution one_pass = solve(test_cl(), ps, g);
+    g.group = 2;
+    expect_same_radiosity(solve(test_cl(), ps, g), one_pass, "groups of 2 frames");
+    expect_same_radiosity(run_solve(ps, 100000, false, 1.0, TransferRule::Jacobi),
+                          run_solve(ps, 100000, true, 1.0, TransferRule::Jacobi), "jacobi", 1e-4);
     // bundles of parallel lines meet each frame's group at its own frame too
     SolveOptions o;
     o.lines = 300000;
