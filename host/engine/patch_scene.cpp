@@ -280,9 +280,11 @@ void fill_material_frames(const Scene& scene, const FrameRange& frames, const An
     mf.reflectance.resize(std::size_t(frames.count()) * mf.rows());
     mf.emission.resize(mf.reflectance.size());
     std::vector<Material> at(scene.materials.size());
+    std::vector<int> moving;  // the animated materials, found once
+    for (std::size_t m = 0; m < at.size(); ++m)
+        if (scene.material_animated(int(m))) moving.push_back(int(m));
     for (int f = 0; f < frames.count(); ++f) {
-        for (std::size_t m = 0; m < at.size(); ++m)
-            if (scene.material_animated(int(m))) at[m] = scene.material_at(int(m), frames.time(frames.first + f));
+        for (int m : moving) at[std::size_t(m)] = scene.material_at(m, frames.time(frames.first + f));
         for (std::size_t r = 0; r < mf.rows(); ++r) {
             const Material& m = at[std::size_t(animated.material[r])];
             const std::size_t i = std::size_t(f) * mf.rows() + r;

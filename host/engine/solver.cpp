@@ -106,7 +106,7 @@ private:
                 exit[3 * p + std::size_t(c)] = exit_of(ps_.emission[p][c], p, span);
                 rho[3 * p + std::size_t(c)] = ps_.reflectance[p][c];
             }
-        FrameVarying varying = frame_materials(span);
+        FrameVarying varying = frame_materials(span, counters_.has_value());
         if (counters_) counters_->restart(std::move(exit), std::move(varying.exit));
         else counters_.emplace(P, n_frames_, std::move(exit), std::move(rho), std::move(varying));
         counters_->set_rule(opt_.transfer);
@@ -118,8 +118,9 @@ private:
     }
 
     // The patches of animated materials and deforming meshes over the pass's frames
-    // (MultipathCounters' FrameVarying): a row each, in patch order.
-    FrameVarying frame_materials(const ChainSpan& span) const {
+    // (MultipathCounters' FrameVarying): a row each, in patch order. exit_only: the next chain's
+    // exit alone (the counters keep the rest, the same for every chain of the pass).
+    FrameVarying frame_materials(const ChainSpan& span, bool exit_only) const {
         FrameVarying out;
         if (ps_.material_frames.rows() == 0 && ps_.deformed.rows() == 0) return out;
         const std::size_t P = ps_.patch_count(), F = std::size_t(n_frames_);
@@ -127,19 +128,21 @@ private:
         std::int32_t rows = 0;
         for (std::size_t p = 0; p < P; ++p)
             if (ps_.material_frames.row_of(p) >= 0 || ps_.deformed.row_of(p) >= 0) out.row[p] = rows++;
-        out.reflectance.resize(std::size_t(rows) * F * 3);
-        out.exit.resize(out.reflectance.size());
-        out.crossing_scale.resize(std::size_t(rows) * F);
+        out.exit.resize(std::size_t(rows) * F * 3);
+        if (!exit_only) {
+            out.reflectance.resize(out.exit.size());
+            out.crossing_scale.resize(std::size_t(rows) * F);
+        }
         for (std::size_t p = 0; p < P; ++p) {
             if (out.row[p] < 0) continue;
             const std::size_t r = std::size_t(out.row[p]);
             for (std::size_t f = 0; f < F; ++f) {
                 const int frame = frame_offset_ + int(f);
-                const glm::vec3 rho = ps_.reflectance_at(p, frame), e = ps_.emission_at(p, frame);
-                for (int c = 0; c < 3; ++c) {
-                    out.reflectance[(r * F + f) * 3 + std::size_t(c)] = rho[c];
-                    out.exit[(r * F + f) * 3 + std::size_t(c)] = exit_of(e[c], p, span);
-                }
+                const glm::vec3 e = ps_.emission_at(p, frame);
+                for (int c = 0; c < 3; ++c) out.exit[(r * F + f) * 3 + std::size_t(c)] = exit_of(e[c], p, span);
+                if (exit_only) continue;
+                const glm::vec3 rho = ps_.reflectance_at(p, frame);
+                for (int c = 0; c < 3; ++c) out.reflectance[(r * F + f) * 3 + std::size_t(c)] = rho[c];
                 // (a patch without area at this frame -- a part scaled to nothing -- takes none)
                 const float a = ps_.area_at(p, frame);
                 out.crossing_scale[r * F + f] = a > 0.0f && std::isfinite(ps_.area[p] / a) ? ps_.area[p] / a : 0.0f;

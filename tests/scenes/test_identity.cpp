@@ -100,17 +100,10 @@ TEST(Identity, ResumingBetweenOrInsideChainsGivesTheUninterruptedResult) {
     SolveOptions o;
     o.lines = 500000;  // four chains of 125k
     o.error_batches = 4;
-    std::vector<SolverCheckpoint> between, inside;
-    o.at_boundary = [&](const std::function<SolverCheckpoint()>& snapshot) {
-        SolverCheckpoint cp = snapshot();
-        if (!cp.in_chain && cp.chain == 2 && between.empty()) between.push_back(cp);
-        if (cp.in_chain && cp.chain == 1 && inside.empty()) inside.push_back(cp);
-    };
-    const Solution whole = solve(test_cl(), ps, o);
+    const auto [whole, between, inside] = solve_keeping_checkpoints(ps, o);
     ASSERT_EQ(between.size(), 1u);
     ASSERT_EQ(inside.size(), 1u);
     EXPECT_FALSE(between[0].counters.receivers.empty());
-    o.at_boundary = nullptr;
     for (const SolverCheckpoint* cp : {&between[0], &inside[0]}) {
         Checkpoint file;
         file.state = *cp;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <vector>
 #include <gtest/gtest.h>
 #include <string>
 
@@ -59,6 +61,23 @@ inline void expect_same_radiosity(const Solution& a, const Solution& b, const st
     for (std::size_t i = 0; i < a.radiosity.size(); ++i)
         ASSERT_NEAR(a.radiosity[i], b.radiosity[i], within * std::max(1e-3f, std::fabs(b.radiosity[i])))
             << what << ", value " << i;
+}
+
+// A solve with `o`, keeping the checkpoints it offers between chains 1 and 2 and inside chain 1
+// (four chains or more), to resume from.
+struct CheckpointedSolve {
+    Solution whole;
+    std::vector<SolverCheckpoint> between, inside;
+};
+inline CheckpointedSolve solve_keeping_checkpoints(const PatchScene& ps, SolveOptions o) {
+    CheckpointedSolve out;
+    o.at_boundary = [&](const std::function<SolverCheckpoint()>& snapshot) {
+        SolverCheckpoint cp = snapshot();
+        if (!cp.in_chain && cp.chain == 2 && out.between.empty()) out.between.push_back(cp);
+        if (cp.in_chain && cp.chain == 1 && out.inside.empty()) out.inside.push_back(cp);
+    };
+    out.whole = solve(test_cl(), ps, o);
+    return out;
 }
 
 // area-weighted mean radiosity of a mesh at frame f (channel c)
