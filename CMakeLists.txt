@@ -118,6 +118,7 @@ add_library(mflm_core STATIC
   host/render/rasterizer.cpp
   host/render/tone_map.cpp
   host/io/image_io.cpp
+  host/io/image_module.cpp
   host/study/study.cpp
   host/study/reference.cpp
   host/study/figures.cpp
@@ -133,8 +134,18 @@ target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)
 target_link_libraries(mflm_core
   PUBLIC OpenCL::OpenCL glm::glm OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF mflm_draco meshoptimizer::meshoptimizer OpenImageIO::OpenImageIO mflm_flags)
+  PRIVATE TinyGLTF::TinyGLTF mflm_draco meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS} mflm_flags)
 target_compile_options(mflm_core PRIVATE -O3 -Wdouble-promotion)
+target_compile_definitions(mflm_core PRIVATE MFLM_BUILD_DIR="${CMAKE_BINARY_DIR}")
+
+# The image module: OpenImageIO and everything it links (hundreds of libraries, half a second
+# of start-up) loaded only by the commands that read or write images (io/image_module.h).
+add_library(mflm_images MODULE host/images/image_module_oiio.cpp host/images/plot_drawing.cpp)
+target_include_directories(mflm_images PRIVATE host ${CMAKE_SOURCE_DIR} kernels)
+target_link_libraries(mflm_images PRIVATE OpenImageIO::OpenImageIO glm::glm mflm_flags)
+set_target_properties(mflm_images PROPERTIES PREFIX "lib" OUTPUT_NAME mflm_images
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+add_dependencies(mflm_core mflm_images)
 
 add_executable(mflm host/cli/main.cpp host/cli/commands.cpp host/cli/options.cpp)
 target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)

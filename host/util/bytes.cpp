@@ -1,6 +1,7 @@
 // bytes.cpp — reading a file whole, hashing bytes.
 #include "util/bytes.h"
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -17,9 +18,17 @@ std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h) {
 }
 
 std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind) {
-    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, not a " + kind);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw InputError(path + ": cannot open the " + kind);
-    return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::streamoff size = in.tellg();
+    if (size < 0) throw InputError(path + ": cannot read the " + kind);
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+    in.seekg(0);
+    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+        throw InputError(path + ": cannot read the " + kind + " (it changed while being read?)");
+    return bytes;
 }
 
 }  // namespace mflm
