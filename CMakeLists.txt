@@ -89,6 +89,7 @@ add_library(mflm_core STATIC
   meshing/triangle_grid.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
+  host/engine/frame_states.cpp
   host/engine/deforming_mesh.cpp
   host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
@@ -104,6 +105,7 @@ add_library(mflm_core STATIC
   host/engine/patch_rays.cpp
   host/engine/solver.cpp
   host/engine/line_plan.cpp
+  host/engine/memory_plan.cpp
   host/engine/batch_pipeline.cpp
   host/engine/chain_sums.cpp
   host/io/binary_file.cpp

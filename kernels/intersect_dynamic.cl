@@ -11,6 +11,13 @@ inline void mf_append_frame_hits(const MfFrameHit* h, uint n, uint capacity,
     for (uint i = 0; i < n && at + i < capacity; ++i) out[at + i] = h[i];
 }
 
+/* Whether two affine transforms are the same to the bit (a group at rest between two frames). */
+inline bool mf_same_affine(__global const MfAffine* a, __global const MfAffine* b) {
+    for (int i = 0; i < 12; ++i)
+        if (as_uint(a->m[i]) != as_uint(b->m[i])) return false;
+    return true;
+}
+
 /* Work-item task = (line of the batch, motion group crossed), for every frame f of this solve
    (a given ray with a frame of its own, use_given MF_GIVEN_EACH_AT_ITS_FRAME: that frame only)
    (frame frame_offset + f of the group's transform tables): the line is made once and each
@@ -18,7 +25,9 @@ inline void mf_append_frame_hits(const MfFrameHit* h, uint n, uint capacity,
    traversed into the work-item's own `cap` slots of `scratch` (one cache line, reused frame after
    frame), gathered privately (MF_DYN_PENDING) and appended to `out` as (task, frame, hit) behind
    the counter n_out: a hit costs one write to a compact buffer instead of a slot per
-   (task, frame) scattered over megabytes, and a task mostly one atomic. A frame with more than
+   (task, frame) scattered over megabytes, and a task mostly one atomic. A frame whose transform
+   is the last traversed frame's to the bit (the group at rest) takes that frame's hits again
+   without traversing: an object that stops costs a comparison per frame, not a traversal. A frame with more than
    `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past `capacity` are
    not written; n_out still counts them, so the host can grow the buffer and launch again. */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
@@ -55,15 +64,21 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         f_begin = max(f_begin, min(own, n_frames));
         f_end = min(f_end, min(own + 1u, n_frames));
     }
+    uint traversed = 0xffffffffu, traversed_count = 0u;  /* the last frame traversed, its hits */
     for (uint f = f_begin; f < f_end; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
         float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
         float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};
         if (!mf_segment_meets_box(line.o, line.d, lo, hi)) continue;
-        float o[3], d[3];
-        mf_apply_affine(inverse + fi, line.o, 1.0f, o);
-        mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-        const uint count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, mine);
+        uint count = traversed_count;
+        if (traversed == 0xffffffffu || !mf_same_affine(inverse + fi, inverse + traversed)) {
+            float o[3], d[3];
+            mf_apply_affine(inverse + fi, line.o, 1.0f, o);
+            mf_apply_affine(inverse + fi, line.d, 0.0f, d);
+            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, mine);
+            traversed = fi;
+            traversed_count = count;
+        }
         if (count == 0u) continue;
         const uint k = count > cap ? 1u : count;
         if (n_pending + k > MF_DYN_PENDING) {

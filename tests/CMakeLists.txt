@@ -32,15 +32,24 @@ mflm_test(kernel_tests kernel
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp scenes/test_contact.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp
-  scenes/test_materials.cpp scenes/test_deforming.cpp)
+  scenes/test_materials.cpp scenes/test_deforming.cpp scenes/test_frame_states.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
-mflm_test(cli_tests cli cli/test_cli.cpp)
+mflm_test(cli_tests cli cli/test_cli.cpp cli/test_memory_plan.cpp)
 target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>")
 add_dependencies(cli_tests mflm)
+# the program links no image library: OpenImageIO is a module loaded on first use (start-up)
+add_test(NAME Link.NoImageLibrariesAtStartUp
+         COMMAND sh -c "ldd $<TARGET_FILE:mflm> > mflm.libs && ! grep -q OpenImageIO mflm.libs")
+set_tests_properties(Link.NoImageLibrariesAtStartUp PROPERTIES LABELS cli)  # (needs the program built)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)
 target_link_libraries(bench_multiframe PRIVATE mflm_core mflm_flags)
 target_compile_definitions(bench_multiframe PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(bench_skip bench/bench_skip.cpp support/test_scenes.cpp)
+target_link_libraries(bench_skip PRIVATE mflm_core mflm_flags)
+target_include_directories(bench_skip PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(bench_skip PRIVATE -Wno-missing-field-initializers)
+target_compile_definitions(bench_skip PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(bench_transfer bench/bench_transfer.cpp)
 target_link_libraries(bench_transfer PRIVATE mflm_core mflm_flags)
 

@@ -57,7 +57,12 @@ struct RadiosityAnimation {
     // per motion group: its node and its local -> world matrix (3x4 rows) at every frame
     std::vector<std::int32_t> group_nodes;
     std::vector<std::vector<float>> group_forward;  // [group][frame * 12]
-    std::vector<float> radiosity;                   // [frame][patch][rgb]
+    // Frames that are the same frame (a still scene under a moving camera, an object at rest)
+    // share one solution: frame_solution[f] is frame index f's, of `solutions` (FSOL); empty:
+    // one per frame
+    std::vector<std::uint32_t> frame_solution;
+    std::uint32_t solutions = 0;
+    std::vector<float> radiosity;                   // [solution][patch][rgb]
     std::vector<float> standard_error;              // same layout; empty when not estimated
     // per patch: a surface within the contact gap covers it nowhere (0), all over (1), or in
     // part (2); empty when nothing is covered (CVRD)
@@ -69,14 +74,33 @@ struct RadiosityAnimation {
     std::vector<glm::vec3> vertices;
     std::vector<std::uint32_t> corner_vertex;
     // deforming meshes (skins, morph weights; DFRM): deformed_row[p] is patch p's row (-1: it
-    // keeps its corners; empty: nothing deforms); deformed_corners [frame][row][3], each
-    // triangle's corners at that frame in its group's space
+    // keeps its corners; empty: nothing deforms); deformed_corners [solution][row][3], each
+    // triangle's corners at that solution's frames in its group's space
     std::vector<std::int32_t> deformed_row;
     std::vector<glm::vec3> deformed_corners;
 
     int frame_count() const { return last_frame - first_frame + 1; }
+    int solution_count() const { return frame_solution.empty() ? frame_count() : int(solutions); }
+    // the solution of frame index f (0-based)
+    std::size_t solution_of(int f) const {
+        return frame_solution.empty() ? std::size_t(f) : std::size_t(frame_solution[std::size_t(f)]);
+    }
+    // frame index f's B, [patch][rgb]; its standard error likewise (null when not estimated)
+    const float* frame_radiosity(int f) const { return radiosity.data() + solution_of(f) * patches.size() * 3; }
+    const float* frame_standard_error(int f) const {
+        return standard_error.empty() ? nullptr : standard_error.data() + solution_of(f) * patches.size() * 3;
+    }
+    // B of frame indices [first, first + count), one block per frame ([frame][patch][rgb])
+    std::vector<float> radiosity_of_frames(int first, int count) const {
+        std::vector<float> out;
+        out.reserve(std::size_t(count) * patches.size() * 3);
+        for (int f = first; f < first + count; ++f)
+            out.insert(out.end(), frame_radiosity(f), frame_radiosity(f) + patches.size() * 3);
+        return out;
+    }
     std::size_t deformed_rows() const {
-        return frame_count() > 0 ? deformed_corners.size() / (3 * std::size_t(frame_count())) : 0;
+        const int n = solution_count();
+        return n > 0 ? deformed_corners.size() / (3 * std::size_t(n)) : 0;
     }
 
     // Patch p's area at frame index f (a deforming one's from that frame's corners, in its group's
@@ -84,7 +108,7 @@ struct RadiosityAnimation {
     float area_at(std::size_t p, int f) const {
         const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
         if (row < 0) return patches[p].area;
-        const glm::vec3* c = &deformed_corners[(std::size_t(f) * deformed_rows() + std::size_t(row)) * 3];
+        const glm::vec3* c = &deformed_corners[(solution_of(f) * deformed_rows() + std::size_t(row)) * 3];
         const glm::vec3 a = place(patches[p].group, f, c[0]), b = place(patches[p].group, f, c[1]),
                         d = place(patches[p].group, f, c[2]);
         return 0.5f * glm::length(glm::cross(b - a, d - a));
@@ -95,7 +119,7 @@ struct RadiosityAnimation {
         const AnimationPatch& pp = patches[p];
         const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
         const glm::vec3 q = row < 0 ? pp.corners[c]
-                                    : deformed_corners[(std::size_t(f) * deformed_rows() + std::size_t(row)) * 3 + c];
+                                    : deformed_corners[(solution_of(f) * deformed_rows() + std::size_t(row)) * 3 + c];
         return pp.group >= 0 ? place(pp.group, f, q) : q;
     }
 

@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
     } catch (const cl::Error& e) {
         std::fprintf(stderr, "mflm: OpenCL error %d in %s\n", e.err(), e.what());
         return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "mflm: out of memory: the machine could not give what this command needed; "
+                             "give a larger --patch-size, fewer --frames, or a lower --memory-limit for the solve's plan\n");
+        return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "mflm: internal error: %s\n", e.what());
         return 1;

@@ -50,6 +50,10 @@ CLI::Validator count_form() {
     return parsed_by([](std::string& s) { s = std::to_string(parse_count(s, "")); }, "COUNT");
 }
 
+CLI::Validator bytes_form() {
+    return parsed_by([](std::string& s) { parse_bytes(s, ""); }, "BYTES");
+}
+
 CLI::Validator frame_range_form() {
     return parsed_by([](std::string& s) { parse_frame_range(s, ""); }, "A-B");
 }
@@ -129,6 +133,10 @@ void add_solve_flags(CLI::App& cmd, SolveFlags& f) {
                    "seconds between checkpoints (OUT.radani.partial; 0 = only when interrupted)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
     cmd.add_flag("--resume", f.resume, "go on from the checkpoint of an interrupted solve with the same options");
+    cmd.add_option("--memory-limit", f.memory_limit,
+                   "memory the solve may use (24G, 500M, 8GiB; default 80% of physical memory, or "
+                   "the cgroup's limit when lower): more frames than fit are solved in groups")
+        ->check(bytes_form());
 }
 
 std::pair<int, int> frame_range_of(const std::string& text) { return parse_frame_range(text, "--frames"); }
@@ -154,6 +162,7 @@ SolveJob solve_job_of(const SolveFlags& f, const std::string& scene, const std::
     job.solve.transfer = transfer_rule_named(f.transfer);
     job.checkpoint_every = f.checkpoint_every;
     job.resume = f.resume;
+    if (!f.memory_limit.empty()) job.memory_limit = parse_bytes(f.memory_limit, "--memory-limit");
     if (f.group == "auto") job.group_auto = true;
     else if (!f.group.empty()) job.solve.group = int(parse_count(f.group, "--group"));
     if (f.frames && f.frames->count() > 0) {

@@ -17,6 +17,7 @@ namespace mflm::cli {
 // Validators of the command line's value forms (util/parse.h), by name in --help.
 CLI::Validator count_form();        // 200000, 2e5, 200k, 2M -> the whole number
 CLI::Validator frame_range_form();  // A-B or A
+CLI::Validator bytes_form();        // 24G, 500M, 8GiB
 CLI::Validator size_form();         // WxH
 CLI::Validator bundle_side_form();  // 0 (cells about a patch wide) or 2..4096 lines a side
 CLI::Validator finite_number();     // a number, not inf or nan (CLI11's ranges let nan through)
@@ -45,6 +46,7 @@ struct SolveFlags {
     int error_batches = SolveOptions{}.error_batches;
     double checkpoint_every = 60.0;
     bool resume = false;
+    std::string memory_limit;  // empty: the default (default_memory_limit_bytes)
 };
 void add_solve_flags(CLI::App& cmd, SolveFlags& f);
 // The job of a solve of `scene` into `out` (empty: not written); sets PoCL's thread count.

@@ -70,21 +70,19 @@ void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>
     for (int f = 0; f < counters.frames(); ++f) {
         chain_radiosity(ps, pool_members, counters, f, frame_offset + f, b, incident, area);
         for (std::size_t i = 0; i < 3 * P; ++i) {
-            const std::size_t at = std::size_t(frame_offset + f) * P * 3 + i;
+            const std::size_t at = std::size_t(f) * P * 3 + i;
             sum[at] += b[i];
             sumsq[at] += b[i] * b[i];
         }
     }
 }
 
-void ChainSums::finish(double M, std::vector<float>& mean_out, std::vector<float>& standard_error) const {
+void ChainSums::finish_into(double M, float* mean_out, float* standard_error) const {
     const std::size_t n = sum.size();
-    mean_out.resize(n);
-    if (M > 1) standard_error.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const double mean = sum[i] / M;
         mean_out[i] = static_cast<float>(mean);
-        if (M > 1) {
+        if (M > 1 && standard_error) {
             const double var = std::max(0.0, (sumsq[i] - M * mean * mean) / (M - 1.0));
             standard_error[i] = static_cast<float>(std::sqrt(var / M));
         }

@@ -12,7 +12,7 @@ namespace mflm {
 // Patches in each pool (PatchScene::pool), by its first patch; empty when nothing is pooled.
 std::vector<std::uint32_t> pool_sizes(const PatchScene& ps);
 
-// The sums over chains of B and B^2, [frame of the range][patch][rgb].
+// The sums over chains of B and B^2 of one pass's frames, [frame of the pass][patch][rgb].
 struct ChainSums {
     std::vector<double> sum, sumsq;
     explicit ChainSums(std::size_t n = 0) : sum(n, 0.0), sumsq(n, 0.0) {}
@@ -22,8 +22,9 @@ struct ChainSums {
     // its own reflectance.
     void add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
                    const MultipathCounters& counters, int frame_offset);
-    // The mean of `chains` chains, and (chains > 1) its standard error from their spread.
-    void finish(double chains, std::vector<float>& mean, std::vector<float>& standard_error) const;
+    // The mean of `chains` chains into mean[0 .. sum.size()), and (chains > 1, standard_error
+    // not null) its standard error from their spread.
+    void finish_into(double chains, float* mean, float* standard_error) const;
 };
 
 }  // namespace mflm

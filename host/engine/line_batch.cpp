@@ -21,8 +21,8 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
       d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY), d_given_frames(c, 1, CL_MEM_READ_ONLY),
       d_bundles(c, 1, CL_MEM_READ_ONLY), d_region_hits(c, 1), d_item_counts(c, 1),
       d_frame_hits(c, 1), d_n_frame_hits(c, 1) {
-    MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.frames.count(),
-               "frames " << fo << "+" << nf << " of " << ps.frames.count());
+    MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.state_count(),
+               "frames " << fo << "+" << nf << " of " << ps.state_count());
     k_static = BoundKernel(cl.program("intersect_static"), "intersect_static",
                            {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cap", "hits",
                             "counts", "groups", "n_groups", "group_masks", "given", "use_given"});

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "accel/bvh.h"
+#include "engine/frame_states.h"
 #include "engine/light_sources.h"
 #include "meshing/patch_mesher.h"
 #include "scene/scene.h"
@@ -87,6 +88,11 @@ struct DeformedPatches {
 
 struct PatchScene {
     FrameRange frames;
+    // Frames that are the same frame (engine/frame_states.h): when set, the per-frame tables hold
+    // one frame per state and the engine's frame f is state f; empty: every frame its own.
+    FrameStates states;
+    // the frames the engine solves: the distinct states, or every frame of the range
+    int state_count() const { return states.first_frame.empty() ? frames.count() : states.count(); }
     float patch_size = 0.0f;
 
     // patches, structure of arrays

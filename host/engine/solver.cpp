@@ -12,6 +12,7 @@
 #include "engine/chain_sums.h"
 #include "engine/first_shot.h"
 #include "engine/line_plan.h"
+#include "engine/memory_plan.h"
 #include "engine/multipath_transfer.h"
 #include "engine/patch_rays.h"
 #include "util/clock.h"
@@ -45,16 +46,23 @@ public:
     }
 
     // Every chain of the pass from `resume` (null: the start) on.
+    // The pass's answers are finished into the solution, its sums then dropped.
     void run(const SolverCheckpoint* resume) {
         for (std::uint64_t chain = resume ? resume->chain : 0; chain < plan_.chains; ++chain) {
             run_chain(chain, resume);
             resume = nullptr;
         }
+        const std::size_t at = std::size_t(frame_offset_) * ps_.patch_count() * 3;
+        sums_.finish_into(double(plan_.chains), sol_.radiosity.data() + at,
+                          sol_.standard_error.empty() ? nullptr : sol_.standard_error.data() + at);
+        sums_ = ChainSums();
         sol_.counts.lines += static_cast<std::uint64_t>(std::llround(double(plan_.space.size) * plan_.space.share));
         if (pass_ + 1 < passes_ && opt_.at_boundary)  // the next pass starts afresh
             opt_.at_boundary([&] {
                 SolverCheckpoint cp = snapshot(0, 0, nullptr);
-                cp.pass = pass_ + 1;
+                cp.pass = pass_ + 1;  // (no sums yet; this pass's answers among the finished)
+                cp.finished = sol_.radiosity;
+                cp.finished_error = sol_.standard_error;
                 return cp;
             });
     }
@@ -86,7 +94,7 @@ private:
         if (jacobi_) further_bounces(stored, power_to_crossing, counters);
         else receive_chain_end(chain, counters);
         counters.close_chain();
-        sums_.add_chain(ps_, pool_members_, counters, frame_offset_);
+        sums_.add_chain(ps_, pool_members_, counters, frame_offset_);  // (the pass's frames)
         if (chain + 1 < plan_.chains && opt_.at_boundary)
             opt_.at_boundary([&] {
                 SolverCheckpoint cp = snapshot(chain + 1, span.end(), nullptr);
@@ -217,6 +225,10 @@ private:
         if (c) cp.counters = c->state();
         cp.sum = sums_.sum;
         cp.sumsq = sums_.sumsq;
+        if (pass_ > 0) {  // the earlier passes' answers
+            cp.finished = sol_.radiosity;
+            cp.finished_error = sol_.standard_error;
+        }
         cp.counts = sol_.counts;
         cp.times = sol_.times;
         return cp;
@@ -242,19 +254,18 @@ private:
     std::uint64_t work_before_ = 0, work_total_ = 1, work_done_ = 0;
 };
 
-// Counters of one group (float x 3 + double per patch, frame, channel), and the sums and
-// answers of every frame, and the per-frame rows of animated materials and deforming meshes
-// (the scene's, over every frame; the counters', over a group): refuse what the machine cannot
-// hold, saying what to change.
-void check_memory(std::size_t patches, int group, int k, std::size_t varying_rows) {
-    const double need = double(patches) * 3.0 * (20.0 * group + 32.0 * k) + double(varying_rows) * (64.0 * k + 28.0 * group);
-    const double have = double(physical_memory_bytes());
-    if (have > 0.0 && need > 0.75 * have)
-        throw InputError("solving " + std::to_string(patches) + " patches x " + std::to_string(group) +
-                         " frames together needs about " + std::to_string(int(need / 1e9 + 1.0)) +
-                         " GB, more than this machine's " + std::to_string(int(have / 1e9)) +
-                         " GB allow: solve fewer frames together (--group K), choose fewer "
-                         "frames (--frames) or a larger --patch-size");
+// The solve's own tables against the limit (the caller planned the group with what the process
+// already holds: run_solve_job): refuse, saying what to change, a group that cannot fit.
+void check_memory(const PatchScene& ps, const SolveOptions& opt, int group) {
+    const std::uint64_t limit = opt.memory_limit > 0 ? opt.memory_limit : default_memory_limit_bytes();
+    if (limit == 0) return;
+    const MemoryPlan plan = plan_memory(ps, opt, limit, 0, bool(opt.at_boundary));
+    refuse_unless_one_frame_fits(plan, ps.patch_count());
+    if (group > plan.group)
+        throw InputError("solving " + std::to_string(ps.patch_count()) + " patches x " + std::to_string(group) +
+                         " frames together needs about " + gigabytes(plan.need(group)) + ", over the " +
+                         gigabytes(limit) + " limit: solve at most " + std::to_string(plan.group) +
+                         " frames together (--group), or raise --memory-limit");
 }
 
 }  // namespace
@@ -271,37 +282,52 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     MFLM_CHECK(opt.group >= 0, "group " << opt.group);
     Solution sol;
     sol.frames = ps.frames;
+    sol.frame_state = ps.states.of_frame;
     sol.patches = ps.patch_count();
     sol.lines = opt.lines;
     sol.seed = opt.seed;
-    const int k = ps.frames.count();
+    const int k = ps.state_count();
     const std::size_t n = std::size_t(k) * sol.patches * 3;
     const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
     const int passes = (k + group - 1) / group;
-    check_memory(sol.patches, group, k, ps.material_frames.rows() + ps.deformed.rows());
-    ChainSums sums(n);
+    check_memory(ps, opt, group);
+    const std::uint64_t chains = chain_count(opt);
+    sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
+    if (chains > 1) sol.standard_error.assign(n, 0.0f);
     const SolverCheckpoint* resume = opt.resume;
+    const std::size_t per_frame = sol.patches * 3;
     if (resume) {
-        if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chain_count(opt) ||
-            resume->sum.size() != n || resume->sumsq.size() != n)
+        const int first = resume->pass * group;
+        const std::size_t pass_n = resume->pass >= 0 && resume->pass < passes
+                                       ? std::size_t(std::min(group, k - first)) * per_frame : 0;
+        if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chains ||
+            (!resume->sum.empty() && resume->sum.size() != pass_n) || resume->sumsq.size() != resume->sum.size() ||
+            (resume->pass > 0 && resume->finished.size() != n) ||
+            (resume->pass > 0 && resume->finished_error.size() != sol.standard_error.size()))
             throw InputError("the checkpoint does not fit this solve");
-        sums.sum = resume->sum;
-        sums.sumsq = resume->sumsq;
+        if (resume->pass > 0) {
+            sol.radiosity = resume->finished;
+            sol.standard_error = resume->finished_error;
+        }
         sol.counts = resume->counts;
         sol.times = resume->times;
     }
     for (int g = resume ? resume->pass : 0; g < passes; ++g) {
-        const int first = g * group;
-        PassSolver(cl, ps, opt, g, passes, first, std::min(group, k - first), sol, sums)
-            .run(resume && resume->pass == g ? resume : nullptr);
+        const int first = g * group, frames = std::min(group, k - first);
+        const bool resumed = resume && resume->pass == g;
+        ChainSums sums(std::size_t(frames) * per_frame);
+        if (resumed && !resume->sum.empty()) {
+            sums.sum = resume->sum;
+            sums.sumsq = resume->sumsq;
+        }
+        PassSolver(cl, ps, opt, g, passes, first, frames, sol, sums).run(resumed ? resume : nullptr);
     }
-    sol.error_batches = static_cast<int>(chain_count(opt));
-    sums.finish(double(sol.error_batches), sol.radiosity, sol.standard_error);
+    sol.error_batches = static_cast<int>(chains);
     return sol;
 }
 
 int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
-    const int k = ps.frames.count();
+    const int k = ps.state_count();
     SolveOptions quick = opt;
     quick.lines = std::max<std::uint64_t>(2000, std::min<std::uint64_t>(20000, opt.lines / 20));
     quick.error_batches = 1;
@@ -316,7 +342,8 @@ int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions&
     for (int g = 1;; g *= 2) {
         const int n = std::min(g, k);
         PatchScene part = ps;
-        part.frames.last = part.frames.first + n - 1;
+        if (part.states.first_frame.empty()) part.frames.last = part.frames.first + n - 1;
+        else part.states.first_frame.resize(std::size_t(n));  // (the solve reads no more of the table)
         for (auto& mg : part.groups) {  // the group's per-frame tables, first n frames
             mg.forward.resize(std::size_t(n));
             mg.inverse.resize(std::size_t(n));

@@ -52,6 +52,9 @@ struct SolveOptions {
     // same lines, stored after the first pass, until a bounce carries under 1e-5 of the first)
     TransferRule transfer = TransferRule::MultiPath;
     int max_iterations = 30;
+    // bytes the solve's own tables may take (engine/memory_plan.h); 0: default_memory_limit_bytes().
+    // The caller plans the group to fit (run_solve_job); solve() refuses a group that cannot.
+    std::uint64_t memory_limit = 0;
     // called after each batch with the fraction done (0..1)
     std::function<void(double)> progress;
     // called wherever the solve could stop and later go on exactly (after every batch of lines
@@ -92,17 +95,25 @@ std::uint32_t bundle_side_of(const SolveOptions& opt, const PatchScene& ps);
 
 struct Solution {
     FrameRange frames;
+    // per frame of the range (0-based), its state (PatchScene::states); empty: every frame its own
+    std::vector<std::uint32_t> frame_state;
     std::size_t patches = 0;
     std::uint64_t lines = 0, seed = 0;
-    std::vector<float> radiosity;  // [frame][patch][rgb], exitance B (W/m^2), emission included
+    std::vector<float> radiosity;  // [state][patch][rgb], exitance B (W/m^2), emission included
     std::vector<float> standard_error;  // same layout; empty with one chain
     int error_batches = 1;
     StageTimes times;
     SolveCounts counts;
     std::size_t counter_bytes = 0;
-    float radiosity_at(int frame, std::size_t patch, int c) const {
-        return radiosity[(std::size_t(frame) * patches + patch) * 3 + std::size_t(c)];
+    std::size_t state_of(int frame) const {
+        return frame_state.empty() ? std::size_t(frame) : std::size_t(frame_state[std::size_t(frame)]);
     }
+    // B of frame index `frame` (0-based in the range)
+    float radiosity_at(int frame, std::size_t patch, int c) const {
+        return radiosity[(state_of(frame) * patches + patch) * 3 + std::size_t(c)];
+    }
+    // frame index `frame`'s [patch][rgb]
+    const float* frame_radiosity(int frame) const { return radiosity.data() + state_of(frame) * patches * 3; }
 };
 
 // Where a solve stands at a boundary: enough to finish it with the very numbers an uninterrupted
@@ -113,7 +124,10 @@ struct SolverCheckpoint {
     std::uint64_t next_line = 0;   // first line index not yet transferred
     bool in_chain = false;         // the chain has begun: its counters are below
     MultipathCounters::State counters;
-    std::vector<double> sum, sumsq;  // the finished chains' radiosity, [frame][patch][rgb]
+    // the pass's finished chains' radiosity sums, [frame of the pass][patch][rgb] (empty: none yet)
+    std::vector<double> sum, sumsq;
+    // the earlier passes' answers and standard errors, as Solution lays them out (empty in the first pass)
+    std::vector<float> finished, finished_error;
     SolveCounts counts;
     StageTimes times;
 };

@@ -2,6 +2,7 @@
 #include "io/binary_file.h"
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -18,6 +19,18 @@ void ByteWriter::chunk(const char tag[4], const ByteWriter& body) {
     bytes.insert(bytes.end(), tag, tag + 4);
     put(static_cast<std::uint64_t>(body.bytes.size()));
     bytes.insert(bytes.end(), body.bytes.begin(), body.bytes.end());
+}
+
+std::size_t ByteWriter::begin_chunk(const char tag[4]) {
+    bytes.insert(bytes.end(), tag, tag + 4);
+    const std::size_t at = bytes.size();
+    put(static_cast<std::uint64_t>(0));
+    return at;
+}
+
+void ByteWriter::end_chunk(std::size_t begun) {
+    const auto length = static_cast<std::uint64_t>(bytes.size() - begun - sizeof(std::uint64_t));
+    std::memcpy(bytes.data() + begun, &length, sizeof length);
 }
 
 void ByteWriter::end() {

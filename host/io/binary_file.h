@@ -35,6 +35,10 @@ public:
     }
     // appends a chunk: tag, body length, body
     void chunk(const char tag[4], const ByteWriter& body);
+    // a chunk written in place (the big tables: no body copied): begin_chunk, the body's puts,
+    // then end_chunk with what begin_chunk returned, which sets the length
+    std::size_t begin_chunk(const char tag[4]);
+    void end_chunk(std::size_t begun);
     // appends the END! chunk with the checksum of everything before it
     void end();
     std::vector<unsigned char> bytes;

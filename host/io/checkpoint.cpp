@@ -1,6 +1,7 @@
 // checkpoint.cpp — "MFLMCKPT", version, then chunks STAT (where the solve stands), CNTR (the
 // current chain's counters) or, between chains, RCVR (the receivers the next chain carries on),
-// SUMS (the finished chains' sums) and END! (checksum).
+// SUMS (the pass's finished chains' sums), DONE (the earlier passes' answers; from the second
+// pass on) and END! (checksum). The big tables are written in place (ByteWriter::begin_chunk).
 #include "io/checkpoint.h"
 
 #include "io/binary_file.h"
@@ -12,7 +13,8 @@ namespace mflm {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 3;  // 2: each patch's last two receivers; 3: kept across chains
+// 2: each patch's last two receivers; 3: kept across chains; 4: sums of the pass only, DONE
+constexpr std::uint32_t kVersion = 4;
 const char* const kKind = "checkpoint";
 
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
@@ -58,6 +60,10 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
     file.put(static_cast<std::uint32_t>(0));
 
     const SolverCheckpoint& s = c.state;
+    const auto& k = s.counters;  // (reserved whole: a growing buffer would copy itself over)
+    file.bytes.reserve(4096 + 4 * (k.unshot.size() + k.accumulated.size() + k.shot_exit.size() + k.receivers.size() +
+                                   s.finished.size() + s.finished_error.size()) +
+                       8 * (k.total.size() + s.sum.size() + s.sumsq.size()));
     ByteWriter stat;
     stat.put(c.fingerprint);
     stat.put(static_cast<std::int32_t>(c.group));
@@ -70,22 +76,28 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
     file.chunk("STAT", stat);
 
     if (s.in_chain) {
-        ByteWriter cntr;
-        cntr.put_vector(s.counters.unshot);
-        cntr.put_vector(s.counters.accumulated);
-        cntr.put_vector(s.counters.shot_exit);
-        cntr.put_vector(s.counters.total);
-        cntr.put_vector(s.counters.receivers);
-        file.chunk("CNTR", cntr);
+        const std::size_t cntr = file.begin_chunk("CNTR");
+        file.put_vector(s.counters.unshot);
+        file.put_vector(s.counters.accumulated);
+        file.put_vector(s.counters.shot_exit);
+        file.put_vector(s.counters.total);
+        file.put_vector(s.counters.receivers);
+        file.end_chunk(cntr);
     } else if (!s.counters.receivers.empty()) {  // between chains: what the next carries on
         ByteWriter rcvr;
         rcvr.put_vector(s.counters.receivers);
         file.chunk("RCVR", rcvr);
     }
-    ByteWriter sums;
-    sums.put_vector(s.sum);
-    sums.put_vector(s.sumsq);
-    file.chunk("SUMS", sums);
+    const std::size_t sums = file.begin_chunk("SUMS");
+    file.put_vector(s.sum);
+    file.put_vector(s.sumsq);
+    file.end_chunk(sums);
+    if (!s.finished.empty()) {
+        const std::size_t done = file.begin_chunk("DONE");
+        file.put_vector(s.finished);
+        file.put_vector(s.finished_error);
+        file.end_chunk(done);
+    }
     file.end();
     write_file_atomically(path, file.bytes);
 }
@@ -128,6 +140,9 @@ Checkpoint read_checkpoint(const std::string& path) {
             s.sum = rd.get_vector<double>();
             s.sumsq = rd.get_vector<double>();
             have_sums = true;
+        } else if (ch.tag == "DONE") {
+            s.finished = rd.get_vector<float>();
+            s.finished_error = rd.get_vector<float>();
         } else {
             throw InputError(path + ": corrupt checkpoint (unknown chunk " + ch.tag + ")");
         }

@@ -67,7 +67,8 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
     const RadiosityAnimation& r = need_index ? indexed : in;
     ByteWriter file;
     file.put_array(kMagic, 8);
-    file.put(kRadaniVersion);
+    // a file whose frames are all their own is as version 1 wrote it (older readers open it)
+    file.put(r.frame_solution.empty() ? std::uint32_t(1) : kRadaniVersion);
     file.put(static_cast<std::uint32_t>(0));  // flags
 
     ByteWriter meta;
@@ -139,17 +140,27 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
     for (auto c : r.corner_vertex) vidx.put(c);
     file.chunk("VIDX", vidx);
 
-    ByteWriter rad;
-    rad.put(static_cast<std::uint64_t>(r.radiosity.size()));
-    rad.put_array(r.radiosity.data(), r.radiosity.size());
-    file.chunk("RADI", rad);
+    if (!r.frame_solution.empty()) {  // frames sharing a solution: every reader needs it
+        ByteWriter fsol;
+        fsol.put(r.solutions);
+        fsol.put(static_cast<std::uint32_t>(r.frame_solution.size()));
+        fsol.put_array(r.frame_solution.data(), r.frame_solution.size());
+        file.chunk("FSOL", fsol);
+    }
+
+    // (the answers, the file's bulk, written in place: memory_plan.h counts one copy)
+    file.bytes.reserve(file.bytes.size() + 4 * (r.radiosity.size() + r.standard_error.size()) + 64);
+    const std::size_t rad = file.begin_chunk("RADI");
+    file.put(static_cast<std::uint64_t>(r.radiosity.size()));
+    file.put_array(r.radiosity.data(), r.radiosity.size());
+    file.end_chunk(rad);
 
     if (!r.standard_error.empty()) {
-        ByteWriter serr;
-        serr.put(r.error_batches);
-        serr.put(static_cast<std::uint64_t>(r.standard_error.size()));
-        serr.put_array(r.standard_error.data(), r.standard_error.size());
-        file.chunk("SERR", serr);
+        const std::size_t serr = file.begin_chunk("SERR");
+        file.put(r.error_batches);
+        file.put(static_cast<std::uint64_t>(r.standard_error.size()));
+        file.put_array(r.standard_error.data(), r.standard_error.size());
+        file.end_chunk(serr);
     }
 
     file.end();
@@ -175,12 +186,29 @@ void check_deformed(const RadiosityAnimation& r, const std::string& path) {
         if (row < 0) continue;
         if (std::size_t(row) != rows++ || r.patches[p].group < 0 || r.patches[p].n_corners != 3) bad();
     }
-    if (r.deformed_corners.size() != rows * 3 * std::size_t(std::max(0, r.frame_count()))) bad();
+    if (r.deformed_corners.size() != rows * 3 * std::size_t(std::max(0, r.solution_count()))) bad();
+}
+
+// The frame -> solution table: every frame one, every solution below the count (and used).
+void check_solutions(const RadiosityAnimation& r, const std::string& path) {
+    if (r.frame_solution.empty()) return;
+    const auto bad = [&] { throw InputError(path + ": corrupt .radani file (frame solutions)"); };
+    if (r.frame_solution.size() != std::size_t(std::max(0, r.frame_count())) || r.solutions == 0 ||
+        r.solutions > r.frame_solution.size())
+        bad();
+    std::vector<char> used(r.solutions, 0);
+    for (std::uint32_t s : r.frame_solution) {
+        if (s >= r.solutions) bad();
+        used[s] = 1;
+    }
+    if (std::find(used.begin(), used.end(), 0) != used.end()) bad();
 }
 
 void check_sizes(const RadiosityAnimation& r, const std::string& path) {
+    check_solutions(r, path);
     const std::size_t k = std::size_t(std::max(0, r.frame_count()));
-    if (r.radiosity.size() != k * r.patches.size() * 3)
+    const std::size_t n = std::size_t(std::max(0, r.solution_count()));
+    if (r.radiosity.size() != n * r.patches.size() * 3)
         throw InputError(path + ": corrupt .radani file (radiosity size does not match)");
     if (!r.cover.empty() &&
         (r.cover.size() != r.patches.size() ||
@@ -332,6 +360,14 @@ void read_standard_error(ByteReader& rd, RadiosityAnimation& r, const std::strin
     rd.get_array(r.standard_error.data(), r.standard_error.size());
 }
 
+void read_frame_solutions(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
+    r.solutions = rd.get<std::uint32_t>();
+    auto n = rd.get<std::uint32_t>();
+    if (n == 0 || n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (frame solutions)");
+    r.frame_solution.resize(n);
+    rd.get_array(r.frame_solution.data(), r.frame_solution.size());
+}
+
 void read_radiosity(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     auto n = rd.get<std::uint64_t>();
     if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (radiosity)");
@@ -352,6 +388,7 @@ const std::pair<const char*, ChunkReader> kChunkReaders[] = {
     {"CVRD", read_cover},
     {"DFRM", read_deformed},
     {"SERR", read_standard_error},
+    {"FSOL", read_frame_solutions},
     {"RADI", read_radiosity}};
 
 }  // namespace

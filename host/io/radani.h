@@ -9,7 +9,8 @@
 
 namespace mflm {
 
-constexpr std::uint32_t kRadaniVersion = 1;
+// 2: frames may share a solution (FSOL); a file without that table is written as version 1
+constexpr std::uint32_t kRadaniVersion = 2;
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.
 void write_radani(const RadiosityAnimation& r, const std::string& path);

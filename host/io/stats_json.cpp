@@ -16,7 +16,6 @@ std::string stats_json(const RadiosityAnimation& r, bool patches) {
     doc["fps"] = r.fps;
     if (!r.standard_error.empty()) doc["error_batches"] = r.error_batches;
     json frames = json::array();
-    const std::size_t P = r.patches.size();
     for (int f = 0; f < r.frame_count(); ++f) {
         json frame;
         frame["frame"] = r.first_frame + f;
@@ -27,14 +26,13 @@ std::string stats_json(const RadiosityAnimation& r, bool patches) {
             json per_patch = json::array(), per_patch_err = json::array();
             const bool have_err = !r.standard_error.empty();
             for (std::uint32_t p = m.first; p < m.first + m.count; ++p) {
-                const std::size_t i = (std::size_t(f) * P + p) * 3;
-                const float* b = &r.radiosity[i];
+                const float* b = r.frame_radiosity(f) + std::size_t(p) * 3;
                 const double a = double(r.area_at(p, f));
                 area += a;
                 for (int c = 0; c < 3; ++c) sum[c] += a * double(b[c]);
                 if (patches) per_patch.push_back({b[0], b[1], b[2]});
                 if (have_err) {
-                    const float* e = &r.standard_error[i];
+                    const float* e = r.frame_standard_error(f) + std::size_t(p) * 3;
                     for (int c = 0; c < 3; ++c) var[c] += a * a * double(e[c]) * double(e[c]);
                     if (patches) per_patch_err.push_back({e[0], e[1], e[2]});
                 }

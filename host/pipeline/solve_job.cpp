@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
+#include "engine/memory_plan.h"
 #include "engine/patch_scene.h"
 #include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
@@ -68,11 +69,18 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         r.deformed_row = ps.deformed.row;
         r.deformed_corners = ps.deformed.corners;
     }
-    for (const auto& g : ps.groups) {
+    for (const auto& g : ps.groups) {  // (its transforms per state, written per frame)
         r.group_nodes.push_back(g.node);
         std::vector<float> fw;
-        for (const auto& a : g.forward) fw.insert(fw.end(), a.m, a.m + 12);
+        for (int f = 0; f < ps.frames.count(); ++f) {
+            const MfAffine& a = g.forward[sol.state_of(f)];
+            fw.insert(fw.end(), a.m, a.m + 12);
+        }
         r.group_forward.push_back(std::move(fw));
+    }
+    if (!ps.states.first_frame.empty() && !ps.states.every_frame_its_own()) {
+        r.frame_solution = ps.states.of_frame;
+        r.solutions = std::uint32_t(ps.states.count());
     }
     if (ps.cover.size() == ps.patch_count() &&
         std::any_of(ps.cover.begin(), ps.cover.end(), [](std::uint8_t c) { return c != 0; }))
@@ -115,6 +123,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
     PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
+    keep_distinct_states(ps);
     if (!job.quiet) {
         for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         std::fprintf(stderr,
@@ -122,12 +131,20 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                      scene.name.c_str(), ps.patch_count(), double(ps.patch_size),
                      job.patch_size > 0.0f ? "" : ", default from the scene size",
                      ps.groups.size(), frames.first, frames.last);
+        if (ps.state_count() < frames.count())
+            std::fprintf(stderr, "frames: %d distinct states; %d frames repeat an earlier one and share its solution\n",
+                         ps.state_count(), frames.count() - ps.state_count());
         if (job.solve.lines_from == LineSource::Bundles) {
             const std::uint32_t side = bundle_side_of(job.solve, ps);
             std::fprintf(stderr, "lines: parallel bundles of %u x %u%s\n", side, side,
                          job.solve.bundle_side > 0 ? "" : " (cells about a patch wide)");
         }
     }
+    // the memory plan before the device and any big table: refused here, in seconds, when not
+    // even one frame fits
+    const MemoryPlan memory = plan_memory(ps, job.solve, job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes(),
+                                          current_rss_bytes(), !job.checkpoint_path.empty());
+    if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
     ClContext cl(job.device);
     SolveJobResult res;
     res.device_name = cl.device_name();
@@ -152,6 +169,16 @@ SolveJobResult run_solve_job(const SolveJob& job) {
             std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
                          opt.group);
     }
+    if (memory.limit > 0 && requested_group(ps, opt) > memory.group) {
+        // a resumed solve keeps the group of its checkpoint (what the process holds varies)
+        const int wanted = requested_group(ps, opt);
+        opt.group = resume ? resume->group : memory.group;
+        if (!job.quiet)
+            std::fprintf(stderr, "memory: %d frames together need about %s, over the %s limit (--memory-limit): "
+                         "solving in groups of %d frames, each with the same lines (the same answer)\n",
+                         wanted, gigabytes(memory.need(wanted)).c_str(), gigabytes(memory.limit).c_str(), opt.group);
+    }
+    opt.memory_limit = memory.limit;
     res.group = opt.independent ? 1 : opt.group;
     const std::uint64_t fingerprint = solve_fingerprint(
         scene.content_hash, frames, ps.patch_size, ps.patch_count(), opt, res.group);
@@ -191,7 +218,12 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     }
     res.solution = solve(cl, ps, opt);
     if (!job.quiet) progress.finish();
-    res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
+    {  // the answers move into the animation (one copy of them, memory_plan.h)
+        std::vector<float> radiosity = std::move(res.solution.radiosity), error = std::move(res.solution.standard_error);
+        res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
+        res.radani.radiosity = std::move(radiosity);
+        res.radani.standard_error = std::move(error);
+    }
     auto t_write = std::chrono::steady_clock::now();
     if (!job.output_path.empty()) write_radani(res.radani, job.output_path);
     io += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_write).count();

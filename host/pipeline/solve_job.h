@@ -25,11 +25,12 @@ struct SolveJob {
     std::string checkpoint_path;
     double checkpoint_every = 60.0;
     bool resume = false;          // go on from checkpoint_path when it exists
+    std::uint64_t memory_limit = 0;  // bytes the solve may use; 0: default_memory_limit_bytes()
     SolveOptions solve;
 };
 
 struct SolveJobResult {
-    Solution solution;
+    Solution solution;  // its counts, times and layout; its answers are moved into radani
     RadiosityAnimation radani;
     double seconds_total = 0.0;
     double seconds_prepare = 0.0;

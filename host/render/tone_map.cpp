@@ -13,7 +13,7 @@ float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index
         for (std::size_t p = 0; p < P; ++p) {
             const AnimationPatch& pp = r.patches[p];
             if (pp.emission.x + pp.emission.y + pp.emission.z > 0.0f) continue;
-            const float* b = &r.radiosity[(std::size_t(f) * P + p) * 3];
+            const float* b = r.frame_radiosity(f) + p * 3;
             const double lum = (0.2126 * double(b[0]) + 0.7152 * double(b[1]) + 0.0722 * double(b[2])) /
                                3.14159265358979;
             if (!std::isfinite(lum)) continue;  // (never averaged in: one would blacken every frame)

@@ -71,7 +71,7 @@ VertexRadiosity::VertexRadiosity(const RadiosityAnimation& r, float crease_degre
 void VertexRadiosity::evaluate(const RadiosityAnimation& r, int f, std::vector<glm::vec3>& out) const {
     const std::size_t P = r.patches.size();
     out.assign(4 * P, glm::vec3(0.0f));
-    const float* b = r.radiosity.data() + std::size_t(f) * P * 3;
+    const float* b = r.frame_radiosity(f);
     for (std::size_t i = 0; i < 4 * P; ++i) {
         glm::vec3 s(0.0f);
         for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {

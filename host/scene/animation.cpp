@@ -26,6 +26,11 @@ glm::vec4 sample(const Channel& c, float t) {
     const float t0 = c.times[k], t1 = c.times[k + 1];
     const float dt = t1 - t0;
     const float s = dt > 0.0f ? (t - t0) / dt : 0.0f;
+    // a held pose (two equal keys; a spline's tangents zero between them) is the key to the bit,
+    // so frames at rest are the same frame (engine/frame_states.h), whatever the rounding of a blend
+    if (value(k) == value(k + 1) &&
+        (!cubic || (c.values[3 * k + 2] == glm::vec4(0.0f) && c.values[3 * (k + 1)] == glm::vec4(0.0f))))
+        return value(k);
     switch (c.interpolation) {
         case Interpolation::Step:
             return value(k);

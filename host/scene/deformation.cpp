@@ -25,7 +25,10 @@ std::vector<float> sample_weights(const Channel& c, float t) {
         k = n - 1;
     }
     for (std::size_t i = 0; i < m; ++i) {
-        if (s == 0.0f || c.interpolation == Interpolation::Step) {
+        // (a held weight, two equal keys with flat tangents, is the key to the bit: animation.cpp)
+        const bool held = k + 1 < n && value(k, i) == value(k + 1, i) &&
+                          (!cubic || (c.weights[(3 * k + 2) * m + i] == 0.0f && c.weights[(3 * (k + 1)) * m + i] == 0.0f));
+        if (s == 0.0f || c.interpolation == Interpolation::Step || held) {
             out[i] = value(k, i);
         } else if (!cubic) {
             out[i] = value(k, i) * (1.0f - s) + value(k + 1, i) * s;

@@ -71,8 +71,7 @@ std::vector<float> radiosity_from_file(const std::string& path, const PatchScene
         throw InputError(path + ": the reference does not cover this scene's " + std::to_string(P) +
                          " patches and frames " + std::to_string(span.first) + "-" +
                          std::to_string(span.last));
-    const auto from = r.radiosity.begin() + std::ptrdiff_t(std::size_t(span.first - r.first_frame) * P * 3);
-    return {from, from + std::ptrdiff_t(std::size_t(span.count()) * P * 3)};
+    return r.radiosity_of_frames(span.first - r.first_frame, span.count());
 }
 
 // A closed furnace: every patch emits the same E > 0 and reflects the same rho < 1 and no punctual
@@ -118,11 +117,11 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
                   double(ps.patch_size), static_cast<unsigned long long>(ref_lines), opt.first_shot,
                   kEstimatorRevision);
     const std::string cached = cache_dir() + "/" + name;
-    const std::size_t size = std::size_t(ps.frames.count()) * ps.patch_count() * 3;
     if (fs::exists(cached)) {
         try {
             RadiosityAnimation r = read_radani(cached);
-            if (r.patches.size() == ps.patch_count() && r.radiosity.size() == size) return r.radiosity;
+            if (r.patches.size() == ps.patch_count() && r.frame_count() == ps.frames.count())
+                return r.radiosity_of_frames(0, r.frame_count());
         } catch (const InputError&) {
             // a damaged cache entry is solved again
         }

@@ -1,6 +1,7 @@
 // parse.cpp — value forms of the command line.
 #include "util/parse.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -37,6 +38,34 @@ std::uint64_t parse_count(const std::string& text, const std::string& option) {
     v *= mult;
     if (v < 1.0 || v > 1e15 || std::floor(v) != v)
         throw UsageError(quoted(option, text) + " must be a whole number from 1 to 1e15");
+    return static_cast<std::uint64_t>(v);
+}
+
+std::uint64_t parse_bytes(const std::string& text, const std::string& option) {
+    const UsageError bad(quoted(option, text) + " is not a size in bytes (e.g. 24G, 500M, 8GiB)");
+    std::string num = text;
+    if (!num.empty() && (num.back() == 'B' || num.back() == 'b')) num.pop_back();
+    double base = 1000.0;
+    if (!num.empty() && num.back() == 'i') {
+        base = 1024.0;
+        num.pop_back();
+    }
+    double mult = 1.0;
+    if (!num.empty()) {
+        const std::string units = "KMGT";
+        const std::size_t u = units.find(char(std::toupper(static_cast<unsigned char>(num.back()))));
+        if (u != std::string::npos) {
+            mult = std::pow(base, double(u + 1));
+            num.pop_back();
+        } else if (base == 1024.0) {
+            throw bad;
+        }
+    }
+    if (num.empty() || num.find_first_not_of("0123456789.") != std::string::npos) throw bad;
+    char* end = nullptr;
+    const double v = std::strtod(num.c_str(), &end) * mult;
+    if (end != num.c_str() + num.size() || !std::isfinite(v)) throw bad;
+    if (v < 1e6 || v > 1e18) throw UsageError(quoted(option, text) + " must be from 1M to 1000000T bytes");
     return static_cast<std::uint64_t>(v);
 }
 

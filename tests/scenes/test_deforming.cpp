@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "engine/frame_states.h"
 #include "io/image_io.h"
 #include "io/radani.h"
 #include "pipeline/render_job.h"
@@ -130,7 +131,9 @@ TEST(Deforming, TheKhronosSimpleSkinMovesItsLightAndItsImage) {
     run_solve_job(job);
     RadiosityAnimation r = read_radani(radani);
     ASSERT_FALSE(r.deformed_row.empty());
-    const PatchScene job_ps = prepare_patch_scene(scene, frames, 0.1f);
+    PatchScene job_ps = prepare_patch_scene(scene, frames, 0.1f);
+    keep_distinct_states(job_ps);  // (the skin comes back to a pose: its frames share solutions)
+    EXPECT_EQ(r.solution_count(), job_ps.state_count());
     EXPECT_EQ(r.deformed_corners, job_ps.deformed.corners);  // the DFRM round trip
     // the same light everywhere at every frame: the images can differ by the geometry alone
     std::fill(r.radiosity.begin(), r.radiosity.end(), 1.0f);

@@ -1,6 +1,7 @@
 // test_radani.cpp — the .radani file: round trip, truncation, corruption, newer versions.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -131,4 +132,37 @@ TEST(RadiosityAnimation, TruncatedCorruptAndNewerFilesAreRejected) {
 
 TEST(RadiosityAnimation, UnwritableDirectoryIsAnEnvironmentError) {
     EXPECT_THROW(write_radani(sample(), "/nonexistent-dir/x.radani"), EnvironmentError);
+}
+
+// Frames 2 and 4 share a solution, frame 3 has its own: two solutions for three frames.
+TEST(RadiosityAnimation, FramesSharingASolutionRoundTripAndAreChecked) {
+    RadiosityAnimation s = sample();
+    s.frame_solution = {0, 1, 0};
+    s.solutions = 2;
+    s.radiosity.resize(2 * 2 * 3);
+    s.standard_error.assign(s.radiosity.size(), 0.25f);
+    const std::string path = mflm::testing::temp_path("fsol.radani");
+    write_radani(s, path);
+    const auto bytes = bytes_of(path);
+    std::uint32_t version = 0;
+    std::memcpy(&version, bytes.data() + 8, 4);
+    EXPECT_EQ(version, 2u);
+    RadiosityAnimation r = read_radani(path);
+    EXPECT_EQ(r.frame_count(), 3);
+    EXPECT_EQ(r.solution_count(), 2);
+    EXPECT_EQ(r.frame_solution, s.frame_solution);
+    EXPECT_EQ(r.frame_radiosity(2)[5], s.radiosity[5]);
+    EXPECT_EQ(r.frame_radiosity(1)[0], s.radiosity[6]);
+    EXPECT_EQ(r.radiosity_of_frames(0, 3).size(), 3u * 2 * 3);
+    // a table naming a solution that is not there, or leaving one unused, is refused
+    for (const std::vector<std::uint32_t>& table : {std::vector<std::uint32_t>{0, 2, 0}, {0, 0, 0}}) {
+        RadiosityAnimation bad = s;
+        bad.frame_solution = table;
+        write_radani(bad, path);
+        EXPECT_THROW(read_radani(path), InputError);
+    }
+    // a file whose frames are all their own is written as version 1, which older readers open
+    write_radani(sample(), path);
+    std::memcpy(&version, bytes_of(path).data() + 8, 4);
+    EXPECT_EQ(version, 1u);
 }

@@ -1,0 +1,137 @@
+// frame_states.cpp — a frame's state as bytes (what the engine reads of it), hashed; equal
+// frames found and the per-frame tables cut down to one frame per state.
+#include "engine/frame_states.h"
+
+#include <cstring>
+#include <unordered_map>
+
+#include "engine/patch_scene.h"
+#include "util/bytes.h"
+#include "util/error.h"
+
+namespace mflm {
+namespace {
+
+template <class T>
+void put(std::vector<unsigned char>& out, const T* p, std::size_t n) {
+    const auto* b = reinterpret_cast<const unsigned char*>(p);
+    out.insert(out.end(), b, b + n * sizeof(T));
+}
+
+// Everything the engine reads of frame f (0-based), as bytes: equal bytes, equal solves.
+std::vector<unsigned char> state_bytes(const PatchScene& ps, int f) {
+    const std::size_t F = std::size_t(f);
+    std::vector<unsigned char> out;
+    for (const MotionGroup& g : ps.groups) {
+        // a deforming mesh's group of another frame holds no shape at this one
+        if (g.only_frame >= 0 && g.only_frame != f) continue;
+        put(out, &g.forward[F], 1);
+        put(out, &g.inverse[F], 1);
+        put(out, &g.frame_boxes[6 * F], 6);
+    }
+    const MaterialFrames& mf = ps.material_frames;
+    if (mf.rows() > 0) {
+        put(out, &mf.reflectance[F * mf.rows()], mf.rows());
+        put(out, &mf.emission[F * mf.rows()], mf.rows());
+    }
+    const DeformedPatches& d = ps.deformed;
+    if (d.rows() > 0) {
+        put(out, &d.corners[F * d.rows() * 3], d.rows() * 3);
+        put(out, &d.area[F * d.rows()], d.rows());
+    }
+    for (const LightSource& l : ps.lights) {
+        put(out, &l.position[F], 1);
+        put(out, &l.direction[F], 1);
+        put(out, &l.intensity[F], 1);
+        put(out, &l.vers_inner[F], 1);
+        put(out, &l.vers_outer[F], 1);
+    }
+    return out;
+}
+
+template <class T>
+void keep_rows(std::vector<T>& table, std::size_t per_frame, const std::vector<int>& frames) {
+    if (per_frame == 0) return;
+    std::vector<T> kept;
+    kept.reserve(frames.size() * per_frame);
+    for (int f : frames) {
+        const auto from = table.begin() + std::ptrdiff_t(std::size_t(f) * per_frame);
+        kept.insert(kept.end(), from, from + std::ptrdiff_t(per_frame));
+    }
+    table = std::move(kept);
+}
+
+// The motion groups of the kept frames: a rigid group's tables cut to them; a deforming mesh's
+// group of a dropped frame removed, the others renumbered to their state. Patches and meshes
+// follow their groups' new indices.
+void keep_groups(PatchScene& ps, const FrameStates& st) {
+    std::vector<int> new_index(ps.groups.size(), -1);
+    std::vector<MotionGroup> kept;
+    for (std::size_t g = 0; g < ps.groups.size(); ++g) {
+        MotionGroup& mg = ps.groups[g];
+        if (mg.only_frame >= 0) {
+            if (st.first_frame[st.of_frame[std::size_t(mg.only_frame)]] != mg.only_frame) continue;
+            mg.only_frame = int(st.of_frame[std::size_t(mg.only_frame)]);
+        }
+        keep_rows(mg.forward, 1, st.first_frame);
+        keep_rows(mg.inverse, 1, st.first_frame);
+        keep_rows(mg.frame_boxes, 6, st.first_frame);
+        new_index[g] = int(kept.size());
+        kept.push_back(std::move(mg));
+    }
+    ps.groups = std::move(kept);
+    for (auto& g : ps.group)
+        if (g >= 0) {
+            MFLM_CHECK(new_index[std::size_t(g)] >= 0, "a patch's group was dropped");
+            g = new_index[std::size_t(g)];
+        }
+    for (auto& m : ps.meshes)
+        if (m.group >= 0) m.group = new_index[std::size_t(m.group)];
+}
+
+}  // namespace
+
+FrameStates find_frame_states(const PatchScene& ps) {
+    FrameStates st;
+    const int k = ps.frames.count();
+    st.of_frame.resize(std::size_t(k));
+    std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash;  // hash -> state
+    for (int f = 0; f < k; ++f) {
+        const std::vector<unsigned char> bytes = state_bytes(ps, f);
+        const std::uint64_t h = fnv1a(bytes.data(), bytes.size());
+        std::int64_t found = -1;
+        auto [lo, hi] = by_hash.equal_range(h);
+        for (auto it = lo; it != hi && found < 0; ++it)
+            if (state_bytes(ps, st.first_frame[it->second]) == bytes) found = it->second;
+        if (found < 0) {
+            found = st.count();
+            st.first_frame.push_back(f);
+            by_hash.emplace(h, std::uint32_t(found));
+        }
+        st.of_frame[std::size_t(f)] = std::uint32_t(found);
+    }
+    return st;
+}
+
+void keep_distinct_states(PatchScene& ps) {
+    FrameStates st = find_frame_states(ps);
+    if (!st.every_frame_its_own()) {
+        keep_groups(ps, st);
+        MaterialFrames& mf = ps.material_frames;
+        keep_rows(mf.reflectance, mf.rows(), st.first_frame);
+        keep_rows(mf.emission, mf.rows(), st.first_frame);
+        DeformedPatches& d = ps.deformed;
+        keep_rows(d.corners, d.rows() * 3, st.first_frame);
+        keep_rows(d.area, d.rows(), st.first_frame);
+        for (LightSource& l : ps.lights) {
+            keep_rows(l.position, 1, st.first_frame);
+            keep_rows(l.direction, 1, st.first_frame);
+            keep_rows(l.intensity, 1, st.first_frame);
+            keep_rows(l.vers_inner, 1, st.first_frame);
+            keep_rows(l.vers_outer, 1, st.first_frame);
+        }
+    }
+    ps.states = std::move(st);
+}
+
+}  // namespace mflm

@@ -1,0 +1,39 @@
+// memory_plan.h — what a solve will hold before it allocates: the part that does not depend on
+// how many frames are solved together (the scene, hierarchies, every frame's sums and answers,
+// the output, the runtime and the batches in flight) and the part each frame solved together
+// adds (its counters). A solve over the limit is split into groups of frames that fit (the same
+// lines in every group, so the same answer), or refused when one frame cannot fit.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "engine/patch_scene.h"
+#include "engine/solver.h"
+
+namespace mflm {
+
+struct MemoryPlan {
+    std::uint64_t limit = 0;      // bytes the solve may use
+    std::uint64_t fixed = 0;      // bytes held whatever the group
+    std::uint64_t per_frame = 0;  // bytes each frame solved together adds
+    int frames = 0;               // frames (states) the solve holds
+    int group = 0;                // the most frames together that fit (at most `frames`); 0: not one
+    std::uint64_t need(int g) const { return fixed + per_frame * std::uint64_t(g); }
+};
+
+// The plan of solving ps with opt under `limit` bytes; `in_use`: what the process holds already
+// (the scene and its patches); `checkpoints`: the solve saves its state (copies of the tables).
+MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
+                       std::uint64_t in_use, bool checkpoints);
+
+// The frames solved together that opt asks for (its group, or every frame), at most ps's.
+int requested_group(const PatchScene& ps, const SolveOptions& opt);
+
+// "12.3 GB": bytes for a message.
+std::string gigabytes(std::uint64_t bytes);
+
+// Throws InputError, naming the figures and what to change, when not even one frame fits (or
+// the answers of every frame alone are over the limit).
+void refuse_unless_one_frame_fits(const MemoryPlan& plan, std::size_t patches);
+
+}  // namespace mflm
