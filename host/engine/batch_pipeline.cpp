@@ -14,6 +14,15 @@ namespace {
 // lines ahead whose counters are fetched while a line is applied
 constexpr std::uint32_t kPrefetchAhead = 2;
 
+// Whether the dynamic hits from `dyn` on are frame g's, and exactly `hits` (to the bit).
+bool same_frame_hits(const FrameHit* dyn, const FrameHit* end, int g, const std::vector<MfHit>& hits) {
+    if (std::size_t(end - dyn) < hits.size()) return false;
+    for (std::size_t k = 0; k < hits.size(); ++k)
+        if (int(dyn[k].frame) != g || dyn[k].hit.t != hits[k].t || dyn[k].hit.patch_side != hits[k].patch_side)
+            return false;
+    return hits.size() == std::size_t(end - dyn) || int(dyn[hits.size()].frame) != g;
+}
+
 // Transfers the lines of one batch for frames [fa, fb) of the counters.
 void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
                      MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
@@ -49,17 +58,23 @@ void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRo
                 f = next_dyn;
                 continue;
             }
-            // frame f has dynamic hits: its own visibility list
+            // frame f has dynamic hits: its own visibility list, which the frames after it whose
+            // dynamic hits are the same (an object at rest over them) share
             frame_dyn.clear();
             while (dyn != dyn_end && int(dyn->frame) == f) frame_dyn.push_back((dyn++)->hit);
+            int g = f + 1;
+            while (g < fb && same_frame_hits(dyn, dyn_end, g, frame_dyn)) {
+                dyn += frame_dyn.size();
+                ++g;
+            }
             merge_lists(bh.static_hits.data() + bh.static_offsets[i],
                         bh.static_offsets[i + 1] - bh.static_offsets[i], frame_dyn.data(),
                         frame_dyn.size(), merged);
             sends.clear();
             append_sends(merged.data(), merged.size(), roles, sends);
-            counters.apply(sends.data(), sends.size(), f, f + 1, scratch);
-            count += sends.size();
-            ++f;
+            counters.apply(sends.data(), sends.size(), f, g, scratch);
+            count += sends.size() * std::size_t(g - f);
+            f = g;
         }
     }
     *n_sends = count;

@@ -2,7 +2,9 @@
 // an arrow that rests after frame 19 of 60, and a door that slides open late while the arrow
 // flies, the solve of every frame as its own (the behaviour before frame states) against the
 // solve of the distinct states, same lines: wall time, counter memory, states, and the largest
-// difference of any frame's answer. Prints figures, asserts nothing.
+// difference of any frame's answer; and the door's room without the door (what the door costs,
+// at rest over 100 frames: its traversals and visibility lists shared while it rests). Prints
+// figures, asserts nothing.
 //   bench_skip [--lines N] [--device SPEC]
 #include <chrono>
 #include <cmath>
@@ -118,5 +120,6 @@ int main(int argc, char** argv) {
     run(cl, "still+camera", still_room_walked(), o);
     run(cl, "arrow-at-rest", arrow_at_rest(), o);
     run(cl, "door-late", door_opening_late(), o);
+    run(cl, "(no door)", test1_room(120), o);  // what the door adds over the arrow alone
     return 0;
 }
