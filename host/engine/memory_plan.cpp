@@ -3,6 +3,7 @@
 #include "engine/memory_plan.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "engine/line_plan.h"
@@ -23,14 +24,34 @@ constexpr double kPassSumBytes = 3.0 * (8 + 8);
 // crossing scale in the counters' rows.
 constexpr double kRowBytesPerFrame = 3.0 * 4 + 3.0 * 4 + 4;
 // Per patch and frame of the whole solve: the answer and its standard error (floats), held from
-// the start; then either a checkpoint's copy of them and its file's bytes, or the .radani's
-// bytes being written (the answers moved into the animation): twice more at the peak.
-constexpr double kAnswerBytes = 3.0 * (4 + 4) * 3;
+// the start, moved into the animation and written to disk from there; a checkpoint copies them
+// (the files are streamed: io/binary_file.h).
+constexpr double kAnswerBytes = 3.0 * (4 + 4);
 // Per patch, once: its record in the .radani (the animation's and the file's) and its vertices.
 constexpr double kPatchRecordBytes = 2.0 * 96 + 64;
 // The OpenCL runtime with its compiled kernels, and two batches of lines in flight (their hits,
 // sorted lists and sends: bounded by the batch sizes of line_plan.cpp, not by the scene).
 constexpr double kRuntimeBytes = 384.0 * 1024 * 1024;
+
+// Per patch, the patch scene itself (area, normal, reflectance, emission, group, polygon with its
+// texture coordinates, cover, pool), before any hierarchy.
+constexpr double kPatchSceneBytes = 4 + 12 * 3 + 4 + sizeof(PatchPolygon) + 1 + 4;
+
+// The surface area of the scene's meshes placed by `world` (a node's matrix per node).
+double scene_area(const Scene& scene, const std::vector<glm::mat4>& world) {
+    double area = 0.0;
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        if (scene.nodes[n].mesh < 0) continue;
+        for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
+            for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+                glm::vec3 p[3];
+                for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1.0f));
+                const double a = 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
+                if (std::isfinite(a)) area += a;
+            }
+    }
+    return area;
+}
 
 double bvh_bytes(const Bvh& b) {
     // binary nodes and triangles on the host, the wide nodes and the triangles on the device
@@ -46,22 +67,55 @@ int requested_group(const PatchScene& ps, const SolveOptions& opt) {
 
 MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
                        std::uint64_t in_use, bool checkpoints) {
-    MemoryPlan plan;
-    plan.limit = limit;
-    plan.frames = ps.state_count();
-    const double P = double(ps.patch_count()), S = double(plan.frames);
     double hierarchies = bvh_bytes(ps.static_bvh);
     for (const MotionGroup& g : ps.groups) hierarchies += bvh_bytes(g.bvh);
-    const double rows = double(ps.material_frames.rows() + ps.deformed.rows());
-    const double fixed = double(in_use) + hierarchies + kRuntimeBytes + P * kPatchRecordBytes + P * S * kAnswerBytes;
-    // a checkpoint inside a chain copies the counters and sums, then writes them: three times
+    SolveSizes sizes;
+    sizes.patches = double(ps.patch_count());
+    sizes.frames = ps.state_count();
+    sizes.rows = double(ps.material_frames.rows() + ps.deformed.rows());
+    sizes.held = double(in_use) + hierarchies;
+    return plan_sizes(sizes, opt, limit, checkpoints);
+}
+
+MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_t limit, bool checkpoints) {
+    MemoryPlan plan;
+    plan.limit = limit;
+    plan.frames = z.frames;
+    plan.least_patches = static_cast<std::uint64_t>(std::min(z.patches, 1e18));
+    const double P = z.patches, S = double(z.frames);
+    // a checkpoint copies the counters, the sums and the answers (its snapshot), then streams them
+    const double copies = checkpoints ? 2.0 : 1.0;
+    const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * kAnswerBytes * copies;
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;
-    const double per_frame = (P * (counters + kPassSumBytes) + rows * kRowBytesPerFrame) * (checkpoints ? 3.0 : 1.0);
-    plan.fixed = static_cast<std::uint64_t>(fixed);
-    plan.per_frame = static_cast<std::uint64_t>(per_frame);
+    const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * copies;
+    plan.fixed = static_cast<std::uint64_t>(std::min(fixed, 1e19));
+    plan.per_frame = static_cast<std::uint64_t>(std::min(per_frame, 1e19));
     if (double(limit) < fixed + per_frame) return plan;  // group 0: not even one frame
     plan.group = static_cast<int>(std::min(S, std::floor((double(limit) - fixed) / per_frame)));
     return plan;
+}
+
+MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, float patch_size,
+                               const SolveOptions& opt, std::uint64_t limit, std::uint64_t in_use,
+                               bool checkpoints) {
+    // fewest patches: none is larger than a patch-size square (each side of a two-sided surface
+    // one, counted once here); fewest states: frames whose meshes' world matrices differ
+    double area = 0.0;
+    std::vector<std::vector<glm::mat4>> seen;
+    for (int f = 0; f < frames.count(); ++f) {
+        const std::vector<glm::mat4> world = scene.world_matrices(frames.time(frames.first + f));
+        std::vector<glm::mat4> meshes;
+        for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+            if (scene.nodes[n].mesh >= 0) meshes.push_back(world[n]);
+        if (f == 0) area = scene_area(scene, world);
+        if (std::find(seen.begin(), seen.end(), meshes) == seen.end()) seen.push_back(std::move(meshes));
+        if (seen.size() > 4096) break;  // (enough to know the answers' size)
+    }
+    SolveSizes sizes;
+    sizes.patches = area / (double(patch_size) * double(patch_size));
+    sizes.frames = int(seen.size());
+    sizes.held = double(in_use) + sizes.patches * kPatchSceneBytes;
+    return plan_sizes(sizes, opt, limit, checkpoints);
 }
 
 std::string gigabytes(std::uint64_t bytes) {
@@ -72,7 +126,9 @@ std::string gigabytes(std::uint64_t bytes) {
 
 void refuse_unless_one_frame_fits(const MemoryPlan& plan, std::size_t patches) {
     if (plan.group > 0) return;
-    const std::string what = std::to_string(patches) + " patches x " + std::to_string(plan.frames) + " frames";
+    // (patches 0: a plan made before meshing, of the fewest patches the scene's area allows)
+    const std::string what = (patches > 0 ? std::to_string(patches) : "at least " + std::to_string(plan.least_patches)) +
+                             " patches x " + std::to_string(plan.frames) + " frames";
     if (plan.fixed >= plan.limit)  // the answers alone, whatever the group
         throw InputError("the answers of " + what + " alone need about " + gigabytes(plan.fixed) + ", over the " +
                          gigabytes(plan.limit) + " limit: solve the frames in parts (--frames A-B), give a larger "

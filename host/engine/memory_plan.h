@@ -17,6 +17,7 @@ struct MemoryPlan {
     std::uint64_t fixed = 0;      // bytes held whatever the group
     std::uint64_t per_frame = 0;  // bytes each frame solved together adds
     int frames = 0;               // frames (states) the solve holds
+    std::uint64_t least_patches = 0;  // the patches it was made for (before meshing: the fewest)
     int group = 0;                // the most frames together that fit (at most `frames`); 0: not one
     std::uint64_t need(int g) const { return fixed + per_frame * std::uint64_t(g); }
 };
@@ -25,6 +26,23 @@ struct MemoryPlan {
 // (the scene and its patches); `checkpoints`: the solve saves its state (copies of the tables).
 MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
                        std::uint64_t in_use, bool checkpoints);
+
+// The sizes a plan is made from: patches, frames (states) solved, animated rows, and the bytes
+// held already (the scene, its patches and hierarchies).
+struct SolveSizes {
+    double patches = 0.0;
+    int frames = 1;
+    double rows = 0.0;
+    double held = 0.0;
+};
+MemoryPlan plan_sizes(const SolveSizes& sizes, const SolveOptions& opt, std::uint64_t limit, bool checkpoints);
+
+// The least a solve of `scene` cut at `patch_size` can need, known before meshing: the fewest
+// patches its area allows, the fewest states its meshes' motion allows. A plan without room for
+// one frame here is refused in seconds, not after minutes of meshing.
+MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, float patch_size,
+                               const SolveOptions& opt, std::uint64_t limit, std::uint64_t in_use,
+                               bool checkpoints);
 
 // The frames solved together that opt asks for (its group, or every frame), at most ps's.
 int requested_group(const PatchScene& ps, const SolveOptions& opt);

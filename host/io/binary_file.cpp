@@ -1,6 +1,7 @@
 // binary_file.cpp — chunked little-endian files with a checksum, written atomically.
 #include "io/binary_file.h"
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -21,16 +22,59 @@ void ByteWriter::chunk(const char tag[4], const ByteWriter& body) {
     bytes.insert(bytes.end(), body.bytes.begin(), body.bytes.end());
 }
 
-std::size_t ByteWriter::begin_chunk(const char tag[4]) {
-    bytes.insert(bytes.end(), tag, tag + 4);
-    const std::size_t at = bytes.size();
-    put(static_cast<std::uint64_t>(0));
-    return at;
+ChunkedFileWriter::ChunkedFileWriter(const std::string& path)
+    : fp_(std::fopen(path.c_str(), "wb")), hash_(fnv1a(nullptr, 0)) {
+    if (!fp_) {
+        ok_ = false;
+        error_ = std::strerror(errno);
+    }
 }
 
-void ByteWriter::end_chunk(std::size_t begun) {
-    const auto length = static_cast<std::uint64_t>(bytes.size() - begun - sizeof(std::uint64_t));
-    std::memcpy(bytes.data() + begun, &length, sizeof length);
+ChunkedFileWriter::~ChunkedFileWriter() {
+    if (fp_) std::fclose(fp_);
+}
+
+void ChunkedFileWriter::write(const void* p, std::size_t n) {
+    if (!ok_ || n == 0) return;
+    const auto* b = static_cast<const unsigned char*>(p);
+    hash_ = fnv1a(b, n, hash_);
+    if (std::fwrite(b, 1, n, fp_) != n) {
+        ok_ = false;
+        error_ = "disk full?";
+    }
+    chunk_left_ = chunk_left_ >= n ? chunk_left_ - n : 0;
+}
+
+void ChunkedFileWriter::chunk(const char tag[4], const ByteWriter& body) {
+    begin_chunk(tag, body.bytes.size());
+    bytes(body);
+}
+
+void ChunkedFileWriter::begin_chunk(const char tag[4], std::uint64_t length) {
+    if (chunk_left_ != 0) {
+        ok_ = false;
+        error_ = "a chunk shorter than its length (a bug)";
+    }
+    write(tag, 4);
+    put(length);
+    chunk_left_ = length;
+}
+
+bool ChunkedFileWriter::finish(std::string* why) {
+    if (chunk_left_ != 0 && ok_) {
+        ok_ = false;
+        error_ = "a chunk shorter than its length (a bug)";
+    }
+    ByteWriter sum;
+    sum.put(hash_);
+    chunk("END!", sum);
+    if (fp_) {
+        ok_ = std::fflush(fp_) == 0 && ok_;
+        ok_ = std::fclose(fp_) == 0 && ok_;
+        fp_ = nullptr;
+    }
+    if (!ok_) *why = error_.empty() ? "disk full?" : error_;
+    return ok_;
 }
 
 void ByteWriter::end() {

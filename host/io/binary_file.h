@@ -2,6 +2,7 @@
 // FNV-1a 64 checksum of every byte before it), written atomically: the .radani and the checkpoint.
 #pragma once
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -35,13 +36,48 @@ public:
     }
     // appends a chunk: tag, body length, body
     void chunk(const char tag[4], const ByteWriter& body);
-    // a chunk written in place (the big tables: no body copied): begin_chunk, the body's puts,
-    // then end_chunk with what begin_chunk returned, which sets the length
-    std::size_t begin_chunk(const char tag[4]);
-    void end_chunk(std::size_t begun);
     // appends the END! chunk with the checksum of everything before it
     void end();
     std::vector<unsigned char> bytes;
+};
+
+// A chunked file written to disk as it goes, so its big tables are never copied into a buffer:
+// bytes made by a ByteWriter (the header, small chunks), chunks whose body length is given first
+// and whose body is then put piece by piece, and END! with the checksum of every byte before it
+// (the same file ByteWriter::end makes).
+class ChunkedFileWriter {
+public:
+    explicit ChunkedFileWriter(const std::string& path);
+    ~ChunkedFileWriter();
+    ChunkedFileWriter(const ChunkedFileWriter&) = delete;
+    ChunkedFileWriter& operator=(const ChunkedFileWriter&) = delete;
+    void bytes(const ByteWriter& w) { write(w.bytes.data(), w.bytes.size()); }
+    void chunk(const char tag[4], const ByteWriter& body);
+    void begin_chunk(const char tag[4], std::uint64_t length);
+    template <class T>
+    void put(const T& v) {
+        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
+        write(&v, sizeof(T));
+    }
+    template <class T>
+    void put_vector(const std::vector<T>& v) {
+        static_assert(std::is_trivially_copyable<T>::value, "plain data only");
+        put(static_cast<std::uint64_t>(v.size()));
+        write(v.data(), v.size() * sizeof(T));
+    }
+    template <class T>
+    static std::uint64_t vector_bytes(const std::vector<T>& v) { return 8 + v.size() * sizeof(T); }
+    // END!, flushed and closed; false with `why` set when anything failed (disk full, a chunk
+    // given another length than its puts)
+    bool finish(std::string* why);
+
+private:
+    void write(const void* p, std::size_t n);
+    std::FILE* fp_ = nullptr;
+    std::uint64_t hash_;
+    std::uint64_t chunk_left_ = 0;
+    bool ok_ = true;
+    std::string error_;
 };
 
 // Reads one chunk's body; running past its end throws InputError naming the file and chunk.

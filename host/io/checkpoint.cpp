@@ -1,7 +1,7 @@
 // checkpoint.cpp — "MFLMCKPT", version, then chunks STAT (where the solve stands), CNTR (the
 // current chain's counters) or, between chains, RCVR (the receivers the next chain carries on),
 // SUMS (the pass's finished chains' sums), DONE (the earlier passes' answers; from the second
-// pass on) and END! (checksum). The big tables are written in place (ByteWriter::begin_chunk).
+// pass on) and END! (checksum). The tables are written to disk as they are (ChunkedFileWriter).
 #include "io/checkpoint.h"
 
 #include "io/binary_file.h"
@@ -54,16 +54,11 @@ std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& fram
 }
 
 void write_checkpoint(const Checkpoint& c, const std::string& path) {
-    ByteWriter file;
-    file.put_array(kMagic, 8);
-    file.put(kVersion);
-    file.put(static_cast<std::uint32_t>(0));
-
     const SolverCheckpoint& s = c.state;
-    const auto& k = s.counters;  // (reserved whole: a growing buffer would copy itself over)
-    file.bytes.reserve(4096 + 4 * (k.unshot.size() + k.accumulated.size() + k.shot_exit.size() + k.receivers.size() +
-                                   s.finished.size() + s.finished_error.size()) +
-                       8 * (k.total.size() + s.sum.size() + s.sumsq.size()));
+    ByteWriter head;
+    head.put_array(kMagic, 8);
+    head.put(kVersion);
+    head.put(static_cast<std::uint32_t>(0));
     ByteWriter stat;
     stat.put(c.fingerprint);
     stat.put(static_cast<std::int32_t>(c.group));
@@ -73,33 +68,36 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
     stat.put(static_cast<std::uint32_t>(s.in_chain));
     stat.put(s.counts);
     stat.put(s.times);
-    file.chunk("STAT", stat);
-
-    if (s.in_chain) {
-        const std::size_t cntr = file.begin_chunk("CNTR");
-        file.put_vector(s.counters.unshot);
-        file.put_vector(s.counters.accumulated);
-        file.put_vector(s.counters.shot_exit);
-        file.put_vector(s.counters.total);
-        file.put_vector(s.counters.receivers);
-        file.end_chunk(cntr);
-    } else if (!s.counters.receivers.empty()) {  // between chains: what the next carries on
-        ByteWriter rcvr;
-        rcvr.put_vector(s.counters.receivers);
-        file.chunk("RCVR", rcvr);
-    }
-    const std::size_t sums = file.begin_chunk("SUMS");
-    file.put_vector(s.sum);
-    file.put_vector(s.sumsq);
-    file.end_chunk(sums);
-    if (!s.finished.empty()) {
-        const std::size_t done = file.begin_chunk("DONE");
-        file.put_vector(s.finished);
-        file.put_vector(s.finished_error);
-        file.end_chunk(done);
-    }
-    file.end();
-    write_file_atomically(path, file.bytes);
+    head.chunk("STAT", stat);
+    // the tables go to disk from where they are (memory_plan.h: no copy of them but the snapshot)
+    using W = ChunkedFileWriter;
+    const auto& k = s.counters;
+    write_atomically(path, "the checkpoint", [&](const std::string& tmp, std::string* why) {
+        W out(tmp);
+        out.bytes(head);
+        if (s.in_chain) {
+            out.begin_chunk("CNTR", W::vector_bytes(k.unshot) + W::vector_bytes(k.accumulated) +
+                                        W::vector_bytes(k.shot_exit) + W::vector_bytes(k.total) +
+                                        W::vector_bytes(k.receivers));
+            out.put_vector(k.unshot);
+            out.put_vector(k.accumulated);
+            out.put_vector(k.shot_exit);
+            out.put_vector(k.total);
+            out.put_vector(k.receivers);
+        } else if (!k.receivers.empty()) {  // between chains: what the next carries on
+            out.begin_chunk("RCVR", W::vector_bytes(k.receivers));
+            out.put_vector(k.receivers);
+        }
+        out.begin_chunk("SUMS", W::vector_bytes(s.sum) + W::vector_bytes(s.sumsq));
+        out.put_vector(s.sum);
+        out.put_vector(s.sumsq);
+        if (!s.finished.empty()) {
+            out.begin_chunk("DONE", W::vector_bytes(s.finished) + W::vector_bytes(s.finished_error));
+            out.put_vector(s.finished);
+            out.put_vector(s.finished_error);
+        }
+        return out.finish(why);
+    });
 }
 
 Checkpoint read_checkpoint(const std::string& path) {

@@ -148,23 +148,19 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         file.chunk("FSOL", fsol);
     }
 
-    // (the answers, the file's bulk, written in place: memory_plan.h counts one copy)
-    file.bytes.reserve(file.bytes.size() + 4 * (r.radiosity.size() + r.standard_error.size()) + 64);
-    const std::size_t rad = file.begin_chunk("RADI");
-    file.put(static_cast<std::uint64_t>(r.radiosity.size()));
-    file.put_array(r.radiosity.data(), r.radiosity.size());
-    file.end_chunk(rad);
-
-    if (!r.standard_error.empty()) {
-        const std::size_t serr = file.begin_chunk("SERR");
-        file.put(r.error_batches);
-        file.put(static_cast<std::uint64_t>(r.standard_error.size()));
-        file.put_array(r.standard_error.data(), r.standard_error.size());
-        file.end_chunk(serr);
-    }
-
-    file.end();
-    write_file_atomically(path, file.bytes);
+    // the answers, the file's bulk, go to disk from where they are (memory_plan.h: no copy)
+    write_atomically(path, "the output", [&](const std::string& tmp, std::string* why) {
+        ChunkedFileWriter out(tmp);
+        out.bytes(file);
+        out.begin_chunk("RADI", ChunkedFileWriter::vector_bytes(r.radiosity));
+        out.put_vector(r.radiosity);
+        if (!r.standard_error.empty()) {
+            out.begin_chunk("SERR", 4 + ChunkedFileWriter::vector_bytes(r.standard_error));
+            out.put(r.error_batches);
+            out.put_vector(r.standard_error);
+        }
+        return out.finish(why);
+    });
 }
 
 RadiosityAnimation read_radani(const std::string& path) {

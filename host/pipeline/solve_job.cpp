@@ -116,34 +116,63 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
     return r;
 }
 
+namespace {
+
+// What the solve is about to do, on stderr: the scene's warnings, its patches and groups, its
+// repeated frames, its bundles.
+void print_notes(const SolveJob& job, const Scene& scene, const PatchScene& ps, const std::vector<std::string>& warnings) {
+    for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    std::fprintf(stderr, "%s: %zu patches (patch size %g%s), %zu motion groups, frames %d-%d\n", scene.name.c_str(),
+                 ps.patch_count(), double(ps.patch_size), job.patch_size > 0.0f ? "" : ", default from the scene size",
+                 ps.groups.size(), ps.frames.first, ps.frames.last);
+    if (ps.state_count() < ps.frames.count())
+        std::fprintf(stderr, "frames: %d distinct states; %d frames repeat an earlier one and share its solution\n",
+                     ps.state_count(), ps.frames.count() - ps.state_count());
+    if (job.solve.lines_from == LineSource::Bundles) {
+        const std::uint32_t side = bundle_side_of(job.solve, ps);
+        std::fprintf(stderr, "lines: parallel bundles of %u x %u%s\n", side, side,
+                     job.solve.bundle_side > 0 ? "" : " (cells about a patch wide)");
+    }
+}
+
+// --profile: seconds per stage, counts, memory, device.
+void write_profile(const std::string& path, const SolveJobResult& res, double io) {
+    const auto& t = res.solution.times;
+    const auto& c = res.solution.counts;
+    nlohmann::json doc = {
+        {"stages",
+         {{"line_generation", t.line_generation}, {"intersect", t.intersect}, {"merge", t.merge},
+          {"transfer", t.transfer}, {"first_shot", t.first_shot}, {"io", io}}},
+        {"counts",
+         {{"lines", c.lines}, {"hits", c.static_hits + c.dynamic_hits}, {"dynamic_hits", c.dynamic_hits},
+          {"first_shot_rays", c.first_shot_rays}, {"sends", c.sends}, {"overflow_lines", c.overflow_lines}}},
+        {"memory", {{"counter_bytes", res.solution.counter_bytes}, {"peak_rss_bytes", peak_rss_bytes()}}},
+        {"device", res.device_name},
+        {"frames", res.solution.frames.count()},
+        {"states", res.radani.solution_count()},  // (the distinct frames solved)
+        {"patches", res.solution.patches}};
+    write_text_atomically(path, "the profile", doc.dump(1) + "\n");
+}
+
+}  // namespace
+
 SolveJobResult run_solve_job(const SolveJob& job) {
     auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
+    const std::uint64_t limit = job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes();
+    if (limit > 0 && job.patch_size > 0.0f)  // a fine cut too big for the machine: said before meshing
+        refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
+                                                         current_rss_bytes(), !job.checkpoint_path.empty()),
+                                     0);
     PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
     keep_distinct_states(ps);
-    if (!job.quiet) {
-        for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-        std::fprintf(stderr,
-                     "%s: %zu patches (patch size %g%s), %zu motion groups, frames %d-%d\n",
-                     scene.name.c_str(), ps.patch_count(), double(ps.patch_size),
-                     job.patch_size > 0.0f ? "" : ", default from the scene size",
-                     ps.groups.size(), frames.first, frames.last);
-        if (ps.state_count() < frames.count())
-            std::fprintf(stderr, "frames: %d distinct states; %d frames repeat an earlier one and share its solution\n",
-                         ps.state_count(), frames.count() - ps.state_count());
-        if (job.solve.lines_from == LineSource::Bundles) {
-            const std::uint32_t side = bundle_side_of(job.solve, ps);
-            std::fprintf(stderr, "lines: parallel bundles of %u x %u%s\n", side, side,
-                         job.solve.bundle_side > 0 ? "" : " (cells about a patch wide)");
-        }
-    }
+    if (!job.quiet) print_notes(job, scene, ps, warnings);
     // the memory plan before the device and any big table: refused here, in seconds, when not
     // even one frame fits
-    const MemoryPlan memory = plan_memory(ps, job.solve, job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes(),
-                                          current_rss_bytes(), !job.checkpoint_path.empty());
+    const MemoryPlan memory = plan_memory(ps, job.solve, limit, current_rss_bytes(), !job.checkpoint_path.empty());
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
     ClContext cl(job.device);
     SolveJobResult res;
@@ -233,25 +262,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         std::filesystem::remove(job.checkpoint_path, ec);
     }
     res.seconds_io = io;
-    if (!job.profile_path.empty()) {
-        const auto& t = res.solution.times;
-        const auto& c = res.solution.counts;
-        nlohmann::json doc = {
-            {"stages",
-             {{"line_generation", t.line_generation}, {"intersect", t.intersect},
-              {"merge", t.merge}, {"transfer", t.transfer}, {"first_shot", t.first_shot},
-              {"io", io}}},
-            {"counts",
-             {{"lines", c.lines}, {"hits", c.static_hits + c.dynamic_hits},
-              {"dynamic_hits", c.dynamic_hits}, {"first_shot_rays", c.first_shot_rays},
-              {"sends", c.sends}, {"overflow_lines", c.overflow_lines}}},
-            {"memory",
-             {{"counter_bytes", res.solution.counter_bytes}, {"peak_rss_bytes", peak_rss_bytes()}}},
-            {"device", res.device_name},
-            {"frames", res.solution.frames.count()},
-            {"patches", res.solution.patches}};
-        write_text_atomically(job.profile_path, "the profile", doc.dump(1) + "\n");
-    }
+    if (!job.profile_path.empty()) write_profile(job.profile_path, res, io);
     res.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
 }
