@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include "util/clock.h"
@@ -18,8 +19,7 @@ constexpr std::uint32_t kPrefetchAhead = 2;
 bool same_frame_hits(const FrameHit* dyn, const FrameHit* end, int g, const std::vector<MfHit>& hits) {
     if (std::size_t(end - dyn) < hits.size()) return false;
     for (std::size_t k = 0; k < hits.size(); ++k)
-        if (int(dyn[k].frame) != g || dyn[k].hit.t != hits[k].t || dyn[k].hit.patch_side != hits[k].patch_side)
-            return false;
+        if (int(dyn[k].frame) != g || std::memcmp(&dyn[k].hit, &hits[k], sizeof(MfHit)) != 0) return false;
     return hits.size() == std::size_t(end - dyn) || int(dyn[hits.size()].frame) != g;
 }
 

@@ -7,7 +7,7 @@
 namespace mflm {
 namespace {
 
-// One chain's radiosity at the counters' frame f (the range's `frame`), [patch][rgb]:
+// One chain's radiosity at the counters' frame f (the solve's frame, or state, `frame`), [patch][rgb]:
 // B = E + accumulated / A, except that the pieces of a pool (PatchScene::pool; pool_members from
 // pool_sizes) share their irradiance (accumulated / reflectance, over the pool's area), each
 // reflecting it with its own reflectance.

@@ -17,7 +17,7 @@ namespace mflm {
 struct LightSource {
     std::string name;
     LightKind kind = LightKind::Point;
-    // per frame of the range, in the engine's coordinates: where it is and where it shines (unit),
+    // per frame of the range (per state once cut: engine/frame_states.h), in the engine's coordinates: where it is and where it shines (unit),
     // its intensity (W/sr for points and spots, W/m^2 facing it for directional lights) and, for
     // a spot, its cones as versines (1 - cos, exact for the narrowest cones)
     std::vector<glm::vec3> position, direction, intensity;

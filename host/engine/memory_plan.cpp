@@ -24,8 +24,8 @@ constexpr double kPassSumBytes = 3.0 * (8 + 8);
 // crossing scale in the counters' rows.
 constexpr double kRowBytesPerFrame = 3.0 * 4 + 3.0 * 4 + 4;
 // Per patch and frame of the whole solve: the answer and its standard error (floats), held from
-// the start, moved into the animation and written to disk from there; a checkpoint copies them
-// (the files are streamed: io/binary_file.h).
+// the start, moved into the animation and written to disk from there; a checkpoint's snapshot
+// copies them (the files are streamed: io/binary_file.h).
 constexpr double kAnswerBytes = 3.0 * (4 + 4);
 // Per patch, once: its record in the .radani (the animation's and the file's) and its vertices.
 constexpr double kPatchRecordBytes = 2.0 * 96 + 64;
@@ -41,7 +41,8 @@ constexpr double kPatchSceneBytes = 4 + 12 * 3 + 4 + sizeof(PatchPolygon) + 1 + 
 double scene_area(const Scene& scene, const std::vector<glm::mat4>& world) {
     double area = 0.0;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-        if (scene.nodes[n].mesh < 0) continue;
+        // (a skinned or morphed node counts nothing: its rest pose may be far larger than its pose)
+        if (scene.nodes[n].mesh < 0 || scene.posed(int(n))) continue;
         for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
             for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
                 glm::vec3 p[3];
@@ -66,28 +67,31 @@ int requested_group(const PatchScene& ps, const SolveOptions& opt) {
 }
 
 MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
-                       std::uint64_t in_use, bool checkpoints) {
+                       std::uint64_t in_use, int copies) {
     double hierarchies = bvh_bytes(ps.static_bvh);
     for (const MotionGroup& g : ps.groups) hierarchies += bvh_bytes(g.bvh);
     SolveSizes sizes;
     sizes.patches = double(ps.patch_count());
     sizes.frames = ps.state_count();
     sizes.rows = double(ps.material_frames.rows() + ps.deformed.rows());
-    sizes.held = double(in_use) + hierarchies;
-    return plan_sizes(sizes, opt, limit, checkpoints);
+    // (and the animation's copy of the deforming meshes' corners, made after the solve)
+    sizes.held = double(in_use) + hierarchies + double(ps.deformed.corners.size()) * sizeof(glm::vec3);
+    return plan_sizes(sizes, opt, limit, copies);
 }
 
-MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_t limit, bool checkpoints) {
+int table_copies(bool checkpoints, bool resuming) { return 1 + (checkpoints ? 1 : 0) + (resuming ? 1 : 0); }
+
+MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_t limit, int copies) {
     MemoryPlan plan;
     plan.limit = limit;
     plan.frames = z.frames;
     plan.least_patches = static_cast<std::uint64_t>(std::min(z.patches, 1e18));
     const double P = z.patches, S = double(z.frames);
-    // a checkpoint copies the counters, the sums and the answers (its snapshot), then streams them
-    const double copies = checkpoints ? 2.0 : 1.0;
-    const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * kAnswerBytes * copies;
+    // the answers: B, and its standard error where there are chains to estimate it from
+    const double answer = chain_count(opt) > 1 ? kAnswerBytes : kAnswerBytes / 2.0;
+    const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies);
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;
-    const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * copies;
+    const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * double(copies);
     plan.fixed = static_cast<std::uint64_t>(std::min(fixed, 1e19));
     plan.per_frame = static_cast<std::uint64_t>(std::min(per_frame, 1e19));
     if (double(limit) < fixed + per_frame) return plan;  // group 0: not even one frame
@@ -97,7 +101,7 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
 
 MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, float patch_size,
                                const SolveOptions& opt, std::uint64_t limit, std::uint64_t in_use,
-                               bool checkpoints) {
+                               int copies) {
     // fewest patches: none is larger than a patch-size square (each side of a two-sided surface
     // one, counted once here); fewest states: frames whose meshes' world matrices differ
     double area = 0.0;
@@ -115,7 +119,7 @@ MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, flo
     sizes.patches = area / (double(patch_size) * double(patch_size));
     sizes.frames = int(seen.size());
     sizes.held = double(in_use) + sizes.patches * kPatchSceneBytes;
-    return plan_sizes(sizes, opt, limit, checkpoints);
+    return plan_sizes(sizes, opt, limit, copies);
 }
 
 std::string gigabytes(std::uint64_t bytes) {

@@ -22,10 +22,14 @@ struct MemoryPlan {
     std::uint64_t need(int g) const { return fixed + per_frame * std::uint64_t(g); }
 };
 
+// How many times the solve's big tables (answers, counters, the pass's sums) may be in memory at
+// once: once; again in a checkpoint's snapshot; again in the checkpoint a resumed solve read.
+int table_copies(bool checkpoints, bool resuming);
+
 // The plan of solving ps with opt under `limit` bytes; `in_use`: what the process holds already
-// (the scene and its patches); `checkpoints`: the solve saves its state (copies of the tables).
+// (the scene and its patches); `copies`: table_copies.
 MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
-                       std::uint64_t in_use, bool checkpoints);
+                       std::uint64_t in_use, int copies);
 
 // The sizes a plan is made from: patches, frames (states) solved, animated rows, and the bytes
 // held already (the scene, its patches and hierarchies).
@@ -35,14 +39,14 @@ struct SolveSizes {
     double rows = 0.0;
     double held = 0.0;
 };
-MemoryPlan plan_sizes(const SolveSizes& sizes, const SolveOptions& opt, std::uint64_t limit, bool checkpoints);
+MemoryPlan plan_sizes(const SolveSizes& sizes, const SolveOptions& opt, std::uint64_t limit, int copies);
 
 // The least a solve of `scene` cut at `patch_size` can need, known before meshing: the fewest
 // patches its area allows, the fewest states its meshes' motion allows. A plan without room for
 // one frame here is refused in seconds, not after minutes of meshing.
 MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, float patch_size,
                                const SolveOptions& opt, std::uint64_t limit, std::uint64_t in_use,
-                               bool checkpoints);
+                               int copies);
 
 // The frames solved together that opt asks for (its group, or every frame), at most ps's.
 int requested_group(const PatchScene& ps, const SolveOptions& opt);

@@ -39,6 +39,8 @@ FrameRange default_frames(const Scene& scene, float fps);
 
 // A set of nodes moving together, intersected in its own space (paper: "forward and inverse
 // transformation for each group of objects moving with the same motion specification").
+// "Per frame" here and in the tables below: per frame of the range as meshed, per state once
+// keep_distinct_states has cut them (engine/frame_states.h).
 struct MotionGroup {
     int node = -1;
     Bvh bvh;                            // local space

@@ -22,9 +22,10 @@
 namespace mflm {
 namespace {
 
-// One pass over frames [frame_offset, frame_offset + n_frames) of the range: the lines are split
-// into independent chains (disjoint line and ray indices, counters of their own); each chain's
-// radiosity is added to the sums. Everything a resumed pass needs to give the very numbers of
+// One pass over frames [frame_offset, frame_offset + n_frames) of the solve (the range's frames,
+// or its distinct states): the lines are split into independent chains (disjoint line and ray
+// indices, counters of their own); each chain's radiosity is added to the pass's sums, which
+// become the pass's answers when it ends. Everything a resumed pass needs to give the very numbers of
 // an uninterrupted one is in the plan (made from the scene and options alone), the checkpoint
 // (counters, sums, counts) and the chain being solved.
 class PassSolver {
@@ -259,7 +260,7 @@ private:
 void check_memory(const PatchScene& ps, const SolveOptions& opt, int group) {
     const std::uint64_t limit = opt.memory_limit > 0 ? opt.memory_limit : default_memory_limit_bytes();
     if (limit == 0) return;
-    const MemoryPlan plan = plan_memory(ps, opt, limit, 0, bool(opt.at_boundary));
+    const MemoryPlan plan = plan_memory(ps, opt, limit, 0, table_copies(bool(opt.at_boundary), opt.resume != nullptr));
     refuse_unless_one_frame_fits(plan, ps.patch_count());
     if (group > plan.group)
         throw InputError("solving " + std::to_string(ps.patch_count()) + " patches x " + std::to_string(group) +
@@ -302,6 +303,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
                                        ? std::size_t(std::min(group, k - first)) * per_frame : 0;
         if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chains ||
             (!resume->sum.empty() && resume->sum.size() != pass_n) || resume->sumsq.size() != resume->sum.size() ||
+            (resume->sum.empty() && (resume->chain > 0 || resume->in_chain)) ||
             (resume->pass > 0 && resume->finished.size() != n) ||
             (resume->pass > 0 && resume->finished_error.size() != sol.standard_error.size()))
             throw InputError("the checkpoint does not fit this solve");
@@ -326,33 +328,42 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     return sol;
 }
 
-int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
-    const int k = ps.state_count();
+namespace {
+
+// The first n frames (states) of ps, for the knee's quick solves.
+PatchScene first_frames(const PatchScene& ps, int n) {
+    PatchScene part = ps;
+    if (part.states.first_frame.empty()) part.frames.last = part.frames.first + n - 1;
+    else part.states.first_frame.resize(std::size_t(n));  // (the solve reads no more of the table)
+    for (auto& mg : part.groups) {  // the group's per-frame tables, first n frames
+        mg.forward.resize(std::size_t(n));
+        mg.inverse.resize(std::size_t(n));
+        mg.frame_boxes.resize(std::size_t(n) * 6);
+    }
+    part.material_frames.reflectance.resize(std::size_t(n) * part.material_frames.rows());
+    part.material_frames.emission.resize(part.material_frames.reflectance.size());
+    part.deformed.corners.resize(std::size_t(n) * part.deformed.rows() * 3);
+    part.deformed.area.resize(std::size_t(n) * part.deformed.rows());
+    return part;
+}
+
+}  // namespace
+
+int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int most) {
+    const int k = most > 0 ? std::min(most, ps.state_count()) : ps.state_count();
     SolveOptions quick = opt;
     quick.lines = std::max<std::uint64_t>(2000, std::min<std::uint64_t>(20000, opt.lines / 20));
     quick.error_batches = 1;
     quick.group = 0;
     quick.independent = false;
     quick.progress = nullptr;
+    quick.at_boundary = nullptr;
     std::vector<std::pair<int, double>> per_frame;
-    {  // warm-up: kernel builds and first launches are not part of any group's cost
-        PatchScene one = ps;
-        solve(cl, one, quick);
-    }
+    // warm-up: kernel builds and first launches are not part of any group's cost
+    solve(cl, first_frames(ps, std::min(k, 2)), quick);
     for (int g = 1;; g *= 2) {
         const int n = std::min(g, k);
-        PatchScene part = ps;
-        if (part.states.first_frame.empty()) part.frames.last = part.frames.first + n - 1;
-        else part.states.first_frame.resize(std::size_t(n));  // (the solve reads no more of the table)
-        for (auto& mg : part.groups) {  // the group's per-frame tables, first n frames
-            mg.forward.resize(std::size_t(n));
-            mg.inverse.resize(std::size_t(n));
-            mg.frame_boxes.resize(std::size_t(n) * 6);
-        }
-        part.material_frames.reflectance.resize(std::size_t(n) * part.material_frames.rows());
-        part.material_frames.emission.resize(part.material_frames.reflectance.size());
-        part.deformed.corners.resize(std::size_t(n) * part.deformed.rows() * 3);
-        part.deformed.area.resize(std::size_t(n) * part.deformed.rows());
+        const PatchScene part = first_frames(ps, n);
         auto t0 = std::chrono::steady_clock::now();
         solve(cl, part, quick);
         per_frame.emplace_back(n, seconds_since(t0) / n);

@@ -136,7 +136,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);
 
 // The knee k_c of the cost per frame (paper, "Implementation and usability"): quick solves with
 // few lines over 1, 2, 4, ... frames; the smallest group whose time per frame is within 15% of the
-// largest group's. At most ps.frames.count().
-int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt);
+// largest group's. At most ps.state_count(), and at most `most` frames (the memory plan's; 0: no cap).
+int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int most = 0);
 
 }  // namespace mflm

@@ -27,6 +27,9 @@ bool write_rgb(const char* path, int w, int h, bool is_float, const void* rgb, s
 } catch (const std::exception& e) {
     *why = e.what();
     return false;
+} catch (...) {
+    *why = "an unknown error in OpenImageIO";
+    return false;
 }
 
 bool read_rgb(const char* path, std::vector<float>* rgb, int* width, int* height, std::string* why) try {
@@ -53,12 +56,18 @@ bool read_rgb(const char* path, std::vector<float>* rgb, int* width, int* height
 } catch (const std::exception& e) {
     *why = e.what();
     return false;
+} catch (...) {
+    *why = "an unknown error in OpenImageIO";
+    return false;
 }
 
 bool write_plot(const Plot& plot, const char* path, int width, int height, std::string* why) try {
     return draw_plot(plot, path, width, height, why);
 } catch (const std::exception& e) {
     *why = e.what();
+    return false;
+} catch (...) {
+    *why = "an unknown error in OpenImageIO";
     return false;
 }
 

@@ -37,12 +37,17 @@ ChunkedFileWriter::~ChunkedFileWriter() {
 void ChunkedFileWriter::write(const void* p, std::size_t n) {
     if (!ok_ || n == 0) return;
     const auto* b = static_cast<const unsigned char*>(p);
+    if (in_chunk_ && n > chunk_left_) {
+        ok_ = false;
+        error_ = "a chunk longer than its length (a bug)";
+        return;
+    }
     hash_ = fnv1a(b, n, hash_);
     if (std::fwrite(b, 1, n, fp_) != n) {
         ok_ = false;
         error_ = "disk full?";
     }
-    chunk_left_ = chunk_left_ >= n ? chunk_left_ - n : 0;
+    if (in_chunk_) chunk_left_ -= n;
 }
 
 void ChunkedFileWriter::chunk(const char tag[4], const ByteWriter& body) {
@@ -55,9 +60,11 @@ void ChunkedFileWriter::begin_chunk(const char tag[4], std::uint64_t length) {
         ok_ = false;
         error_ = "a chunk shorter than its length (a bug)";
     }
+    in_chunk_ = false;  // (the chunk's header is not its body)
     write(tag, 4);
     put(length);
     chunk_left_ = length;
+    in_chunk_ = true;
 }
 
 bool ChunkedFileWriter::finish(std::string* why) {
@@ -67,6 +74,8 @@ bool ChunkedFileWriter::finish(std::string* why) {
     }
     ByteWriter sum;
     sum.put(hash_);
+    in_chunk_ = false;
+    chunk_left_ = 0;
     chunk("END!", sum);
     if (fp_) {
         ok_ = std::fflush(fp_) == 0 && ok_;

@@ -75,7 +75,8 @@ private:
     void write(const void* p, std::size_t n);
     std::FILE* fp_ = nullptr;
     std::uint64_t hash_;
-    std::uint64_t chunk_left_ = 0;
+    std::uint64_t chunk_left_ = 0;  // bytes the open chunk's body still owes
+    bool in_chunk_ = false;
     bool ok_ = true;
     std::string error_;
 };

@@ -33,7 +33,11 @@ std::vector<fs::path> module_folders() {
 
 const ImageModuleApi* load(std::string* tried) {
     std::vector<fs::path> candidates;
-    if (const char* env = std::getenv("MFLM_IMAGE_MODULE"); env && *env) candidates.push_back(env);
+    if (const char* env = std::getenv("MFLM_IMAGE_MODULE"); env && *env) {
+        std::error_code ec;  // (absolute: dlopen would look a bare name up in the library path)
+        const fs::path given = fs::absolute(env, ec);
+        candidates.push_back(ec ? fs::path(env) : given);
+    }
     else
         for (const fs::path& d : module_folders()) candidates.push_back(d / MFLM_IMAGE_MODULE_FILE);
     for (const fs::path& c : candidates) {

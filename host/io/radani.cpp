@@ -171,7 +171,7 @@ namespace {
 
 // Every count of one chunk against the others': frames, patches, groups, cameras, cover.
 // The deformed rows: one per deforming patch, numbered 0.. in patch order, triangles of a group,
-// with their corners at every frame.
+// with their corners at every solution (FSOL; every frame without it).
 void check_deformed(const RadiosityAnimation& r, const std::string& path) {
     if (r.deformed_row.empty()) return;
     const auto bad = [&] { throw InputError(path + ": corrupt .radani file (deformed patches)"); };

@@ -163,16 +163,18 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
     const std::uint64_t limit = job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes();
+    const int copies = table_copies(!job.checkpoint_path.empty(),
+                                    job.resume && !job.checkpoint_path.empty() && std::filesystem::exists(job.checkpoint_path));
     if (limit > 0 && job.patch_size > 0.0f)  // a fine cut too big for the machine: said before meshing
         refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
-                                                         current_rss_bytes(), !job.checkpoint_path.empty()),
+                                                         current_rss_bytes(), copies),
                                      0);
     PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
     // the memory plan before the device and any big table: refused here, in seconds, when not
     // even one frame fits
-    const MemoryPlan memory = plan_memory(ps, job.solve, limit, current_rss_bytes(), !job.checkpoint_path.empty());
+    const MemoryPlan memory = plan_memory(ps, job.solve, limit, current_rss_bytes(), copies);
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
     ClContext cl(job.device);
     SolveJobResult res;
@@ -180,6 +182,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.seconds_prepare =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     SolveOptions opt = job.solve;
+    opt.memory_limit = memory.limit;
     // a checkpoint to go on from: it fixes the group (an estimate would be timed anew)
     std::optional<Checkpoint> resume;
     if (job.resume) {
@@ -193,21 +196,26 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         }
     }
     if (job.group_auto && !opt.independent && !resume) {
-        opt.group = estimate_group_knee(cl, ps, opt);
+        opt.group = estimate_group_knee(cl, ps, opt, memory.limit > 0 ? memory.group : 0);
         if (!job.quiet)
             std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
                          opt.group);
     }
-    if (memory.limit > 0 && requested_group(ps, opt) > memory.group) {
-        // a resumed solve keeps the group of its checkpoint (what the process holds varies)
-        const int wanted = requested_group(ps, opt);
-        opt.group = resume ? resume->group : memory.group;
+    const int wanted = requested_group(ps, opt);
+    if (resume && !opt.independent && resume->group > 0 && resume->group < wanted) {
+        // a solve the plan cut into groups goes on in its checkpoint's groups (what the process
+        // holds, and so the plan, varies run to run)
+        opt.group = resume->group;
+        if (!job.quiet && memory.limit > 0 && opt.group > memory.group)
+            std::fprintf(stderr, "memory: going on in the checkpoint's groups of %d frames, over this run's plan of %d "
+                         "(--memory-limit %s)\n", opt.group, memory.group, gigabytes(memory.limit).c_str());
+    } else if (memory.limit > 0 && wanted > memory.group) {
+        opt.group = memory.group;
         if (!job.quiet)
             std::fprintf(stderr, "memory: %d frames together need about %s, over the %s limit (--memory-limit): "
                          "solving in groups of %d frames, each with the same lines (the same answer)\n",
                          wanted, gigabytes(memory.need(wanted)).c_str(), gigabytes(memory.limit).c_str(), opt.group);
     }
-    opt.memory_limit = memory.limit;
     res.group = opt.independent ? 1 : opt.group;
     const std::uint64_t fingerprint = solve_fingerprint(
         scene.content_hash, frames, ps.patch_size, ps.patch_count(), opt, res.group);
@@ -215,8 +223,8 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         if (resume->fingerprint != fingerprint)
             throw InputError(job.checkpoint_path +
                              ": the checkpoint was made from another scene or other options "
-                             "(lines, seed, frames, patch size, first shot, error batches, group, "
-                             "transfer); give the same ones, or solve without --resume");
+                             "(lines, seed, frames, patch size, first shot, error batches, group or "
+                             "--memory-limit, transfer); give the same ones, or solve without --resume");
         opt.resume = &resume->state;
         if (!job.quiet)
             std::fprintf(stderr, "resume: going on from %s\n", job.checkpoint_path.c_str());

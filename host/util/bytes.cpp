@@ -20,8 +20,11 @@ std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h) {
 std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, not a " + kind);
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot open the " + kind);
+    if (!std::filesystem::is_regular_file(path, ec))  // a pipe, a FIFO: read as it comes
+        return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();
     if (size < 0) throw InputError(path + ": cannot read the " + kind);
     std::vector<unsigned char> bytes(static_cast<std::size_t>(size));

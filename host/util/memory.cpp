@@ -30,22 +30,58 @@ std::uint64_t current_rss_bytes() {
     return page > 0 ? resident * std::uint64_t(page) : 0;
 }
 
+namespace {
+
+// A cgroup limit file's number; 0 for "max", none, or v1's huge "no limit".
+std::uint64_t limit_in(const std::string& path) {
+    std::ifstream in(path);
+    std::string v;
+    if (!(in >> v) || v == "max") return 0;
+    try {
+        const unsigned long long b = std::stoull(v);
+        return b > 0 && b < (1ull << 60) ? b : 0;
+    } catch (const std::exception&) {
+        return 0;
+    }
+}
+
+}  // namespace
+
 std::uint64_t cgroup_memory_limit_bytes() {
-    for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
-        std::ifstream in(path);
-        std::string v;
-        if (!(in >> v) || v == "max") continue;
-        try {
-            const unsigned long long b = std::stoull(v);
-            if (b > 0 && b < (1ull << 60)) return b;  // (v1 writes a huge number for no limit)
-        } catch (const std::exception&) {
+    // this process's cgroups (/proc/self/cgroup: "0::/path" for v2, "N:memory:/path" for v1),
+    // and every cgroup above them: the lowest limit holds
+    std::uint64_t least = 0;
+    auto take = [&](std::uint64_t b) {
+        if (b > 0 && (least == 0 || b < least)) least = b;
+    };
+    std::ifstream self("/proc/self/cgroup");
+    std::string line;
+    while (std::getline(self, line)) {
+        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
+        if (c1 == std::string::npos || c2 == std::string::npos) continue;
+        const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
+        std::string path = line.substr(c2 + 1);
+        const bool v2 = controllers.empty(), v1 = controllers.find("memory") != std::string::npos;
+        if (!v2 && !v1) continue;
+        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/memory";
+        for (;;) {
+            if (v2) {
+                take(limit_in(root + path + "/memory.max"));
+                take(limit_in(root + path + "/memory.high"));
+            } else {
+                take(limit_in(root + path + "/memory.limit_in_bytes"));
+            }
+            if (path.empty() || path == "/") break;
+            path = path.substr(0, path.rfind('/'));
         }
     }
-    return 0;
+    take(limit_in("/sys/fs/cgroup/memory.max"));  // (a namespaced root)
+    return least;
 }
 
 std::uint64_t default_memory_limit_bytes() {
-    const std::uint64_t physical = physical_memory_bytes() / 10 * 8, cgroup = cgroup_memory_limit_bytes();
+    // (a cgroup's limit is a hard wall, the page cache inside it: 90% of it)
+    const std::uint64_t physical = physical_memory_bytes() / 10 * 8, cgroup = cgroup_memory_limit_bytes() / 10 * 9;
     if (physical == 0) return cgroup;
     return cgroup > 0 ? std::min(physical, cgroup) : physical;
 }

@@ -12,11 +12,11 @@ namespace mflm {
 // "200000", "2e5", "200k", "2M", "1.5G" → a count; throws UsageError naming `option`.
 std::uint64_t parse_count(const std::string& text, const std::string& option);
 
-// "1e4,1e5,1M" → counts; throws UsageError naming `option`.
-// A size in bytes: 24G, 500M, 1.5GB, 8GiB, 4096 (K M G T are powers of 1000, Ki Mi Gi Ti of
-// 1024; a trailing B is allowed). Throws UsageError naming `option`.
+// A size in bytes, from 1M: 24G, 500M, 1.5GB, 8GiB, 2000000 (K M G T are powers of 1000, Ki Mi Gi
+// Ti of 1024; a trailing B is allowed). Throws UsageError naming `option`.
 std::uint64_t parse_bytes(const std::string& text, const std::string& option);
 
+// "1e4,1e5,1M" → counts; throws UsageError naming `option`.
 std::vector<std::uint64_t> parse_count_list(const std::string& text, const std::string& option);
 
 // "1,2,4" → whole numbers from 1 to 100000; throws UsageError.

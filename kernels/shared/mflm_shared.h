@@ -137,7 +137,7 @@ typedef struct {
 /* A motion group as the kernels see it: its local BVH and triangles, and its per-frame inverse
    transforms and world boxes (frame f of a pass starting at frame_offset at index
    frame_base + frame_offset + f). A deforming mesh is
-   a group per frame of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
+   a group per frame (state) of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
    rigid group, met at every frame). */
 typedef struct {
     mf_u32 node_base;
