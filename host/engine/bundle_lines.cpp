@@ -4,6 +4,7 @@
 // the dynamic kernel appends frame-labelled hits behind a counter.
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include "engine/hit_sort.h"
@@ -17,6 +18,53 @@ namespace {
 // room a work-item's region first gets per grid cell of its rows (a typical scene has about one
 // hit per cell, most cells' lines missing the box)
 constexpr std::size_t kBundleHitsPerCell = 2;
+
+// A rigid group at rest: per frame f of the pass, how many frames after f take f's transform to
+// the bit (0 for a frame that is not the first of such a run, or a group that never rests); such
+// frames are not rasterized again, f's hits are copied to them. Empty: no group rests in the pass.
+std::vector<std::vector<std::uint32_t>> frames_at_rest(const PatchScene& ps, int frame_offset, int n_frames) {
+    std::vector<std::vector<std::uint32_t>> rest(ps.groups.size());
+    bool any = false;
+    for (std::size_t g = 0; g < ps.groups.size(); ++g) {
+        const MotionGroup& mg = ps.groups[g];
+        if (mg.only_frame >= 0 || mg.bvh.triangles.empty()) continue;
+        std::vector<std::uint32_t>& r = rest[g];
+        r.assign(std::size_t(n_frames), 0);
+        int start = 0;
+        for (int f = 1; f < n_frames; ++f) {
+            const MfAffine& a = mg.forward[std::size_t(frame_offset + f)];
+            const MfAffine& b = mg.forward[std::size_t(frame_offset + f - 1)];
+            if (std::memcmp(&a, &b, sizeof a) == 0) {
+                ++r[std::size_t(start)];
+                any = true;
+            } else {
+                start = f;
+            }
+        }
+    }
+    if (!any) rest.clear();
+    return rest;
+}
+
+// Each line's dynamic hits of a run's first frame copied to the run's other frames (rest from
+// frames_at_rest), then every line's hits by frame and along the line.
+void copy_to_frames_at_rest(const PatchScene& ps, const std::vector<std::vector<std::uint32_t>>& rest,
+                            std::uint32_t n, BatchHits& out) {
+    std::vector<FrameHit> all;
+    std::vector<std::uint32_t> offsets(std::size_t(n) + 1, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        for (std::uint32_t k = out.dynamic_offsets[i]; k < out.dynamic_offsets[i + 1]; ++k) {
+            const FrameHit& h = out.dynamic_hits[k];
+            all.push_back(h);
+            const std::int32_t g = ps.group[h.hit.patch_side & MF_PATCH_MASK];
+            const std::uint32_t extra = g >= 0 && !rest[std::size_t(g)].empty() ? rest[std::size_t(g)][h.frame] : 0;
+            for (std::uint32_t e = 1; e <= extra; ++e) all.push_back({h.frame + e, h.hit});
+        }
+        offsets[i + 1] = static_cast<std::uint32_t>(all.size());
+    }
+    out.dynamic_hits = std::move(all);
+    out.dynamic_offsets = std::move(offsets);
+}
 
 }  // namespace
 
@@ -110,6 +158,7 @@ void LineBatcher::Impl::bundle_static(std::uint64_t first, std::uint32_t n, Batc
 // line, by frame and along it.
 void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
     const auto t2 = std::chrono::steady_clock::now();
+    const std::vector<std::vector<std::uint32_t>> rest = frames_at_rest(ps, frame_offset, n_frames);
     const std::uint32_t found = append_frame_hits([&](cl_uint capacity) {
         for (std::size_t gi = 0; gi < scene.host_groups.size(); ++gi) {
             if (ps.groups[gi].bvh.triangles.empty()) continue;
@@ -135,12 +184,30 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
             k.set("out", d_frame_hits.get());
             k.set("n_out", d_n_frame_hits.get());
             const std::size_t items = (bundles.size() + per_item - 1) / per_item;
-            if (ps.groups[gi].only_frame >= 0)
+            if (ps.groups[gi].only_frame >= 0) {
                 cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NDRange(0, std::size_t(own)), cl::NDRange(items, 1),
                                                 cl::NDRange(1, 1));
-            else
-                cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(items, std::size_t(n_frames)),
-                                                cl::NDRange(1, 1));
+                continue;
+            }
+            // the frames that begin a run (all of them for a group never at rest), in launches of
+            // consecutive frames
+            const std::vector<std::uint32_t>* at_rest = rest.empty() ? nullptr : &rest[gi];
+            auto starts = [&](int f) {
+                return !at_rest || f == 0 || std::memcmp(&ps.groups[gi].forward[std::size_t(frame_offset + f)],
+                                                         &ps.groups[gi].forward[std::size_t(frame_offset + f - 1)],
+                                                         sizeof(MfAffine)) != 0;
+            };
+            for (int a = 0; a < n_frames;) {
+                if (!starts(a)) {
+                    ++a;
+                    continue;
+                }
+                int b = a + 1;
+                while (b < n_frames && starts(b)) ++b;
+                cl.queue().enqueueNDRangeKernel(k.kernel(), cl::NDRange(0, std::size_t(a)),
+                                                cl::NDRange(items, std::size_t(b - a)), cl::NDRange(1, 1));
+                a = b;
+            }
         }
     }, out);
     times.intersect += seconds_since(t2);
@@ -150,6 +217,7 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
         bucket_by_slot(h, found, &found, 1, n, out.dynamic_offsets, out.dynamic_hits,
                        [](const MfFrameHit& x) { return FrameHit{x.frame, x.hit}; }, bucket_at);
     });
+    if (!rest.empty()) copy_to_frames_at_rest(ps, rest, n, out);
     for (std::uint32_t i = 0; i < n; ++i)
         std::sort(out.dynamic_hits.begin() + out.dynamic_offsets[i], out.dynamic_hits.begin() + out.dynamic_offsets[i + 1],
                   frame_hit_before);

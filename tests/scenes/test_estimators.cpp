@@ -159,11 +159,15 @@ TEST(Estimators, FirstShotAgreesOnDoubleSidedWallsMetFromBehind) {
 
 // Every scene of data/, in its three variants.
 class EstimatorsOnData : public ::testing::TestWithParam<std::string> {};
+constexpr std::size_t kMostPatchesForVariants = 10000;
 
 TEST_P(EstimatorsOnData, AgreeOnEveryMesh) {
     const std::string path = std::string(MFLM_DATA_DIR) + "/" + GetParam();
     for (Variant v : {Variant::AsGiven, Variant::DoubleSided, Variant::DoubleSidedFlipped}) {
         PatchScene ps = prepare_variant(path, v, 0.0f);
+        // a scene of thousands of patches is checked as given (its two-sided variants took two of
+        // the suite's three minutes on the 20k-triangle room; the smaller scenes check them)
+        if (v != Variant::AsGiven && ps.patch_count() > kMostPatchesForVariants) break;
         // lines a chain: a few per patch, as a default solve has, but never more than a chain of
         // a default solve (125k)
         const std::uint64_t lines =

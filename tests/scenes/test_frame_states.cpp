@@ -85,6 +85,22 @@ TEST(FrameStates, AnObjectAtRestSharesItsFrames) {
     EXPECT_LT(b.counter_bytes, a.counter_bytes * 45 / 100);
 }
 
+// With bundles, a resting group's frames are rasterized once and their hits copied: every frame
+// still equals its independent solve to the bit.
+TEST(FrameStates, AnObjectAtRestWithBundlesGivesEveryFrameItsOwnSolve) {
+    const PatchScene ps = prepared(plate_at_rest(), "fs_rest_bundles.gltf", 0.25f);
+    SolveOptions o;
+    o.lines = 60000;
+    o.lines_from = LineSource::Bundles;
+    const Solution together = solve(test_cl(), ps, o);
+    o.independent = true;
+    const Solution alone = solve(test_cl(), ps, o);
+    ASSERT_EQ(together.radiosity.size(), alone.radiosity.size());
+    for (std::size_t i = 0; i < together.radiosity.size(); ++i)
+        ASSERT_EQ(together.radiosity[i], alone.radiosity[i]) << "value " << i;
+    EXPECT_GT(together.counts.dynamic_hits, 0u);
+}
+
 TEST(FrameStates, AMovingLightOrMaterialKeepsItsFramesApart) {
     GScene s = parallel_squares(1.0f, 0.5f, 1.0f);
     GLight lamp;
