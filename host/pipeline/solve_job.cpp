@@ -154,6 +154,33 @@ void write_profile(const std::string& path, const SolveJobResult& res, double io
     write_text_atomically(path, "the profile", doc.dump(1) + "\n");
 }
 
+// The frames solved together: --group's, or the knee's (--group auto), within the memory plan; a
+// resumed solve the plan cut goes on in its checkpoint's groups.
+void choose_group(const SolveJob& job, const PatchScene& ps, ClContext& cl, const MemoryPlan& memory,
+                  const Checkpoint* resume, SolveOptions& opt) {
+    if (job.group_auto && !opt.independent && !resume) {
+        opt.group = estimate_group_knee(cl, ps, opt, memory.limit > 0 ? memory.group : 0);
+        if (!job.quiet)
+            std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
+                         opt.group);
+    }
+    const int wanted = requested_group(ps, opt);
+    if (resume && !opt.independent && resume->group > 0 && resume->group < wanted) {
+        // a solve the plan cut into groups goes on in its checkpoint's groups (what the process
+        // holds, and so the plan, varies run to run)
+        opt.group = resume->group;
+        if (!job.quiet && memory.limit > 0 && opt.group > memory.group)
+            std::fprintf(stderr, "memory: going on in the checkpoint's groups of %d frames, over this run's plan of %d "
+                         "(--memory-limit %s)\n", opt.group, memory.group, gigabytes(memory.limit).c_str());
+    } else if (memory.limit > 0 && wanted > memory.group) {
+        opt.group = memory.group;
+        if (!job.quiet)
+            std::fprintf(stderr, "memory: %d frames together need about %s, over the %s limit (--memory-limit): "
+                         "solving in groups of %d frames, each with the same lines (the same answer)\n",
+                         wanted, gigabytes(memory.need(wanted)).c_str(), gigabytes(memory.limit).c_str(), opt.group);
+    }
+}
+
 }  // namespace
 
 SolveJobResult run_solve_job(const SolveJob& job) {
@@ -195,27 +222,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                          job.checkpoint_path.c_str());
         }
     }
-    if (job.group_auto && !opt.independent && !resume) {
-        opt.group = estimate_group_knee(cl, ps, opt, memory.limit > 0 ? memory.group : 0);
-        if (!job.quiet)
-            std::fprintf(stderr, "group: the cost per frame levels off at %d frames solved together\n",
-                         opt.group);
-    }
-    const int wanted = requested_group(ps, opt);
-    if (resume && !opt.independent && resume->group > 0 && resume->group < wanted) {
-        // a solve the plan cut into groups goes on in its checkpoint's groups (what the process
-        // holds, and so the plan, varies run to run)
-        opt.group = resume->group;
-        if (!job.quiet && memory.limit > 0 && opt.group > memory.group)
-            std::fprintf(stderr, "memory: going on in the checkpoint's groups of %d frames, over this run's plan of %d "
-                         "(--memory-limit %s)\n", opt.group, memory.group, gigabytes(memory.limit).c_str());
-    } else if (memory.limit > 0 && wanted > memory.group) {
-        opt.group = memory.group;
-        if (!job.quiet)
-            std::fprintf(stderr, "memory: %d frames together need about %s, over the %s limit (--memory-limit): "
-                         "solving in groups of %d frames, each with the same lines (the same answer)\n",
-                         wanted, gigabytes(memory.need(wanted)).c_str(), gigabytes(memory.limit).c_str(), opt.group);
-    }
+    choose_group(job, ps, cl, memory, resume ? &*resume : nullptr, opt);
     res.group = opt.independent ? 1 : opt.group;
     const std::uint64_t fingerprint = solve_fingerprint(
         scene.content_hash, frames, ps.patch_size, ps.patch_count(), opt, res.group);
