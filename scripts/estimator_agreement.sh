@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every pair of estimators (first shot on/off, multi-path/Jacobi, sphere lines/bundles) on every
 # scene of data/ in its three variants (as given, double-sided, double-sided and flipped),
-# including the 200k-triangle room the ctest run leaves out; prints each comparison's worst
+# including what the ctest run leaves out (the 200k-triangle room, the 20k one's two-sided variants,
+# the test-2 plane's middle speeds); prints each comparison's worst
 # distance in combined standard errors. Needs a built build/.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -19,6 +19,13 @@ namespace {
 // hit per cell, most cells' lines missing the box)
 constexpr std::size_t kBundleHitsPerCell = 2;
 
+// Whether a group's transforms at frame f are frame f - 1's, to the bit (forward and inverse: the
+// kernel reads both).
+bool same_pose(const MotionGroup& g, int f) {
+    return std::memcmp(&g.forward[std::size_t(f)], &g.forward[std::size_t(f - 1)], sizeof(MfAffine)) == 0 &&
+           std::memcmp(&g.inverse[std::size_t(f)], &g.inverse[std::size_t(f - 1)], sizeof(MfAffine)) == 0;
+}
+
 // A rigid group at rest: per frame f of the pass, how many frames after f take f's transform to
 // the bit (0 for a frame that is not the first of such a run, or a group that never rests); such
 // frames are not rasterized again, f's hits are copied to them. Empty: no group rests in the pass.
@@ -32,9 +39,7 @@ std::vector<std::vector<std::uint32_t>> frames_at_rest(const PatchScene& ps, int
         r.assign(std::size_t(n_frames), 0);
         int start = 0;
         for (int f = 1; f < n_frames; ++f) {
-            const MfAffine& a = mg.forward[std::size_t(frame_offset + f)];
-            const MfAffine& b = mg.forward[std::size_t(frame_offset + f - 1)];
-            if (std::memcmp(&a, &b, sizeof a) == 0) {
+            if (same_pose(mg, frame_offset + f)) {
                 ++r[std::size_t(start)];
                 any = true;
             } else {
@@ -192,11 +197,7 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
             // the frames that begin a run (all of them for a group never at rest), in launches of
             // consecutive frames
             const std::vector<std::uint32_t>* at_rest = rest.empty() ? nullptr : &rest[gi];
-            auto starts = [&](int f) {
-                return !at_rest || f == 0 || std::memcmp(&ps.groups[gi].forward[std::size_t(frame_offset + f)],
-                                                         &ps.groups[gi].forward[std::size_t(frame_offset + f - 1)],
-                                                         sizeof(MfAffine)) != 0;
-            };
+            auto starts = [&](int f) { return !at_rest || f == 0 || !same_pose(ps.groups[gi], frame_offset + f); };
             for (int a = 0; a < n_frames;) {
                 if (!starts(a)) {
                     ++a;

@@ -3,10 +3,13 @@
 #include "engine/memory_plan.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <unordered_set>
 
 #include "engine/line_plan.h"
+#include "util/bytes.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -37,21 +40,64 @@ constexpr double kRuntimeBytes = 384.0 * 1024 * 1024;
 // texture coordinates, cover, pool), before any hierarchy.
 constexpr double kPatchSceneBytes = 4 + 12 * 3 + 4 + sizeof(PatchPolygon) + 1 + 4;
 
-// The surface area of the scene's meshes placed by `world` (a node's matrix per node).
-double scene_area(const Scene& scene, const std::vector<glm::mat4>& world) {
-    double area = 0.0;
+// The fewest patches meshing cuts the scene into at `patch_size` (the mesher bounds a patch's
+// edges in a mesh's own space by patch_size over the node's largest scale, so a patch covers at
+// most that square there), and the scene's extent, both from the matrices `world`.
+double least_patches(const Scene& scene, const std::vector<glm::mat4>& world, float patch_size, float* extent) {
+    double patches = 0.0;
+    glm::vec3 lo(FLT_MAX), hi(-FLT_MAX);
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-        // (a skinned or morphed node counts nothing: its rest pose may be far larger than its pose)
-        if (scene.nodes[n].mesh < 0 || scene.posed(int(n))) continue;
+        if (scene.nodes[n].mesh < 0) continue;
+        // (a skinned or morphed node counts no patches, its rest pose may be far larger than its
+        // pose; but its extent, which can only loosen least_states' tolerance)
+        const bool posed = scene.posed(int(n));
+        const glm::mat3 lin(world[n]);
+        const double node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+        double area = 0.0;
         for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
             for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
-                glm::vec3 p[3];
-                for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1.0f));
-                const double a = 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
+                const glm::vec3 p0 = prim.positions[prim.indices[k]], p1 = prim.positions[prim.indices[k + 1]],
+                                p2 = prim.positions[prim.indices[k + 2]];
+                const double a = 0.5 * double(glm::length(glm::cross(p1 - p0, p2 - p0)));
                 if (std::isfinite(a)) area += a;
+                for (const glm::vec3& p : {p0, p1, p2}) {
+                    const glm::vec3 q(world[n] * glm::vec4(p, 1.0f));
+                    lo = glm::min(lo, q);
+                    hi = glm::max(hi, q);
+                }
             }
+        const double cut = double(patch_size) / node_scale;  // the mesher's local patch size
+        if (!posed && cut > 0.0 && std::isfinite(cut)) patches += area / (cut * cut);
     }
-    return area;
+    *extent = lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
+    return patches;
+}
+
+// The fewest distinct states the frames can have: the solve finds a node moving when its matrix
+// at some frame is off frame 0's by more than 1e-6 (of the scene's extent, for translations);
+// such a node's frames differ where its matrices do. Judged here with a ten times looser
+// tolerance (fewer moving nodes), by a hash of the moving nodes' matrices (a collision, fewer).
+int least_states(const Scene& scene, const FrameRange& frames, float extent) {
+    const std::vector<glm::mat4> first = scene.world_matrices(frames.time(frames.first));
+    std::vector<char> moving(scene.nodes.size(), 0);
+    const float tol = 1e-5f;
+    for (int f = 1; f < frames.count(); ++f) {
+        const std::vector<glm::mat4> world = scene.world_matrices(frames.time(frames.first + f));
+        for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+            for (int c = 0; c < 4 && scene.nodes[n].mesh >= 0 && !moving[n]; ++c)
+                for (int r = 0; r < 3; ++r)
+                    if (std::fabs(world[n][c][r] - first[n][c][r]) > (c == 3 ? tol * extent : tol)) moving[n] = 1;
+    }
+    if (std::find(moving.begin(), moving.end(), 1) == moving.end()) return 1;
+    std::unordered_set<std::uint64_t> seen;
+    for (int f = 0; f < frames.count(); ++f) {
+        const std::vector<glm::mat4> world = scene.world_matrices(frames.time(frames.first + f));
+        std::uint64_t h = fnv1a(nullptr, 0);
+        for (std::size_t n = 0; n < scene.nodes.size(); ++n)
+            if (moving[n]) h = fnv1a(reinterpret_cast<const unsigned char*>(&world[n]), sizeof(glm::mat4), h);
+        seen.insert(h);
+    }
+    return int(seen.size());
 }
 
 double bvh_bytes(const Bvh& b) {
@@ -102,22 +148,11 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
 MemoryPlan plan_before_meshing(const Scene& scene, const FrameRange& frames, float patch_size,
                                const SolveOptions& opt, std::uint64_t limit, std::uint64_t in_use,
                                int copies) {
-    // fewest patches: none is larger than a patch-size square (each side of a two-sided surface
-    // one, counted once here); fewest states: frames whose meshes' world matrices differ
-    double area = 0.0;
-    std::vector<std::vector<glm::mat4>> seen;
-    for (int f = 0; f < frames.count(); ++f) {
-        const std::vector<glm::mat4> world = scene.world_matrices(frames.time(frames.first + f));
-        std::vector<glm::mat4> meshes;
-        for (std::size_t n = 0; n < scene.nodes.size(); ++n)
-            if (scene.nodes[n].mesh >= 0) meshes.push_back(world[n]);
-        if (f == 0) area = scene_area(scene, world);
-        if (std::find(seen.begin(), seen.end(), meshes) == seen.end()) seen.push_back(std::move(meshes));
-        if (seen.size() > 4096) break;  // (enough to know the answers' size)
-    }
+    // (each side of a two-sided surface counted once, no contact cuts, no hierarchy: a lower bound)
+    float extent = 0.0f;
     SolveSizes sizes;
-    sizes.patches = area / (double(patch_size) * double(patch_size));
-    sizes.frames = int(seen.size());
+    sizes.patches = least_patches(scene, scene.world_matrices(frames.time(frames.first)), patch_size, &extent);
+    sizes.frames = least_states(scene, frames, extent);
     sizes.held = double(in_use) + sizes.patches * kPatchSceneBytes;
     return plan_sizes(sizes, opt, limit, copies);
 }

@@ -45,7 +45,7 @@ void ChunkedFileWriter::write(const void* p, std::size_t n) {
     hash_ = fnv1a(b, n, hash_);
     if (std::fwrite(b, 1, n, fp_) != n) {
         ok_ = false;
-        error_ = "disk full?";
+        error_ = std::strerror(errno);
     }
     if (in_chunk_) chunk_left_ -= n;
 }
@@ -78,8 +78,10 @@ bool ChunkedFileWriter::finish(std::string* why) {
     chunk_left_ = 0;
     chunk("END!", sum);
     if (fp_) {
-        ok_ = std::fflush(fp_) == 0 && ok_;
-        ok_ = std::fclose(fp_) == 0 && ok_;
+        const bool flushed = std::fflush(fp_) == 0;
+        if (!flushed && ok_) error_ = std::strerror(errno);
+        const bool closed = std::fclose(fp_) == 0;
+        ok_ = ok_ && flushed && closed;
         fp_ = nullptr;
     }
     if (!ok_) *why = error_.empty() ? "disk full?" : error_;

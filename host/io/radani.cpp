@@ -155,7 +155,7 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         out.begin_chunk("RADI", ChunkedFileWriter::vector_bytes(r.radiosity));
         out.put_vector(r.radiosity);
         if (!r.standard_error.empty()) {
-            out.begin_chunk("SERR", 4 + ChunkedFileWriter::vector_bytes(r.standard_error));
+            out.begin_chunk("SERR", sizeof(r.error_batches) + ChunkedFileWriter::vector_bytes(r.standard_error));
             out.put(r.error_batches);
             out.put_vector(r.standard_error);
         }

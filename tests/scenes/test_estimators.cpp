@@ -163,11 +163,15 @@ constexpr std::size_t kMostPatchesForVariants = 10000;
 
 TEST_P(EstimatorsOnData, AgreeOnEveryMesh) {
     const std::string path = std::string(MFLM_DATA_DIR) + "/" + GetParam();
+    // a scene of over 10k patches as given is checked as given only, unless MFLM_ESTIMATORS_ALL is
+    // set (its two-sided variants took two of the suite's three minutes on the 20k-triangle room;
+    // the smaller scenes check them)
+    const bool all = std::getenv("MFLM_ESTIMATORS_ALL") != nullptr;
+    std::size_t as_given = 0;
     for (Variant v : {Variant::AsGiven, Variant::DoubleSided, Variant::DoubleSidedFlipped}) {
+        if (v != Variant::AsGiven && !all && as_given > kMostPatchesForVariants) break;
         PatchScene ps = prepare_variant(path, v, 0.0f);
-        // a scene of thousands of patches is checked as given (its two-sided variants took two of
-        // the suite's three minutes on the 20k-triangle room; the smaller scenes check them)
-        if (v != Variant::AsGiven && ps.patch_count() > kMostPatchesForVariants) break;
+        if (v == Variant::AsGiven) as_given = ps.patch_count();
         // lines a chain: a few per patch, as a default solve has, but never more than a chain of
         // a default solve (125k)
         const std::uint64_t lines =
@@ -176,8 +180,8 @@ TEST_P(EstimatorsOnData, AgreeOnEveryMesh) {
     }
 }
 
-// Every scene of data/; the 200k-triangle room (two minutes here) only with
-// MFLM_ESTIMATORS_ALL=1 (scripts/estimator_agreement.sh).
+// Every scene of data/; the 200k-triangle room (two minutes here) and the test-2 plane's middle
+// speeds only with MFLM_ESTIMATORS_ALL=1 (scripts/estimator_agreement.sh).
 std::vector<std::string> data_scenes() {
     std::vector<std::string> out;
     const bool all = std::getenv("MFLM_ESTIMATORS_ALL") != nullptr;
@@ -185,6 +189,8 @@ std::vector<std::string> data_scenes() {
         const std::string ext = e.path().extension().string();
         const std::string name = e.path().filename().string();
         if (!all && name == "furnished_room_200k.glb") continue;
+        // the paper's test-2 plane at four speeds: the slowest and the fastest stand for the others
+        if (!all && (name == "test2_plane_0.08.gltf" || name == "test2_plane_0.2.gltf")) continue;
         if (e.is_regular_file() && (ext == ".gltf" || ext == ".glb")) out.push_back(name);
     }
     std::sort(out.begin(), out.end());

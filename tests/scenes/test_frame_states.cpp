@@ -93,12 +93,18 @@ TEST(FrameStates, AnObjectAtRestWithBundlesGivesEveryFrameItsOwnSolve) {
     o.lines = 60000;
     o.lines_from = LineSource::Bundles;
     const Solution together = solve(test_cl(), ps, o);
+    o.group = 7;  // (runs at rest cut by the passes)
+    const Solution grouped = solve(test_cl(), ps, o);
+    o.group = 0;
     o.independent = true;
     const Solution alone = solve(test_cl(), ps, o);
     ASSERT_EQ(together.radiosity.size(), alone.radiosity.size());
-    for (std::size_t i = 0; i < together.radiosity.size(); ++i)
+    for (std::size_t i = 0; i < together.radiosity.size(); ++i) {
         ASSERT_EQ(together.radiosity[i], alone.radiosity[i]) << "value " << i;
+        ASSERT_EQ(grouped.radiosity[i], alone.radiosity[i]) << "value " << i << ", groups of 7";
+    }
     EXPECT_GT(together.counts.dynamic_hits, 0u);
+    EXPECT_EQ(together.counts.dynamic_hits, alone.counts.dynamic_hits);  // every copied hit counted
 }
 
 TEST(FrameStates, AMovingLightOrMaterialKeepsItsFramesApart) {

@@ -1,10 +1,12 @@
 // test_radani.cpp — the .radani file: round trip, truncation, corruption, newer versions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "io/binary_file.h"
 #include "io/radani.h"
 #include "support/test_util.h"
 #include "util/error.h"
@@ -165,4 +167,49 @@ TEST(RadiosityAnimation, FramesSharingASolutionRoundTripAndAreChecked) {
     write_radani(sample(), path);
     std::memcpy(&version, bytes_of(path).data() + 8, 4);
     EXPECT_EQ(version, 1u);
+}
+
+// The streamed writer makes the very bytes ByteWriter::end does, and says when the disk is full.
+TEST(ChunkedFileWriter, WritesWhatByteWriterWritesAndReportsAFullDisk) {
+    ByteWriter whole, body;
+    whole.put_array("MFLMTEST", 8);
+    body.put(std::uint32_t(7));
+    whole.chunk("SMAL", body);
+    const std::vector<float> big(1000, 0.5f);
+    ByteWriter big_body;
+    big_body.put_vector(big);
+    whole.chunk("BIGG", big_body);
+    whole.end();
+    const std::string path = mflm::testing::temp_path("stream.bin");
+    {
+        ByteWriter head;
+        head.put_array("MFLMTEST", 8);
+        head.chunk("SMAL", body);
+        ChunkedFileWriter out(path);
+        out.bytes(head);
+        out.begin_chunk("BIGG", ChunkedFileWriter::vector_bytes(big));
+        out.put_vector(big);
+        std::string why;
+        ASSERT_TRUE(out.finish(&why)) << why;
+    }
+    const auto streamed = bytes_of(path);
+    ASSERT_EQ(streamed.size(), whole.bytes.size());
+    EXPECT_EQ(std::memcmp(streamed.data(), whole.bytes.data(), streamed.size()), 0);
+    // a chunk given the wrong length is refused
+    {
+        ChunkedFileWriter out(path);
+        out.begin_chunk("BIGG", 5);
+        out.put_vector(big);
+        std::string why;
+        EXPECT_FALSE(out.finish(&why));
+        EXPECT_NE(why.find("longer"), std::string::npos) << why;
+    }
+    if (std::filesystem::exists("/dev/full")) {
+        ChunkedFileWriter out("/dev/full");
+        out.begin_chunk("BIGG", ChunkedFileWriter::vector_bytes(big));
+        out.put_vector(big);
+        std::string why;
+        EXPECT_FALSE(out.finish(&why));
+        EXPECT_FALSE(why.empty());
+    }
 }
