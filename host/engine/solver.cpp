@@ -289,7 +289,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     sol.seed = opt.seed;
     const int k = ps.state_count();
     const std::size_t n = std::size_t(k) * sol.patches * 3;
-    const int group = opt.independent ? 1 : (opt.group > 0 ? std::min(opt.group, k) : k);
+    const int group = requested_group(ps, opt);
     const int passes = (k + group - 1) / group;
     check_memory(ps, opt, group);
     const std::uint64_t chains = chain_count(opt);

@@ -88,12 +88,6 @@ bool ChunkedFileWriter::finish(std::string* why) {
     return ok_;
 }
 
-void ByteWriter::end() {
-    ByteWriter sum;
-    sum.put(fnv1a(bytes.data(), bytes.size()));
-    chunk("END!", sum);
-}
-
 std::string ByteReader::get_string() {
     const auto len = get<std::uint32_t>();
     need(1, len);

@@ -36,15 +36,13 @@ public:
     }
     // appends a chunk: tag, body length, body
     void chunk(const char tag[4], const ByteWriter& body);
-    // appends the END! chunk with the checksum of everything before it
-    void end();
     std::vector<unsigned char> bytes;
 };
 
 // A chunked file written to disk as it goes, so its big tables are never copied into a buffer:
 // bytes made by a ByteWriter (the header, small chunks), chunks whose body length is given first
 // and whose body is then put piece by piece, and END! with the checksum of every byte before it
-// (the same file ByteWriter::end makes).
+// (docs/radani.md: the chunk framing).
 class ChunkedFileWriter {
 public:
     explicit ChunkedFileWriter(const std::string& path);

@@ -87,6 +87,12 @@ inline void expect_bad_input(const CliRun& r, const std::string& dir, const std:
     EXPECT_TRUE(outputs_in(dir).empty()) << "left behind: " << outputs_in(dir).front();
 }
 
+// `base` with `more` after it: one command's arguments and a variant's.
+inline std::vector<std::string> with_args(std::vector<std::string> base, const std::vector<std::string>& more) {
+    base.insert(base.end(), more.begin(), more.end());
+    return base;
+}
+
 // Every patch's answer of a .radani, as `mflm stats --json --patches` prints it.
 inline std::string patch_answer(const std::string& dir, const std::string& radani) {
     const CliRun r = mflm({"stats", radani, "--json", "--patches"}, dir);

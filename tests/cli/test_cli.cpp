@@ -290,11 +290,7 @@ void interrupt_and_resume(int sig, const std::vector<std::string>& extra, const 
     write_gltf(sliding_plate(24), d + "/scene.gltf");
     std::vector<std::string> args = {"solve", "scene.gltf", "--lines", "250k", "--threads", "2"};
     args.insert(args.end(), extra.begin(), extra.end());
-    auto with = [&](std::vector<std::string> more) {
-        std::vector<std::string> a = args;
-        a.insert(a.end(), more.begin(), more.end());
-        return a;
-    };
+    auto with = [&](const std::vector<std::string>& more) { return with_args(args, more); };
     const CliRun full = mflm(with({"-o", "full.radani"}), d);
     ASSERT_EQ(full.code, 0) << full.err;
 

@@ -22,11 +22,7 @@ TEST(MemoryPlan, OverTheLimitTheFramesAreSolvedInGroupsWithTheSameAnswer) {
     const std::string d = work_dir("memory_groups");
     const std::vector<std::string> common = {"solve", big_plate(d), "--patch-size", "0.012", "--lines", "250k",
                                              "--first-shot", "0.25"};
-    auto with = [&](std::vector<std::string> more) {
-        std::vector<std::string> a = common;
-        a.insert(a.end(), more.begin(), more.end());
-        return a;
-    };
+    auto with = [&](const std::vector<std::string>& more) { return with_args(common, more); };
     const CliRun whole = mflm(with({"-o", "whole.radani"}), d);
     ASSERT_EQ(whole.code, 0) << whole.err;
     EXPECT_EQ(whole.err.find("memory:"), std::string::npos) << whole.err;

@@ -169,7 +169,8 @@ TEST(RadiosityAnimation, FramesSharingASolutionRoundTripAndAreChecked) {
     EXPECT_EQ(version, 1u);
 }
 
-// The streamed writer makes the very bytes ByteWriter::end does, and says when the disk is full.
+// The streamed writer makes the very bytes of the framing (chunks, END! with the FNV-1a of every
+// byte before it), and says when the disk is full.
 TEST(ChunkedFileWriter, WritesWhatByteWriterWritesAndReportsAFullDisk) {
     ByteWriter whole, body;
     whole.put_array("MFLMTEST", 8);
@@ -179,7 +180,9 @@ TEST(ChunkedFileWriter, WritesWhatByteWriterWritesAndReportsAFullDisk) {
     ByteWriter big_body;
     big_body.put_vector(big);
     whole.chunk("BIGG", big_body);
-    whole.end();
+    ByteWriter sum;
+    sum.put(fnv1a(whole.bytes.data(), whole.bytes.size()));
+    whole.chunk("END!", sum);
     const std::string path = mflm::testing::temp_path("stream.bin");
     {
         ByteWriter head;
