@@ -90,6 +90,7 @@ add_library(mflm_core STATIC
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
   host/engine/frame_states.cpp
+  host/engine/solve_parts.cpp
   host/engine/deforming_mesh.cpp
   host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
@@ -113,6 +114,7 @@ add_library(mflm_core STATIC
   host/animation/radiosity_animation.cpp
   host/io/checkpoint.cpp
   host/io/stats_json.cpp
+  host/pipeline/merge_job.cpp
   host/pipeline/solve_job.cpp
   host/pipeline/render_job.cpp
   host/render/camera.cpp

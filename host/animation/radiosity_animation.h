@@ -41,6 +41,17 @@ struct AnimationCamera {
     std::vector<float> world;  // [frame * 12]
 };
 
+// Which part of a solve an animation is (PART; mflm merge puts parts back together): the
+// options its answers depend on, the whole animation it is a part of, and its chains.
+struct SolvePart {
+    std::uint64_t options_hash = 0;  // every option the answers depend on but the frames and chains
+    std::string options;             // the same, readable (merge names what differs)
+    std::int32_t whole_first = 0, whole_last = 0;  // the frames it was meshed over (whole_animation)
+    std::uint64_t first_chain = 0, chains = 1;     // its chains first_chain .. + chains - 1
+    std::uint64_t chains_total = 1;                // of the whole solve's
+    bool every_chain() const { return first_chain == 0 && chains == chains_total; }
+};
+
 struct RadiosityAnimation {
     // what made it
     std::string scene_name;
@@ -68,6 +79,12 @@ struct RadiosityAnimation {
     // part (2); empty when nothing is covered (CVRD)
     std::vector<std::uint8_t> cover;
     std::uint32_t error_batches = 1;                // independent chains behind the estimate
+    // what part of a solve it is (PART; has_part false: written by an mflm that did not say)
+    bool has_part = false;
+    SolvePart part;
+    // a chain part's every chain's radiosity (CHNB), [chain][solution][patch][rgb]: what merge
+    // pools (empty when the file holds every chain: radiosity is their mean)
+    std::vector<float> chain_radiosity;
     std::vector<AnimationCamera> cameras;              // in node order
     // shared vertices for smooth shading: the distinct corner positions of each mesh node (in
     // the patch's space), and the vertex of every patch corner (4 per patch, kNoVertex unused)

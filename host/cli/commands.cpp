@@ -11,6 +11,7 @@
 #include "cli/options.h"
 #include "io/radani.h"
 #include "io/stats_json.h"
+#include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
 #include "pipeline/solve_job.h"
 #include "study/study.h"
@@ -76,6 +77,10 @@ Command add_solve_command(CLI::App& app) {
     cmd->add_option("scene", st->scene, "glTF 2.0 scene (.gltf or .glb)")->required();
     cmd->add_option("-o", st->out, "output .radani file")->required();
     add_solve_flags(*cmd, st->flags);
+    st->flags.chains = cmd->add_option("--chains", st->flags.chains_text,
+                                       "solve chains I-J (0-based) of the --error-batches chains only: a part "
+                                       "for mflm merge")
+                           ->check(frame_range_form());
     cmd->add_option("--profile", st->profile, "write seconds per stage and counts to this JSON file");
     return {cmd, [st] {
                 SolveJob job = solve_job_of(st->flags, st->scene, st->out);
@@ -213,6 +218,36 @@ Command add_stats_command(CLI::App& app) {
     cmd->add_flag("--patches", st->patches, "add every patch's radiosity");
     return {cmd, [st] {
                 std::cout << stats_json(read_radani(st->radani), st->patches) << "\n";
+                return 0;
+            }};
+}
+
+Command add_merge_command(CLI::App& app) {
+    struct State {
+        MergeJob job;
+        std::string frames;
+    };
+    auto st = std::make_shared<State>();
+    CLI::App* cmd = app.add_subcommand("merge", "merge the parts of a solve (--frames, --chains) into one .radani");
+    cmd->add_option("parts", st->job.parts, ".radani parts of one solve")->required();
+    cmd->add_option("-o", st->job.output_path, "output .radani file")->required();
+    CLI::Option* frames = cmd->add_option("--frames", st->frames,
+                                          "the frames the parts must cover (default: the whole animation)")
+                              ->check(frame_range_form());
+    cmd->add_flag("--partial", st->job.partial, "write what is there and say what is missing");
+    return {cmd, [st, frames] {
+                check_output_file(st->job.output_path);
+                if (frames->count() > 0) {
+                    const auto fr = frame_range_of(st->frames);
+                    st->job.first_frame = fr.first;
+                    st->job.last_frame = fr.second;
+                }
+                const MergeResult res = run_merge_job(st->job);
+                for (const auto& m : res.missing) std::fprintf(stderr, "merge: missing %s\n", m.c_str());
+                std::fprintf(stderr, "merged %zu parts: %d frames (%d-%d), %llu chains, in %.2fs; wrote %s\n",
+                             res.parts, res.frames, res.first_frame, res.last_frame,
+                             static_cast<unsigned long long>(res.chains), res.seconds,
+                             st->job.output_path.c_str());
                 return 0;
             }};
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <functional>
 
+#include "engine/line_plan.h"
 #include "util/error.h"
 #include "util/parse.h"
 
@@ -165,6 +166,16 @@ SolveJob solve_job_of(const SolveFlags& f, const std::string& scene, const std::
     if (!f.memory_limit.empty()) job.memory_limit = parse_bytes(f.memory_limit, "--memory-limit");
     if (f.group == "auto") job.group_auto = true;
     else if (!f.group.empty()) job.solve.group = int(parse_count(f.group, "--group"));
+    if (f.chains && f.chains->count() > 0) {
+        const auto r = parse_frame_range(f.chains_text, "--chains");
+        const std::uint64_t chains = chain_count(job.solve);
+        if (std::uint64_t(r.second) >= chains)
+            throw UsageError("--chains " + f.chains_text + ": " + std::to_string(f.lines) + " lines make " +
+                             std::to_string(chains) + (chains == 1 ? " chain (0)" : " chains (0-" + std::to_string(chains - 1) + ")") +
+                             ": at most --error-batches, each of at least 125k lines");
+        job.solve.first_chain = std::uint64_t(r.first);
+        job.solve.last_chain = std::uint64_t(r.second);
+    }
     if (f.frames && f.frames->count() > 0) {
         const auto r = frame_range_of(f.frames_text);
         job.first_frame = r.first;

@@ -47,6 +47,8 @@ struct SolveFlags {
     double checkpoint_every = 60.0;
     bool resume = false;
     std::string memory_limit;  // empty: the default (default_memory_limit_bytes)
+    CLI::Option* chains = nullptr;  // solve's --chains I-J (a chain part), when declared
+    std::string chains_text;
 };
 void add_solve_flags(CLI::App& cmd, SolveFlags& f);
 // The job of a solve of `scene` into `out` (empty: not written); sets PoCL's thread count.

@@ -64,16 +64,23 @@ std::vector<std::uint32_t> pool_sizes(const PatchScene& ps) {
 }
 
 void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                          const MultipathCounters& counters, int frame_offset) {
-    const std::size_t P = ps.patch_count();
+                          const MultipathCounters& counters, int frame_offset, float* kept) {
+    const std::size_t n = 3 * ps.patch_count();
     std::vector<double> b, incident, area;
+    std::vector<float> rounded(kept ? 0 : n);
     for (int f = 0; f < counters.frames(); ++f) {
         chain_radiosity(ps, pool_members, counters, f, frame_offset + f, b, incident, area);
-        for (std::size_t i = 0; i < 3 * P; ++i) {
-            const std::size_t at = std::size_t(f) * P * 3 + i;
-            sum[at] += b[i];
-            sumsq[at] += b[i] * b[i];
-        }
+        float* out = kept ? kept + std::size_t(f) * n : rounded.data();
+        for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(b[i]);
+        add(out, std::size_t(f) * n, n);
+    }
+}
+
+void ChainSums::add(const float* b, std::size_t at, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double v = double(b[i]);
+        sum[at + i] += v;
+        sumsq[at + i] += v * v;
     }
 }
 

@@ -20,8 +20,13 @@ struct ChainSums {
     // E + accumulated / A, except that the pieces of a pool (pool_members from pool_sizes) share
     // their irradiance (accumulated / reflectance, over the pool's area), each reflecting it with
     // its own reflectance.
+    // The chain's radiosity is rounded to float before it is summed (what a chain part keeps:
+    // `kept`, [frame of the pass][patch][rgb], when not null), so parts pool exactly.
     void add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                   const MultipathCounters& counters, int frame_offset);
+                   const MultipathCounters& counters, int frame_offset, float* kept = nullptr);
+    // One chain's radiosity b[0 .. n) added at sum[at ..): the chains are summed in chain order,
+    // here as in mflm merge, so the pooled mean of parts is the one-process mean to the bit.
+    void add(const float* b, std::size_t at, std::size_t n);
     // The mean of `chains` chains into mean[0 .. sum.size()), and (chains > 1, standard_error
     // not null) its standard error from their spread.
     void finish_into(double chains, float* mean, float* standard_error) const;

@@ -61,25 +61,25 @@ void keep_rows(std::vector<T>& table, std::size_t per_frame, const std::vector<i
     table = std::move(kept);
 }
 
-// The motion groups of the kept frames: a rigid group's tables cut to them; a deforming mesh's
-// group of a dropped frame removed, the others renumbered to their state. Patches and meshes
-// follow their groups' new indices.
-void keep_groups(PatchScene& ps, const FrameStates& st) {
+// The motion groups of the kept frames (`kept`, in order): a rigid group's tables cut to them; a
+// deforming mesh's group of frame f kept as frame slot[f] (-1: removed), the others renumbered.
+// Patches and meshes follow their groups' new indices.
+void keep_groups(PatchScene& ps, const std::vector<int>& kept, const std::vector<int>& slot) {
     std::vector<int> new_index(ps.groups.size(), -1);
-    std::vector<MotionGroup> kept;
+    std::vector<MotionGroup> out;
     for (std::size_t g = 0; g < ps.groups.size(); ++g) {
         MotionGroup& mg = ps.groups[g];
         if (mg.only_frame >= 0) {
-            if (st.first_frame[st.of_frame[std::size_t(mg.only_frame)]] != mg.only_frame) continue;
-            mg.only_frame = int(st.of_frame[std::size_t(mg.only_frame)]);
+            if (slot[std::size_t(mg.only_frame)] < 0) continue;
+            mg.only_frame = slot[std::size_t(mg.only_frame)];
         }
-        keep_rows(mg.forward, 1, st.first_frame);
-        keep_rows(mg.inverse, 1, st.first_frame);
-        keep_rows(mg.frame_boxes, 6, st.first_frame);
-        new_index[g] = int(kept.size());
-        kept.push_back(std::move(mg));
+        keep_rows(mg.forward, 1, kept);
+        keep_rows(mg.inverse, 1, kept);
+        keep_rows(mg.frame_boxes, 6, kept);
+        new_index[g] = int(out.size());
+        out.push_back(std::move(mg));
     }
-    ps.groups = std::move(kept);
+    ps.groups = std::move(out);
     for (auto& g : ps.group)
         if (g >= 0) {
             MFLM_CHECK(new_index[std::size_t(g)] >= 0, "a patch's group was dropped");
@@ -87,6 +87,25 @@ void keep_groups(PatchScene& ps, const FrameStates& st) {
         }
     for (auto& m : ps.meshes)
         if (m.group >= 0) m.group = new_index[std::size_t(m.group)];
+}
+
+// Every per-frame table of ps (motion groups, animated materials, deformed corners, lights) cut
+// to frames `kept` (0-based, in order); slot[f] is frame f's index among them (-1: dropped).
+void keep_frame_rows(PatchScene& ps, const std::vector<int>& kept, const std::vector<int>& slot) {
+    keep_groups(ps, kept, slot);
+    MaterialFrames& mf = ps.material_frames;
+    keep_rows(mf.reflectance, mf.rows(), kept);
+    keep_rows(mf.emission, mf.rows(), kept);
+    DeformedPatches& d = ps.deformed;
+    keep_rows(d.corners, d.rows() * 3, kept);
+    keep_rows(d.area, d.rows(), kept);
+    for (LightSource& l : ps.lights) {
+        keep_rows(l.position, 1, kept);
+        keep_rows(l.direction, 1, kept);
+        keep_rows(l.intensity, 1, kept);
+        keep_rows(l.vers_inner, 1, kept);
+        keep_rows(l.vers_outer, 1, kept);
+    }
 }
 
 }  // namespace
@@ -116,22 +135,26 @@ FrameStates find_frame_states(const PatchScene& ps) {
 void keep_distinct_states(PatchScene& ps) {
     FrameStates st = find_frame_states(ps);
     if (!st.every_frame_its_own()) {
-        keep_groups(ps, st);
-        MaterialFrames& mf = ps.material_frames;
-        keep_rows(mf.reflectance, mf.rows(), st.first_frame);
-        keep_rows(mf.emission, mf.rows(), st.first_frame);
-        DeformedPatches& d = ps.deformed;
-        keep_rows(d.corners, d.rows() * 3, st.first_frame);
-        keep_rows(d.area, d.rows(), st.first_frame);
-        for (LightSource& l : ps.lights) {
-            keep_rows(l.position, 1, st.first_frame);
-            keep_rows(l.direction, 1, st.first_frame);
-            keep_rows(l.intensity, 1, st.first_frame);
-            keep_rows(l.vers_inner, 1, st.first_frame);
-            keep_rows(l.vers_outer, 1, st.first_frame);
-        }
+        std::vector<int> slot(st.of_frame.size(), -1);  // a state's first frame stands for it
+        for (std::size_t s = 0; s < st.first_frame.size(); ++s) slot[std::size_t(st.first_frame[s])] = int(s);
+        keep_frame_rows(ps, st.first_frame, slot);
     }
     ps.states = std::move(st);
+}
+
+void keep_frames(PatchScene& ps, const FrameRange& part) {
+    MFLM_CHECK(ps.states.first_frame.empty(), "keep_frames after keep_distinct_states");
+    MFLM_CHECK(part.first >= ps.frames.first && part.last <= ps.frames.last && part.count() > 0,
+               "frames " << part.first << "-" << part.last << " of " << ps.frames.first << "-" << ps.frames.last);
+    if (part.first == ps.frames.first && part.last == ps.frames.last) return;
+    std::vector<int> kept, slot(std::size_t(ps.frames.count()), -1);
+    for (int f = part.first; f <= part.last; ++f) {
+        slot[std::size_t(f - ps.frames.first)] = int(kept.size());
+        kept.push_back(f - ps.frames.first);
+    }
+    keep_frame_rows(ps, kept, slot);
+    ps.frames.first = part.first;
+    ps.frames.last = part.last;
 }
 
 }  // namespace mflm

@@ -9,6 +9,7 @@
 namespace mflm {
 
 struct PatchScene;
+struct FrameRange;
 
 struct FrameStates {
     std::vector<std::uint32_t> of_frame;  // per frame of the range (0-based): its state
@@ -27,5 +28,10 @@ FrameStates find_frame_states(const PatchScene& ps);
 // frame f is state f; ps.states holds the table back to the frames. A scene solved this way
 // gives every frame the very numbers it gets solved alone.
 void keep_distinct_states(PatchScene& ps);
+
+// Keeps frames `part` (within ps.frames) of every per-frame table, before keep_distinct_states:
+// a scene meshed over its whole animation and cut to a part solves the part's frames exactly as
+// the whole solve does (the same patches, line space and lights: frame parts merge bit for bit).
+void keep_frames(PatchScene& ps, const FrameRange& part);
 
 }  // namespace mflm

@@ -9,9 +9,9 @@
 namespace mflm {
 
 std::uint32_t MultipathCounters::completion_receiver(std::size_t p, std::size_t f) const {
-    // the crossing before the last (of this chain or, crossed once in it, of an earlier one, or
-    // drawn: give_receivers); else only the line the power came by, which carries it back where
-    // it came from (a moving patch crossed once in the first chain)
+    // the crossing before the last (or, crossed once in the chain, drawn: give_receivers); else
+    // only the line the power came by, which carries it back where it came from (a moving patch
+    // crossed once)
     const std::uint32_t* before = &receivers_[2 * p * std::size_t(frames_) + f];
     const std::uint32_t last = before[frames_];
     if (*before != kNotCrossed) return *before;
@@ -42,9 +42,8 @@ void MultipathCounters::give_receivers(const std::vector<std::uint32_t>& sources
     for (std::size_t s = 0; s < sources.size(); ++s) {
         std::uint32_t* before = &receivers_[2 * std::size_t(sources[s]) * F];
         const float* u = &unshot_[std::size_t(sources[s]) * F * 3];
-        // only at the frames that need one (needing_receivers' rule, frame by frame): a frame
-        // solved alone draws none where its patch holds nothing, and the receiver kept would
-        // be carried into the next chain (carry_receivers_on), so multi-frame would differ
+        // only at the frames that need one (needing_receivers' rule, frame by frame), as a frame
+        // solved alone draws them
         for (std::size_t f = 0; f < F; ++f)
             if (before[f] == kNotCrossed && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) before[f] = drawn[s * F + f];
     }

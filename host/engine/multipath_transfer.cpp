@@ -56,7 +56,7 @@ void MultipathCounters::restart(std::vector<float> exit, std::vector<float> vary
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
     std::fill(acc_.begin(), acc_.end(), 0.0f);
     std::fill(total_.begin(), total_.end(), 0.0);
-    carry_receivers_on();
+    std::fill(receivers_.begin(), receivers_.end(), kNotCrossed);
     shot_exit_.clear();
     deposit_.clear();
     deposit_per_crossing_.clear();
@@ -79,32 +79,12 @@ void MultipathCounters::set_rule(TransferRule rule) {
         crossings_.assign(patches_ * std::size_t(frames_), 0.0f);
 }
 
-void MultipathCounters::carry_receivers_on() {
-    // where a patch's last crossing of the chain sent is a draw independent of the next chain's
-    // power: it becomes the crossing before the next chain's first
-    const std::size_t F = std::size_t(frames_);
-    for (std::size_t p = 0; p < patches_; ++p) {
-        std::uint32_t* before = receivers_.data() + 2 * p * F;
-        std::uint32_t* last = before + F;
-        for (std::size_t f = 0; f < F; ++f) {
-            if (last[f] != kNotCrossed) before[f] = last[f];
-            last[f] = kNotCrossed;
-        }
-    }
-}
-
 void MultipathCounters::check_receivers(const std::vector<std::uint32_t>& r) const {
     if (r.size() != receivers_.size())
         throw InputError("the saved transfer counters do not fit this scene");
     for (std::uint32_t j : r)
         if (j != kNoReceiver && j != kNotCrossed && j >= patches_)
             throw InputError("the saved transfer counters do not fit this scene");
-}
-
-void MultipathCounters::continue_receivers(std::vector<std::uint32_t> ended_chain) {
-    check_receivers(ended_chain);
-    receivers_ = std::move(ended_chain);
-    carry_receivers_on();
 }
 
 void MultipathCounters::restore(State s) {

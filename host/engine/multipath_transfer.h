@@ -40,13 +40,10 @@ public:
                       std::vector<float> reflectance, FrameVarying varying = {});
     // As if new, with this exit (the next chain of a solve; varying_exit: the varying patches'
     // rows, as FrameVarying::exit), keeping the memory: fresh counters of a many-frame solve
-    // cost more in page faults than their transfer. Each patch's receivers are carried on: its
-    // last crossing's becomes the crossing before the next chain's first.
+    // cost more in page faults than their transfer. Nothing of the chain before is kept, its
+    // receivers neither: chains are independent, so any of them can be solved apart (a chain
+    // part, mflm merge).
     void restart(std::vector<float> exit, std::vector<float> varying_exit = {});
-    // The receivers of a chain that ended (receivers(), saved between chains), carried on as
-    // restart() carries them; throws InputError when they do not fit these counters.
-    void continue_receivers(std::vector<std::uint32_t> ended_chain);
-    const std::vector<std::uint32_t>& receivers() const { return receivers_; }
 
     // Applies one line's sends to frames [fa, fb): all sends are computed from the counters as
     // they were before the line, then delivered (so power never bounces within one line). `scratch` is the
@@ -93,7 +90,7 @@ public:
     // mirrors' share of the last bounce is added.
     void close_chain();
     // Patches that hold unshot power at a frame where no crossing but the last is known (crossed
-    // once, in the first chain: the line their power came by), among those `may_draw` marks; a
+    // once in the chain: the line their power came by), among those `may_draw` marks; a
     // fair receiver is drawn for them (draw_receivers) and given before close_chain.
     std::vector<std::uint32_t> needing_receivers(const std::vector<std::uint8_t>& may_draw) const;
     // drawn[s][frame] for patch sources[s], taken where no crossing before the last is known
@@ -149,7 +146,6 @@ private:
     template <std::size_t W, bool kVarying>
     void apply_sweeps(const Send* sends, std::size_t n, int fa, std::size_t w, std::vector<float>& scratch);
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
-    void carry_receivers_on();
     // the varying patches' exit joins the per-frame exit (shot_exit_)
     void add_varying_exit();
     // patch j's reflectance row at frames off / 3.., null when it is constant (rho_)

@@ -41,26 +41,34 @@ public:
           batcher_(cl, ps, opt.seed, frame_offset, n_frames, plan_.space.bundle_side) {
         static_patches_.resize(ps.patch_count());
         for (std::size_t p = 0; p < ps.patch_count(); ++p) static_patches_[p] = ps.group[p] < 0;
-        // progress counts first-shot rays and global lines alike, over every pass
-        work_before_ = std::uint64_t(pass) * (plan_.shots_total + plan_.space.size);
-        work_total_ = std::uint64_t(passes) * (plan_.shots_total + plan_.space.size);
+        first_chain_ = std::min(opt.first_chain, plan_.chains - 1);
+        end_chain_ = std::min(opt.last_chain, plan_.chains - 1) + 1;
+        // progress counts first-shot rays and global lines alike, over every pass (a chain part:
+        // its chains')
+        const ChainSpan first = plan_.chain(first_chain_, 0.0), last = plan_.chain(end_chain_ - 1, 0.0);
+        work_start_ = first.first_ray + first.first_line;
+        const std::uint64_t per_pass = last.first_ray + last.shots + last.end() - work_start_;
+        work_before_ = std::uint64_t(pass) * per_pass;
+        work_total_ = std::uint64_t(passes) * per_pass;
     }
 
     // Every chain of the pass from `resume` (null: the start) on.
     // The pass's answers are finished into the solution, its sums then dropped.
     void run(const SolverCheckpoint* resume) {
-        for (std::uint64_t chain = resume ? resume->chain : 0; chain < plan_.chains; ++chain) {
+        for (std::uint64_t chain = resume ? resume->chain : first_chain_; chain < end_chain_; ++chain) {
             run_chain(chain, resume);
             resume = nullptr;
         }
         const std::size_t at = std::size_t(frame_offset_) * ps_.patch_count() * 3;
-        sums_.finish_into(double(plan_.chains), sol_.radiosity.data() + at,
+        sums_.finish_into(double(end_chain_ - first_chain_), sol_.radiosity.data() + at,
                           sol_.standard_error.empty() ? nullptr : sol_.standard_error.data() + at);
         sums_ = ChainSums();
-        sol_.counts.lines += static_cast<std::uint64_t>(std::llround(double(plan_.space.size) * plan_.space.share));
+        std::uint64_t lines = 0;  // (the part's chains')
+        for (std::uint64_t c = first_chain_; c < end_chain_; ++c) lines += plan_.chain(c, 0.0).lines;
+        sol_.counts.lines += static_cast<std::uint64_t>(std::llround(double(lines) * plan_.space.share));
         if (pass_ + 1 < passes_ && opt_.at_boundary)  // the next pass starts afresh
             opt_.at_boundary([&] {
-                SolverCheckpoint cp = snapshot(0, 0, nullptr);
+                SolverCheckpoint cp = snapshot(first_chain_, 0, nullptr);
                 cp.pass = pass_ + 1;  // (no sums yet; this pass's answers among the finished)
                 cp.finished = sol_.radiosity;
                 cp.finished_error = sol_.standard_error;
@@ -74,7 +82,7 @@ private:
         const bool resumed = resume && resume->in_chain && chain == resume->chain;
         const std::uint64_t start_line = resumed ? resume->next_line : span.first_line;
         // progress: the earlier chains' rays and lines, and what a resumed chain had done
-        work_done_ = span.first_ray + span.first_line +
+        work_done_ = span.first_ray + span.first_line - work_start_ +
                      (resumed ? span.shots + (start_line - span.first_line) : 0);
         MultipathCounters& counters = start_counters(span);
         if (resumed) {
@@ -82,8 +90,6 @@ private:
                 throw InputError("the checkpoint does not fit this solve (line " +
                                  std::to_string(start_line) + " is outside its chain)");
             counters.restore(resume->counters);
-        } else if (resume && chain == resume->chain && !resume->counters.receivers.empty()) {
-            counters.continue_receivers(resume->counters.receivers);  // saved between chains
         }
         std::vector<float> power_to_crossing(ps_.patch_count());  // power -> per crossing, S / (2 N A_p)
         for (std::size_t p = 0; p < ps_.patch_count(); ++p)
@@ -95,13 +101,18 @@ private:
         if (jacobi_) further_bounces(stored, power_to_crossing, counters);
         else receive_chain_end(chain, counters);
         counters.close_chain();
-        sums_.add_chain(ps_, pool_members_, counters, frame_offset_);  // (the pass's frames)
-        if (chain + 1 < plan_.chains && opt_.at_boundary)
-            opt_.at_boundary([&] {
-                SolverCheckpoint cp = snapshot(chain + 1, span.end(), nullptr);
-                cp.counters.receivers = counters.receivers();  // the next chain carries them on
-                return cp;
-            });
+        sums_.add_chain(ps_, pool_members_, counters, frame_offset_, kept_chain(chain));  // (the pass's frames)
+        if (chain + 1 < end_chain_ && opt_.at_boundary)
+            opt_.at_boundary([&] { return snapshot(chain + 1, span.end(), nullptr); });
+    }
+
+    // Where a chain part keeps this chain's radiosity over the pass's frames (null: not a part).
+    float* kept_chain(std::uint64_t chain) const {
+        if (sol_.chain_radiosity.empty()) return nullptr;
+        const std::size_t per_frame = ps_.patch_count() * 3;
+        return sol_.chain_radiosity.data() +
+               (std::size_t(chain - first_chain_) * std::size_t(ps_.state_count()) + std::size_t(frame_offset_)) *
+                   per_frame;
     }
 
     // The chain's counters: every patch's exit power per crossing (emitters shot first carry
@@ -230,6 +241,7 @@ private:
             cp.finished = sol_.radiosity;
             cp.finished_error = sol_.standard_error;
         }
+        cp.chain_radiosity = sol_.chain_radiosity;
         cp.counts = sol_.counts;
         cp.times = sol_.times;
         return cp;
@@ -252,7 +264,8 @@ private:
     std::vector<std::uint8_t> static_patches_;
     LineBatcher batcher_;
     std::optional<MultipathCounters> counters_;
-    std::uint64_t work_before_ = 0, work_total_ = 1, work_done_ = 0;
+    std::uint64_t first_chain_ = 0, end_chain_ = 1;  // the chains solved (a part: some)
+    std::uint64_t work_start_ = 0, work_before_ = 0, work_total_ = 1, work_done_ = 0;
 };
 
 // The solve's own tables against the limit (the caller planned the group with what the process
@@ -293,17 +306,27 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     const int passes = (k + group - 1) / group;
     check_memory(ps, opt, group);
     const std::uint64_t chains = chain_count(opt);
+    if (opt.first_chain >= chains || opt.last_chain < opt.first_chain)
+        throw InputError("--chains " + std::to_string(opt.first_chain) + "-" +
+                         (opt.last_chain == ~std::uint64_t(0) ? std::string("") : std::to_string(opt.last_chain)) +
+                         ": this solve's lines make " + std::to_string(chains) + " chains, 0-" +
+                         std::to_string(chains - 1) + " (at most --error-batches, each of at least 125k lines)");
+    const std::uint64_t end_chain = std::min(opt.last_chain, chains - 1) + 1, solved = end_chain - opt.first_chain;
+    sol.first_chain = opt.first_chain;
+    sol.chains_total = chains;
     sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
-    if (chains > 1) sol.standard_error.assign(n, 0.0f);
+    if (solved > 1) sol.standard_error.assign(n, 0.0f);
+    if (solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
     const SolverCheckpoint* resume = opt.resume;
     const std::size_t per_frame = sol.patches * 3;
     if (resume) {
         const int first = resume->pass * group;
         const std::size_t pass_n = resume->pass >= 0 && resume->pass < passes
                                        ? std::size_t(std::min(group, k - first)) * per_frame : 0;
-        if (resume->pass < 0 || resume->pass >= passes || resume->chain >= chains ||
+        if (resume->pass < 0 || resume->pass >= passes || resume->chain >= end_chain || resume->chain < opt.first_chain ||
+            resume->chain_radiosity.size() != sol.chain_radiosity.size() ||
             (!resume->sum.empty() && resume->sum.size() != pass_n) || resume->sumsq.size() != resume->sum.size() ||
-            (resume->sum.empty() && (resume->chain > 0 || resume->in_chain)) ||
+            (resume->sum.empty() && (resume->chain > opt.first_chain || resume->in_chain)) ||
             (resume->pass > 0 && resume->finished.size() != n) ||
             (resume->pass > 0 && resume->finished_error.size() != sol.standard_error.size()))
             throw InputError("the checkpoint does not fit this solve");
@@ -311,6 +334,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
             sol.radiosity = resume->finished;
             sol.standard_error = resume->finished_error;
         }
+        if (!sol.chain_radiosity.empty()) sol.chain_radiosity = resume->chain_radiosity;
         sol.counts = resume->counts;
         sol.times = resume->times;
     }
@@ -324,7 +348,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
         }
         PassSolver(cl, ps, opt, g, passes, first, frames, sol, sums).run(resumed ? resume : nullptr);
     }
-    sol.error_batches = static_cast<int>(chains);
+    sol.error_batches = static_cast<int>(solved);
     return sol;
 }
 
@@ -354,6 +378,8 @@ int estimate_group_knee(ClContext& cl, const PatchScene& ps, const SolveOptions&
     SolveOptions quick = opt;
     quick.lines = std::max<std::uint64_t>(2000, std::min<std::uint64_t>(20000, opt.lines / 20));
     quick.error_batches = 1;
+    quick.first_chain = 0;
+    quick.last_chain = ~std::uint64_t(0);
     quick.group = 0;
     quick.independent = false;
     quick.progress = nullptr;

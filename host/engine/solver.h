@@ -41,6 +41,11 @@ struct SolveOptions {
     // least 125k lines each; the answer is their mean and its standard error comes from their
     // spread (1 chain: no error estimate)
     int error_batches = 8;
+    // a chain part: chains first_chain..last_chain (inclusive, 0-based; last_chain past the end:
+    // to the last) of the chain_count(opt) the lines make. Chains are independent (disjoint lines
+    // and rays, their own counters and chain-end receivers), so a part's chains are the whole
+    // solve's; a part keeps each chain's radiosity (Solution::chain_radiosity) for mflm merge.
+    std::uint64_t first_chain = 0, last_chain = ~std::uint64_t(0);
     // the last fraction of each chain's lines injects no emission and only carries on the power
     // still unshot (multi-path rule), so little is left unshot at the chain's end
     double flush = 0.125;
@@ -101,7 +106,13 @@ struct Solution {
     std::uint64_t lines = 0, seed = 0;
     std::vector<float> radiosity;  // [state][patch][rgb], exitance B (W/m^2), emission included
     std::vector<float> standard_error;  // same layout; empty with one chain
-    int error_batches = 1;
+    int error_batches = 1;  // chains behind radiosity (a chain part: its own)
+    // a chain part (SolveOptions::first_chain, last_chain): its first chain, the chains of the
+    // whole solve, and each of its chains' radiosity, [chain of the part][state][patch][rgb]
+    // (empty when every chain was solved: the mean is the answer)
+    std::uint64_t first_chain = 0, chains_total = 1;
+    std::vector<float> chain_radiosity;
+    bool chain_part() const { return !chain_radiosity.empty(); }
     StageTimes times;
     SolveCounts counts;
     std::size_t counter_bytes = 0;
@@ -128,6 +139,8 @@ struct SolverCheckpoint {
     std::vector<double> sum, sumsq;
     // the earlier passes' answers and standard errors, as Solution lays them out (empty in the first pass)
     std::vector<float> finished, finished_error;
+    // a chain part: its chains' radiosity so far (Solution::chain_radiosity)
+    std::vector<float> chain_radiosity;
     SolveCounts counts;
     StageTimes times;
 };

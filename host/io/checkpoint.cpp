@@ -1,9 +1,9 @@
 // checkpoint.cpp — "MFLMCKPT", version, then chunks STAT (where the solve stands), CNTR (the
-// current chain's counters) or, between chains, RCVR (the receivers the next chain carries on),
-// SUMS (the pass's finished chains' sums), DONE (the earlier passes' answers; from the second
-// pass on) and END! (checksum). The tables are written to disk as they are (ChunkedFileWriter).
+// current chain's counters), SUMS (the pass's finished chains' sums), DONE (the earlier passes'
+// answers; from the second pass on), CHNB (a chain part's chains so far) and END! (checksum). The tables are written to disk as they are (ChunkedFileWriter).
 #include "io/checkpoint.h"
 
+#include "engine/solve_parts.h"
 #include "io/binary_file.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -13,8 +13,9 @@ namespace mflm {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
-// 2: each patch's last two receivers; 3: kept across chains; 4: sums of the pass only, DONE
-constexpr std::uint32_t kVersion = 4;
+// 2: each patch's last two receivers; 3: kept across chains; 4: sums of the pass only, DONE;
+// 5: chains independent (no RCVR), a chain part's CHNB
+constexpr std::uint32_t kVersion = 5;
 const char* const kKind = "checkpoint";
 
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
@@ -30,26 +31,12 @@ void mix(std::uint64_t& h, const T& v) {
 std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& frames,
                                 float patch_size, std::size_t patches, const SolveOptions& opt,
                                 int group) {
-    std::uint64_t h = 1469598103934665603ull;
-    const std::string version = kMflmVersion;
-    h = fnv1a(reinterpret_cast<const unsigned char*>(version.data()), version.size(), h);
-    mix(h, scene_hash);
+    std::uint64_t h = answer_fingerprint(scene_hash, frames.fps, patch_size, patches, opt);
     mix(h, frames.first);
     mix(h, frames.last);
-    mix(h, frames.fps);
-    mix(h, patch_size);
-    mix(h, static_cast<std::uint64_t>(patches));
-    mix(h, opt.lines);
-    mix(h, opt.seed);
-    mix(h, static_cast<std::uint32_t>(opt.independent));
-    mix(h, opt.first_shot);
-    mix(h, opt.error_batches);
-    mix(h, opt.flush);
     mix(h, group);
-    mix(h, static_cast<std::uint32_t>(opt.transfer));
-    mix(h, opt.max_iterations);
-    mix(h, static_cast<std::uint32_t>(opt.lines_from));
-    if (opt.lines_from == LineSource::Bundles) mix(h, opt.bundle_side);
+    mix(h, opt.first_chain);
+    mix(h, opt.last_chain);
     return h;
 }
 
@@ -84,9 +71,6 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
             out.put_vector(k.shot_exit);
             out.put_vector(k.total);
             out.put_vector(k.receivers);
-        } else if (!k.receivers.empty()) {  // between chains: what the next carries on
-            out.begin_chunk("RCVR", W::vector_bytes(k.receivers));
-            out.put_vector(k.receivers);
         }
         out.begin_chunk("SUMS", W::vector_bytes(s.sum) + W::vector_bytes(s.sumsq));
         out.put_vector(s.sum);
@@ -95,6 +79,10 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
             out.begin_chunk("DONE", W::vector_bytes(s.finished) + W::vector_bytes(s.finished_error));
             out.put_vector(s.finished);
             out.put_vector(s.finished_error);
+        }
+        if (!s.chain_radiosity.empty()) {
+            out.begin_chunk("CHNB", W::vector_bytes(s.chain_radiosity));
+            out.put_vector(s.chain_radiosity);
         }
         return out.finish(why);
     });
@@ -132,8 +120,8 @@ Checkpoint read_checkpoint(const std::string& path) {
             s.counters.total = rd.get_vector<double>();
             s.counters.receivers = rd.get_vector<std::uint32_t>();
             have_cntr = true;
-        } else if (ch.tag == "RCVR") {
-            s.counters.receivers = rd.get_vector<std::uint32_t>();
+        } else if (ch.tag == "CHNB") {
+            s.chain_radiosity = rd.get_vector<float>();
         } else if (ch.tag == "SUMS") {
             s.sum = rd.get_vector<double>();
             s.sumsq = rd.get_vector<double>();

@@ -84,6 +84,18 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
     meta.put_string(r.mflm_version);
     file.chunk("META", meta);
 
+    if (r.has_part) {  // which part of a solve this is: merge reads it
+        ByteWriter part;
+        part.put(r.part.options_hash);
+        part.put_string(r.part.options);
+        part.put(r.part.whole_first);
+        part.put(r.part.whole_last);
+        part.put(r.part.first_chain);
+        part.put(r.part.chains);
+        part.put(r.part.chains_total);
+        file.chunk("PART", part);
+    }
+
     ByteWriter meshes;
     meshes.put(static_cast<std::uint32_t>(r.meshes.size()));
     for (const auto& m : r.meshes) {
@@ -159,6 +171,10 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
             out.put(r.error_batches);
             out.put_vector(r.standard_error);
         }
+        if (!r.chain_radiosity.empty()) {  // a chain part's chains, for merge
+            out.begin_chunk("CHNB", ChunkedFileWriter::vector_bytes(r.chain_radiosity));
+            out.put_vector(r.chain_radiosity);
+        }
         return out.finish(why);
     });
 }
@@ -222,6 +238,11 @@ void check_sizes(const RadiosityAnimation& r, const std::string& path) {
             throw InputError(path + ": corrupt .radani file (patch record)");
     if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
         throw InputError(path + ": corrupt .radani file (standard error size)");
+    const SolvePart& pt = r.part;
+    if (r.has_part && (pt.chains == 0 || pt.first_chain + pt.chains > pt.chains_total || pt.whole_first > r.first_frame ||
+                       pt.whole_last < r.last_frame ||
+                       (!r.chain_radiosity.empty() && r.chain_radiosity.size() != pt.chains * r.radiosity.size())))
+        throw InputError(path + ": corrupt .radani file (part)");
     check_deformed(r, path);
 }
 
@@ -245,6 +266,24 @@ void read_meta(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
     r.patch_size = rd.get<float>();
     r.independent = rd.get<std::uint32_t>() != 0;
     r.mflm_version = rd.get_string();
+}
+
+void read_part(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
+    r.has_part = true;
+    r.part.options_hash = rd.get<std::uint64_t>();
+    r.part.options = rd.get_string();
+    r.part.whole_first = rd.get<std::int32_t>();
+    r.part.whole_last = rd.get<std::int32_t>();
+    r.part.first_chain = rd.get<std::uint64_t>();
+    r.part.chains = rd.get<std::uint64_t>();
+    r.part.chains_total = rd.get<std::uint64_t>();
+}
+
+void read_chains(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
+    auto n = rd.get<std::uint64_t>();
+    if (n > rd.left() / 4) throw InputError(path + ": corrupt .radani file (chains)");
+    r.chain_radiosity.resize(static_cast<std::size_t>(n));
+    rd.get_array(r.chain_radiosity.data(), r.chain_radiosity.size());
 }
 
 void read_meshes(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
@@ -375,6 +414,8 @@ void read_radiosity(ByteReader& rd, RadiosityAnimation& r, const std::string& pa
 using ChunkReader = void (*)(ByteReader&, RadiosityAnimation&, const std::string& path);
 const std::pair<const char*, ChunkReader> kChunkReaders[] = {
     {"META", read_meta},
+    {"PART", read_part},
+    {"CHNB", read_chains},
     {"MESH", read_meshes},
     {"PTCH", read_patches},
     {"GRPS", read_groups},

@@ -12,6 +12,7 @@
 #include "cl/cl_context.h"
 #include "engine/memory_plan.h"
 #include "engine/patch_scene.h"
+#include "engine/solve_parts.h"
 #include "io/checkpoint.h"
 #include "scene/gltf_scene.h"
 #include "util/atomic_file.h"
@@ -39,9 +40,28 @@ FrameRange select_frames(const Scene& scene, std::optional<int> first, std::opti
     return r;
 }
 
-RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
-                   bool independent) {
+FrameRange whole_animation(const Scene& scene, const FrameRange& frames) {
+    FrameRange whole = frames;
+    whole.first = 0;
+    try {
+        whole.last = std::max(frames.last, default_frames(scene, frames.fps).last);
+    } catch (const InputError&) {  // an animation too long to solve whole: its frames up to the part's
+    }
+    return whole;
+}
+
+RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol, const SolveOptions& opt,
+                               const FrameRange& whole) {
+    const bool independent = opt.independent;
     RadiosityAnimation r;
+    r.has_part = true;
+    r.part.options_hash = answer_fingerprint(scene.content_hash, ps.frames.fps, ps.patch_size, ps.patch_count(), opt);
+    r.part.options = describe_answer_options(ps.frames.fps, ps.patch_size, ps.patch_count(), opt);
+    r.part.whole_first = whole.first;
+    r.part.whole_last = whole.last;
+    r.part.first_chain = sol.first_chain;
+    r.part.chains = std::uint64_t(sol.error_batches);
+    r.part.chains_total = sol.chains_total;
     r.scene_name = scene.name;
     r.scene_hash = scene.content_hash;
     r.lines = sol.lines;
@@ -196,7 +216,11 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
                                                          current_rss_bytes(), copies),
                                      0);
-    PatchScene ps = prepare_patch_scene(scene, frames, job.patch_size, &warnings);
+    // meshed over the whole animation, then cut to the frames asked for: a part of the frames is
+    // solved exactly as the whole is (the same patches, line space and lights)
+    const FrameRange whole = whole_animation(scene, frames);
+    PatchScene ps = prepare_patch_scene(scene, whole, job.patch_size, &warnings);
+    keep_frames(ps, frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
     // the memory plan before the device and any big table: refused here, in seconds, when not
@@ -263,10 +287,12 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.solution = solve(cl, ps, opt);
     if (!job.quiet) progress.finish();
     {  // the answers move into the animation (one copy of them, memory_plan.h)
-        std::vector<float> radiosity = std::move(res.solution.radiosity), error = std::move(res.solution.standard_error);
-        res.radani = make_radani(scene, ps, res.solution, job.solve.independent);
+        std::vector<float> radiosity = std::move(res.solution.radiosity), error = std::move(res.solution.standard_error),
+                           chains = std::move(res.solution.chain_radiosity);
+        res.radani = make_radani(scene, ps, res.solution, opt, whole);
         res.radani.radiosity = std::move(radiosity);
         res.radani.standard_error = std::move(error);
+        res.radani.chain_radiosity = std::move(chains);
     }
     auto t_write = std::chrono::steady_clock::now();
     if (!job.output_path.empty()) write_radani(res.radani, job.output_path);

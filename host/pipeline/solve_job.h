@@ -44,9 +44,14 @@ struct SolveJobResult {
 FrameRange select_frames(const Scene& scene, std::optional<int> first, std::optional<int> last,
                          float fps);
 
+// The frames a solve of `frames` is meshed over: the scene's whole animation from frame 0 (and on
+// to frames.last), so every part of it meshes alike and merges exactly (mflm merge).
+FrameRange whole_animation(const Scene& scene, const FrameRange& frames);
+
 // Builds the .radani representation of a solution.
-RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol,
-                   bool independent);
+// (its part: of `whole` frames, with opt's options and sol's chains)
+RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol, const SolveOptions& opt,
+                               const FrameRange& whole);
 
 SolveJobResult run_solve_job(const SolveJob& job);
 

@@ -107,8 +107,9 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
     // the estimator's revision: a reference cached by an earlier one is solved again
     // (2: the first shot's cluster rule, the chain end's completion, contact refinement;
     // 3: punctual lights; 4: animated materials, skins and morph weights read; 5: chain-end
-    // receivers drawn frame by frame, deforming meshes)
-    constexpr int kEstimatorRevision = 5;
+    // receivers drawn frame by frame, deforming meshes; 6: chains independent -- each draws its
+    // own chain-end receivers -- and a chain's radiosity rounded to float before it is pooled)
+    constexpr int kEstimatorRevision = 6;
     const std::uint64_t which = fnv1a(reinterpret_cast<const unsigned char*>(opt.scene_choice.data()),
                                       opt.scene_choice.size(), scene.content_hash);
     char name[192];
@@ -140,7 +141,7 @@ std::vector<float> converged_radiosity(const StudyOptions& opt, const Scene& sce
     std::error_code ec;
     fs::create_directories(cache_dir(), ec);
     try {
-        write_radani(make_radani(scene, ps, s, false), cached);
+        write_radani(make_radani(scene, ps, s, ro, ps.frames), cached);
     } catch (const EnvironmentError&) {
         // no cache: the study still runs
     }

@@ -126,43 +126,35 @@ TEST(MultipathTransfer, LostSendsStillEmptyTheUnshotCounter) {
     EXPECT_FLOAT_EQ(c.unshot(0, 0, 0), 0.0f);
 }
 
-// The chain's end carries a patch's unshot power where an independent crossing sent. Patch 0 is
-// crossed once in the second chain (by the line from patch 2 that brings its power): the
-// receiver of its last crossing in the first chain (patch 1) takes it, not patch 2 where it came
-// from; the same when the second chain starts on fresh counters from the first's receivers (a
-// checkpoint between chains), and a drawn receiver where no crossing is known at all.
+// The chain's end carries a patch's unshot power where an independent crossing sent: the
+// crossing before the last in the chain, or a receiver drawn where the chain crossed the patch
+// once (here patch 1 drawn; patch 2, where the power came from, takes nothing back). Chains are
+// independent: a restarted chain knows nothing of the one before (patch 0's first-chain
+// crossing towards patch 1 is forgotten) and ends exactly as a chain on fresh counters does.
 TEST(MultipathTransfer, AChainEndsWithReceiversOfIndependentCrossings) {
     const std::vector<float> rho(9, 0.5f);
+    const std::vector<float> exit = {0, 0, 0, 0, 0, 0, 1, 1, 1};
     std::vector<float> scratch;
-    auto second_chain = [&](MultipathCounters& c) {
+    auto chain = [&](MultipathCounters& c) {
         std::vector<Send> bring = {{2, 0}, {0, 2}};  // patch 2 emits 1, patch 0 receives 0.5
         c.apply(bring.data(), bring.size(), 0, 1, scratch);
         EXPECT_FLOAT_EQ(c.unshot(0, 0, 0), 0.5f);
+        EXPECT_EQ(c.needing_receivers({1, 1, 1}), std::vector<std::uint32_t>{0});
+        EXPECT_TRUE(c.needing_receivers({0, 1, 1}).empty());  // a moving patch draws none
+        c.give_receivers({0}, {1});
         c.close_chain();
     };
-    MultipathCounters a(3, 1, {0, 0, 0, 0, 0, 0, 1, 1, 1}, rho);
-    std::vector<Send> first = {{0, 1}};
-    a.apply(first.data(), first.size(), 0, 1, scratch);
-    a.close_chain();
-    const std::vector<std::uint32_t> ended = a.receivers();
-    a.restart({0, 0, 0, 0, 0, 0, 1, 1, 1});
-    second_chain(a);
-    EXPECT_GT(a.accumulated(1, 0, 0), 0.2f);  // 0.25 and its further bounces
-    EXPECT_LT(a.accumulated(2, 0, 0), 0.01f);  // nothing came back but bounces off patch 1
+    MultipathCounters fresh(3, 1, exit, rho);
+    chain(fresh);
+    EXPECT_GT(fresh.accumulated(1, 0, 0), 0.2f);   // 0.25 and its further bounces
+    EXPECT_LT(fresh.accumulated(2, 0, 0), 0.01f);  // nothing came back but bounces off patch 1
 
-    MultipathCounters b(3, 1, {0, 0, 0, 0, 0, 0, 1, 1, 1}, rho);
-    b.continue_receivers(ended);
-    second_chain(b);
-    for (std::size_t p = 0; p < 3; ++p) EXPECT_EQ(b.accumulated(p, 0, 0), a.accumulated(p, 0, 0));
-
-    // no crossing known before the last: a receiver drawn for it (here patch 1) is taken
-    MultipathCounters d(3, 1, {0, 0, 0, 0, 0, 0, 1, 1, 1}, rho);
-    std::vector<Send> bring = {{2, 0}, {0, 2}};
-    d.apply(bring.data(), bring.size(), 0, 1, scratch);
-    EXPECT_EQ(d.needing_receivers({1, 1, 1}), std::vector<std::uint32_t>{0});
-    EXPECT_TRUE(d.needing_receivers({0, 1, 1}).empty());  // a moving patch draws none
-    d.give_receivers({0}, {1});
-    d.close_chain();
-    EXPECT_GT(d.accumulated(1, 0, 0), 0.2f);
-    EXPECT_THROW(d.continue_receivers({0, 1}), InputError);  // of another scene
+    MultipathCounters restarted(3, 1, exit, rho);
+    std::vector<Send> first = {{0, 1}, {0, 2}, {2, 0}};  // an earlier chain crossing patch 0 twice
+    restarted.apply(first.data(), first.size(), 0, 1, scratch);
+    restarted.close_chain();
+    restarted.restart(exit);
+    chain(restarted);
+    for (std::size_t p = 0; p < 3; ++p)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(restarted.accumulated(p, 0, c), fresh.accumulated(p, 0, c));
 }
