@@ -115,6 +115,7 @@ add_library(mflm_core STATIC
   host/io/checkpoint.cpp
   host/io/stats_json.cpp
   host/pipeline/merge_job.cpp
+  host/pipeline/submit_job.cpp
   host/pipeline/solve_job.cpp
   host/pipeline/render_job.cpp
   host/render/camera.cpp

@@ -13,6 +13,7 @@ PKGS=(
   libcli11-dev fonts-dejavu-core
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev clang          # bench_embree; scripts/fuzz.sh (libFuzzer)
+  slurm-wlm munge              # the one-node Slurm cluster of the submit test
 )
 missing=()
 for p in "${PKGS[@]}"; do

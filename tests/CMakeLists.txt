@@ -34,8 +34,8 @@ mflm_test(scene_tests scenes
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp
   scenes/test_materials.cpp scenes/test_deforming.cpp scenes/test_frame_states.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
-mflm_test(cli_tests cli cli/test_cli.cpp cli/test_memory_plan.cpp)
-target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>")
+mflm_test(cli_tests cli cli/test_cli.cpp cli/test_memory_plan.cpp cli/test_merge.cpp slurm/test_slurm.cpp)
+target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>" MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(cli_tests mflm)
 # the program links no image library: OpenImageIO is a module loaded on first use (start-up)
 add_test(NAME Link.NoImageLibrariesAtStartUp

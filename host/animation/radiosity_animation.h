@@ -49,6 +49,9 @@ struct SolvePart {
     std::int32_t whole_first = 0, whole_last = 0;  // the frames it was meshed over (whole_animation)
     std::uint64_t first_chain = 0, chains = 1;     // its chains first_chain .. + chains - 1
     std::uint64_t chains_total = 1;                // of the whole solve's
+    // per solution: the hash of its frame's state (what the engine reads of it): merge shares a
+    // solution between parts where one solve would (empty: not known)
+    std::vector<std::uint64_t> state_hash;
     bool every_chain() const { return first_chain == 0 && chains == chains_total; }
 };
 

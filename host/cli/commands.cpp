@@ -13,6 +13,9 @@
 #include "io/stats_json.h"
 #include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
+#include "pipeline/submit_job.h"
+#include "engine/line_plan.h"
+#include "scene/gltf_scene.h"
 #include "pipeline/solve_job.h"
 #include "study/study.h"
 #include "util/error.h"
@@ -249,6 +252,102 @@ Command add_merge_command(CLI::App& app) {
                              static_cast<unsigned long long>(res.chains), res.seconds,
                              st->job.output_path.c_str());
                 return 0;
+            }};
+}
+
+namespace {
+
+// The options of `cmd` [from, to) in declaration order, as they were given (validated,
+// transformed), for a command line that passes them on; `skip` names left out.
+std::vector<std::string> given_options(const CLI::App& cmd, std::size_t from, std::size_t to,
+                                       const std::vector<std::string>& skip) {
+    std::vector<std::string> out;
+    const auto options = cmd.get_options();
+    for (std::size_t i = from; i < std::min(to, options.size()); ++i) {
+        const CLI::Option* o = options[i];
+        if (o->count() == 0 || std::find(skip.begin(), skip.end(), o->get_name()) != skip.end()) continue;
+        if (o->get_expected_min() == 0) {  // a flag
+            out.push_back(o->get_name());
+            continue;
+        }
+        for (const auto& v : o->results()) {
+            out.push_back(o->get_name());
+            out.push_back(v);
+        }
+    }
+    return out;
+}
+
+std::string absolute_path(const std::string& p) { return fs::absolute(fs::path(p)).lexically_normal().string(); }
+
+}  // namespace
+
+Command add_submit_command(CLI::App& app) {
+    struct State {
+        std::string scene, out, by = "frames";
+        SubmitJob job;
+        SolveFlags flags;
+        RenderFlags render;
+        std::size_t solve_from = 0, solve_to = 0, render_from = 0, render_to = 0;
+    };
+    auto st = std::make_shared<State>();
+    CLI::App* cmd = app.add_subcommand("submit", "solve on a Slurm cluster: a job array of parts, then their merge");
+    cmd->add_option("scene", st->scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+    cmd->add_option("-o", st->out, "output .radani file (the job's scripts go to OUT.radani.slurm/)")->required();
+    cmd->add_option("--tasks", st->job.tasks, "tasks of the array, each solving one part")
+        ->required()->check(CLI::Range(1, 100000));
+    cmd->add_option("--by", st->by, "split the frames, or the chains (every frame in each task)")
+        ->check(CLI::IsMember({"frames", "chains"}));
+    st->solve_from = cmd->get_options().size();
+    add_solve_flags(*cmd, st->flags);
+    st->solve_to = cmd->get_options().size();
+    cmd->add_option("--partition", st->job.partition, "Slurm partition of every job");
+    cmd->add_option("--time", st->job.time, "Slurm time limit of every job (e.g. 2:00:00)");
+    cmd->add_option("--sbatch", st->job.sbatch_args, "an argument for every sbatch, e.g. --sbatch=--mem=8G (repeatable)");
+    cmd->add_option("--render", st->job.render_dir, "then render the merged animation into DIR (an array by frames)");
+    st->render_from = cmd->get_options().size();
+    add_render_flags(*cmd, st->render);
+    st->render_to = cmd->get_options().size();
+    cmd->add_flag("--dry-run", st->job.dry_run, "write the scripts and print the sbatch commands, submit nothing");
+    cmd->add_flag("--wait", st->job.wait, "return when the merge (or render) has finished, with its exit code");
+    return {cmd, [st, cmd] {
+                SubmitJob& job = st->job;
+                const SolveJob solve = solve_job_of(st->flags, st->scene, st->out);
+                check_output_file(st->out);
+                const Scene scene = load_gltf_scene(st->scene, nullptr, solve.scene_choice);
+                const FrameRange frames = select_frames(scene, solve.first_frame, solve.last_frame, solve.fps);
+                job.first_frame = frames.first;
+                job.last_frame = frames.last;
+                job.frames_given = st->flags.frames->count() > 0;
+                job.chains = chain_count(solve.solve);
+                job.by_chains = st->by == "chains";
+                std::error_code ec;
+                const fs::path self = fs::canonical("/proc/self/exe", ec);
+                job.mflm_path = ec ? absolute_path("mflm") : self.string();
+                job.scene_path = absolute_path(st->scene);
+                job.output_path = absolute_path(st->out);
+                if (!job.render_dir.empty()) job.render_dir = absolute_path(job.render_dir);
+                job.threads_given = st->flags.threads > 0;
+                // every solve option as given goes on to the tasks (each sets its own part and
+                // --resume), every render option to the render
+                job.solve_args = given_options(*cmd, st->solve_from, st->solve_to, {"--frames", "--resume"});
+                job.render_args = given_options(*cmd, st->render_from, st->render_to, {});
+                const SubmitResult res = run_submit_job(job);
+                std::fprintf(stderr, "submit: wrote %s/ (task.sh, merge.sh%s, README)\n", res.dir.c_str(),
+                             job.render_dir.empty() ? "" : ", render.sh");
+                if (job.dry_run) {
+                    for (const auto& c : res.commands) std::printf("%s\n", c.c_str());
+                    return 0;
+                }
+                std::fprintf(stderr, "submit: array job %s (%d tasks), merge job %s%s%s\n", res.array_id.c_str(),
+                             job.tasks, res.merge_id.c_str(), res.render_id.empty() ? "" : ", render job ",
+                             res.render_id.c_str());
+                if (job.wait && res.exit_code != 0)
+                    std::fprintf(stderr, "submit: the %s job ended %s%swith exit code %d (logs in %s/logs; the README says "
+                                 "how to rerun a failed task)\n",
+                                 res.render_id.empty() ? "merge" : "render", res.final_state.c_str(),
+                                 res.final_state.empty() ? "" : " ", res.exit_code, res.dir.c_str());
+                return job.wait ? res.exit_code : 0;
             }};
 }
 

@@ -19,6 +19,7 @@ Command add_run_command(CLI::App& app, const std::string& argv0);
 Command add_study_command(CLI::App& app);
 Command add_stats_command(CLI::App& app);
 Command add_merge_command(CLI::App& app);
+Command add_submit_command(CLI::App& app);
 Command add_devices_command(CLI::App& app);
 
 }  // namespace mflm::cli

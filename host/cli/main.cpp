@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     const std::vector<cli::Command> commands{
         cli::add_solve_command(app), cli::add_stats_command(app),          cli::add_render_command(app),
         cli::add_run_command(app, argv[0]), cli::add_study_command(app), cli::add_devices_command(app),
-        cli::add_merge_command(app)};
+        cli::add_merge_command(app), cli::add_submit_command(app)};
     if (const int code = parse(app, argc, argv); code >= 0) return code;
     try {
         for (const auto& c : commands)

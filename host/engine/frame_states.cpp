@@ -125,6 +125,7 @@ FrameStates find_frame_states(const PatchScene& ps) {
         if (found < 0) {
             found = st.count();
             st.first_frame.push_back(f);
+            st.hash.push_back(h);
             by_hash.emplace(h, std::uint32_t(found));
         }
         st.of_frame[std::size_t(f)] = std::uint32_t(found);

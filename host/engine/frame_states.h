@@ -14,6 +14,7 @@ struct FrameRange;
 struct FrameStates {
     std::vector<std::uint32_t> of_frame;  // per frame of the range (0-based): its state
     std::vector<int> first_frame;         // per state: the first frame (0-based) holding it
+    std::vector<std::uint64_t> hash;      // per state: the hash of its state (parts of a solve match them)
     int count() const { return int(first_frame.size()); }
     bool every_frame_its_own() const { return first_frame.size() == of_frame.size(); }
 };

@@ -93,6 +93,8 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         part.put(r.part.first_chain);
         part.put(r.part.chains);
         part.put(r.part.chains_total);
+        part.put(static_cast<std::uint64_t>(r.part.state_hash.size()));
+        part.put_array(r.part.state_hash.data(), r.part.state_hash.size());
         file.chunk("PART", part);
     }
 
@@ -241,6 +243,7 @@ void check_sizes(const RadiosityAnimation& r, const std::string& path) {
     const SolvePart& pt = r.part;
     if (r.has_part && (pt.chains == 0 || pt.first_chain + pt.chains > pt.chains_total || pt.whole_first > r.first_frame ||
                        pt.whole_last < r.last_frame ||
+                       (!pt.state_hash.empty() && pt.state_hash.size() != std::size_t(std::max(0, r.solution_count()))) ||
                        (!r.chain_radiosity.empty() && r.chain_radiosity.size() != pt.chains * r.radiosity.size())))
         throw InputError(path + ": corrupt .radani file (part)");
     check_deformed(r, path);
@@ -268,7 +271,7 @@ void read_meta(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
     r.mflm_version = rd.get_string();
 }
 
-void read_part(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
+void read_part(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {
     r.has_part = true;
     r.part.options_hash = rd.get<std::uint64_t>();
     r.part.options = rd.get_string();
@@ -277,6 +280,10 @@ void read_part(ByteReader& rd, RadiosityAnimation& r, const std::string&) {
     r.part.first_chain = rd.get<std::uint64_t>();
     r.part.chains = rd.get<std::uint64_t>();
     r.part.chains_total = rd.get<std::uint64_t>();
+    const auto n = rd.get<std::uint64_t>();
+    if (n > rd.left() / 8) throw InputError(path + ": corrupt .radani file (part)");
+    r.part.state_hash.resize(std::size_t(n));
+    rd.get_array(r.part.state_hash.data(), r.part.state_hash.size());
 }
 
 void read_chains(ByteReader& rd, RadiosityAnimation& r, const std::string& path) {

@@ -182,8 +182,8 @@ struct BlockAnswers {
     std::vector<float> radiosity, standard_error;
 };
 
-// Appends block answers to `out` frame by frame: a solution equal to the bit to one already in
-// `out` (a pose held across two parts) is shared, as one solve shares it.
+// Appends block answers to `out` frame by frame: a solution of the same state as one already in
+// `out` (a pose held across two parts), and so equal to the bit, is shared, as one solve shares it.
 class Appender {
 public:
     explicit Appender(RadiosityAnimation& out) : out_(out) {}
@@ -195,7 +195,8 @@ public:
             const float* b = a.radiosity.data() + std::size_t(s) * n;
             const float* e = a.standard_error.empty() ? nullptr : a.standard_error.data() + std::size_t(s) * n;
             const glm::vec3* d = rows ? part.deformed_corners.data() + std::size_t(s) * rows * 3 : nullptr;
-            global[std::size_t(s)] = place(b, e, d, n, rows * 3);
+            const bool known = part.part.state_hash.size() == std::size_t(solutions);
+            global[std::size_t(s)] = place(b, e, d, n, rows * 3, known ? &part.part.state_hash[std::size_t(s)] : nullptr);
         }
         for (int f = 0; f < part.frame_count(); ++f) table_.push_back(global[part.solution_of(f)]);
         for (std::size_t g = 0; g < out_.group_forward.size(); ++g)
@@ -208,6 +209,7 @@ public:
     }
     // the frame table, kept only where frames share solutions
     void finish() {
+        out_.part.state_hash = known_ ? std::move(hashes_) : std::vector<std::uint64_t>();
         out_.solutions = count_;
         bool own = count_ == table_.size();
         for (std::size_t f = 0; own && f < table_.size(); ++f) own = table_[f] == f;
@@ -217,30 +219,34 @@ public:
     }
 
 private:
-    std::uint32_t place(const float* b, const float* e, const glm::vec3* d, std::size_t n, std::size_t corners) {
-        std::uint64_t h = fnv1a(reinterpret_cast<const unsigned char*>(b), n * sizeof(float));
-        if (e) mix(h, e, n);
-        if (d) mix(h, d, corners);
-        auto [lo, hi] = by_hash_.equal_range(h);
-        for (auto it = lo; it != hi; ++it) {
-            const std::size_t at = std::size_t(it->second) * n;
-            if (std::memcmp(out_.radiosity.data() + at, b, n * sizeof(float)) == 0 &&
-                (!e || std::memcmp(out_.standard_error.data() + at, e, n * sizeof(float)) == 0) &&
-                (!d || std::memcmp(out_.deformed_corners.data() + std::size_t(it->second) * corners, d,
-                                   corners * sizeof(glm::vec3)) == 0))
-                return it->second;
+    std::uint32_t place(const float* b, const float* e, const glm::vec3* d, std::size_t n, std::size_t corners,
+                        const std::uint64_t* state) {
+        if (state) {
+            auto [lo, hi] = by_state_.equal_range(*state);
+            for (auto it = lo; it != hi; ++it) {
+                const std::size_t at = std::size_t(it->second) * n;
+                if (std::memcmp(out_.radiosity.data() + at, b, n * sizeof(float)) == 0 &&
+                    (!e || std::memcmp(out_.standard_error.data() + at, e, n * sizeof(float)) == 0) &&
+                    (!d || std::memcmp(out_.deformed_corners.data() + std::size_t(it->second) * corners, d,
+                                       corners * sizeof(glm::vec3)) == 0))
+                    return it->second;
+            }
+            by_state_.emplace(*state, count_);
         }
+        known_ = known_ && state;
+        hashes_.push_back(state ? *state : 0);
         out_.radiosity.insert(out_.radiosity.end(), b, b + n);
         if (e) out_.standard_error.insert(out_.standard_error.end(), e, e + n);
         if (d) out_.deformed_corners.insert(out_.deformed_corners.end(), d, d + corners);
-        by_hash_.emplace(h, count_);
         return count_++;
     }
 
     RadiosityAnimation& out_;
     std::vector<std::uint32_t> table_;
     std::uint32_t count_ = 0;
-    std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash_;
+    std::unordered_multimap<std::uint64_t, std::uint32_t> by_state_;
+    std::vector<std::uint64_t> hashes_;  // per solution of out_, its state's
+    bool known_ = true;
 };
 
 // A block's answers: its one part's, or its chain parts' chains summed in chain order.

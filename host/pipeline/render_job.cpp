@@ -47,8 +47,9 @@ RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
 
     RenderResult res;
     res.camera = camera >= 0 ? r.cameras[std::size_t(camera)].name : "auto";
-    res.exposure = job.exposure.value_or(
-        auto_exposure(r, first - r.first_frame, last - r.first_frame));
+    // one exposure for the file's whole sequence, whichever frames are rendered: frames rendered
+    // apart (render --frames on a farm) are the frames of one render
+    res.exposure = job.exposure.value_or(auto_exposure(r, 0, r.frame_count() - 1));
     const VertexRadiosity vertex(r);
     const int n_frames = last - first + 1;
     int threads = job.threads > 0 ? job.threads : int(std::max(1u, std::thread::hardware_concurrency()));

@@ -62,6 +62,7 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
     r.part.first_chain = sol.first_chain;
     r.part.chains = std::uint64_t(sol.error_batches);
     r.part.chains_total = sol.chains_total;
+    r.part.state_hash = ps.states.hash;
     r.scene_name = scene.name;
     r.scene_hash = scene.content_hash;
     r.lines = sol.lines;

@@ -92,8 +92,8 @@ TEST(Identity, GroupsEqualTheOnePassSolve) {
     EXPECT_LE(knee, ps.frames.count());
 }
 
-// A solve resumed from a checkpoint taken between two chains (whose receivers the next chain
-// carries on: the RCVR chunk), or inside a chain, ends bit for bit as the uninterrupted one;
+// A solve resumed from a checkpoint taken between two chains (which carry nothing from one to
+// the next: no counters saved), or inside a chain, ends bit for bit as the uninterrupted one;
 // both go through the checkpoint file.
 TEST(Identity, ResumingBetweenOrInsideChainsGivesTheUninterruptedResult) {
     PatchScene ps = prepared(sliding_plate(6), "i_resume.gltf", 0.25f);
@@ -103,7 +103,7 @@ TEST(Identity, ResumingBetweenOrInsideChainsGivesTheUninterruptedResult) {
     const auto [whole, between, inside] = solve_keeping_checkpoints(ps, o);
     ASSERT_EQ(between.size(), 1u);
     ASSERT_EQ(inside.size(), 1u);
-    EXPECT_FALSE(between[0].counters.receivers.empty());
+    EXPECT_TRUE(between[0].counters.receivers.empty());
     for (const SolverCheckpoint* cp : {&between[0], &inside[0]}) {
         Checkpoint file;
         file.state = *cp;
