@@ -79,6 +79,13 @@ void keep_groups(PatchScene& ps, const std::vector<int>& kept, const std::vector
         new_index[g] = int(out.size());
         out.push_back(std::move(mg));
     }
+    // a deforming mesh's patches and mesh name its first frame's group: where that frame is
+    // dropped, the first kept frame's group of the same node
+    for (std::size_t g = 0; g < ps.groups.size(); ++g) {
+        if (new_index[g] >= 0 || ps.groups[g].only_frame < 0) continue;
+        for (std::size_t k = 0; k < out.size() && new_index[g] < 0; ++k)
+            if (out[k].only_frame >= 0 && out[k].node == ps.groups[g].node) new_index[g] = int(k);
+    }
     ps.groups = std::move(out);
     for (auto& g : ps.group)
         if (g >= 0) {

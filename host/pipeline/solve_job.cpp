@@ -73,7 +73,19 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
     r.patch_size = ps.patch_size;
     r.independent = independent;
     r.mflm_version = kMflmVersion;
-    for (const auto& m : ps.meshes) r.meshes.push_back({m.name, m.node, m.first, m.count, m.group});
+    // the groups patches are placed by: every rigid group, and a deforming mesh's one (its other
+    // frames' groups hold its shape for the engine only), numbered in order; so the file's
+    // groups are the same whichever frames were solved
+    std::vector<std::int32_t> file_group(ps.groups.size(), -1);
+    for (std::int32_t g : ps.group)
+        if (g >= 0) file_group[std::size_t(g)] = 0;
+    for (const auto& m : ps.meshes)
+        if (m.group >= 0) file_group[std::size_t(m.group)] = 0;
+    std::int32_t used = 0;
+    for (auto& g : file_group)
+        if (g == 0) g = used++;
+    const auto placed_by = [&](std::int32_t g) { return g < 0 ? -1 : file_group[std::size_t(g)]; };
+    for (const auto& m : ps.meshes) r.meshes.push_back({m.name, m.node, m.first, m.count, placed_by(m.group)});
     r.patches.resize(ps.patch_count());
     for (std::size_t p = 0; p < ps.patch_count(); ++p) {
         AnimationPatch& rp = r.patches[p];
@@ -81,7 +93,7 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         rp.normal = ps.normal[p];
         rp.reflectance = ps.reflectance[p];
         rp.emission = ps.emission[p];
-        rp.group = ps.group[p];
+        rp.group = placed_by(ps.group[p]);
         rp.n_corners = static_cast<std::uint32_t>(ps.polygon[p].n_corners);
         for (int c = 0; c < 4; ++c)  // a triangle's fourth corner is written as zeros, never as what memory held
             rp.corners[c] = c < ps.polygon[p].n_corners ? ps.polygon[p].corners[static_cast<std::size_t>(c)] : glm::vec3(0.0f);
@@ -90,7 +102,9 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         r.deformed_row = ps.deformed.row;
         r.deformed_corners = ps.deformed.corners;
     }
-    for (const auto& g : ps.groups) {  // (its transforms per state, written per frame)
+    for (std::size_t gi = 0; gi < ps.groups.size(); ++gi) {  // (its transforms per state, written per frame)
+        if (file_group[gi] < 0) continue;
+        const MotionGroup& g = ps.groups[gi];
         r.group_nodes.push_back(g.node);
         std::vector<float> fw;
         for (int f = 0; f < ps.frames.count(); ++f) {
