@@ -133,8 +133,12 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
     plan.frames = z.frames;
     plan.least_patches = static_cast<std::uint64_t>(std::min(z.patches, 1e18));
     const double P = z.patches, S = double(z.frames);
-    // the answers: B, and its standard error where there are chains to estimate it from
-    const double answer = chain_count(opt) > 1 ? kAnswerBytes : kAnswerBytes / 2.0;
+    // the answers: B, and its standard error where there are chains to estimate it from; a chain
+    // part keeps each of its chains' B besides (Solution::chain_radiosity)
+    const std::uint64_t chains = chain_count(opt);
+    const std::uint64_t solved = std::min(opt.last_chain, chains - 1) + 1 - std::min(opt.first_chain, chains - 1);
+    const double answer = (solved > 1 ? kAnswerBytes : kAnswerBytes / 2.0) +
+                          (solved < chains ? double(solved) * kAnswerBytes / 2.0 : 0.0);
     const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies);
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;
     const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * double(copies);

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <sstream>
@@ -125,23 +126,42 @@ int run_command(const std::string& command, const std::function<void(const std::
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-// How a finished job (every task of an array) ended: 0 when all COMPLETED; else its exit code,
-// or 1 (a job cancelled because a task it depends on failed exits 0: sbatch --wait says 0).
-// Returns -1 when Slurm no longer knows the job.
-int job_outcome(const std::string& id, std::string& state) {
-    int code = 0;
-    bool known = false;
+// Where a job (every task of an array) stands, from scontrol.
+struct JobOutcome {
+    bool known = false, done = true;
+    int code = 0;       // 0 when every task COMPLETED; else the worst exit code, or 1
+    std::string state;  // the first state that is not COMPLETED
+};
+
+JobOutcome job_outcome(const std::string& id) {
+    static const char* const kEnded[] = {"COMPLETED", "FAILED",    "CANCELLED", "TIMEOUT",     "NODE_FAIL",
+                                         "PREEMPTED", "BOOT_FAIL", "DEADLINE",  "OUT_OF_MEMORY"};
+    JobOutcome o;
     run_command("scontrol show job -o " + quoted(id) + " 2>/dev/null", [&](const std::string& l) {
         const auto at = l.find("JobState="), ex = l.find("ExitCode=");
         if (at == std::string::npos) return;
-        known = true;
+        o.known = true;
         const std::string js = l.substr(at + 9, l.find(' ', at) - at - 9);
+        if (std::find(std::begin(kEnded), std::end(kEnded), js) == std::end(kEnded)) o.done = false;
         if (js == "COMPLETED") return;
-        state = js;
+        if (o.state.empty()) o.state = js;
+        // (a job cancelled because a task it depends on failed ends with exit code 0)
         const int exit = ex == std::string::npos ? 0 : std::atoi(l.c_str() + ex + 9);
-        code = std::max(code, exit > 0 ? exit : 1);
+        o.code = std::max(o.code, exit > 0 ? exit : 1);
     });
-    return known ? code : -1;
+    return o;
+}
+
+// Polls the job until every task has ended (1 s, growing to 10 s between looks).
+JobOutcome wait_for(const std::string& id) {
+    double pause = 1.0;
+    for (;;) {
+        const JobOutcome o = job_outcome(id);
+        if (!o.known) throw EnvironmentError("submit --wait: Slurm does not know job " + id + " (scontrol show job)");
+        if (o.done) return o;
+        ::usleep(useconds_t(pause * 1e6));
+        pause = std::min(10.0, pause * 1.5);
+    }
 }
 
 }  // namespace
@@ -184,17 +204,16 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     if (!job.time.empty()) common += " --time=" + quoted(job.time);
     for (const auto& a : job.sbatch_args) common += " " + quoted(a);
     const bool render = !s.render.empty();
-    auto line = [&](const std::string& deps, const std::string& array, const std::string& script, bool last) {
-        return quoted(sbatch) + " --parsable" + array + deps + common + (last && job.wait ? " --wait" : "") + " " +
-               quoted(res.dir + "/" + script);
+    auto line = [&](const std::string& deps, const std::string& array, const std::string& script) {
+        return quoted(sbatch) + " --parsable" + array + deps + common + " " + quoted(res.dir + "/" + script);
     };
     const std::string array = " --array=0-" + std::to_string(blocks.size() - 1);
     const std::string after = " --kill-on-invalid-dep=yes --dependency=afterok:";
     if (job.dry_run) {
-        res.commands = {line("", array, "task.sh", false), line(after + "<array job id>", "", "merge.sh", !render)};
+        res.commands = {line("", array, "task.sh"), line(after + "<array job id>", "", "merge.sh")};
         if (render)
             res.commands.push_back(line(after + "<merge job id>", " --array=0-" + std::to_string(frame_blocks.size() - 1),
-                                        "render.sh", true));
+                                        "render.sh"));
         return res;
     }
     auto submit = [&](const std::string& command, std::string& id, bool last) {
@@ -206,18 +225,17 @@ SubmitResult run_submit_job(const SubmitJob& job) {
             std::fflush(stdout);
         });
         if (id.empty()) throw EnvironmentError("submit: sbatch refused " + command + " (exit " + std::to_string(code) + ")");
-        if (!last || !job.wait) {
-            if (code != 0) throw EnvironmentError("submit: sbatch failed (exit " + std::to_string(code) + "): " + command);
-            return;
+        if (code != 0) throw EnvironmentError("submit: sbatch failed (exit " + std::to_string(code) + "): " + command);
+        if (last && job.wait) {
+            const JobOutcome o = wait_for(id);
+            res.exit_code = o.code;
+            res.final_state = o.state;
         }
-        res.exit_code = code;
-        const int outcome = job_outcome(id, res.final_state);
-        if (code == 0 && outcome > 0) res.exit_code = outcome;
     };
-    submit(line("", array, "task.sh", false), res.array_id, false);
-    submit(line(after + res.array_id, "", "merge.sh", !render), res.merge_id, !render);
+    submit(line("", array, "task.sh"), res.array_id, false);
+    submit(line(after + res.array_id, "", "merge.sh"), res.merge_id, !render);
     if (render)
-        submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh", true),
+        submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh"),
                res.render_id, true);
     return res;
 }

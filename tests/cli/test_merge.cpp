@@ -55,6 +55,21 @@ TEST(Merge, FramePartsChainPartsAndAGridAreTheOneProcessSolve) {
     EXPECT_NE(stats.out.find("\"error_batches\":3"), std::string::npos) << stats.out;
 }
 
+// A skinned arrow bending as it flies: a deforming mesh is a group per frame, its patches
+// placed by one; parts starting past its first frame merge to the one-process file all the same.
+TEST(Merge, FramePartsOfASkinnedMeshAreTheOneProcessSolve) {
+    const std::string d = work_dir("merge_skinned");
+    write_gltf(test1_room_skinned(12), d + "/scene.gltf");
+    const std::vector<std::string> opts = {"--lines", "300k", "--patch-size", "1"};
+    ASSERT_EQ(mflm(with_args({"solve", "scene.gltf", "-o", "whole.radani"}, opts), d).code, 0);
+    for (const char* f : {"0-4", "5-8", "9-11"})
+        ASSERT_EQ(mflm(with_args({"solve", "scene.gltf", "-o", std::string("f") + f + ".radani", "--frames", f}, opts), d).code, 0);
+    const CliRun r = mflm({"merge", "f5-8.radani", "f9-11.radani", "f0-4.radani", "-o", "merged.radani"}, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(slurp(d + "/merged.radani") == slurp(d + "/whole.radani"));
+    EXPECT_EQ(patch_answer(d, "merged.radani"), patch_answer(d, "whole.radani"));
+}
+
 TEST(Merge, RefusesInconsistentPartsAndWritesNothing) {
     const std::string d = parts_dir("merge_refusals");
     // the parts are named scene_* so the bad-input check looks past them

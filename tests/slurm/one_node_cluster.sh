@@ -47,7 +47,7 @@ if ! pgrep -x munged >/dev/null; then
 fi
 
 host=$(hostname -s)
-cpus=$(nproc)
+cpus=$(( $(nproc) < 4 ? 4 : $(nproc) ))  # a test's tasks of one thread each all run at once
 mkdir -p "$dir/state" "$dir/spool" "$dir/log"
 cat > "$conf" <<CONF
 ClusterName=mflmtest
@@ -68,6 +68,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 MpiDefault=none
 ReturnToService=2
+SlurmdParameters=config_overrides
 SchedulerType=sched/builtin
 JobCompType=jobcomp/none
 AccountingStorageType=accounting_storage/none

@@ -46,13 +46,23 @@ TEST_F(Slurm, SubmitWaitByFramesAndByChainsGivesTheOneProcessSolve) {
     ASSERT_EQ(whole.code, 0) << whole.err;
     for (const char* by : {"frames", "chains"}) {
         const std::string out = std::string("by_") + by + ".radani";
-        const CliRun r =
-            mflm(with_args({"submit", "scene.gltf", "-o", out, "--tasks", "3", "--by", by, "--wait"}, opts), d, env());
+        std::vector<std::string> args = {"submit", "scene.gltf", "-o", out, "--tasks", "3", "--by", by, "--wait"};
+        if (by == std::string("frames")) args = with_args(args, {"--render", "frames", "--size", "64x48"});
+        const CliRun r = mflm(with_args(args, opts), d, env());
         ASSERT_EQ(r.code, 0) << r.err << "\n" << slurp(d + "/" + out + ".slurm/logs/merge.log");
         EXPECT_NE(r.err.find("array job"), std::string::npos) << r.err;
-        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << "the two job ids: " << r.out;
+        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), by == std::string("frames") ? 3 : 2)
+            << "the job ids (array, merge, render): " << r.out;
         EXPECT_TRUE(slurp(d + "/" + out) == slurp(d + "/whole.radani")) << by << ": the merged file differs";
         EXPECT_EQ(patch_answer(d, out), patch_answer(d, "whole.radani")) << by;
+    }
+    // the render array after the merge: its frames are those of one render of the whole file
+    ASSERT_EQ(mflm({"render", "whole.radani", "-o", "local", "--size", "64x48"}, d).code, 0);
+    for (int f = 0; f < 12; ++f) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%04d.png", f);
+        ASSERT_TRUE(fs::exists(d + "/frames" + name)) << name;
+        EXPECT_TRUE(slurp(d + "/frames" + name) == slurp(d + "/local" + name)) << name;
     }
     // a solve that cannot run: the merge never does, and --wait says so with its exit code
     const CliRun bad = mflm(with_args({"submit", "scene.gltf", "-o", "bad.radani", "--tasks", "2", "--wait",
