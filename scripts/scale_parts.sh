@@ -26,7 +26,17 @@ run() {
 
 read -r w m < <(run -o "$work/whole.radani")
 frames=$("$mflm" stats "$work/whole.radani" --json | python3 -c 'import json,sys; print(len(json.load(sys.stdin)["frames"]))')
-echo "scene $scene, $lines lines, $most chains, $frames frames; one process: ${w} s, peak ${m} MB"
+# the answer's relative standard error: the median over frame 0's lit patches of each patch's
+# stderr over its radiosity (green); it falls as 1 / sqrt(lines)
+rse=$("$mflm" stats "$work/whole.radani" --json --patches | python3 -c '
+import json, sys
+d = json.load(sys.stdin); r = []
+for m in d["frames"][0]["meshes"].values():
+    for b, e in zip(m["patch_radiosity"], m["patch_stderr"]):
+        if b[1] > 0: r.append(e[1] / b[1])
+r.sort(); print("%.3g" % (100 * r[len(r) // 2]))')
+echo "scene $scene, $lines lines, $most chains, $frames frames; one process: ${w} s, peak ${m} MB;" \
+     "median relative standard error of a patch ${rse}%; file $(stat -c %s "$work/whole.radani") bytes"
 printf '%-6s %-7s %-26s %-12s %-10s %-8s %s\n' tasks by "wall per task min/med/max" "sum of walls" "peak MB" "merge s" "= one process"
 for n in "${tasks[@]}"; do
   for by in frames chains; do

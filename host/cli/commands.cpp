@@ -53,11 +53,16 @@ std::string default_scene_path(const std::string& argv0) {
 
 void report_solve(const SolveJobResult& res, const std::string& out) {
     const auto& s = res.solution;
+    char chains[64] = "";
+    if (s.chain_part())
+        std::snprintf(chains, sizeof chains, " (chains %llu-%llu of %llu)", static_cast<unsigned long long>(s.first_chain),
+                      static_cast<unsigned long long>(s.first_chain + std::uint64_t(s.error_batches) - 1),
+                      static_cast<unsigned long long>(s.chains_total));
     std::fprintf(stderr,
-                 "solved %d frames with %llu lines in %.2fs on %s (first shot %.2fs, intersect "
+                 "solved %d frames with %llu lines%s in %.2fs on %s (first shot %.2fs, intersect "
                  "%.2fs, merge %.2fs, transfer %.2fs; counters %.1f MB, peak memory %.1f MB); "
                  "wrote %s\n",
-                 s.frames.count(), static_cast<unsigned long long>(s.lines), res.seconds_total,
+                 s.frames.count(), static_cast<unsigned long long>(s.lines), chains, res.seconds_total,
                  res.device_name.c_str(), s.times.first_shot, s.times.intersect, s.times.merge,
                  s.times.transfer, double(s.counter_bytes) / 1e6, double(peak_rss_bytes()) / 1e6,
                  out.c_str());
@@ -345,7 +350,7 @@ Command add_submit_command(CLI::App& app) {
                 if (job.wait && res.exit_code != 0)
                     std::fprintf(stderr, "submit: the %s job ended %s%swith exit code %d (logs in %s/logs; the README says "
                                  "how to rerun a failed task)\n",
-                                 res.render_id.empty() ? "merge" : "render", res.final_state.c_str(),
+                                 res.failed_job.c_str(), res.final_state.c_str(),
                                  res.final_state.empty() ? "" : " ", res.exit_code, res.dir.c_str());
                 return job.wait ? res.exit_code : 0;
             }};

@@ -43,8 +43,10 @@ std::string describe_answer_options(float fps, float patch_size, std::size_t pat
     std::ostringstream o;
     o << "mflm " << kMflmVersion << ", lines " << opt.lines << ", seed " << opt.seed << ", fps " << fps
       << ", patch size " << patch_size << " (" << patches << " patches), first shot " << opt.first_shot
-      << ", error batches " << opt.error_batches << ", transfer " << transfer_rule_name(opt.transfer)
-      << (opt.independent ? ", independent" : "");
+      << ", error batches " << opt.error_batches << ", flush " << opt.flush << ", transfer "
+      << transfer_rule_name(opt.transfer);
+    if (opt.transfer == TransferRule::Jacobi) o << " (at most " << opt.max_iterations << " iterations)";
+    if (opt.independent) o << ", independent";
     if (opt.lines_from == LineSource::Bundles) o << ", bundles of side " << opt.bundle_side;
     return o.str();
 }

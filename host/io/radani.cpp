@@ -241,8 +241,9 @@ void check_sizes(const RadiosityAnimation& r, const std::string& path) {
     if (!r.standard_error.empty() && r.standard_error.size() != r.radiosity.size())
         throw InputError(path + ": corrupt .radani file (standard error size)");
     const SolvePart& pt = r.part;
-    if (r.has_part && (pt.chains == 0 || pt.first_chain + pt.chains > pt.chains_total || pt.whole_first > r.first_frame ||
-                       pt.whole_last < r.last_frame ||
+    // (chains at most what --error-batches allows, so no product below can overflow)
+    if (r.has_part && (pt.chains == 0 || pt.chains_total > 1024 || pt.chains > pt.chains_total ||
+                       pt.first_chain > pt.chains_total - pt.chains || pt.whole_first > r.first_frame ||
                        (!pt.state_hash.empty() && pt.state_hash.size() != std::size_t(std::max(0, r.solution_count()))) ||
                        (!r.chain_radiosity.empty() && r.chain_radiosity.size() != pt.chains * r.radiosity.size())))
         throw InputError(path + ": corrupt .radani file (part)");

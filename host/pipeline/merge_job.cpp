@@ -103,10 +103,13 @@ RadiosityAnimation read_part(const std::string& path, const PartInfo* ref, PartI
     if (info.part.options_hash != ref->part.options_hash)
         throw InputError(path + ": solved with other options (" + info.part.options + ") than " + ref->path + " (" +
                          ref->part.options + ")");
-    if (info.part.whole_first != ref->part.whole_first || info.part.whole_last != ref->part.whole_last ||
-        info.shape != ref->shape || info.part.chains_total != ref->part.chains_total)
+    if (info.part.whole_first != ref->part.whole_first || info.part.whole_last != ref->part.whole_last)
+        throw InputError(path + ": a part of an animation of " + frames_text(info.part.whole_first, info.part.whole_last) +
+                         ", " + ref->path + " of " + frames_text(ref->part.whole_first, ref->part.whole_last) +
+                         " (another scene file, or --fps, under the same name)");
+    if (info.shape != ref->shape || info.part.chains_total != ref->part.chains_total)
         throw InputError(path + ": meshed otherwise than " + ref->path +
-                         " (another scene file or other options under the same name)");
+                         " (another of the file's scenes, --scene, or another file under the same name)");
     return r;
 }
 
@@ -315,6 +318,14 @@ MergeResult run_merge_job(const MergeJob& job) {
     appender.finish();
     out.part.first_chain = 0;
     out.part.chains = res.chains;
+    if (std::any_of(blocks.begin(), blocks.end(), [&](const Block& b) { return b.chains < whole.chains_total; })) {
+        // some chains missing: the file is an answer of its own, no longer a part of the solve
+        // (merged with the missing chains' parts it would count its chains again)
+        out.part.options_hash = fnv1a(reinterpret_cast<const unsigned char*>("partial"), 7, out.part.options_hash);
+        out.part.options += "; a --partial merge of " + std::to_string(res.chains) + " of its " +
+                            std::to_string(whole.chains_total) + " chains";
+        out.part.chains_total = res.chains;
+    }
     out.error_batches = static_cast<std::uint32_t>(res.chains);
     if (res.chains < 2) out.standard_error.clear();
     write_radani(out, job.output_path);

@@ -44,8 +44,9 @@ FrameRange whole_animation(const Scene& scene, const FrameRange& frames) {
     FrameRange whole = frames;
     whole.first = 0;
     try {
-        whole.last = std::max(frames.last, default_frames(scene, frames.fps).last);
+        whole.last = default_frames(scene, frames.fps).last;
     } catch (const InputError&) {  // an animation too long to solve whole: its frames up to the part's
+        whole.last = frames.last;
     }
     return whole;
 }
@@ -233,8 +234,11 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                                      0);
     // meshed over the whole animation, then cut to the frames asked for: a part of the frames is
     // solved exactly as the whole is (the same patches, line space and lights)
+    // (frames past the animation's end hold its last pose: meshing them too changes nothing)
     const FrameRange whole = whole_animation(scene, frames);
-    PatchScene ps = prepare_patch_scene(scene, whole, job.patch_size, &warnings);
+    FrameRange meshed = whole;
+    meshed.last = std::max(whole.last, frames.last);
+    PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
     keep_frames(ps, frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);

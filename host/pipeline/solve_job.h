@@ -44,8 +44,9 @@ struct SolveJobResult {
 FrameRange select_frames(const Scene& scene, std::optional<int> first, std::optional<int> last,
                          float fps);
 
-// The frames a solve of `frames` is meshed over: the scene's whole animation from frame 0 (and on
-// to frames.last), so every part of it meshes alike and merges exactly (mflm merge).
+// The scene's whole animation, frames 0 .. its end, over which a solve of any `frames` is meshed
+// (and on to frames.last, past the end), so every part of it meshes alike and merges exactly
+// (mflm merge); an animation too long to solve whole: frames 0 .. frames.last.
 FrameRange whole_animation(const Scene& scene, const FrameRange& frames);
 
 // Builds the .radani representation of a solution.

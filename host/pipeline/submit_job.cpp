@@ -56,9 +56,22 @@ std::string task_cases(const std::vector<Block>& blocks, const char* option) {
     return out;
 }
 
-std::string script_head(const std::string& name, const std::string& log, const std::string& what) {
-    return "#!/bin/bash\n#SBATCH --job-name=" + name + "\n#SBATCH --output=" + log + "\n# " + what +
-           " (written by mflm submit)\nset -euo pipefail\n";
+// One #SBATCH line: the option's value double-quoted (sbatch reads it so; a path may hold spaces).
+std::string sbatch_line(const std::string& arg) {
+    if (arg.find_first_of("\"\n") != std::string::npos)
+        throw UsageError("submit: '" + arg + "' holds a quote or a newline, which a job script cannot carry");
+    const auto eq = arg.find('=');
+    return "#SBATCH " + (eq == std::string::npos ? arg : arg.substr(0, eq + 1) + "\"" + arg.substr(eq + 1) + "\"") + "\n";
+}
+
+// A script's head: its name and log, then every job's settings (--partition, --time, --sbatch),
+// kept in the script so that a task run again alone gets them too.
+std::string script_head(const SubmitJob& job, const std::string& name, const std::string& log, const std::string& what) {
+    std::string head = "#!/bin/bash\n" + sbatch_line("--job-name=" + name) + sbatch_line("--output=" + log);
+    if (!job.partition.empty()) head += sbatch_line("--partition=" + job.partition);
+    if (!job.time.empty()) head += sbatch_line("--time=" + job.time);
+    for (const auto& a : job.sbatch_args) head += sbatch_line(a);
+    return head + "# " + what + " (written by mflm submit)\nset -euo pipefail\n";
 }
 
 struct Scripts {
@@ -71,12 +84,12 @@ Scripts make_scripts(const SubmitJob& job, const std::string& dir, const std::ve
     const std::string n = std::to_string(blocks.size());
     Scripts s;
     std::vector<std::string> solve = {job.mflm_path, "solve", job.scene_path};
-    if (job.by_chains || job.frames_given) {
+    if (job.by_chains) {  // (by frames, each task's own --frames)
         solve.push_back("--frames");
         solve.push_back(range_text(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame)));
     }
     solve.insert(solve.end(), job.solve_args.begin(), job.solve_args.end());
-    s.task = script_head("mflm-" + stem, dir + "/logs/task_%a.log",
+    s.task = script_head(job, "mflm-" + stem, dir + "/logs/task_%a.log",
                          "task K of this array solves part K of the solve into parts/part_K.radani") +
              "case \"${SLURM_ARRAY_TASK_ID:?run this script with sbatch --array}\" in\n" +
              task_cases(blocks, job.by_chains ? "--chains" : "--frames") +
@@ -90,12 +103,12 @@ Scripts make_scripts(const SubmitJob& job, const std::string& dir, const std::ve
     for (std::size_t k = 0; k < blocks.size(); ++k) merge.push_back(dir + "/parts/part_" + std::to_string(k) + ".radani");
     merge.insert(merge.end(), {"-o", job.output_path, "--frames",
                                range_text(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame))});
-    s.merge = script_head("mflm-" + stem + "-merge", dir + "/logs/merge.log", "merges the array's parts") + "exec " +
+    s.merge = script_head(job, "mflm-" + stem + "-merge", dir + "/logs/merge.log", "merges the array's parts") + "exec " +
               joined(merge) + "\n";
     if (!job.render_dir.empty()) {
         std::vector<std::string> render = {job.mflm_path, "render", job.output_path, "-o", job.render_dir};
         render.insert(render.end(), job.render_args.begin(), job.render_args.end());
-        s.render = script_head("mflm-" + stem + "-render", dir + "/logs/render_%a.log",
+        s.render = script_head(job, "mflm-" + stem + "-render", dir + "/logs/render_%a.log",
                                "task K of this array renders block K of the frames") +
                    "case \"${SLURM_ARRAY_TASK_ID:?run this script with sbatch --array}\" in\n" +
                    task_cases(frame_blocks, "--frames") +
@@ -104,9 +117,10 @@ Scripts make_scripts(const SubmitJob& job, const std::string& dir, const std::ve
     }
     s.readme = "mflm submit: " + n + " tasks solve " + job.scene_path + " by " + (job.by_chains ? "chains" : "frames") +
                " into parts/, then merge.sh writes " + job.output_path +
-               ".\nLogs are in logs/. A task that failed (logs/task_K.log) is run again alone, then the merge:\n"
-               "    sbatch --array=K task.sh && sbatch merge.sh\n"
-               "(it goes on from its checkpoint, parts/part_K.radani.partial, where it was cut off).\n";
+               ".\nLogs are in logs/. A task that failed (logs/task_K.log) is run again alone, then the merge\n"
+               "after it (from this folder):\n"
+               "    sbatch --dependency=afterok:$(sbatch --parsable --array=K task.sh) merge.sh\n"
+               "(the task goes on from its checkpoint, parts/part_K.radani.partial, where it was cut off).\n";
     return s;
 }
 
@@ -180,6 +194,11 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     if (sbatch.empty())
         throw EnvironmentError("submit: sbatch is not on the PATH (Slurm's client: apt-get install slurm-client); "
                                "--dry-run writes the scripts without it");
+    if (job.wait && !job.dry_run && on_path("scontrol").empty())
+        throw EnvironmentError("submit --wait: scontrol is not on the PATH (Slurm's client); submit without --wait");
+    for (const std::string& p : {job.output_path, job.render_dir})
+        if (p.find_first_of("%\"\n") != std::string::npos)
+            throw UsageError("submit: " + p + " holds a %, a quote or a newline, which Slurm's scripts cannot carry");
     const std::vector<Block> frame_blocks =
         split_evenly(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame), std::uint64_t(job.tasks));
     const std::vector<Block> blocks = job.by_chains ? split_evenly(0, job.chains - 1, std::uint64_t(job.tasks)) : frame_blocks;
@@ -199,13 +218,9 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     if (!s.render.empty()) write_text_atomically(res.dir + "/render.sh", "the render script", s.render);
     write_text_atomically(res.dir + "/README", "the job's README", s.readme);
 
-    std::string common;
-    if (!job.partition.empty()) common += " --partition=" + quoted(job.partition);
-    if (!job.time.empty()) common += " --time=" + quoted(job.time);
-    for (const auto& a : job.sbatch_args) common += " " + quoted(a);
     const bool render = !s.render.empty();
     auto line = [&](const std::string& deps, const std::string& array, const std::string& script) {
-        return quoted(sbatch) + " --parsable" + array + deps + common + " " + quoted(res.dir + "/" + script);
+        return quoted(sbatch) + " --parsable" + array + deps + " " + quoted(res.dir + "/" + script);
     };
     const std::string array = " --array=0-" + std::to_string(blocks.size() - 1);
     const std::string after = " --kill-on-invalid-dep=yes --dependency=afterok:";
@@ -216,27 +231,41 @@ SubmitResult run_submit_job(const SubmitJob& job) {
                                         "render.sh"));
         return res;
     }
-    auto submit = [&](const std::string& command, std::string& id, bool last) {
+    auto submit = [&](const std::string& command, std::string& id) {
         res.commands.push_back(command);
         const int code = run_command(command, [&](const std::string& out) {
-            if (!id.empty()) return;
-            id = out.substr(0, out.find(';'));  // "id" or "id;cluster"
-            std::fprintf(stdout, "%s\n", id.c_str());
-            std::fflush(stdout);
+            // --parsable: "id" or "id;cluster" (a site's banner lines are not it)
+            const std::string first = out.substr(0, out.find(';'));
+            if (id.empty() && !first.empty() && first.find_first_not_of("0123456789") == std::string::npos) id = first;
         });
-        if (id.empty()) throw EnvironmentError("submit: sbatch refused " + command + " (exit " + std::to_string(code) + ")");
-        if (code != 0) throw EnvironmentError("submit: sbatch failed (exit " + std::to_string(code) + "): " + command);
-        if (last && job.wait) {
-            const JobOutcome o = wait_for(id);
-            res.exit_code = o.code;
-            res.final_state = o.state;
+        if (id.empty() || code != 0) {
+            std::string queued;
+            if (!res.array_id.empty())
+                queued = "; array job " + res.array_id + " is queued without its merge: submit " + res.dir +
+                         "/merge.sh after it (sbatch --dependency=afterok:" + res.array_id + " merge.sh), or scancel " +
+                         res.array_id;
+            throw EnvironmentError("submit: sbatch failed (exit " + std::to_string(code) + "): " + command + queued);
         }
+        std::fprintf(stdout, "%s\n", id.c_str());
+        std::fflush(stdout);
     };
-    submit(line("", array, "task.sh"), res.array_id, false);
-    submit(line(after + res.array_id, "", "merge.sh"), res.merge_id, !render);
-    if (render)
-        submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh"),
-               res.render_id, true);
+    submit(line("", array, "task.sh"), res.array_id);
+    submit(line(after + res.array_id, "", "merge.sh"), res.merge_id);
+    if (render) submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh"), res.render_id);
+    if (job.wait) {
+        // the last job's outcome; a render cancelled because the merge failed is the merge's
+        JobOutcome o = wait_for(render ? res.render_id : res.merge_id);
+        res.failed_job = render ? "render" : "merge";
+        if (render && o.code != 0) {
+            const JobOutcome m = job_outcome(res.merge_id);
+            if (m.known && m.code != 0) {
+                o = m;
+                res.failed_job = "merge";
+            }
+        }
+        res.exit_code = o.code;
+        res.final_state = o.state;
+    }
     return res;
 }
 

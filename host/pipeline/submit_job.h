@@ -34,6 +34,7 @@ struct SubmitResult {
     std::string array_id, merge_id, render_id;  // empty under dry_run
     int exit_code = 0;                 // --wait: the last job's (1 when it was cancelled)
     std::string final_state;           // --wait: its Slurm state when not COMPLETED (CANCELLED, FAILED)
+    std::string failed_job;            // --wait: "merge" or "render", the job the outcome is of
 };
 
 // Writes the scripts and submits them. Throws EnvironmentError when sbatch is not on the PATH

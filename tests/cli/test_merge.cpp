@@ -112,6 +112,12 @@ TEST(Merge, PartialWritesWhatIsThereAndSaysWhatIsMissing) {
     EXPECT_NE(stats.find("\"error_batches\":3"), std::string::npos) << stats;
     EXPECT_NE(stats.find("\"frame\":5"), std::string::npos);
     EXPECT_EQ(stats.find("\"frame\":6"), std::string::npos);
+    // a merge short of chains is an answer of its own: merged with the missing chain it would
+    // count its chains again, so that is refused (merge every part again instead)
+    solve_ok(d, "f0c2.radani", {"--frames", "0-5", "--chains", "2-2"});
+    const CliRun again = mflm({"merge", "out.radani", "f0c2.radani", "-o", "again.radani", "--frames", "0-5"}, d);
+    EXPECT_EQ(again.code, 2) << again.err;
+    EXPECT_NE(again.last_line().find("a --partial merge of 3 of its 4 chains"), std::string::npos) << again.err;
     // frames missing between parts: one animation cannot hold the gap
     solve_ok(d, "f9.radani", {"--frames", "9-11"});
     solve_ok(d, "f0all.radani", {"--frames", "0-5"});
@@ -137,14 +143,18 @@ TEST(Submit, DryRunScriptsRunByHandGiveTheOneProcessSolve) {
                                         kSolve),
                               d);
         ASSERT_EQ(r.code, 0) << r.err;
-        EXPECT_NE(r.out.find("sbatch' --parsable --array=0-2 --partition='p1' --time='1:00:00' '--mem=1G'"),
-                  std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("sbatch' --parsable --array=0-2 '"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("--dependency=afterok:<array job id>"), std::string::npos) << r.out;
         const std::string job = d + "/out.radani.slurm";
         const std::string task = slurp(job + "/task.sh");
+        // every job's settings are in its script, so a task run again alone has them too
+        for (const std::string& script : {task, slurp(job + "/merge.sh")})
+            for (const char* line : {"#SBATCH --partition=\"p1\"", "#SBATCH --time=\"1:00:00\"", "#SBATCH --mem=\"1G\""})
+                EXPECT_NE(script.find(line), std::string::npos) << line << " in\n" << script;
         EXPECT_NE(task.find(std::string(by == std::string("frames") ? "--frames 8-11" : "--chains 3-3")), std::string::npos)
             << task;
-        EXPECT_NE(slurp(job + "/README").find("sbatch --array=K task.sh"), std::string::npos);
+        EXPECT_NE(slurp(job + "/README").find("sbatch --dependency=afterok:$(sbatch --parsable --array=K task.sh) merge.sh"),
+                  std::string::npos);
         // tasks 0 and 2 done, 1 failed (never ran): the merge says what is missing; task 1 rerun
         // alone, then the merge, completes the solve
         EXPECT_EQ(run_task(job + "/task.sh", 0), 0) << by;
@@ -157,6 +167,21 @@ TEST(Submit, DryRunScriptsRunByHandGiveTheOneProcessSolve) {
         EXPECT_TRUE(slurp(d + "/out.radani") == slurp(d + "/whole.radani")) << by;
         fs::remove(d + "/out.radani");
     }
+}
+
+// Frames asked for, split by frames: each task solves its own of them, the merge covers them all.
+TEST(Submit, SomeFramesByFramesGiveTheirOneProcessSolve) {
+    const std::string d = parts_dir("submit_frames");
+    solve_ok(d, "whole.radani", {"--frames", "2-9"});
+    const CliRun r = mflm(with_args({"submit", "scene.gltf", "-o", "out.radani", "--tasks", "2", "--frames", "2-9",
+                                     "--dry-run"}, kSolve), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string job = d + "/out.radani.slurm";
+    EXPECT_NE(slurp(job + "/task.sh").find("--frames 6-9"), std::string::npos);
+    EXPECT_EQ(run_task(job + "/task.sh", 0), 0);
+    EXPECT_EQ(run_task(job + "/task.sh", 1), 0);
+    EXPECT_EQ(run_task(job + "/merge.sh", 0), 0);
+    EXPECT_TRUE(slurp(d + "/out.radani") == slurp(d + "/whole.radani"));
 }
 
 TEST(Submit, RefusesWithoutSbatchAndBeyondTheSolvesParts) {
