@@ -54,6 +54,22 @@ void write_optional_chunks(const RadiosityAnimation& r, ByteWriter& file) {
     }
 }
 
+// Which part of a solve this is (PART): merge reads it.
+void write_part(const RadiosityAnimation& r, ByteWriter& file) {
+    if (!r.has_part) return;
+    ByteWriter part;
+    part.put(r.part.options_hash);
+    part.put_string(r.part.options);
+    part.put(r.part.whole_first);
+    part.put(r.part.whole_last);
+    part.put(r.part.first_chain);
+    part.put(r.part.chains);
+    part.put(r.part.chains_total);
+    part.put(static_cast<std::uint64_t>(r.part.state_hash.size()));
+    part.put_array(r.part.state_hash.data(), r.part.state_hash.size());
+    file.chunk("PART", part);
+}
+
 }  // namespace
 
 void write_radani(const RadiosityAnimation& in, const std::string& path) {
@@ -84,19 +100,7 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
     meta.put_string(r.mflm_version);
     file.chunk("META", meta);
 
-    if (r.has_part) {  // which part of a solve this is: merge reads it
-        ByteWriter part;
-        part.put(r.part.options_hash);
-        part.put_string(r.part.options);
-        part.put(r.part.whole_first);
-        part.put(r.part.whole_last);
-        part.put(r.part.first_chain);
-        part.put(r.part.chains);
-        part.put(r.part.chains_total);
-        part.put(static_cast<std::uint64_t>(r.part.state_hash.size()));
-        part.put_array(r.part.state_hash.data(), r.part.state_hash.size());
-        file.chunk("PART", part);
-    }
+    write_part(r, file);
 
     ByteWriter meshes;
     meshes.put(static_cast<std::uint32_t>(r.meshes.size()));

@@ -1,10 +1,12 @@
 // merge_job.cpp — parts checked against each other (scene, options, shape), laid out as blocks of
-// frames each pooling its chains, then merged block by block (one part in memory at a time).
+// frames each pooling its chains, then merged block by block (each file read once when all fit in
+// memory, else read again as it is merged: one part in memory at a time).
 #include "pipeline/merge_job.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <unordered_map>
 
 #include "animation/radiosity_animation.h"
@@ -12,6 +14,7 @@
 #include "io/radani.h"
 #include "util/bytes.h"
 #include "util/error.h"
+#include "util/memory.h"
 #include "util/progress.h"
 
 namespace mflm {
@@ -112,6 +115,31 @@ RadiosityAnimation read_part(const std::string& path, const PartInfo* ref, PartI
                          " (another of the file's scenes, --scene, or another file under the same name)");
     return r;
 }
+
+// The parts' animations: those read while checking are kept when every part fits in memory at
+// once (half the memory limit), so each file is read once; else each is read again when merged.
+class PartStore {
+public:
+    explicit PartStore(bool keep) : keep_(keep) {}
+    void read(const std::string& path, const PartInfo* ref, PartInfo& info) {
+        RadiosityAnimation r = read_part(path, ref, info);
+        if (keep_) kept_.emplace(&info, std::move(r));
+    }
+    RadiosityAnimation take(const PartInfo& info, const PartInfo& ref) {
+        const auto it = kept_.find(&info);
+        if (it == kept_.end()) {
+            PartInfo again;
+            return read_part(info.path, &ref, again);
+        }
+        RadiosityAnimation r = std::move(it->second);
+        kept_.erase(it);
+        return r;
+    }
+
+private:
+    bool keep_;
+    std::unordered_map<const PartInfo*, RadiosityAnimation> kept_;
+};
 
 // The parts of one block of frames, in chain order, and the chains they pool.
 struct Block {
@@ -253,7 +281,7 @@ private:
 };
 
 // A block's answers: its one part's, or its chain parts' chains summed in chain order.
-BlockAnswers pool_block(const Block& b, RadiosityAnimation& first, bool keep_error) {
+BlockAnswers pool_block(const Block& b, RadiosityAnimation& first, bool keep_error, PartStore& store) {
     BlockAnswers a;
     if (b.parts.size() == 1 && b.parts[0]->part.every_chain()) {
         a.radiosity = std::move(first.radiosity);
@@ -263,8 +291,7 @@ BlockAnswers pool_block(const Block& b, RadiosityAnimation& first, bool keep_err
     const std::size_t n = first.radiosity.size();
     ChainSums sums(n);
     for (std::size_t i = 0; i < b.parts.size(); ++i) {
-        PartInfo again;
-        RadiosityAnimation other = i == 0 ? RadiosityAnimation() : read_part(b.parts[i]->path, b.parts[0], again);
+        RadiosityAnimation other = i == 0 ? RadiosityAnimation() : store.take(*b.parts[i], *b.parts[0]);
         const RadiosityAnimation& r = i == 0 ? first : other;
         const std::vector<float>& chains = r.chain_radiosity;
         if (chains.empty()) {  // a part of one chain holds it as its answer
@@ -284,9 +311,17 @@ BlockAnswers pool_block(const Block& b, RadiosityAnimation& first, bool keep_err
 MergeResult run_merge_job(const MergeJob& job) {
     const auto t0 = std::chrono::steady_clock::now();
     if (job.parts.empty()) throw UsageError("merge: name the parts to merge");
-    // pass one: every part read and checked, its answers dropped
+    // pass one: every part read and checked (and kept, when they all fit)
     std::vector<PartInfo> infos(job.parts.size());
-    for (std::size_t i = 0; i < job.parts.size(); ++i) read_part(job.parts[i], i ? &infos[0] : nullptr, infos[i]);
+    std::uint64_t bytes = 0;
+    for (const auto& p : job.parts) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(p, ec);
+        bytes += ec ? 0 : size;
+    }
+    const std::uint64_t limit = default_memory_limit_bytes();
+    PartStore store(limit == 0 || 2 * bytes < limit);
+    for (std::size_t i = 0; i < job.parts.size(); ++i) store.read(job.parts[i], i ? &infos[0] : nullptr, infos[i]);
     const SolvePart& whole = infos[0].part;
     const int want_first = job.first_frame.value_or(whole.whole_first), want_last = job.last_frame.value_or(whole.whole_last);
     if (want_last < want_first) throw UsageError("--frames: the range is empty or reversed");
@@ -294,13 +329,12 @@ MergeResult run_merge_job(const MergeJob& job) {
     const std::vector<Block> blocks = plan_blocks(infos, want_first, want_last, job.partial, res.missing);
     res.chains = whole.chains_total;
     for (const Block& b : blocks) res.chains = std::min(res.chains, b.chains);
-    // pass two: block by block, one part in memory at a time
+    // pass two: block by block
     Progress progress("merge");
     RadiosityAnimation out;
     Appender appender(out);
     for (std::size_t i = 0; i < blocks.size(); ++i) {
-        PartInfo again;
-        RadiosityAnimation first = read_part(blocks[i].parts[0]->path, blocks[i].parts[0], again);
+        RadiosityAnimation first = store.take(*blocks[i].parts[0], infos[0]);
         if (i == 0) {  // the parts' shared data, its frames and answers then appended block by block
             out = first;
             out.radiosity.clear();
@@ -311,7 +345,7 @@ MergeResult run_merge_job(const MergeJob& job) {
             for (auto& g : out.group_forward) g.clear();
             for (auto& c : out.cameras) c.world.clear();
         }
-        BlockAnswers a = pool_block(blocks[i], first, res.chains > 1);
+        BlockAnswers a = pool_block(blocks[i], first, res.chains > 1, store);
         appender.append(first, a);
         progress.update(double(i + 1) / double(blocks.size()));
     }
