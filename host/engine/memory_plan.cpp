@@ -138,7 +138,7 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
     const std::uint64_t chains = chain_count(opt);
     const std::uint64_t solved = std::min(opt.last_chain, chains - 1) + 1 - std::min(opt.first_chain, chains - 1);
     const double answer = (solved > 1 ? kAnswerBytes : kAnswerBytes / 2.0) +
-                          (solved < chains ? double(solved) * kAnswerBytes / 2.0 : 0.0);
+                          (solved > 1 && solved < chains ? double(solved) * kAnswerBytes / 2.0 : 0.0);
     const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies);
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;
     const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * double(copies);

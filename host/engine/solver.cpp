@@ -316,7 +316,8 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     sol.chains_total = chains;
     sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
     if (solved > 1) sol.standard_error.assign(n, 0.0f);
-    if (solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
+    // (a part of one chain needs none: its answer is that chain's radiosity to the bit)
+    if (solved > 1 && solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
     const SolverCheckpoint* resume = opt.resume;
     const std::size_t per_frame = sol.patches * 3;
     if (resume) {

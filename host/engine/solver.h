@@ -109,10 +109,10 @@ struct Solution {
     int error_batches = 1;  // chains behind radiosity (a chain part: its own)
     // a chain part (SolveOptions::first_chain, last_chain): its first chain, the chains of the
     // whole solve, and each of its chains' radiosity, [chain of the part][state][patch][rgb]
-    // (empty when every chain was solved: the mean is the answer)
+    // (empty when every chain was solved, or one: the mean is the answer)
     std::uint64_t first_chain = 0, chains_total = 1;
     std::vector<float> chain_radiosity;
-    bool chain_part() const { return !chain_radiosity.empty(); }
+    bool chain_part() const { return std::uint64_t(error_batches) < chains_total; }
     StageTimes times;
     SolveCounts counts;
     std::size_t counter_bytes = 0;

@@ -99,6 +99,9 @@ RadiosityAnimation read_part(const std::string& path, const PartInfo* ref, PartI
     info.scene_name = r.scene_name;
     info.shape = shape_hash(r);
     info.frame_solution = r.frame_solution;
+    if (!r.part.every_chain() && r.part.chains > 1 && r.chain_radiosity.empty())
+        throw InputError(path + ": a part of " + std::to_string(r.part.chains) + " chains without each chain's radiosity "
+                         "(CHNB): it cannot be pooled; solve it again");
     if (!ref) return r;
     if (info.scene_hash != ref->scene_hash || info.scene_name != ref->scene_name)
         throw InputError(path + ": a part of another scene (" + info.scene_name + ") than " + ref->path + " (" +
@@ -294,7 +297,7 @@ BlockAnswers pool_block(const Block& b, RadiosityAnimation& first, bool keep_err
         RadiosityAnimation other = i == 0 ? RadiosityAnimation() : store.take(*b.parts[i], *b.parts[0]);
         const RadiosityAnimation& r = i == 0 ? first : other;
         const std::vector<float>& chains = r.chain_radiosity;
-        if (chains.empty()) {  // a part of one chain holds it as its answer
+        if (chains.empty()) {  // a part of one chain holds it as its answer, to the bit
             sums.add(r.radiosity.data(), 0, n);
             continue;
         }
