@@ -323,7 +323,6 @@ Command add_submit_command(CLI::App& app) {
                 const FrameRange frames = select_frames(scene, solve.first_frame, solve.last_frame, solve.fps);
                 job.first_frame = frames.first;
                 job.last_frame = frames.last;
-                job.frames_given = st->flags.frames->count() > 0;
                 job.chains = chain_count(solve.solve);
                 job.by_chains = st->by == "chains";
                 std::error_code ec;

@@ -323,10 +323,13 @@ MergeResult run_merge_job(const MergeJob& job) {
         bytes += ec ? 0 : size;
     }
     const std::uint64_t limit = default_memory_limit_bytes();
-    PartStore store(limit == 0 || 2 * bytes < limit);
+    PartStore store(limit > 0 && 2 * bytes < limit);
     for (std::size_t i = 0; i < job.parts.size(); ++i) store.read(job.parts[i], i ? &infos[0] : nullptr, infos[i]);
     const SolvePart& whole = infos[0].part;
-    const int want_first = job.first_frame.value_or(whole.whole_first), want_last = job.last_frame.value_or(whole.whole_last);
+    // (default: the animation, and on to the last frame a part solved past its end)
+    int last_solved = whole.whole_last;
+    for (const PartInfo& p : infos) last_solved = std::max(last_solved, p.last);
+    const int want_first = job.first_frame.value_or(whole.whole_first), want_last = job.last_frame.value_or(last_solved);
     if (want_last < want_first) throw UsageError("--frames: the range is empty or reversed");
     MergeResult res;
     const std::vector<Block> blocks = plan_blocks(infos, want_first, want_last, job.partial, res.missing);
@@ -358,7 +361,8 @@ MergeResult run_merge_job(const MergeJob& job) {
     if (std::any_of(blocks.begin(), blocks.end(), [&](const Block& b) { return b.chains < whole.chains_total; })) {
         // some chains missing: the file is an answer of its own, no longer a part of the solve
         // (merged with the missing chains' parts it would count its chains again)
-        out.part.options_hash = fnv1a(reinterpret_cast<const unsigned char*>("partial"), 7, out.part.options_hash);
+        const std::string mark = "partial " + std::to_string(res.chains);
+        out.part.options_hash = fnv1a(reinterpret_cast<const unsigned char*>(mark.data()), mark.size(), out.part.options_hash);
         out.part.options += "; a --partial merge of " + std::to_string(res.chains) + " of its " +
                             std::to_string(whole.chains_total) + " chains";
         out.part.chains_total = res.chains;

@@ -56,12 +56,20 @@ std::string task_cases(const std::vector<Block>& blocks, const char* option) {
     return out;
 }
 
-// One #SBATCH line: the option's value double-quoted (sbatch reads it so; a path may hold spaces).
+// One #SBATCH line: the option's value double-quoted, its backslashes and quotes escaped (sbatch
+// reads them so; a path may hold spaces). An option without `=` goes as it is.
 std::string sbatch_line(const std::string& arg) {
-    if (arg.find_first_of("\"\n") != std::string::npos)
-        throw UsageError("submit: '" + arg + "' holds a quote or a newline, which a job script cannot carry");
+    if (arg.find('\n') != std::string::npos)
+        throw UsageError("submit: '" + arg + "' holds a newline, which a job script cannot carry");
     const auto eq = arg.find('=');
-    return "#SBATCH " + (eq == std::string::npos ? arg : arg.substr(0, eq + 1) + "\"" + arg.substr(eq + 1) + "\"") + "\n";
+    if (eq == std::string::npos) {
+        if (arg.find_first_of("#\"\\") != std::string::npos)
+            throw UsageError("submit: '" + arg + "': give an option's value after '=' (--sbatch=--comment=TEXT)");
+        return "#SBATCH " + arg + "\n";
+    }
+    std::string value;
+    for (char c : arg.substr(eq + 1)) value += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+    return "#SBATCH " + arg.substr(0, eq + 1) + "\"" + value + "\"\n";
 }
 
 // A script's head: its name and log, then every job's settings (--partition, --time, --sbatch),
@@ -148,15 +156,19 @@ struct JobOutcome {
 };
 
 JobOutcome job_outcome(const std::string& id) {
-    static const char* const kEnded[] = {"COMPLETED", "FAILED",    "CANCELLED", "TIMEOUT",     "NODE_FAIL",
-                                         "PREEMPTED", "BOOT_FAIL", "DEADLINE",  "OUT_OF_MEMORY"};
+    static const char* const kEnded[] = {"COMPLETED", "FAILED",   "CANCELLED",     "TIMEOUT", "NODE_FAIL",
+                                         "PREEMPTED", "BOOT_FAIL", "DEADLINE", "OUT_OF_MEMORY", "REVOKED",
+                                         "SPECIAL_EXIT"};
     JobOutcome o;
     run_command("scontrol show job -o " + quoted(id) + " 2>/dev/null", [&](const std::string& l) {
         const auto at = l.find("JobState="), ex = l.find("ExitCode=");
         if (at == std::string::npos) return;
         o.known = true;
-        const std::string js = l.substr(at + 9, l.find(' ', at) - at - 9);
-        if (std::find(std::begin(kEnded), std::end(kEnded), js) == std::end(kEnded)) o.done = false;
+        std::string js = l.substr(at + 9, l.find(' ', at) - at - 9);
+        // a job waiting on a dependency that failed never runs (where the site drops
+        // --kill-on-invalid-dep it stays pending): it has ended, unsuccessfully
+        if (js == "PENDING" && l.find("Reason=DependencyNeverSatisfied") != std::string::npos) js = "DependencyNeverSatisfied";
+        else if (std::find(std::begin(kEnded), std::end(kEnded), js) == std::end(kEnded)) o.done = false;
         if (js == "COMPLETED") return;
         if (o.state.empty()) o.state = js;
         // (a job cancelled because a task it depends on failed ends with exit code 0)
@@ -169,10 +181,11 @@ JobOutcome job_outcome(const std::string& id) {
 // Polls the job until every task has ended (1 s, growing to 10 s between looks).
 JobOutcome wait_for(const std::string& id) {
     double pause = 1.0;
-    for (;;) {
+    for (int unknown = 0;;) {
         const JobOutcome o = job_outcome(id);
-        if (!o.known) throw EnvironmentError("submit --wait: Slurm does not know job " + id + " (scontrol show job)");
-        if (o.done) return o;
+        if (!o.known && ++unknown >= 5)  // (a busy slurmctld may miss a look or two)
+            throw EnvironmentError("submit --wait: Slurm does not know job " + id + " (scontrol show job)");
+        if (o.known && o.done) return o;
         ::usleep(useconds_t(pause * 1e6));
         pause = std::min(10.0, pause * 1.5);
     }
@@ -197,8 +210,8 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     if (job.wait && !job.dry_run && on_path("scontrol").empty())
         throw EnvironmentError("submit --wait: scontrol is not on the PATH (Slurm's client); submit without --wait");
     for (const std::string& p : {job.output_path, job.render_dir})
-        if (p.find_first_of("%\"\n") != std::string::npos)
-            throw UsageError("submit: " + p + " holds a %, a quote or a newline, which Slurm's scripts cannot carry");
+        if (p.find_first_of("%\n") != std::string::npos)
+            throw UsageError("submit: " + p + " holds a % (Slurm's file name pattern) or a newline; choose another path");
     const std::vector<Block> frame_blocks =
         split_evenly(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame), std::uint64_t(job.tasks));
     const std::vector<Block> blocks = job.by_chains ? split_evenly(0, job.chains - 1, std::uint64_t(job.tasks)) : frame_blocks;
@@ -240,7 +253,10 @@ SubmitResult run_submit_job(const SubmitJob& job) {
         });
         if (id.empty() || code != 0) {
             std::string queued;
-            if (!res.array_id.empty())
+            if (!res.merge_id.empty())
+                queued = "; merge job " + res.merge_id + " is queued without its render: submit " + res.dir +
+                         "/render.sh after it (sbatch --dependency=afterok:" + res.merge_id + " render.sh)";
+            else if (!res.array_id.empty())
                 queued = "; array job " + res.array_id + " is queued without its merge: submit " + res.dir +
                          "/merge.sh after it (sbatch --dependency=afterok:" + res.array_id + " merge.sh), or scancel " +
                          res.array_id;
@@ -253,14 +269,19 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     submit(line(after + res.array_id, "", "merge.sh"), res.merge_id);
     if (render) submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh"), res.render_id);
     if (job.wait) {
-        // the last job's outcome; a render cancelled because the merge failed is the merge's
+        // the last job's outcome; one cancelled because a job before it failed is that job's
         JobOutcome o = wait_for(render ? res.render_id : res.merge_id);
         res.failed_job = render ? "render" : "merge";
-        if (render && o.code != 0) {
-            const JobOutcome m = job_outcome(res.merge_id);
-            if (m.known && m.code != 0) {
-                o = m;
-                res.failed_job = "merge";
+        if (o.code != 0) {
+            const std::vector<std::pair<std::string, std::string>> before = {{"task array", res.array_id},
+                                                                             {"merge", res.merge_id}};
+            for (const auto& [name, id] : before) {
+                const JobOutcome b = job_outcome(id);
+                if (b.known && b.code != 0) {
+                    o = b;
+                    res.failed_job = name;
+                    break;
+                }
             }
         }
         res.exit_code = o.code;

@@ -16,7 +16,6 @@ struct SubmitJob {
     int tasks = 1;
     bool by_chains = false;          // split the chains (every frame in each task), else the frames
     int first_frame = 0, last_frame = 0;  // the solve's frames
-    bool frames_given = false;       // --frames was given (passed to the merge)
     std::uint64_t chains = 1;        // the chains the solve's lines make
     std::vector<std::string> solve_args;  // the solve options as given (no --frames, no --chains)
     bool threads_given = false;      // else a task takes --threads from SLURM_CPUS_PER_TASK
@@ -34,7 +33,7 @@ struct SubmitResult {
     std::string array_id, merge_id, render_id;  // empty under dry_run
     int exit_code = 0;                 // --wait: the last job's (1 when it was cancelled)
     std::string final_state;           // --wait: its Slurm state when not COMPLETED (CANCELLED, FAILED)
-    std::string failed_job;            // --wait: "merge" or "render", the job the outcome is of
+    std::string failed_job;            // --wait: "task array", "merge" or "render": whose outcome it is
 };
 
 // Writes the scripts and submits them. Throws EnvironmentError when sbatch is not on the PATH

@@ -70,6 +70,18 @@ TEST(Merge, FramePartsOfASkinnedMeshAreTheOneProcessSolve) {
     EXPECT_EQ(patch_answer(d, "merged.radani"), patch_answer(d, "whole.radani"));
 }
 
+// Frames past the animation's end hold its last pose: parts asking for them merge as the solve of
+// the same frames does, and merge takes them without being told the frames.
+TEST(Merge, FramesPastTheAnimationsEndMergeAsTheirSolve) {
+    const std::string d = parts_dir("merge_past_end");
+    solve_ok(d, "whole.radani", {"--frames", "0-15"});
+    solve_ok(d, "a.radani", {"--frames", "0-7"});
+    solve_ok(d, "b.radani", {"--frames", "8-15"});
+    const CliRun r = mflm({"merge", "a.radani", "b.radani", "-o", "merged.radani"}, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(slurp(d + "/merged.radani") == slurp(d + "/whole.radani"));
+}
+
 TEST(Merge, RefusesInconsistentPartsAndWritesNothing) {
     const std::string d = parts_dir("merge_refusals");
     // the parts are named scene_* so the bad-input check looks past them

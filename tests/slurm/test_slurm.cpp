@@ -48,12 +48,21 @@ TEST_F(Slurm, SubmitWaitByFramesAndByChainsGivesTheOneProcessSolve) {
         const std::string out = std::string("by_") + by + ".radani";
         std::vector<std::string> args = {"submit", "scene.gltf", "-o", out, "--tasks", "3", "--by", by, "--wait"};
         if (by == std::string("frames")) args = with_args(args, {"--render", "frames", "--size", "64x48"});
+        // every job's settings go through its #SBATCH lines, quoted: sbatch must take them
+        else args = with_args(args, {"--time", "10:00", "--sbatch=--comment=parts of \"a b\" \\ c"});
         const CliRun r = mflm(with_args(args, opts), d, env());
         ASSERT_EQ(r.code, 0) << r.err << "\n" << slurp(d + "/" + out + ".slurm/logs/merge.log");
         EXPECT_NE(r.err.find("array job"), std::string::npos) << r.err;
         EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), by == std::string("frames") ? 3 : 2)
             << "the job ids (array, merge, render): " << r.out;
         EXPECT_TRUE(slurp(d + "/" + out) == slurp(d + "/whole.radani")) << by << ": the merged file differs";
+        if (by == std::string("chains")) {  // the array job took the comment as given
+            const std::string id = r.out.substr(0, r.out.find('\n'));
+            const std::string cmd = env() + "scontrol show job -o " + id + " > " + quote(d + "/job.txt");
+            ASSERT_EQ(std::system(cmd.c_str()), 0);
+            EXPECT_NE(slurp(d + "/job.txt").find("Comment=parts of \"a b\" \\ c"), std::string::npos) << slurp(d + "/job.txt");
+            EXPECT_NE(slurp(d + "/job.txt").find("TimeLimit=00:10:00"), std::string::npos);
+        }
         EXPECT_EQ(patch_answer(d, out), patch_answer(d, "whole.radani")) << by;
     }
     // the render array after the merge: its frames are those of one render of the whole file
