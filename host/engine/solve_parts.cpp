@@ -8,34 +8,26 @@
 #include "util/version.h"
 
 namespace mflm {
-namespace {
-
-template <class T>
-void mix(std::uint64_t& h, const T& v) {
-    h = fnv1a(reinterpret_cast<const unsigned char*>(&v), sizeof(T), h);
-}
-
-}  // namespace
 
 std::uint64_t answer_fingerprint(std::uint64_t scene_hash, float fps, float patch_size, std::size_t patches,
                                  const SolveOptions& opt) {
     std::uint64_t h = 1469598103934665603ull;
     const std::string version = kMflmVersion;
     h = fnv1a(reinterpret_cast<const unsigned char*>(version.data()), version.size(), h);
-    mix(h, scene_hash);
-    mix(h, fps);
-    mix(h, patch_size);
-    mix(h, static_cast<std::uint64_t>(patches));
-    mix(h, opt.lines);
-    mix(h, opt.seed);
-    mix(h, static_cast<std::uint32_t>(opt.independent));
-    mix(h, opt.first_shot);
-    mix(h, opt.error_batches);
-    mix(h, opt.flush);
-    mix(h, static_cast<std::uint32_t>(opt.transfer));
-    mix(h, opt.max_iterations);
-    mix(h, static_cast<std::uint32_t>(opt.lines_from));
-    if (opt.lines_from == LineSource::Bundles) mix(h, opt.bundle_side);
+    fnv1a_mix(h, scene_hash);
+    fnv1a_mix(h, fps);
+    fnv1a_mix(h, patch_size);
+    fnv1a_mix(h, static_cast<std::uint64_t>(patches));
+    fnv1a_mix(h, opt.lines);
+    fnv1a_mix(h, opt.seed);
+    fnv1a_mix(h, static_cast<std::uint32_t>(opt.independent));
+    fnv1a_mix(h, opt.first_shot);
+    fnv1a_mix(h, opt.error_batches);
+    fnv1a_mix(h, opt.flush);
+    fnv1a_mix(h, static_cast<std::uint32_t>(opt.transfer));
+    fnv1a_mix(h, opt.max_iterations);
+    fnv1a_mix(h, static_cast<std::uint32_t>(opt.lines_from));
+    if (opt.lines_from == LineSource::Bundles) fnv1a_mix(h, opt.bundle_side);
     return h;
 }
 

@@ -21,22 +21,17 @@ const char* const kKind = "checkpoint";
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");
 static_assert(std::is_trivially_copyable<StageTimes>::value, "StageTimes is saved as bytes");
 
-template <class T>
-void mix(std::uint64_t& h, const T& v) {
-    h = fnv1a(reinterpret_cast<const unsigned char*>(&v), sizeof(T), h);
-}
-
 }  // namespace
 
 std::uint64_t solve_fingerprint(std::uint64_t scene_hash, const FrameRange& frames,
                                 float patch_size, std::size_t patches, const SolveOptions& opt,
                                 int group) {
     std::uint64_t h = answer_fingerprint(scene_hash, frames.fps, patch_size, patches, opt);
-    mix(h, frames.first);
-    mix(h, frames.last);
-    mix(h, group);
-    mix(h, opt.first_chain);
-    mix(h, opt.last_chain);
+    fnv1a_mix(h, frames.first);
+    fnv1a_mix(h, frames.last);
+    fnv1a_mix(h, group);
+    fnv1a_mix(h, opt.first_chain);
+    fnv1a_mix(h, opt.last_chain);
     return h;
 }
 

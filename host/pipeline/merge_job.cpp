@@ -20,11 +20,7 @@
 namespace mflm {
 namespace {
 
-template <class T>
-void mix(std::uint64_t& h, const T* p, std::size_t n) {
-    h = fnv1a(reinterpret_cast<const unsigned char*>(p), n * sizeof(T), h);
-}
-void mix_string(std::uint64_t& h, const std::string& s) { mix(h, s.data(), s.size()); }
+void mix_string(std::uint64_t& h, const std::string& s) { fnv1a_mix(h, s.data(), s.size()); }
 
 // What every part of one solve shares but the frames' answers: the patches, meshes, shared
 // vertices, cover, deforming rows, groups' nodes and the cameras (not their per-frame poses).
@@ -32,32 +28,32 @@ std::uint64_t shape_hash(const RadiosityAnimation& r) {
     static_assert(std::is_trivially_copyable<AnimationPatch>::value, "patches are hashed as bytes");
     std::uint64_t h = fnv1a(nullptr, 0);
     for (const AnimationPatch& p : r.patches) {  // field by field: no padding is hashed
-        mix(h, &p.area, 1);
-        mix(h, &p.normal, 1);
-        mix(h, &p.reflectance, 1);
-        mix(h, &p.emission, 1);
-        mix(h, &p.group, 1);
-        mix(h, &p.n_corners, 1);
-        mix(h, p.corners, 4);
+        fnv1a_mix(h, &p.area, 1);
+        fnv1a_mix(h, &p.normal, 1);
+        fnv1a_mix(h, &p.reflectance, 1);
+        fnv1a_mix(h, &p.emission, 1);
+        fnv1a_mix(h, &p.group, 1);
+        fnv1a_mix(h, &p.n_corners, 1);
+        fnv1a_mix(h, p.corners, 4);
     }
     for (const AnimationMesh& m : r.meshes) {
         mix_string(h, m.name);
-        mix(h, &m.node, 1);
-        mix(h, &m.first, 1);
-        mix(h, &m.count, 1);
-        mix(h, &m.group, 1);
+        fnv1a_mix(h, &m.node, 1);
+        fnv1a_mix(h, &m.first, 1);
+        fnv1a_mix(h, &m.count, 1);
+        fnv1a_mix(h, &m.group, 1);
     }
-    mix(h, r.group_nodes.data(), r.group_nodes.size());
-    mix(h, r.cover.data(), r.cover.size());
-    mix(h, r.deformed_row.data(), r.deformed_row.size());
-    mix(h, r.vertices.data(), r.vertices.size());
-    mix(h, r.corner_vertex.data(), r.corner_vertex.size());
+    fnv1a_mix(h, r.group_nodes.data(), r.group_nodes.size());
+    fnv1a_mix(h, r.cover.data(), r.cover.size());
+    fnv1a_mix(h, r.deformed_row.data(), r.deformed_row.size());
+    fnv1a_mix(h, r.vertices.data(), r.vertices.size());
+    fnv1a_mix(h, r.corner_vertex.data(), r.corner_vertex.size());
     for (const AnimationCamera& c : r.cameras) {
         mix_string(h, c.name);
         mix_string(h, c.camera_name);
-        mix(h, &c.node, 1);
-        mix(h, &c.yfov, 1);
-        mix(h, &c.aspect, 1);
+        fnv1a_mix(h, &c.node, 1);
+        fnv1a_mix(h, &c.yfov, 1);
+        fnv1a_mix(h, &c.aspect, 1);
     }
     return h;
 }
@@ -362,7 +358,7 @@ MergeResult run_merge_job(const MergeJob& job) {
         // some chains missing: the file is an answer of its own, no longer a part of the solve
         // (merged with the missing chains' parts it would count its chains again)
         const std::string mark = "partial " + std::to_string(res.chains);
-        out.part.options_hash = fnv1a(reinterpret_cast<const unsigned char*>(mark.data()), mark.size(), out.part.options_hash);
+        fnv1a_mix(out.part.options_hash, mark.data(), mark.size());
         out.part.options += "; a --partial merge of " + std::to_string(res.chains) + " of its " +
                             std::to_string(whole.chains_total) + " chains";
         out.part.chains_total = res.chains;

@@ -10,6 +10,16 @@ namespace mflm {
 
 std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull);
 
+// h taken on over the bytes of n values at p (a fingerprint of fields, a table), or of one value.
+template <class T>
+void fnv1a_mix(std::uint64_t& h, const T* p, std::size_t n) {
+    h = fnv1a(reinterpret_cast<const unsigned char*>(p), n * sizeof(T), h);
+}
+template <class T>
+void fnv1a_mix(std::uint64_t& h, const T& v) {
+    fnv1a_mix(h, &v, 1);
+}
+
 // Reads a whole file; throws InputError naming it as `kind` when it cannot be opened.
 std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind);
 
