@@ -58,7 +58,7 @@ target_compile_options(mflm_flags INTERFACE -Wall -Wextra -ffp-contract=off)
 
 # Kernels embedded at build time, shared headers inlined.
 set(MFLM_KERNELS global_lines.cl intersect_static.cl intersect_dynamic.cl intersect_bundles.cl)
-set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/all_hits.clh
+set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/polygon_grid.h kernels/shared/all_hits.clh
                      kernels/shared/bundle_grid.clh)
 foreach(k IN LISTS MFLM_KERNELS)
   list(APPEND MFLM_KERNEL_DEPS kernels/${k})
@@ -89,6 +89,7 @@ add_library(mflm_core STATIC
   meshing/triangle_grid.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
+  host/engine/polygon_triangles.cpp
   host/engine/frame_states.cpp
   host/engine/solve_parts.cpp
   host/engine/deforming_mesh.cpp

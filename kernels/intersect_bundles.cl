@@ -2,6 +2,7 @@
    a node's boxes projected onto each bundle's grid, and the triangles reached are rasterized onto
    the grids, so a bundle's many parallel lines share every traversal step. */
 #include "shared/mflm_shared.h"
+#include "shared/polygon_grid.h"
 
 /* a cache hint for data soon needed (the host sets MF_CPU_PREFETCH for CPU devices) */
 #ifdef MF_CPU_PREFETCH
@@ -12,7 +13,7 @@
 
 #include "shared/bundle_grid.clh"
 
-/* A triangle (v0 v1 v2 in the traversed hierarchy's space, its patch word `patch`) rasterized
+/* A triangle tr (v0 v1 v2 in the traversed hierarchy's space; its patch words) rasterized
    onto bundle P's rows: its vertices projected by the grid map, every grid line of the batch
    within its bounds widened by m cells gets the reference's exact test (moved by inv into the
    group's space when inv is set), unless a 2D pretest puts the line's grid point clearly outside
@@ -20,7 +21,8 @@
    by row over its span (mf_row_span). */
 inline __attribute__((always_inline)) void mf_raster_packet(
     const MfLineParams* p, MfPacketBundle* P, const float v0[3], const float v1[3],
-    const float v2[3], uint patch, __global const MfAffine* inv, uint frame, MfHitSink* sink) {
+    const float v2[3], __global const MfTriangle* tr, __global const uint* cells,
+    __global const MfAffine* inv, uint frame, MfHitSink* sink) {
     const int side = (int)p->bundle_side;
     const float m = P->m;
     const float gx[3] = {v0[0] * P->ux[0] + v0[1] * P->ux[1] + v0[2] * P->ux[2] + P->ox,
@@ -76,19 +78,23 @@ inline __attribute__((always_inline)) void mf_raster_packet(
                 o[1] = q[1];
                 o[2] = q[2];
             }
-            float8 th8;
+            float8 th8, ev8, ew8, det8;
             int8 front8;
-            const int8 hit = pass & mf_intersect_triangle8(&P->lp, v0, v1, v2, o, &th8, &front8);
+            const int8 hit = pass & mf_intersect_triangle8(&P->lp, v0, v1, v2, o, &th8, &front8, &ev8, &ew8, &det8);
             if (!any(hit)) continue;
-            float th_l[8];
+            float th_l[8], ev_l[8], ew_l[8], det_l[8];
             int front_l[8], hit_l[8];
             vstore8(th8, 0, th_l);
             vstore8(front8, 0, front_l);
             vstore8(hit, 0, hit_l);
+            vstore8(ev8, 0, ev_l);
+            vstore8(ew8, 0, ew_l);
+            vstore8(det8, 0, det_l);
             for (int l = 0; l < 8; ++l) {
                 if (!hit_l[l]) continue;
+                const float bary[2] = {ev_l[l] / det_l[l], ew_l[l] / det_l[l]};
                 mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col + l)), frame,
-                            th_l[l], patch | (front_l[l] ? MF_FRONT_BIT : 0u));
+                            th_l[l], mf_grid_patch(tr, cells, bary) | (front_l[l] ? MF_FRONT_BIT : 0u));
             }
         }
         for (; col <= c1; ++col) {
@@ -107,11 +113,11 @@ inline __attribute__((always_inline)) void mf_raster_packet(
                 P->lp.o[1] = line.o[1];
                 P->lp.o[2] = line.o[2];
             }
-            float th;
+            float th, bary[2];
             int front;
-            if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front)) continue;
+            if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front, bary)) continue;
             mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col)), frame, th,
-                        patch | (front ? MF_FRONT_BIT : 0u));
+                        mf_grid_patch(tr, cells, bary) | (front ? MF_FRONT_BIT : 0u));
         }
     }
 }
@@ -127,7 +133,8 @@ inline __attribute__((always_inline)) void mf_raster_packet(
 #define MF_LEAF_QUEUE 24
 inline __attribute__((always_inline)) void mf_traverse_packet(
     const MfLineParams* p, MfPacketBundle* pk, ulong live, __global const MfWideNode* nodes,
-    __global const MfTriangle* tris, __global const MfAffine* inv, uint frame, MfHitSink* sink) {
+    __global const MfTriangle* tris, __global const uint* cells, __global const MfAffine* inv, uint frame,
+    MfHitSink* sink) {
     uint stack_node[MF_GRID_STACK];
     ulong stack_mask[MF_GRID_STACK];
     int sp = 0;
@@ -207,10 +214,9 @@ inline __attribute__((always_inline)) void mf_traverse_packet(
                     const float v0[3] = {tr->v0[0], tr->v0[1], tr->v0[2]};
                     const float v1[3] = {tr->v1[0], tr->v1[1], tr->v1[2]};
                     const float v2[3] = {tr->v2[0], tr->v2[1], tr->v2[2]};
-                    const uint patch = tr->patch;
                     for (ulong w = queue_mask[e]; w != 0ul; w &= w - 1ul) {
                         const uint j = (uint)(63 - clz(w & (0ul - w)));
-                        mf_raster_packet(p, &pk[j], v0, v1, v2, patch, inv, frame, sink);
+                        mf_raster_packet(p, &pk[j], v0, v1, v2, tr, cells, inv, frame, sink);
                     }
                 }
             }
@@ -239,7 +245,8 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
                                        __global const MfBundle* bundles, uint n_bundles,
                                        uint bundles_per_item, uint rows_per_item,
                                        __global const MfWideNode* nodes,
-                                       __global const MfTriangle* tris, float margin,
+                                       __global const MfTriangle* tris, __global const uint* cells,
+                                       float margin,
                                        uint region_cap, __global MfFrameHit* out,
                                        __global uint* n_out) {
     const uint q = get_global_id(0), c = get_global_id(1);
@@ -268,7 +275,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     sink.out = 0;
     sink.n_out = 0;
     sink.capacity = 0u;
-    if (live != 0ul) mf_traverse_packet(&p, pk, live, nodes, tris, 0, 0u, &sink);
+    if (live != 0ul) mf_traverse_packet(&p, pk, live, nodes, tris, cells, 0, 0u, &sink);
     n_out[item] = sink.n_region;
 }
 
@@ -285,7 +292,7 @@ __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong firs
                                         __global const MfBundle* bundles, uint n_bundles,
                                         uint bundles_per_item, __global const MfWideNode* nodes,
                                         uint node_base, __global const MfTriangle* tris,
-                                        uint tri_base, __global const MfAffine* forward,
+                                        uint tri_base, __global const uint* cells, __global const MfAffine* forward,
                                         __global const MfAffine* inverse, uint frame_base,
                                         uint n_frames, float margin, uint capacity,
                                         __global MfFrameHit* out, volatile __global uint* n_out) {
@@ -313,5 +320,5 @@ __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong firs
     sink.n_out = n_out;
     sink.capacity = capacity;
     if (live != 0ul)
-        mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, inv, f, &sink);
+        mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, cells, inv, f, &sink);
 }

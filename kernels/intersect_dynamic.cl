@@ -36,7 +36,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfMotionGroup* groups,
                                 __global const MfAffine* inverse, __global const float* frame_boxes,
                                 __global const MfWideNode* nodes, __global const MfTriangle* tris,
-                                uint cap, __global MfHit* scratch, uint capacity,
+                                __global const uint* cells, uint cap, __global MfHit* scratch, uint capacity,
                                 __global MfFrameHit* out, __global uint* n_out,
                                 __global const MfLine* given, uint use_given,
                                 __global const uint* given_frame) {
@@ -75,7 +75,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
             float o[3], d[3];
             mf_apply_affine(inverse + fi, line.o, 1.0f, o);
             mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, o, d, cap, mine);
+            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells, o, d, cap, mine);
             traversed = fi;
             traversed_count = count;
         }

@@ -6,7 +6,7 @@
    counts[i] is the true number, so an overflowing line is detected and redone by the host. */
 __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, uint n,
                                __global const MfWideNode* nodes, uint n_nodes,
-                               __global const MfTriangle* tris, uint cap,
+                               __global const MfTriangle* tris, __global const uint* cells, uint cap,
                                __global MfHit* hits, __global uint* counts,
                                __global const MfMotionGroup* groups, uint n_groups,
                                __global uint* group_masks, __global const MfLine* given,
@@ -36,6 +36,6 @@ __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, u
 
     uint count = 0u;
     if (n_nodes > 0u)
-        count = mf_all_hits_wide(nodes, tris, line.o, line.d, cap, hits + (size_t)i * cap);
+        count = mf_all_hits_wide(nodes, tris, cells, line.o, line.d, cap, hits + (size_t)i * cap);
     counts[i] = count;
 }

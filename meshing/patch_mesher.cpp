@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
@@ -49,7 +51,9 @@ double planned_patches(const Polygon& q, float L) {
     return k * k;
 }
 
-void grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
+// Cuts triangle t into n x n patches (row j between v = j/n and (j+1)/n; in a row each cell's
+// lower patch, then its upper one); returns n.
+int grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
     const glm::vec3 a = t.c[0], b = t.c[1], c = t.c[2];
     int n = cuts(std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)}), L);
     auto P = [&](int i, int j) {
@@ -77,9 +81,11 @@ void grid_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<Pat
             tri(i, j, i + 1, j, i, j + 1);
             if (i + j + 1 < n) tri(i + 1, j, i + 1, j + 1, i, j + 1);
         }
+    return n;
 }
 
-void grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
+// Cuts quad q into nu x nv patches, row by row (v), u within a row; returns {nu, nv}.
+std::pair<int, int> grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
     const auto& c = q.c;
     int nu = cuts(std::max(glm::length(c[1] - c[0]), glm::length(c[2] - c[3])), L);
     int nv = cuts(std::max(glm::length(c[3] - c[0]), glm::length(c[2] - c[1])), L);
@@ -109,6 +115,7 @@ void grid_quad(const Polygon& q, float L, std::uint32_t src, std::vector<PatchPo
             pp.source_polygon = src;
             out.push_back(pp);
         }
+    return {nu, nv};
 }
 
 // The face that makes a quad with triangle fh (normal n): across its longest shared edge,
@@ -175,7 +182,8 @@ glm::vec3 patch_normal(const PatchPolygon& p) {
 std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positions,
                                             const std::vector<std::uint32_t>& indices,
                                             float patch_size, MeshingStats* stats,
-                                            const std::vector<glm::vec2>& uvs) {
+                                            const std::vector<glm::vec2>& uvs,
+                                            std::vector<PolygonGrid>* grids) {
     // non-manifold input is expected (touching boxes, exporter seams): such triangles are kept
     // as loose polygons, so OpenMesh's complaints about them are not for the user
     omerr().disable();
@@ -260,11 +268,22 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
                          std::to_string(kMaxPatches) + "); give a larger --patch-size");
     std::vector<PatchPolygon> out;
     out.reserve(static_cast<std::size_t>(planned));
+    if (grids) {
+        grids->clear();
+        grids->reserve(polys.size());
+    }
     for (std::size_t p = 0; p < polys.size(); ++p) {
-        if (polys[p].n == 4)
-            grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
-        else
-            grid_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+        PolygonGrid g;
+        g.corners = polys[p].c;
+        g.n_corners = polys[p].n;
+        g.first = static_cast<std::uint32_t>(out.size());
+        if (polys[p].n == 4) {
+            std::tie(g.nu, g.nv) = grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+        } else {
+            g.nu = g.nv = grid_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+        }
+        g.count = static_cast<std::uint32_t>(out.size()) - g.first;
+        if (grids) grids->push_back(g);
     }
     return out;
 }

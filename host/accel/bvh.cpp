@@ -1,6 +1,8 @@
 // bvh.cpp — binned SAH build (16 bins per axis) and the recursive all-hits reference traversal.
 #include "accel/bvh.h"
 
+#include "shared/polygon_grid.h"
+
 #include <functional>
 
 #include <algorithm>
@@ -135,10 +137,10 @@ void reference_node(const Bvh& bvh, unsigned ni, const MfLinePrep& lp, const flo
     }
     for (unsigned k = 0; k < n.count; ++k) {
         const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
-        float t;
+        float t, bary[2];
         int front;
-        if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front))
-            out.push_back(MfHit{t, tr.patch | (front ? MF_FRONT_BIT : 0u)});
+        if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary))
+            out.push_back(MfHit{t, mf_grid_patch(&tr, bvh.cells.data(), bary) | (front ? MF_FRONT_BIT : 0u)});
     }
 }
 

@@ -1,4 +1,5 @@
-// bvh.h — a binned-SAH bounding volume hierarchy over patch triangles, flattened for the kernels.
+// bvh.h — a binned-SAH bounding volume hierarchy over polygon and patch triangles, flattened for
+// the kernels.
 #pragma once
 #include <vector>
 
@@ -9,6 +10,7 @@ namespace mflm {
 struct Bvh {
     std::vector<MfBvhNode> nodes;       // node 0 is the root; children are adjacent pairs
     std::vector<MfTriangle> triangles;  // reordered so every leaf is a contiguous range
+    std::vector<mf_u32> cells;          // the cell tables of its cut grids (MfTriangle::cells)
 };
 
 // Builds over `tris` (any order). An empty input gives an empty hierarchy. One triangle a leaf

@@ -124,6 +124,7 @@ void LineBatcher::Impl::bundle_static(std::uint64_t first, std::uint32_t n, Batc
         k.set("rows_per_item", rows);
         k.set("nodes", scene.static_nodes.get());
         k.set("tris", scene.static_tris.get());
+        k.set("cells", scene.static_cells.get());
         k.set("margin", scene.margin);
         k.set("region_cap", static_cast<cl_uint>(region_cap));
         k.set("out", d_region_hits.get());
@@ -179,6 +180,7 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
             k.set("nodes", scene.group_nodes.get());
             k.set("node_base", static_cast<cl_uint>(g.node_base));
             k.set("tris", scene.group_tris.get());
+            k.set("cells", scene.group_cells.get());
             k.set("tri_base", static_cast<cl_uint>(g.tri_base));
             k.set("forward", scene.forward.get());
             k.set("inverse", scene.inverse.get());

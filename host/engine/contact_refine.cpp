@@ -4,6 +4,8 @@
 
 #include <array>
 
+#include "util/error.h"
+
 namespace mflm {
 namespace {
 
@@ -86,19 +88,24 @@ void cut_in_four(const PatchPolygon& q, std::vector<PatchPolygon>& out) {
     piece({{m30, u30}, {c, uc}, {m23, u23}, {P[3], U[3]}});
 }
 
-void refine(const PatchPolygon& q, std::uint32_t parent, const ContactTest& t, bool both_sides,
-            int levels, RefinedPolygons& out, ContactStats* stats, std::vector<MfHit>& hits) {
+void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, const ContactTest& t,
+            bool both_sides, int levels, RefinedPolygons& out, ContactStats* stats, std::vector<MfHit>& hits) {
     const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides, hits);
     if (levels <= 0 || (c[0] != kMixed && c[1] != kMixed)) {
         out.polys.push_back(q);
         out.cover.push_back(std::uint8_t(c[0] | (c[1] << 2)));
         out.parent.push_back(parent);
+        out.path.push_back(path);
         return;
     }
     if (stats) ++stats->split;
     std::vector<PatchPolygon> pieces;
     cut_in_four(q, pieces);
-    for (const auto& p : pieces) refine(p, parent, t, both_sides, levels - 1, out, stats, hits);
+    const int depth = cut_depth(path);
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+        const auto deeper = static_cast<std::uint16_t>(((path & ~7) | (k << (3 + 2 * depth))) | (depth + 1));
+        refine(pieces[k], parent, deeper, t, both_sides, levels - 1, out, stats, hits);
+    }
 }
 
 }  // namespace
@@ -109,13 +116,15 @@ RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const Co
     if (!test.surfaces || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0) {
         out.polys = polys;
         out.cover.assign(polys.size(), kOpen);
+        out.path.assign(polys.size(), 0);
         for (std::size_t i = 0; i < polys.size(); ++i) out.parent.push_back(std::uint32_t(i));
         return out;
     }
+    MFLM_CHECK(levels <= 6, "contact levels " << levels);  // a piece's path holds six cuts
     out.polys.reserve(polys.size());
     std::vector<MfHit> hits;
     for (std::size_t i = 0; i < polys.size(); ++i)
-        refine(polys[i], std::uint32_t(i), test, both_sides, levels, out, stats, hits);
+        refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, out, stats, hits);
     return out;
 }
 

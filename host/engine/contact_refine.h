@@ -31,7 +31,13 @@ struct RefinedPolygons {
     std::vector<PatchPolygon> polys;
     std::vector<std::uint8_t> cover;    // per piece: front Cover | back Cover << 2
     std::vector<std::uint32_t> parent;  // per piece: the index of the polygon it was cut from
+    // per piece: where in its polygon's cuts it lies, the number of cuts (bits 0-2) and from the
+    // first, each cut's piece (cut_in_four's order, two bits each from bit 3); 0: not cut
+    std::vector<std::uint16_t> path;
 };
+// The depth and the k-th cut's piece of a RefinedPolygons::path.
+inline int cut_depth(std::uint16_t path) { return path & 7; }
+inline int cut_piece(std::uint16_t path, int k) { return (path >> (3 + 2 * k)) & 3; }
 
 // Cuts every polygon of `polys` (world space) whose coverage is mixed into four (corners, uvs
 // and all), again for the pieces, at most `levels` times; polygons covered all over, or nowhere,

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/contact_refine.h"
+#include "engine/polygon_triangles.h"
 #include "meshing/triangle_grid.h"
 #include "util/error.h"
 
@@ -36,16 +37,6 @@ MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_fram
     return g;
 }
 
-MfTriangle patch_triangle(const PatchPolygon& p, std::uint32_t pid) {
-    MfTriangle t;
-    for (int j = 0; j < 3; ++j) {
-        t.v0[j] = p.corners[0][j];
-        t.v1[j] = p.corners[1][j];
-        t.v2[j] = p.corners[2][j];
-    }
-    t.patch = pid;
-    return t;
-}
 
 }  // namespace
 
@@ -117,7 +108,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                     const float a = world_area(world[f][n], p);
                     rows.area[f].push_back(std::isfinite(a) ? a : 0.0f);
                     ps.area.back() = std::max(ps.area.back(), rows.area[f].back());
-                    tris[f].push_back(patch_triangle(p, pid));
+                    tris[f].push_back(patch_triangle(p, 0, 1, 2, pid));
                 }
             }
     }

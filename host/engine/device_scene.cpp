@@ -9,7 +9,8 @@ namespace mflm {
 DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams& line_prm)
     : prm(c, 1, CL_MEM_READ_ONLY), static_nodes(c, 1, CL_MEM_READ_ONLY),
       group_nodes(c, 1, CL_MEM_READ_ONLY), static_tris(c, 1, CL_MEM_READ_ONLY),
-      group_tris(c, 1, CL_MEM_READ_ONLY), groups(c, 1, CL_MEM_READ_ONLY),
+      group_tris(c, 1, CL_MEM_READ_ONLY), static_cells(c, 1, CL_MEM_READ_ONLY),
+      group_cells(c, 1, CL_MEM_READ_ONLY), groups(c, 1, CL_MEM_READ_ONLY),
       forward(c, 1, CL_MEM_READ_ONLY), inverse(c, 1, CL_MEM_READ_ONLY),
       frame_boxes(c, 1, CL_MEM_READ_ONLY) {
     float extent = ps.radius;
@@ -22,8 +23,10 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
         static_nodes.upload(wide);
     }
     static_tris.upload(ps.static_bvh.triangles);
+    static_cells.upload(ps.static_bvh.cells);
     std::vector<MfWideNode> gnodes;
     std::vector<MfTriangle> gtris;
+    std::vector<mf_u32> gcells;
     std::vector<MfAffine> fwd, inv;
     std::vector<float> boxes;
     for (const auto& g : ps.groups) {
@@ -38,7 +41,12 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
         }
         const std::vector<MfWideNode> wide = widen_bvh(g.bvh);
         gnodes.insert(gnodes.end(), wide.begin(), wide.end());
-        gtris.insert(gtris.end(), g.bvh.triangles.begin(), g.bvh.triangles.end());
+        const auto cell_base = static_cast<mf_u32>(gcells.size());
+        for (MfTriangle t : g.bvh.triangles) {
+            if (t.cells != MF_NO_CELLS) t.cells += cell_base;
+            gtris.push_back(t);
+        }
+        gcells.insert(gcells.end(), g.bvh.cells.begin(), g.bvh.cells.end());
         fwd.insert(fwd.end(), g.forward.begin(), g.forward.end());
         inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
         boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());
@@ -47,6 +55,7 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
     groups.upload(host_groups);
     group_nodes.upload(gnodes);
     group_tris.upload(gtris);
+    group_cells.upload(gcells);
     forward.upload(fwd);
     inverse.upload(inv);
     frame_boxes.upload(boxes);

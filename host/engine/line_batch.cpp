@@ -24,21 +24,21 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
     MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.state_count(),
                "frames " << fo << "+" << nf << " of " << ps.state_count());
     k_static = BoundKernel(cl.program("intersect_static"), "intersect_static",
-                           {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cap", "hits",
+                           {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cells", "cap", "hits",
                             "counts", "groups", "n_groups", "group_masks", "given", "use_given"});
     k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
-                             "groups", "inverse", "frame_boxes", "nodes", "tris", "cap", "scratch",
+                             "groups", "inverse", "frame_boxes", "nodes", "tris", "cells", "cap", "scratch",
                              "capacity", "out", "n_out", "given", "use_given", "given_frame"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
     k_bundle_static = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_static",
                                   {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item",
-                                   "rows_per_item", "nodes", "tris", "margin", "region_cap", "out",
+                                   "rows_per_item", "nodes", "tris", "cells", "margin", "region_cap", "out",
                                    "n_out"});
     k_bundle_dynamic = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_dynamic",
                                    {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item",
-                                    "nodes", "node_base", "tris", "tri_base", "forward", "inverse",
+                                    "nodes", "node_base", "tris", "tri_base", "cells", "forward", "inverse",
                                     "frame_base", "n_frames", "margin", "capacity", "out", "n_out"});
 }
 

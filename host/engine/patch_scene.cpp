@@ -10,6 +10,7 @@
 #include "engine/contact_refine.h"
 #include "engine/deforming_mesh.h"
 #include "engine/patch_scene_parts.h"
+#include "engine/polygon_triangles.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -129,7 +130,7 @@ Bvh static_surfaces(const Scene& scene, const std::vector<glm::mat4>& world,
         if (scene.nodes[n].mesh < 0 || node_moves[n]) continue;
         for (const auto& prim : scene.meshes[std::size_t(scene.nodes[n].mesh)].primitives)
             for (std::size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
-                MfTriangle tri;
+                MfTriangle tri{};
                 float* v[3] = {tri.v0, tri.v1, tri.v2};
                 for (int j = 0; j < 3; ++j) {
                     const glm::vec3 p(world[n] * glm::vec4(prim.positions[prim.indices[t + std::size_t(j)]], 1.0f));
@@ -144,11 +145,17 @@ Bvh static_surfaces(const Scene& scene, const std::vector<glm::mat4>& world,
     return build_bvh(tris);
 }
 
-// A static mesh's patches placed in world space (a mirroring transform turns their winding back,
-// as glTF keeps the front side); a flattening transform (a zero scale) leaves patches without
-// area, which are dropped and counted.
-void place_in_world(std::vector<PatchPolygon>& polys, const glm::mat4& to_world, MeshingStats& stats) {
+// A static mesh's patches and their polygons' grids placed in world space (a mirroring transform
+// turns the patches' winding back, as glTF keeps the front side); a flattening transform (a zero
+// scale) leaves patches without area, which are dropped and counted.
+void place_in_world(std::vector<PatchPolygon>& polys, std::vector<PolygonGrid>& grids,
+                    const glm::mat4& to_world, MeshingStats& stats) {
     const bool flip = glm::determinant(glm::mat3(to_world)) < 0.0f;
+    for (auto& g : grids) {
+        for (int c = 0; c < g.n_corners; ++c)
+            g.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(g.corners[std::size_t(c)], 1.0f));
+        g.mirrored = flip;
+    }
     for (auto& poly : polys) {
         for (int c = 0; c < poly.n_corners; ++c)
             poly.corners[std::size_t(c)] = glm::vec3(to_world * glm::vec4(poly.corners[std::size_t(c)], 1.0f));
@@ -178,11 +185,15 @@ struct PrimitivePatches {
 };
 
 // Appends the patches of `refined` (both sides for a double-sided material, the back wound the
-// other way) to ps, and their triangles to `tris`.
-void add_patches(PatchScene& ps, const RefinedPolygons& refined, const PrimitivePatches& pp,
-                 std::vector<MfTriangle>& tris, AnimatedRows& animated) {
+// other way) to ps, and the triangles of their polygons and their cell tables
+// (polygon_triangles.h) to `tris` and `cells`.
+void add_patches(PatchScene& ps, const RefinedPolygons& refined, const std::vector<PolygonGrid>& grids,
+                 const PrimitivePatches& pp, std::vector<MfTriangle>& tris, std::vector<mf_u32>& cells,
+                 AnimatedRows& animated) {
     const auto& polys = refined.polys;
-    for (int side = 0; side < (pp.mat->double_sided ? 2 : 1); ++side) {
+    const int sides = pp.mat->double_sided ? 2 : 1;
+    append_hierarchy_triangles(refined, grids, static_cast<std::uint32_t>(ps.area.size()), sides, tris, cells);
+    for (int side = 0; side < sides; ++side) {
         // the pieces of one patch, on one side, covered alike, pool their light
         std::vector<std::uint32_t> pool_of(3 * (polys.empty() ? 0 : refined.parent.back() + 1), kNoPool);
         for (std::size_t q = 0; q < polys.size(); ++q) {
@@ -213,18 +224,6 @@ void add_patches(PatchScene& ps, const RefinedPolygons& refined, const Primitive
             }
             ps.group.push_back(pp.group);
             ps.polygon.push_back(poly);
-            auto add = [&](int a, int b, int c) {
-                MfTriangle t;
-                for (int j = 0; j < 3; ++j) {
-                    t.v0[j] = poly.corners[static_cast<std::size_t>(a)][j];
-                    t.v1[j] = poly.corners[static_cast<std::size_t>(b)][j];
-                    t.v2[j] = poly.corners[static_cast<std::size_t>(c)][j];
-                }
-                t.patch = pid;
-                tris.push_back(t);
-            };
-            add(0, 1, 2);
-            if (poly.n_corners == 4) add(0, 2, 3);
         }
     }
 }
@@ -400,6 +399,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
     const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
+    std::vector<mf_u32> static_cells;
     AnimatedRows animated;
     DeformedRows deformed;
     Bounds all;
@@ -430,6 +430,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
                                 "' changes its scale or shear over the frames: the light on it is "
                                 "computed with its areas at frame " + std::to_string(frames.first));
         std::vector<MfTriangle> group_tris;
+        std::vector<mf_u32> group_cells;
         MeshPatches mp;
         mp.name = node.name;
         mp.node = static_cast<int>(n);
@@ -444,9 +445,10 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
                              ? &scene.textures[std::size_t(pp.mat->base_color_texture)]
                              : nullptr;
             std::vector<PatchPolygon> polys;
+            std::vector<PolygonGrid> grids;
             try {
                 polys = mesh_into_patches(prim.positions, prim.indices, local_patch, &ps.meshing,
-                                          pp.texture ? prim.texcoords : std::vector<glm::vec2>{});
+                                          pp.texture ? prim.texcoords : std::vector<glm::vec2>{}, &grids);
             } catch (const InputError& e) {
                 throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
             }
@@ -457,20 +459,22 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
                                  " patches; give a larger --patch-size");
             RefinedPolygons refined;
             if (!moves) {
-                place_in_world(polys, world[0][n], ps.meshing);
+                place_in_world(polys, grids, world[0][n], ps.meshing);
                 ContactStats cs;
                 refined = refine_contacts(polys, contact, pp.mat->double_sided, kContactLevels, &cs);
                 ps.meshing.contact_splits += cs.split;
             } else {
                 refined = refine_contacts(polys, ContactTest{}, false, 0);  // as they are
             }
-            add_patches(ps, refined, pp, moves ? group_tris : static_tris, animated);
+            add_patches(ps, refined, grids, pp, moves ? group_tris : static_tris,
+                        moves ? group_cells : static_cells, animated);
         }
         mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
         if (mp.count == 0) continue;
         ps.meshes.push_back(mp);
         if (moves) {
             ps.groups.push_back(make_motion_group(scene, frames, n, world, group_tris, scale));
+            ps.groups.back().bvh.cells = std::move(group_cells);
             all.grow(glm::vec3(ps.groups.back().volume_min[0], ps.groups.back().volume_min[1],
                                ps.groups.back().volume_min[2]));
             all.grow(glm::vec3(ps.groups.back().volume_max[0], ps.groups.back().volume_max[1],
@@ -481,6 +485,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
         for (const float* v : {t.v0, t.v1, t.v2}) all.grow(glm::vec3(v[0], v[1], v[2]));
     if (ps.area.empty()) throw InputError(scene.path + ": the scene has no surface with area");
     ps.static_bvh = build_bvh(static_tris);
+    ps.static_bvh.cells = std::move(static_cells);
     set_line_space(ps, all, scale);
     std::vector<float> times;
     for (int f = 0; f < k; ++f) times.push_back(frames.time(frames.first + f));

@@ -34,6 +34,7 @@ void LineBatcher::Impl::launch_static(std::uint64_t first, std::uint32_t n) {
     k_static.set("nodes", scene.static_nodes.get());
     k_static.set("n_nodes", static_cast<cl_uint>(scene.n_static_nodes));
     k_static.set("tris", scene.static_tris.get());
+    k_static.set("cells", scene.static_cells.get());
     k_static.set("cap", kStaticCap);
     k_static.set("hits", d_hits.get());
     k_static.set("counts", d_counts.get());
@@ -123,6 +124,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
             k_dynamic.set("frame_boxes", scene.frame_boxes.get());
             k_dynamic.set("nodes", scene.group_nodes.get());
             k_dynamic.set("tris", scene.group_tris.get());
+            k_dynamic.set("cells", scene.group_cells.get());
             k_dynamic.set("cap", kDynamicCap);
             k_dynamic.set("scratch", d_dyn_scratch.get());
             k_dynamic.set("capacity", capacity);

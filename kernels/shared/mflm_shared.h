@@ -60,13 +60,41 @@ typedef struct {
     mf_u32 count[MF_WIDTH];
 } MfWideNode;
 
-/* A triangle of a patch: three vertices and the patch it belongs to. */
+/* A triangle the hierarchies hold: a patch's own triangle (grid 0: every hit is on `patch`), or
+   one of a polygon's one or two triangles when the polygon is cut into a regular grid of patches
+   (grid != 0: `patch` is the grid's first patch, and a hit's place in the polygon gives its patch,
+   mf_grid_patch), so the hierarchy grows with the polygons, not the patches. A grid some of whose
+   cells the contact refinement cut has a cell table at `cells` in its hierarchy's table. */
 typedef struct {
     float v0[3];
     float v1[3];
     float v2[3];
     mf_u32 patch;
+    mf_u32 grid;
+    mf_u32 cells;
+    float shape[2]; /* a quad's c2 = c0 + (1 + shape[0]) (c1 - c0) + (1 + shape[1]) (c3 - c0) */
 } MfTriangle;
+
+/* The grid word: cuts along u (bits 0-13) and v (14-27), the kind (28-29) and the swap bit (30).
+   A triangle polygon (a, b, c) cut n times is the triangle itself, u along a->b and v along a->c;
+   a convex quad (c0, c1, c2, c3) cut nu x nv on its bilinear map (u along c0->c1, v along c0->c3)
+   is its two triangles (c0, c1, c2) and (c0, c2, c3), and `shape` places c2 (0, 0: a
+   parallelogram). A triangle wound the other way (a back side, a mirroring transform) has its v1
+   and v2 swapped and the swap bit set. */
+#define MF_GRID_CUTS_MAX 16383u
+#define MF_GRID_TRIANGLE 1u
+#define MF_GRID_QUAD_LOW 2u
+#define MF_GRID_QUAD_HIGH 3u
+#define MF_GRID_SWAP 0x40000000u
+/* A cell table: a header word (MF_CELLS_MIRRORED: the patches' corners run the other way, a
+   mirroring transform, so their pieces' axes are swapped), then an entry per cell, `cells`
+   pointing at the first. An entry is the cell's patch (less the grid's first) or, with
+   MF_CELL_NODE, the table index of the four entries of its midpoint cut (contact_refine.cpp's
+   order: a quad's pieces at (u, v) low-low, high-low, high-high, low-high; a triangle's at its
+   corners a, b, c, then the middle one), each again a patch or a cut. */
+#define MF_NO_CELLS 0xffffffffu
+#define MF_CELL_NODE 0x80000000u
+#define MF_CELLS_MIRRORED 1u
 
 /* One hit of a global line: the line parameter t, and the patch id with bit 31 set when the line
    meets the patch's front (n.d < 0). */
@@ -374,10 +402,10 @@ MF_HOT int mf_edge_owns(float ex, float ey) {
     return ey < 0.0f || (ey == 0.0f && ex > 0.0f);
 }
 
-/* Returns 1 and fills *t (line parameter) and *front (the line meets the side the triangle's
-   counter-clockwise winding faces) on a hit. */
+/* Returns 1 and fills *t (line parameter), *front (the line meets the side the triangle's
+   counter-clockwise winding faces) and bary (the hit's weights of v1 and v2) on a hit. */
 MF_HOT int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const float v1[3],
-                                    const float v2[3], float* t, int* front) {
+                                    const float v2[3], float* t, int* front, float bary[2]) {
     float ax = v0[p->kx] - p->o[p->kx], ay = v0[p->ky] - p->o[p->ky], az = v0[p->kz] - p->o[p->kz];
     float bx = v1[p->kx] - p->o[p->kx], by = v1[p->ky] - p->o[p->ky], bz = v1[p->kz] - p->o[p->kz];
     float cx = v2[p->kx] - p->o[p->kx], cy = v2[p->ky] - p->o[p->ky], cz = v2[p->kz] - p->o[p->kz];
@@ -408,6 +436,8 @@ MF_HOT int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const f
         if (tt > 0.0f || tt < det) return 0;
     }
     *t = tt / det;
+    bary[0] = v / det;
+    bary[1] = w / det;
     /* The shear keeps handedness, so the sign of det is the side of the triangle met: det > 0
        when the line runs against the counter-clockwise normal (tests pin this down). */
     *front = det > 0.0f;
@@ -442,7 +472,7 @@ MF_HOT void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], float
 } /* namespace mflm */
 static_assert(sizeof(mflm::MfBvhNode) == 32, "MfBvhNode layout");
 static_assert(sizeof(mflm::MfWideNode) == 256, "MfWideNode layout");
-static_assert(sizeof(mflm::MfTriangle) == 40, "MfTriangle layout");
+static_assert(sizeof(mflm::MfTriangle) == 56, "MfTriangle layout");
 static_assert(sizeof(mflm::MfHit) == 8, "MfHit layout");
 static_assert(sizeof(mflm::MfLine) == 24, "MfLine layout");
 static_assert(sizeof(mflm::MfLineParams) == 64, "MfLineParams layout");

@@ -26,13 +26,13 @@ TEST(MemoryPlan, OverTheLimitTheFramesAreSolvedInGroupsWithTheSameAnswer) {
     const CliRun whole = mflm(with({"-o", "whole.radani"}), d);
     ASSERT_EQ(whole.code, 0) << whole.err;
     EXPECT_EQ(whole.err.find("memory:"), std::string::npos) << whole.err;
-    const CliRun planned = mflm(with({"-o", "planned.radani", "--memory-limit", "900M", "--profile", "p.json"}), d);
+    const CliRun planned = mflm(with({"-o", "planned.radani", "--memory-limit", "800M", "--profile", "p.json"}), d);
     ASSERT_EQ(planned.code, 0) << planned.err;
     const auto said = planned.err.find("memory: 48 frames together need about");
     ASSERT_NE(said, std::string::npos) << planned.err;
     EXPECT_NE(planned.err.find("solving in groups of", said), std::string::npos) << planned.err;
     const nlohmann::json profile = nlohmann::json::parse(slurp(d + "/p.json"));
-    EXPECT_LE(profile["memory"]["peak_rss_bytes"].get<double>(), 0.9e9);
+    EXPECT_LE(profile["memory"]["peak_rss_bytes"].get<double>(), 0.8e9);
     // the same answer to the bit: the files are the same bytes
     EXPECT_TRUE(slurp(d + "/planned.radani") == slurp(d + "/whole.radani"));
 }

@@ -12,7 +12,8 @@ namespace {
 int hit(const float o[3], const float d[3], const float a[3], const float b[3], const float c[3],
         float* t, int* front) {
     MfLinePrep p = mf_prepare_line(o, d);
-    return mf_intersect_triangle(&p, a, b, c, t, front);
+    float bary[2];
+    return mf_intersect_triangle(&p, a, b, c, t, front, bary);
 }
 }  // namespace
 

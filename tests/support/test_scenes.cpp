@@ -163,6 +163,7 @@ void write_gltf(const GScene& scene, const std::string& path) {
         }
         if (m.translation != glm::vec3(0.0f))
             node["translation"] = {m.translation.x, m.translation.y, m.translation.z};
+        if (m.scale != glm::vec3(1.0f)) node["scale"] = {m.scale.x, m.scale.y, m.scale.z};
         nodes.push_back(node);
         roots.push_back(i);
         if (!m.key_times.empty() && m.joint1_weight.empty()) {  // (a skinned mesh's joint carries them)

@@ -25,6 +25,7 @@ struct GMesh {
     std::vector<glm::vec2> texcoords;  // TEXCOORD_0, one per position (optional)
     int material = 0;
     glm::vec3 translation{0.0f};
+    glm::vec3 scale{1.0f};  // the node's scale (a negative one mirrors)
     // optional LINEAR translation animation
     std::vector<float> key_times;
     std::vector<glm::vec3> key_translations;

@@ -1,0 +1,211 @@
+// test_polygon_hits.cpp — hierarchies over polygons, not patches: a hit's place in its polygon
+// gives the patch a hierarchy of the patches' own triangles gives, on grids of every kind (cut
+// by the contact refinement, trapezoids, triangles, mirrored, double-sided, moving), and the
+// kernels find the same hits as the reference on them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+#include "engine/line_batch.h"
+#include "support/test_util.h"
+
+using namespace mflm;
+using namespace mflm::testing;
+
+namespace {
+
+// A room whose polygons are cut into grids of every kind the hierarchies know.
+GScene grid_kinds_room() {
+    GScene s;
+    s.materials.push_back({"wall", glm::vec3(0.6f), glm::vec3(0.0f), 1.0f, false});
+    s.materials.push_back({"lamp", glm::vec3(0.5f), glm::vec3(4.0f), 1.0f, false});
+    s.materials.push_back({"panel", glm::vec3(0.5f, 0.4f, 0.3f), glm::vec3(0.0f), 1.0f, true});
+    GMesh room;
+    room.name = "room";
+    room.box(glm::vec3(0.0f), glm::vec3(6.0f, 5.0f, 3.0f), true);
+    s.meshes.push_back(room);
+    GMesh things;  // boxes on the floor and against a wall: the contact refinement cuts those grids
+    things.name = "things";
+    things.box({1.0f, 1.0f, 0.0f}, {2.3f, 1.7f, 0.8f});
+    things.box({0.0f, 3.0f, 0.5f}, {0.4f, 4.1f, 1.9f});
+    // a trapezoid and a big triangle on the far wall's side, facing into the room
+    things.quad_facing({5.9f, 0.5f, 0.3f}, {5.9f, 4.5f, 0.3f}, {5.9f, 3.5f, 2.6f}, {5.9f, 1.2f, 2.6f}, {3.0f, 2.5f, 1.5f});
+    things.quad_facing({1.0f, 4.9f, 0.2f}, {4.0f, 4.9f, 0.4f}, {3.0f, 4.9f, 2.5f}, {1.5f, 4.9f, 2.2f}, {3.0f, 2.5f, 1.5f});
+    things.triangle({2.0f, 0.1f, 0.2f}, {3.0f, 0.1f, 2.8f}, {5.0f, 0.1f, 0.2f});
+    things.box({3.0f, 0.12f, 0.5f}, {3.6f, 0.5f, 1.2f});  // just in front of part of the triangle
+    s.meshes.push_back(things);
+    GMesh lamp;
+    lamp.name = "lamp";
+    lamp.material = 1;
+    lamp.quad({2.5f, 2.0f, 2.99f}, {2.5f, 3.0f, 2.99f}, {3.5f, 3.0f, 2.99f}, {3.5f, 2.0f, 2.99f});
+    s.meshes.push_back(lamp);
+    GMesh panel;  // double-sided, in the middle of the room
+    panel.name = "panel";
+    panel.material = 2;
+    panel.quad({3.0f, 1.0f, 0.3f}, {3.0f, 3.0f, 0.3f}, {3.0f, 3.0f, 2.0f}, {3.0f, 1.0f, 2.0f});
+    s.meshes.push_back(panel);
+    GMesh mirrored;  // x mirrored: its patches' corners run the other way
+    mirrored.name = "mirrored";
+    mirrored.scale = glm::vec3(-1.0f, 1.0f, 1.0f);
+    mirrored.translation = glm::vec3(5.0f, 0.0f, 0.0f);
+    // (a shelf just over the first box's top, facing down onto part of it: cut)
+    mirrored.quad_facing({3.0f, 0.5f, 0.81f}, {4.5f, 0.5f, 0.81f}, {4.5f, 1.5f, 0.81f}, {3.0f, 1.4f, 0.81f}, {3.75f, 1.0f, 0.0f});
+    mirrored.triangle({0.5f, 4.0f, 1.0f}, {2.5f, 4.0f, 1.0f}, {1.0f, 4.0f, 2.5f});
+    mirrored.box({0.6f, 2.0f, 0.0f}, {1.4f, 2.6f, 0.5f});
+    s.meshes.push_back(mirrored);
+    GMesh mover;  // a moving trapezoid: a motion group's hierarchy
+    mover.name = "mover";
+    mover.material = 2;
+    mover.quad({4.0f, 3.5f, 1.0f}, {5.0f, 3.6f, 1.0f}, {4.8f, 4.4f, 1.0f}, {4.1f, 4.3f, 1.0f});
+    mover.key_times = {0.0f, 0.25f};
+    mover.key_translations = {glm::vec3(0.0f), glm::vec3(-1.0f, -0.5f, 0.3f)};
+    s.meshes.push_back(mover);
+    return s;
+}
+
+// The patches' own triangles of group `group` (-1: static), as the hierarchies held them before.
+Bvh patch_hierarchy(const PatchScene& ps, int group) {
+    std::vector<MfTriangle> tris;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p) {
+        if (ps.group[p] != group) continue;
+        const PatchPolygon& q = ps.polygon[p];
+        MfTriangle t{};
+        auto add = [&](int a, int b, int c) {
+            for (int j = 0; j < 3; ++j) {
+                t.v0[j] = q.corners[std::size_t(a)][j];
+                t.v1[j] = q.corners[std::size_t(b)][j];
+                t.v2[j] = q.corners[std::size_t(c)][j];
+            }
+            t.patch = std::uint32_t(p);
+            t.cells = MF_NO_CELLS;
+            tris.push_back(t);
+        };
+        add(0, 1, 2);
+        if (q.n_corners == 4) add(0, 2, 3);
+    }
+    return build_bvh(tris);
+}
+
+// Whether point x lies in patch polygon q, or within tol of it (in its plane's projection).
+bool in_patch(const PatchPolygon& q, glm::vec3 x, float tol) {
+    const glm::vec3 n = patch_normal(q);
+    for (int k = 0; k < q.n_corners; ++k) {
+        const glm::vec3 a = q.corners[std::size_t(k)], b = q.corners[std::size_t((k + 1) % q.n_corners)];
+        const glm::vec3 inward = glm::normalize(glm::cross(n, b - a));
+        if (glm::dot(x - a, inward) < -tol) return false;
+    }
+    return true;
+}
+
+std::vector<std::uint32_t> sorted_patches(std::vector<MfHit> h) {
+    std::vector<std::uint32_t> v;
+    for (const MfHit& x : h) v.push_back(x.patch_side);
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+const float kPatch = 0.35f;
+
+}  // namespace
+
+TEST(PolygonHits, TheHierarchiesHoldPolygonsOfEveryGridKind) {
+    PatchScene ps = prepared(grid_kinds_room(), "poly_kinds.gltf", kPatch);
+    std::map<std::string, int> seen;
+    auto count = [&](const Bvh& b) {
+        for (const MfTriangle& t : b.triangles) {
+            const std::uint32_t kind = (t.grid >> 28) & 3u;
+            if (kind == 0u) ++seen["patch"];
+            if (kind == MF_GRID_TRIANGLE) ++seen["triangle grid"];
+            if (kind != 0u && kind != MF_GRID_TRIANGLE) ++seen[t.shape[0] != 0.0f || t.shape[1] != 0.0f ? "trapezoid" : "parallelogram"];
+            if (t.cells != MF_NO_CELLS) ++seen[(b.cells[t.cells - 1] & MF_CELLS_MIRRORED) ? "cut, mirrored" : "cut"];
+            if (t.grid & MF_GRID_SWAP) ++seen["wound back"];
+        }
+    };
+    count(ps.static_bvh);
+    ASSERT_EQ(ps.groups.size(), 1u);
+    count(ps.groups[0].bvh);
+    for (const char* k : {"triangle grid", "trapezoid", "parallelogram", "cut", "cut, mirrored", "wound back"})
+        EXPECT_GT(seen[k], 0) << k;
+    // far fewer triangles than the patches' own
+    EXPECT_LT(ps.static_bvh.triangles.size() * 4, patch_hierarchy(ps, -1).triangles.size());
+}
+
+TEST(PolygonHits, AHitsPlaceInItsPolygonGivesThePatchOfThePatchTriangles) {
+    PatchScene ps = prepared(grid_kinds_room(), "poly_place.gltf", kPatch);
+    const Bvh patches = patch_hierarchy(ps, -1), moving = patch_hierarchy(ps, 0);
+    MfLineParams prm = line_params(ps, 7);
+    const std::uint32_t n = 40000;
+    std::size_t hits = 0, differ = 0, outside = 0;
+    std::vector<MfHit> got, want;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const MfLine line = mf_global_line(&prm, i);
+        for (int g = -1; g < 1; ++g) {
+            float o[3] = {line.o[0], line.o[1], line.o[2]}, d[3] = {line.d[0], line.d[1], line.d[2]};
+            if (g >= 0) {  // the moving trapezoid at its last frame
+                const MfAffine& inv = ps.groups[0].inverse.back();
+                mf_apply_affine(&inv, line.o, 1.0f, o);
+                mf_apply_affine(&inv, line.d, 0.0f, d);
+            }
+            got.clear();
+            want.clear();
+            reference_all_hits(g < 0 ? ps.static_bvh : ps.groups[0].bvh, o, d, got);
+            reference_all_hits(g < 0 ? patches : moving, o, d, want);
+            hits += got.size();
+            differ += sorted_patches(got) != sorted_patches(want);
+            ASSERT_EQ(got.size(), want.size()) << "line " << i;  // no crack, no double count
+            for (const MfHit& h : got) {
+                const glm::vec3 x = glm::vec3(o[0], o[1], o[2]) + h.t * glm::vec3(d[0], d[1], d[2]);
+                outside += !in_patch(ps.polygon[h.patch_side & MF_PATCH_MASK], x, 1e-4f * kPatch);
+            }
+        }
+    }
+    std::printf("%zu hits; %zu of %u lines differ from the patch triangles' on some patch\n", hits, differ, n);
+    EXPECT_GT(hits, std::size_t(n));
+    EXPECT_EQ(outside, 0u) << "hits placed on a patch they are not on";
+    // the patches' triangles and the polygons' cells part only on patch edges, to rounding
+    EXPECT_LE(differ, n / 10000) << differ << " of " << n << " lines";
+}
+
+TEST(PolygonHits, KernelsFindTheReferencesHitsOnPolygonGrids) {
+    ClContext& cl = test_cl();
+    PatchScene ps = prepared(grid_kinds_room(), "poly_kernels.gltf", kPatch);
+    const int frames = ps.state_count();
+    for (std::uint32_t side : {0u, 40u}) {
+        LineBatcher batcher(cl, ps, 5, 0, frames, side);
+        BatchHits bh;
+        StageTimes times;
+        const std::uint32_t n = 20000;
+        batcher.run(0, n, bh, times);
+        MfLineParams prm = line_params(ps, 5, side);
+        std::vector<MfHit> ref;
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const MfLine line = mf_line(&prm, i);
+            ref.clear();
+            reference_all_hits(ps.static_bvh, line.o, line.d, ref);
+            std::sort(ref.begin(), ref.end(), hit_before);
+            const std::size_t b = bh.static_offsets[i], e = bh.static_offsets[i + 1];
+            ASSERT_EQ(e - b, ref.size()) << "side " << side << " line " << i;
+            for (std::size_t k = 0; k < ref.size(); ++k)
+                ASSERT_EQ(bh.static_hits[b + k].patch_side, ref[k].patch_side) << "side " << side << " line " << i;
+            std::size_t dyn = 0;
+            const MotionGroup& g = ps.groups[0];
+            for (int f = 0; f < frames; ++f) {
+                float o[3], d[3];
+                mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
+                mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
+                ref.clear();
+                reference_all_hits(g.bvh, o, d, ref);
+                std::sort(ref.begin(), ref.end(), hit_before);
+                for (const MfHit& h : ref) {
+                    const std::size_t at = bh.dynamic_offsets[i] + dyn++;
+                    ASSERT_LT(at, bh.dynamic_offsets[i + 1]) << "side " << side << " line " << i;
+                    EXPECT_EQ(bh.dynamic_hits[at].frame, std::uint32_t(f));
+                    EXPECT_EQ(bh.dynamic_hits[at].hit.patch_side, h.patch_side);
+                }
+            }
+            ASSERT_EQ(bh.dynamic_offsets[i] + dyn, bh.dynamic_offsets[i + 1]) << "side " << side << " line " << i;
+        }
+    }
+}
