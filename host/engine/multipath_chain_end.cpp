@@ -2,6 +2,8 @@
 // the power each patch still holds unshot carried where its crossings send, through receivers
 // drawn for the patches crossed once.
 #include <algorithm>
+#include <exception>
+#include <thread>
 
 #include "engine/multipath_transfer.h"
 #include "util/error.h"
@@ -49,66 +51,86 @@ void MultipathCounters::give_receivers(const std::vector<std::uint32_t>& sources
     }
 }
 
-void MultipathCounters::close_chain() {
+void MultipathCounters::close_chain(int threads) {
     if (rule_ == TransferRule::Jacobi) {  // the mirrors' share of the last bounce
         for (std::size_t i = 0; i < unshot_.size(); ++i) total_[i] += double(unshot_[i]);
         std::fill(unshot_.begin(), unshot_.end(), 0.0f);
         return;
     }
     bank_accumulated();
-    // each frame on its own (a frame solved alone ends as it does among others): bounces in
-    // double, carried[p][f][c] what patch p holds to send at this bounce
-    const std::size_t F = std::size_t(frames_);
-    std::vector<double> carried(unshot_.begin(), unshot_.end()), next(carried.size());
-    std::vector<double> first(F, 0.0), held(F, 0.0), prev(F, 0.0);
-    for (std::size_t p = 0; p < patches_; ++p)
-        for (std::size_t f = 0; f < F; ++f)
-            for (int c = 0; c < 3; ++c) first[f] += carried[(p * F + f) * 3 + std::size_t(c)];
-    held = first;
-    auto active = [&](std::size_t f) { return first[f] > 0.0 && held[f] > 1e-6 * first[f]; };
-    constexpr int kMaxBounces = 256;
-    for (int b = 0; b < kMaxBounces; ++b) {
-        std::vector<char> live(F);
-        bool any = false;
-        for (std::size_t f = 0; f < F; ++f) any |= (live[f] = active(f)) != 0;
-        if (!any) break;
-        std::fill(next.begin(), next.end(), 0.0);
-        for (std::size_t p = 0; p < patches_; ++p)
-            for (std::size_t f = 0; f < F; ++f) {
-                if (!live[f]) continue;
-                const std::uint32_t j = completion_receiver(p, f);
-                if (j == kNoReceiver) continue;  // the void
-                const double* u = &carried[(p * F + f) * 3];
-                double* v = &next[(std::size_t(j) * F + f) * 3];
-                for (int c = 0; c < 3; ++c) v[c] += double(rho_at(j, f, c)) * u[c];
-            }
-        for (std::size_t f = 0; f < F; ++f)
-            if (live[f]) {
-                prev[f] = held[f];
-                held[f] = 0.0;
-            }
-        for (std::size_t p = 0; p < patches_; ++p)
-            for (std::size_t f = 0; f < F; ++f) {
-                if (!live[f]) continue;
-                const std::size_t i = (p * F + f) * 3;
-                for (std::size_t c = 0; c < 3; ++c) {
-                    total_[i + c] += next[i + c];
-                    held[f] += next[i + c];
-                    carried[i + c] = next[i + c];
+    // each frame on its own (a frame solved alone ends as it does among others), so the frames
+    // split over threads, each thread its own frames and buffers
+    const int F = frames_;
+    const int T = std::max(1, std::min(threads, F));
+    if (T == 1) {
+        close_frames(0, F);
+    } else {
+        std::vector<std::thread> pool;
+        std::vector<std::exception_ptr> failed(static_cast<std::size_t>(T));
+        for (int t = 0; t < T; ++t)
+            pool.emplace_back([&, t] {
+                try {
+                    close_frames(F * t / T, F * (t + 1) / T);
+                } catch (...) {
+                    failed[std::size_t(t)] = std::current_exception();
                 }
-            }
-    }
-    // what further bounces would bring: the last bounce again and again at its frame's last ratio
-    for (std::size_t f = 0; f < F; ++f) {
-        const double r = prev[f] > 0.0 ? held[f] / prev[f] : 0.0;
-        if (!active(f) || !(r > 0.0 && r < 1.0)) continue;
-        for (std::size_t p = 0; p < patches_; ++p)
-            for (std::size_t c = 0; c < 3; ++c) {
-                const std::size_t i = (p * F + f) * 3 + c;
-                total_[i] += carried[i] * r / (1.0 - r);
-            }
+            });
+        for (auto& th : pool) th.join();
+        for (const auto& e : failed)
+            if (e) std::rethrow_exception(e);
     }
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
+}
+
+void MultipathCounters::close_frames(int f0, int f1) {
+    // One frame at a time, its column of the [patch][frame][rgb] tables gathered into arrays of
+    // the patches (a frame's bounces then stay in a core's cache): bounces in double,
+    // carried[p][c] what patch p holds to send at this bounce, total[p][c] the frame's banked
+    // totals, added to in the order the tables were.
+    const std::size_t F = std::size_t(frames_), P = patches_;
+    std::vector<double> carried(3 * P), next(3 * P), total(3 * P);
+    std::vector<float> rho(3 * P);
+    std::vector<std::uint32_t> to(P);
+    constexpr int kMaxBounces = 256;
+    for (std::size_t f = std::size_t(f0); f < std::size_t(f1); ++f) {
+        double first = 0.0;
+        for (std::size_t p = 0; p < P; ++p) {
+            const std::size_t i = (p * F + f) * 3;
+            for (std::size_t c = 0; c < 3; ++c) {
+                carried[3 * p + c] = double(unshot_[i + c]);
+                total[3 * p + c] = total_[i + c];
+                rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
+                first += carried[3 * p + c];
+            }
+            to[p] = completion_receiver(p, f);
+        }
+        double held = first, prev = 0.0;
+        auto active = [&] { return first > 0.0 && held > 1e-6 * first; };
+        for (int b = 0; b < kMaxBounces && active(); ++b) {
+            std::fill(next.begin(), next.end(), 0.0);
+            for (std::size_t p = 0; p < P; ++p) {
+                const std::uint32_t j = to[p];
+                if (j == kNoReceiver) continue;  // the void
+                const double* u = &carried[3 * p];
+                double* v = &next[3 * std::size_t(j)];
+                const float* r = &rho[3 * std::size_t(j)];
+                for (int c = 0; c < 3; ++c) v[c] += double(r[c]) * u[c];
+            }
+            prev = held;
+            held = 0.0;
+            for (std::size_t i = 0; i < 3 * P; ++i) {
+                total[i] += next[i];
+                held += next[i];
+            }
+            std::swap(carried, next);
+        }
+        // what further bounces would bring: the last bounce again and again at the last ratio
+        const double r = prev > 0.0 ? held / prev : 0.0;
+        if (active() && r > 0.0 && r < 1.0)
+            for (std::size_t i = 0; i < 3 * P; ++i) total[i] += carried[i] * r / (1.0 - r);
+        for (std::size_t p = 0; p < P; ++p)
+            for (std::size_t c = 0; c < 3; ++c) total_[(p * F + f) * 3 + c] = total[3 * p + c];
+    }
 }
 
 }  // namespace mflm

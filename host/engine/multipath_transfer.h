@@ -87,8 +87,9 @@ public:
     // Without it every chain ends short by the power it had not yet carried (1% of a furnished
     // room's radiosity at 125k lines a chain); a pocket (a lamp just under a ceiling) keeps its
     // own. The unshot counters are cleared. Jacobi iterates to convergence instead: only the
-    // mirrors' share of the last bounce is added.
-    void close_chain();
+    // mirrors' share of the last bounce is added. The frames split over `threads` threads (the
+    // result does not depend on it).
+    void close_chain(int threads = 1);
     // Patches that hold unshot power at a frame where no crossing but the last is known (crossed
     // once in the chain: the line their power came by), among those `may_draw` marks; a
     // fair receiver is drawn for them (draw_receivers) and given before close_chain.
@@ -158,6 +159,8 @@ private:
         return r ? r[c] : rho_[3 * std::size_t(j) + std::size_t(c)];
     }
     void check_receivers(const std::vector<std::uint32_t>& r) const;
+    // close_chain's bounces for frames [f0, f1)
+    void close_frames(int f0, int f1);
     // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)
     std::uint32_t completion_receiver(std::size_t p, std::size_t f) const;
 
