@@ -65,11 +65,12 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         f_end = min(f_end, min(own + 1u, n_frames));
     }
     uint traversed = 0xffffffffu, traversed_count = 0u;  /* the last frame traversed, its hits */
+    /* the frame boxes are culls (widened: frame_box), so the slab test by the reciprocals, made
+       once for all the frames, may round as it likes */
+    const float inv_d[3] = {1.0f / line.d[0], 1.0f / line.d[1], 1.0f / line.d[2]};
     for (uint f = f_begin; f < f_end; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
-        float lo[3] = {frame_boxes[6u * fi + 0u], frame_boxes[6u * fi + 1u], frame_boxes[6u * fi + 2u]};
-        float hi[3] = {frame_boxes[6u * fi + 3u], frame_boxes[6u * fi + 4u], frame_boxes[6u * fi + 5u]};
-        if (!mf_segment_meets_box(line.o, line.d, lo, hi)) continue;
+        if (!mf_line_meets_node(line.o, inv_d, frame_boxes + 6u * fi, frame_boxes + 6u * fi + 3u)) continue;
         uint count = traversed_count;
         if (traversed == 0xffffffffu || !mf_same_affine(inverse + fi, inverse + traversed)) {
             float o[3], d[3];

@@ -228,6 +228,31 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh) {
     return out;
 }
 
+bool any_hit(const Bvh& bvh, const float o[3], const float d[3]) {
+    if (bvh.nodes.empty()) return false;
+    const MfLinePrep lp = mf_prepare_line(o, d);
+    const float inv_d[3] = {1.0f / d[0], 1.0f / d[1], 1.0f / d[2]};
+    unsigned stack[MF_BVH_STACK];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const MfBvhNode& n = bvh.nodes[stack[--sp]];
+        if (!mf_line_meets_node(o, inv_d, n.bmin, n.bmax)) continue;
+        if (n.count == 0) {  // (the build keeps the depth under MF_BVH_STACK / 2)
+            stack[sp++] = n.child_or_first;
+            stack[sp++] = n.child_or_first + 1;
+            continue;
+        }
+        for (unsigned k = 0; k < n.count; ++k) {
+            const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
+            float t, bary[2];
+            int front;
+            if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary)) return true;
+        }
+    }
+    return false;
+}
+
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
                         std::vector<MfHit>& out) {
     if (bvh.nodes.empty()) return;

@@ -27,4 +27,8 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh);
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
                         std::vector<MfHit>& out);
 
+// Whether the segment o + t d (t in [0,1]) hits any triangle: reference_all_hits' tests, stopping
+// at the first hit found.
+bool any_hit(const Bvh& bvh, const float o[3], const float d[3]);
+
 }  // namespace mflm

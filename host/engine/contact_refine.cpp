@@ -2,7 +2,10 @@
 // normal, and the midpoint cut of quads and triangles.
 #include "engine/contact_refine.h"
 
+#include <algorithm>
 #include <array>
+#include <exception>
+#include <thread>
 
 #include "util/error.h"
 
@@ -11,18 +14,15 @@ namespace {
 
 // Whether a surface lies within the gap in front of point p (normal n, side +1 or -1): the
 // segment starts a thousandth of the gap off the plane, so the patch's own plane is not met.
-bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n, std::vector<MfHit>& hits) {
+bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n) {
     const glm::vec3 o = p + n * (1e-3f * t.gap), d = n * t.gap;
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
-    hits.clear();
-    reference_all_hits(*t.surfaces, of, df, hits);
-    return !hits.empty();
+    return any_hit(*t.surfaces, of, df);
 }
 
 // Per side (front, then back when both count): kOpen, kCovered all over, or kMixed -- over nine
 // points (corners and edge midpoints moved 1% toward the centre, and the centre).
-std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides,
-                                     std::vector<MfHit>& hits) {
+std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides) {
     glm::vec3 c(0.0f);
     for (int k = 0; k < q.n_corners; ++k) c += q.corners[std::size_t(k)];
     c /= float(q.n_corners);
@@ -37,7 +37,7 @@ std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q
     std::array<std::uint8_t, 2> out{kOpen, kOpen};
     for (int side = 0; side < (both_sides ? 2 : 1); ++side) {
         int hit = 0;
-        for (const glm::vec3& p : pts) hit += covered_at(t, p, side == 0 ? n : -n, hits) ? 1 : 0;
+        for (const glm::vec3& p : pts) hit += covered_at(t, p, side == 0 ? n : -n) ? 1 : 0;
         out[std::size_t(side)] = hit == 0 ? kOpen : hit == int(pts.size()) ? kCovered : kMixed;
     }
     return out;
@@ -89,8 +89,8 @@ void cut_in_four(const PatchPolygon& q, std::vector<PatchPolygon>& out) {
 }
 
 void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, const ContactTest& t,
-            bool both_sides, int levels, RefinedPolygons& out, ContactStats* stats, std::vector<MfHit>& hits) {
-    const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides, hits);
+            bool both_sides, int levels, RefinedPolygons& out, std::size_t& splits) {
+    const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides);
     if (levels <= 0 || (c[0] != kMixed && c[1] != kMixed)) {
         out.polys.push_back(q);
         out.cover.push_back(std::uint8_t(c[0] | (c[1] << 2)));
@@ -98,13 +98,13 @@ void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, con
         out.path.push_back(path);
         return;
     }
-    if (stats) ++stats->split;
+    ++splits;
     std::vector<PatchPolygon> pieces;
     cut_in_four(q, pieces);
     const int depth = cut_depth(path);
     for (std::size_t k = 0; k < pieces.size(); ++k) {
         const auto deeper = static_cast<std::uint16_t>(((path & ~7) | (k << (3 + 2 * depth))) | (depth + 1));
-        refine(pieces[k], parent, deeper, t, both_sides, levels - 1, out, stats, hits);
+        refine(pieces[k], parent, deeper, t, both_sides, levels - 1, out, splits);
     }
 }
 
@@ -121,10 +121,34 @@ RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const Co
         return out;
     }
     MFLM_CHECK(levels <= 6, "contact levels " << levels);  // a piece's path holds six cuts
+    // the polygons in contiguous runs, one a thread, joined in order: the same pieces for any
+    // number of threads
+    const std::size_t T = polys.size() < 4096 ? 1 : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+    std::vector<RefinedPolygons> part(T);
+    std::vector<std::size_t> splits(T, 0);
+    std::vector<std::exception_ptr> failed(T);
+    auto work = [&](std::size_t t) {
+        try {
+            for (std::size_t i = polys.size() * t / T; i < polys.size() * (t + 1) / T; ++i)
+                refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, part[t], splits[t]);
+        } catch (...) {
+            failed[t] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < T; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    for (const auto& e : failed)
+        if (e) std::rethrow_exception(e);
     out.polys.reserve(polys.size());
-    std::vector<MfHit> hits;
-    for (std::size_t i = 0; i < polys.size(); ++i)
-        refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, out, stats, hits);
+    for (std::size_t t = 0; t < T; ++t) {
+        out.polys.insert(out.polys.end(), part[t].polys.begin(), part[t].polys.end());
+        out.cover.insert(out.cover.end(), part[t].cover.begin(), part[t].cover.end());
+        out.parent.insert(out.parent.end(), part[t].parent.begin(), part[t].parent.end());
+        out.path.insert(out.path.end(), part[t].path.begin(), part[t].path.end());
+        if (stats) stats->split += splits[t];
+    }
     return out;
 }
 
