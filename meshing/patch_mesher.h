@@ -18,7 +18,7 @@ struct PatchPolygon {
 };
 
 // A polygon's regular grid of patches, what a hierarchy intersects in place of its patches
-// (a hit's place in the polygon gives its patch: mf_grid_patch, kernels/shared/mflm_shared.h): the
+// (a hit's place in the polygon gives its patch: mf_grid_patch, kernels/shared/polygon_grid.h): the
 // polygon's corners (the mesher's order: u runs c0 -> c1, v c0 -> c3 on a quad's bilinear map; a
 // triangle's v runs a -> c), its cuts along u and v (a triangle: n both ways) and its patches
 // [first, first + count) of the mesher's output. `mirrored`: placed by a transform that turned its

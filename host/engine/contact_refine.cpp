@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <array>
-#include <exception>
 #include <thread>
 
 #include "util/error.h"
+#include "util/parallel.h"
 
 namespace mflm {
 namespace {
@@ -126,21 +126,11 @@ RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const Co
     const std::size_t T = polys.size() < 4096 ? 1 : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
     std::vector<RefinedPolygons> part(T);
     std::vector<std::size_t> splits(T, 0);
-    std::vector<std::exception_ptr> failed(T);
-    auto work = [&](std::size_t t) {
-        try {
-            for (std::size_t i = polys.size() * t / T; i < polys.size() * (t + 1) / T; ++i)
-                refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, part[t], splits[t]);
-        } catch (...) {
-            failed[t] = std::current_exception();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < T; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
-    for (const auto& e : failed)
-        if (e) std::rethrow_exception(e);
+    run_on_threads(int(T), [&](int t) {
+        const std::size_t k = std::size_t(t);
+        for (std::size_t i = polys.size() * k / T; i < polys.size() * (k + 1) / T; ++i)
+            refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, part[k], splits[k]);
+    });
     out.polys.reserve(polys.size());
     for (std::size_t t = 0; t < T; ++t) {
         out.polys.insert(out.polys.end(), part[t].polys.begin(), part[t].polys.end());

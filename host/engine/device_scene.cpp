@@ -46,7 +46,8 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
             if (t.cells != MF_NO_CELLS) t.cells += cell_base;
             gtris.push_back(t);
         }
-        gcells.insert(gcells.end(), g.bvh.cells.begin(), g.bvh.cells.end());
+        // (a table's cut entries name table indices: rebased too)
+        for (const mf_u32 e : g.bvh.cells) gcells.push_back((e & MF_CELL_NODE) != 0u ? e + cell_base : e);
         fwd.insert(fwd.end(), g.forward.begin(), g.forward.end());
         inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
         boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());

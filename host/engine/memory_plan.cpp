@@ -102,7 +102,8 @@ int least_states(const Scene& scene, const FrameRange& frames, float extent) {
 
 double bvh_bytes(const Bvh& b) {
     // binary nodes and triangles on the host, the wide nodes and the triangles on the device
-    return double(b.nodes.size()) * sizeof(MfBvhNode) * 2.0 + double(b.triangles.size()) * sizeof(MfTriangle) * 2.0;
+    return double(b.nodes.size()) * sizeof(MfBvhNode) * 2.0 + double(b.triangles.size()) * sizeof(MfTriangle) * 2.0 +
+           double(b.cells.size()) * sizeof(mf_u32) * 2.0;
 }
 
 }  // namespace

@@ -2,11 +2,10 @@
 // the power each patch still holds unshot carried where its crossings send, through receivers
 // drawn for the patches crossed once.
 #include <algorithm>
-#include <exception>
-#include <thread>
 
 #include "engine/multipath_transfer.h"
 #include "util/error.h"
+#include "util/parallel.h"
 
 namespace mflm {
 
@@ -62,23 +61,7 @@ void MultipathCounters::close_chain(int threads) {
     // split over threads, each thread its own frames and buffers
     const int F = frames_;
     const int T = std::max(1, std::min(threads, F));
-    if (T == 1) {
-        close_frames(0, F);
-    } else {
-        std::vector<std::thread> pool;
-        std::vector<std::exception_ptr> failed(static_cast<std::size_t>(T));
-        for (int t = 0; t < T; ++t)
-            pool.emplace_back([&, t] {
-                try {
-                    close_frames(F * t / T, F * (t + 1) / T);
-                } catch (...) {
-                    failed[std::size_t(t)] = std::current_exception();
-                }
-            });
-        for (auto& th : pool) th.join();
-        for (const auto& e : failed)
-            if (e) std::rethrow_exception(e);
-    }
+    run_on_threads(T, [&](int t) { close_frames(F * t / T, F * (t + 1) / T); });
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }
 

@@ -22,11 +22,31 @@ MfTriangle triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, 
     return t;
 }
 
+// Where a quad's c2 lies in the frame (c1 - c0, c3 - c0), as MfTriangle::shape: by least squares
+// in double (the quad is planar; float would lose 1/sin^2 of the corner's angle). False when the
+// corner at c0 is too sharp to place hits by the frame (the patches' own triangles then serve).
+bool quad_shape(const PolygonGrid& g, float shape[2]) {
+    const auto& c = g.corners;
+    const glm::dvec3 e1 = glm::dvec3(c[1]) - glm::dvec3(c[0]), e3 = glm::dvec3(c[3]) - glm::dvec3(c[0]),
+                     f = glm::dvec3(c[2]) - glm::dvec3(c[0]);
+    const double a = glm::dot(e1, e1), b = glm::dot(e1, e3), d = glm::dot(e3, e3);
+    const double det = a * d - b * b;
+    if (!(det > 1e-4 * a * d)) return false;  // sin^2 of the angle under 1e-4: under 0.6 degrees
+    const double x = (glm::dot(e1, f) * d - glm::dot(e3, f) * b) / det, y = (glm::dot(e3, f) * a - glm::dot(e1, f) * b) / det;
+    // a parallelogram to rounding is one: its cells then need no square root
+    const bool flat = std::fabs(x - 1.0) < 1e-6 && std::fabs(y - 1.0) < 1e-6;
+    shape[0] = flat ? 0.0f : float(x - 1.0);
+    shape[1] = flat ? 0.0f : float(y - 1.0);
+    return true;
+}
+
 // Whether pieces [q, e) of `refined` are grid g's patches, every one, in the mesher's order: each
 // cell once or cut into pieces (which repeat its parent), none dropped as degenerate.
 bool whole_grid(const RefinedPolygons& refined, std::size_t q, std::size_t e, const PolygonGrid& g,
                 bool* cut) {
     if (std::uint32_t(g.nu) > MF_GRID_CUTS_MAX || std::uint32_t(g.nv) > MF_GRID_CUTS_MAX) return false;
+    float shape[2];
+    if (g.n_corners == 4 && !quad_shape(g, shape)) return false;
     *cut = false;
     for (std::size_t k = q + 1; k < e; ++k) {
         const std::uint32_t step = refined.parent[k] - refined.parent[k - 1];
@@ -64,19 +84,8 @@ void append_grid(const PolygonGrid& g, std::uint32_t patch, bool reversed, std::
                  std::vector<MfTriangle>& out) {
     const auto& c = g.corners;
     const std::uint32_t cuts = std::uint32_t(g.nu) | (std::uint32_t(g.nv) << 14) | (reversed ? MF_GRID_SWAP : 0u);
-    // c2 in the frame (c1 - c0, c3 - c0), by least squares (the quad is planar)
     float shape[2] = {0.0f, 0.0f};
-    if (g.n_corners == 4) {
-        const glm::vec3 e1 = c[1] - c[0], e3 = c[3] - c[0], f = c[2] - c[0];
-        const float a = glm::dot(e1, e1), b = glm::dot(e1, e3), d = glm::dot(e3, e3);
-        const float r1 = glm::dot(e1, f), r3 = glm::dot(e3, f), det = a * d - b * b;
-        if (det > 0.0f) {
-            shape[0] = (r1 * d - r3 * b) / det - 1.0f;
-            shape[1] = (r3 * a - r1 * b) / det - 1.0f;
-        }
-        // a parallelogram to rounding is one: its cells then need no square root
-        if (glm::length((c[0] + c[2]) - (c[1] + c[3])) <= 1e-6f * std::sqrt(std::max(a, d))) shape[0] = shape[1] = 0.0f;
-    }
+    if (g.n_corners == 4) quad_shape(g, shape);
     auto add = [&](std::size_t a, std::size_t b, std::size_t d, std::uint32_t kind) {
         const std::uint32_t grid = cuts | (kind << 28);
         MfTriangle t = reversed ? triangle(c[a], c[d], c[b], patch, grid, cell_at)

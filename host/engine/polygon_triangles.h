@@ -1,7 +1,8 @@
 // polygon_triangles.h — the triangles a hierarchy holds for a primitive's patches: a polygon whose
 // grid of patches is whole (no patch dropped; cells cut by the contact refinement are in its cell
 // table) as its own one or two triangles, a hit's place giving its patch; the patches' own
-// triangles for a polygon that is no parallelogram.
+// triangles for a polygon whose grid is not whole, or of one patch, or of a frame too flat to
+// place a hit in.
 #pragma once
 #include <cstdint>
 #include <vector>

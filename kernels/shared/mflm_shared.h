@@ -81,7 +81,7 @@ typedef struct {
    is its two triangles (c0, c1, c2) and (c0, c2, c3), and `shape` places c2 (0, 0: a
    parallelogram). A triangle wound the other way (a back side, a mirroring transform) has its v1
    and v2 swapped and the swap bit set. */
-#define MF_GRID_CUTS_MAX 16383u
+#define MF_GRID_CUTS_MAX 4096u /* (more: float places a hit to worse than 1e-3 of a cut piece) */
 #define MF_GRID_TRIANGLE 1u
 #define MF_GRID_QUAD_LOW 2u
 #define MF_GRID_QUAD_HIGH 3u

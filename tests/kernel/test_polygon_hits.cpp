@@ -35,6 +35,13 @@ GScene grid_kinds_room() {
     things.quad_facing({1.0f, 4.9f, 0.2f}, {4.0f, 4.9f, 0.4f}, {3.0f, 4.9f, 2.5f}, {1.5f, 4.9f, 2.2f}, {3.0f, 2.5f, 1.5f});
     things.triangle({2.0f, 0.1f, 0.2f}, {3.0f, 0.1f, 2.8f}, {5.0f, 0.1f, 0.2f});
     things.box({3.0f, 0.12f, 0.5f}, {3.6f, 0.5f, 1.2f});  // just in front of part of the triangle
+    // slivers under the ceiling, their sharpest corner (1.4 degrees) first or third
+    for (int k = 0; k < 2; ++k) {
+        const float y = 1.0f + 1.5f * float(k), z = 2.9f;
+        const glm::vec3 q[4] = {{1.0f, y, z}, {5.0f, y + 0.05f, z}, {5.2f, y + 0.12f, z}, {4.0f, y + 0.11f, z}};
+        if (k == 0) things.quad_facing(q[0], q[1], q[2], q[3], {3.0f, 2.5f, 0.0f});
+        else things.quad_facing(q[2], q[3], q[0], q[1], {3.0f, 2.5f, 0.0f});
+    }
     s.meshes.push_back(things);
     GMesh lamp;
     lamp.name = "lamp";
