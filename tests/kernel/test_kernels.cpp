@@ -115,12 +115,7 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         std::vector<FrameHit> dref;
         const MotionGroup& g = ps.groups[0];
         for (int f = 0; f < frames; ++f) {
-            float o[3], d[3];
-            mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
-            mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
-            ref.clear();
-            reference_all_hits(g.bvh, o, d, ref);
-            std::sort(ref.begin(), ref.end(), hit_before);
+            ref = reference_group_hits(g, line, f);
             dynamic_over += ref.size() > 8;  // the dynamic kernel keeps 8 a frame
             for (auto h : ref) dref.push_back(FrameHit{std::uint32_t(f), h});
         }

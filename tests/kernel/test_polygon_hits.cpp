@@ -199,13 +199,7 @@ TEST(PolygonHits, KernelsFindTheReferencesHitsOnPolygonGrids) {
             std::size_t dyn = 0;
             const MotionGroup& g = ps.groups[0];
             for (int f = 0; f < frames; ++f) {
-                float o[3], d[3];
-                mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
-                mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
-                ref.clear();
-                reference_all_hits(g.bvh, o, d, ref);
-                std::sort(ref.begin(), ref.end(), hit_before);
-                for (const MfHit& h : ref) {
+                for (const MfHit& h : reference_group_hits(g, line, f)) {
                     const std::size_t at = bh.dynamic_offsets[i] + dyn++;
                     ASSERT_LT(at, bh.dynamic_offsets[i + 1]) << "side " << side << " line " << i;
                     EXPECT_EQ(bh.dynamic_hits[at].frame, std::uint32_t(f));

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cl/cl_context.h"
+#include "engine/line_batch.h"
 #include "engine/patch_scene.h"
 #include "engine/solver.h"
 #include "scene/gltf_scene.h"
@@ -27,6 +28,18 @@ inline std::string temp_path(const std::string& name) {
 inline ClContext& test_cl() {
     static ClContext cl("");
     return cl;
+}
+
+// The C++ reference's hits of `line` with motion group g at frame f (the line moved by the
+// frame's inverse), sorted along the line.
+inline std::vector<MfHit> reference_group_hits(const MotionGroup& g, const MfLine& line, int f) {
+    float o[3], d[3];
+    mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
+    mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
+    std::vector<MfHit> ref;
+    reference_all_hits(g.bvh, o, d, ref);
+    std::sort(ref.begin(), ref.end(), hit_before);
+    return ref;
 }
 
 inline std::string write_temp(const GScene& s, const std::string& name) {
