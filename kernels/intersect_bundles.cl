@@ -94,7 +94,7 @@ inline __attribute__((always_inline)) void mf_raster_packet(
                 if (!hit_l[l]) continue;
                 const float bary[2] = {ev_l[l] / det_l[l], ew_l[l] / det_l[l]};
                 mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col + l)), frame,
-                            th_l[l], mf_grid_patch(tr, cells, bary) | (front_l[l] ? MF_FRONT_BIT : 0u));
+                            th_l[l], mf_grid_patch(tr->patch, cells, bary) | (front_l[l] ? MF_FRONT_BIT : 0u));
             }
         }
         for (; col <= c1; ++col) {
@@ -117,7 +117,7 @@ inline __attribute__((always_inline)) void mf_raster_packet(
             int front;
             if (!mf_intersect_triangle(&P->lp, v0, v1, v2, &th, &front, bary)) continue;
             mf_sink_hit(sink, inv != 0, (uint)(P->shift + (long)(cell_row + col)), frame, th,
-                        mf_grid_patch(tr, cells, bary) | (front ? MF_FRONT_BIT : 0u));
+                        mf_grid_patch(tr->patch, cells, bary) | (front ? MF_FRONT_BIT : 0u));
         }
     }
 }
@@ -280,7 +280,8 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
 }
 
 /* Work-item (c, f): a packet of up to 64 bundles, bundles [c * bundles_per_item, ...) of the
-   batch, against one motion group (its hierarchy from nodes[node_base] over tris[tri_base ...],
+   batch, against one motion group (its hierarchy from nodes[node_base] over tris[tri_base ...]
+   and its table from cells[cell_base],
    in its own space) at frame f
    of the solve (frame index frame_base + f of the transform tables): the group's hierarchy is
    traversed once for the packet, each bundle's grid composed with the frame's forward
@@ -292,7 +293,7 @@ __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong firs
                                         __global const MfBundle* bundles, uint n_bundles,
                                         uint bundles_per_item, __global const MfWideNode* nodes,
                                         uint node_base, __global const MfTriangle* tris,
-                                        uint tri_base, __global const uint* cells, __global const MfAffine* forward,
+                                        uint tri_base, __global const uint* cells, uint cell_base, __global const MfAffine* forward,
                                         __global const MfAffine* inverse, uint frame_base,
                                         uint n_frames, float margin, uint capacity,
                                         __global MfFrameHit* out, volatile __global uint* n_out) {
@@ -320,5 +321,5 @@ __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong firs
     sink.n_out = n_out;
     sink.capacity = capacity;
     if (live != 0ul)
-        mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, cells, inv, f, &sink);
+        mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, cells + cell_base, inv, f, &sink);
 }

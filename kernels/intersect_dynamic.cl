@@ -76,7 +76,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
             float o[3], d[3];
             mf_apply_affine(inverse + fi, line.o, 1.0f, o);
             mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells, o, d, cap, mine);
+            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells + g.cell_base, o, d, cap, mine);
             traversed = fi;
             traversed_count = count;
         }

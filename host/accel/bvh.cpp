@@ -140,7 +140,7 @@ void reference_node(const Bvh& bvh, unsigned ni, const MfLinePrep& lp, const flo
         float t, bary[2];
         int front;
         if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary))
-            out.push_back(MfHit{t, mf_grid_patch(&tr, bvh.cells.data(), bary) | (front ? MF_FRONT_BIT : 0u)});
+            out.push_back(MfHit{t, mf_grid_patch(tr.patch, bvh.cells.data(), bary) | (front ? MF_FRONT_BIT : 0u)});
     }
 }
 

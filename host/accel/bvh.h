@@ -10,7 +10,7 @@ namespace mflm {
 struct Bvh {
     std::vector<MfBvhNode> nodes;       // node 0 is the root; children are adjacent pairs
     std::vector<MfTriangle> triangles;  // reordered so every leaf is a contiguous range
-    std::vector<mf_u32> cells;          // the cell tables of its cut grids (MfTriangle::cells)
+    std::vector<mf_u32> cells;          // its grids' records and cell tables (MF_GRID_BIT)
 };
 
 // Builds over `tris` (any order). An empty input gives an empty hierarchy. One triangle a leaf

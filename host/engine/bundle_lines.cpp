@@ -181,6 +181,7 @@ void LineBatcher::Impl::bundle_dynamic(std::uint64_t first, std::uint32_t n, Bat
             k.set("node_base", static_cast<cl_uint>(g.node_base));
             k.set("tris", scene.group_tris.get());
             k.set("cells", scene.group_cells.get());
+            k.set("cell_base", static_cast<cl_uint>(g.cell_base));
             k.set("tri_base", static_cast<cl_uint>(g.tri_base));
             k.set("forward", scene.forward.get());
             k.set("inverse", scene.inverse.get());

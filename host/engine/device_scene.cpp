@@ -34,6 +34,7 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
         mg.node_base = static_cast<mf_u32>(gnodes.size());
         mg.tri_base = static_cast<mf_u32>(gtris.size());
         mg.frame_base = static_cast<mf_u32>(inv.size());
+        mg.cell_base = static_cast<mf_u32>(gcells.size());
         mg.only_frame = g.only_frame < 0 ? MF_EVERY_FRAME : static_cast<mf_u32>(g.only_frame);
         for (int a = 0; a < 3; ++a) {
             mg.vol_min[a] = g.volume_min[a];
@@ -41,13 +42,8 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
         }
         const std::vector<MfWideNode> wide = widen_bvh(g.bvh);
         gnodes.insert(gnodes.end(), wide.begin(), wide.end());
-        const auto cell_base = static_cast<mf_u32>(gcells.size());
-        for (MfTriangle t : g.bvh.triangles) {
-            if (t.cells != MF_NO_CELLS) t.cells += cell_base;
-            gtris.push_back(t);
-        }
-        // (a table's cut entries name table indices: rebased too)
-        for (const mf_u32 e : g.bvh.cells) gcells.push_back((e & MF_CELL_NODE) != 0u ? e + cell_base : e);
+        gtris.insert(gtris.end(), g.bvh.triangles.begin(), g.bvh.triangles.end());
+        gcells.insert(gcells.end(), g.bvh.cells.begin(), g.bvh.cells.end());
         fwd.insert(fwd.end(), g.forward.begin(), g.forward.end());
         inv.insert(inv.end(), g.inverse.begin(), g.inverse.end());
         boxes.insert(boxes.end(), g.frame_boxes.begin(), g.frame_boxes.end());

@@ -16,8 +16,8 @@ struct DeviceScene {
     DeviceBuffer<MfLineParams> prm;
     DeviceBuffer<MfWideNode> static_nodes, group_nodes;
     std::size_t n_static_nodes = 0;
-    DeviceBuffer<MfTriangle> static_tris, group_tris;  // the groups': their cells rebased
-    DeviceBuffer<mf_u32> static_cells, group_cells;    // cell tables (MfTriangle::cells)
+    DeviceBuffer<MfTriangle> static_tris, group_tris;
+    DeviceBuffer<mf_u32> static_cells, group_cells;  // tables of grid records and cell tables
     DeviceBuffer<MfMotionGroup> groups;  // each group's bases into the concatenated tables
     DeviceBuffer<MfAffine> forward, inverse;  // [group frame_base + frame]
     DeviceBuffer<float> frame_boxes;          // [group frame_base + frame][6]

@@ -38,7 +38,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
                                    "n_out"});
     k_bundle_dynamic = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_dynamic",
                                    {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item",
-                                    "nodes", "node_base", "tris", "tri_base", "cells", "forward", "inverse",
+                                    "nodes", "node_base", "tris", "tri_base", "cells", "cell_base", "forward", "inverse",
                                     "frame_base", "n_frames", "margin", "capacity", "out", "n_out"});
 }
 

@@ -1,25 +1,31 @@
 // polygon_triangles.cpp — polygons, not patches, in the hierarchies (polygon_triangles.h).
 #include "engine/polygon_triangles.h"
 
+#include "util/error.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 namespace mflm {
 namespace {
 
-MfTriangle triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, std::uint32_t patch,
-                    std::uint32_t grid, std::uint32_t cells) {
+MfTriangle triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, std::uint32_t word) {
     MfTriangle t{};
     for (int j = 0; j < 3; ++j) {
         t.v0[j] = a[j];
         t.v1[j] = b[j];
         t.v2[j] = c[j];
     }
-    t.patch = patch;
-    t.grid = grid;
-    t.cells = cells;
+    t.patch = word;
     return t;
+}
+
+mf_u32 float_bits(float f) {
+    mf_u32 u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
 }
 
 // Where a quad's c2 lies in the frame (c1 - c0, c3 - c0), as MfTriangle::shape: by least squares
@@ -78,21 +84,19 @@ std::uint32_t cell_table(const RefinedPolygons& refined, std::size_t q, std::siz
     return static_cast<std::uint32_t>(at);
 }
 
-// Grid g's triangles (mf_grid_patch's kinds), its first patch `patch`; `reversed`: wound the other
-// way from the mesher's corners, v1 and v2 swapped.
+// Grid g's triangles (mf_grid_patch's kinds) and their grid records, its first patch `patch`;
+// `reversed`: wound the other way from the mesher's corners, v1 and v2 swapped.
 void append_grid(const PolygonGrid& g, std::uint32_t patch, bool reversed, std::uint32_t cell_at,
-                 std::vector<MfTriangle>& out) {
+                 std::vector<MfTriangle>& out, std::vector<mf_u32>& table) {
     const auto& c = g.corners;
     const std::uint32_t cuts = std::uint32_t(g.nu) | (std::uint32_t(g.nv) << 14) | (reversed ? MF_GRID_SWAP : 0u);
     float shape[2] = {0.0f, 0.0f};
     if (g.n_corners == 4) quad_shape(g, shape);
     auto add = [&](std::size_t a, std::size_t b, std::size_t d, std::uint32_t kind) {
-        const std::uint32_t grid = cuts | (kind << 28);
-        MfTriangle t = reversed ? triangle(c[a], c[d], c[b], patch, grid, cell_at)
-                                : triangle(c[a], c[b], c[d], patch, grid, cell_at);
-        t.shape[0] = shape[0];
-        t.shape[1] = shape[1];
-        out.push_back(t);
+        const mf_u32 word = MF_GRID_BIT | static_cast<mf_u32>(table.size());
+        MFLM_CHECK(table.size() < MF_GRID_BIT, table.size() << " words of grid records");
+        table.insert(table.end(), {patch, cuts | (kind << 28), float_bits(shape[0]), float_bits(shape[1]), cell_at});
+        out.push_back(reversed ? triangle(c[a], c[d], c[b], word) : triangle(c[a], c[b], c[d], word));
     };
     if (g.n_corners == 3) {
         add(0, 1, 2, MF_GRID_TRIANGLE);
@@ -105,8 +109,7 @@ void append_grid(const PolygonGrid& g, std::uint32_t patch, bool reversed, std::
 }  // namespace
 
 MfTriangle patch_triangle(const PatchPolygon& p, int a, int b, int c, std::uint32_t pid) {
-    return triangle(p.corners[std::size_t(a)], p.corners[std::size_t(b)], p.corners[std::size_t(c)], pid, 0u,
-                    MF_NO_CELLS);
+    return triangle(p.corners[std::size_t(a)], p.corners[std::size_t(b)], p.corners[std::size_t(c)], pid);
 }
 
 void append_hierarchy_triangles(const RefinedPolygons& refined, const std::vector<PolygonGrid>& grids,
@@ -123,7 +126,7 @@ void append_hierarchy_triangles(const RefinedPolygons& refined, const std::vecto
         for (int side = 0; side < sides; ++side) {
             const std::uint32_t base = first_patch + std::uint32_t(side * polys.size());
             if (whole) {
-                append_grid(grids[src], base + std::uint32_t(q), grids[src].mirrored != (side == 1), cell_at, tris);
+                append_grid(grids[src], base + std::uint32_t(q), grids[src].mirrored != (side == 1), cell_at, tris, cells);
                 continue;
             }
             for (std::size_t k = q; k < e; ++k) {

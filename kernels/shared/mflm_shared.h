@@ -60,27 +60,28 @@ typedef struct {
     mf_u32 count[MF_WIDTH];
 } MfWideNode;
 
-/* A triangle the hierarchies hold: a patch's own triangle (grid 0: every hit is on `patch`), or
-   one of a polygon's one or two triangles when the polygon is cut into a regular grid of patches
-   (grid != 0: `patch` is the grid's first patch, and a hit's place in the polygon gives its patch,
-   mf_grid_patch), so the hierarchy grows with the polygons, not the patches. A grid some of whose
-   cells the contact refinement cut has a cell table at `cells` in its hierarchy's table. */
+/* A triangle the hierarchies hold: a patch's own triangle (every hit is on patch `patch`), or,
+   with MF_GRID_BIT, one of a polygon's one or two triangles when the polygon is cut into a regular
+   grid of patches: `patch` then indexes its grid record in its hierarchy's table, and a hit's
+   place in the polygon gives its patch (mf_grid_patch), so the hierarchy grows with the polygons,
+   not the patches. */
 typedef struct {
     float v0[3];
     float v1[3];
     float v2[3];
     mf_u32 patch;
-    mf_u32 grid;
-    mf_u32 cells;
-    float shape[2]; /* a quad's c2 = c0 + (1 + shape[0]) (c1 - c0) + (1 + shape[1]) (c3 - c0) */
 } MfTriangle;
+#define MF_GRID_BIT 0x80000000u
 
-/* The grid word: cuts along u (bits 0-13) and v (14-27), the kind (28-29) and the swap bit (30).
+/* A grid record, five words of a hierarchy's table: the grid's first patch, the grid
+   word, a quad's shape (c2 = c0 + (1 + s0) (c1 - c0) + (1 + s1) (c3 - c0), the floats' bits; 0, 0:
+   a parallelogram) and its cell table's index (MF_NO_CELLS: no cell cut).
+   The grid word: cuts along u (bits 0-13) and v (14-27), the kind (28-29) and the swap bit (30).
    A triangle polygon (a, b, c) cut n times is the triangle itself, u along a->b and v along a->c;
    a convex quad (c0, c1, c2, c3) cut nu x nv on its bilinear map (u along c0->c1, v along c0->c3)
-   is its two triangles (c0, c1, c2) and (c0, c2, c3), and `shape` places c2 (0, 0: a
-   parallelogram). A triangle wound the other way (a back side, a mirroring transform) has its v1
-   and v2 swapped and the swap bit set. */
+   is its two triangles (c0, c1, c2) and (c0, c2, c3). A triangle wound the other way (a back
+   side, a mirroring transform) has its v1 and v2 swapped and the swap bit set. Every index in a
+   table is the table's own (a motion group's from its MfMotionGroup::cell_base). */
 #define MF_GRID_CUTS_MAX 4096u /* (more: float places a hit to worse than 1e-3 of a cut piece) */
 #define MF_GRID_TRIANGLE 1u
 #define MF_GRID_QUAD_LOW 2u
@@ -173,7 +174,7 @@ typedef struct {
     mf_u32 frame_base;
     mf_u32 only_frame;
     float vol_min[3]; /* motion volume: the world box over every frame */
-    float pad1;
+    mf_u32 cell_base; /* its table (grid records, cell tables) in the concatenated tables */
     float vol_max[3];
     float pad2;
 } MfMotionGroup;
@@ -472,7 +473,7 @@ MF_HOT void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], float
 } /* namespace mflm */
 static_assert(sizeof(mflm::MfBvhNode) == 32, "MfBvhNode layout");
 static_assert(sizeof(mflm::MfWideNode) == 256, "MfWideNode layout");
-static_assert(sizeof(mflm::MfTriangle) == 56, "MfTriangle layout");
+static_assert(sizeof(mflm::MfTriangle) == 40, "MfTriangle layout");
 static_assert(sizeof(mflm::MfHit) == 8, "MfHit layout");
 static_assert(sizeof(mflm::MfLine) == 24, "MfLine layout");
 static_assert(sizeof(mflm::MfLineParams) == 64, "MfLineParams layout");

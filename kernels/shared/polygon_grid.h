@@ -4,8 +4,17 @@
 #define MFLM_POLYGON_GRID_H
 #include "mflm_shared.h"
 
-#ifndef __OPENCL_VERSION__
+#ifdef __OPENCL_VERSION__
+#define MF_AS_FLOAT(u) as_float(u)
+#else
+#include <cstring>
 namespace mflm {
+inline float mf_as_float(mf_u32 u) {
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return f;
+}
+#define MF_AS_FLOAT(u) mf_as_float(u)
 #endif
 
 MF_HOT int mf_clamp_int(int x, int lo, int hi) { return x < lo ? lo : x > hi ? hi : x; }
@@ -41,19 +50,20 @@ MF_HOT int mf_cut_piece(int triangle, float* s, float* t) {
     return 3;
 }
 
-/* The patch a hit with weights bary (of the triangle's v1 and v2) lies on: `patch` itself for a
-   patch's own triangle (grid 0); for a polygon's triangle, the cell of the polygon's regular grid
+/* The patch a hit with weights bary (of the triangle's v1 and v2) lies on, from the triangle's
+   word: the patch itself for a patch's own triangle; with MF_GRID_BIT, by the grid record it
+   indexes in `table`, the cell of the polygon's regular grid
    the point falls in, numbered as the mesher numbers them (meshing/patch_mesher.cpp): a
    parallelogram's cells row by row (v), u within a row; a triangle's row j holds the cells
    between v = j/n and (j+1)/n, each cell (i, j) its lower patch, then the upper one (u + v above
-   the cell's diagonal) where the row has it; then, where the cell was cut (the cell table
-   `table` from `cells`), the piece of each cut the point is in. Cells and pieces are half-open,
+   the cell's diagonal) where the row has it; then, where the cell was cut (the record's cell
+   table), the piece of each cut the point is in. Cells and pieces are half-open,
    so each point of the polygon is on exactly one patch. */
-MF_HOT mf_u32 mf_grid_patch(MF_GLOBAL const MfTriangle* tr, MF_GLOBAL const mf_u32* table,
-                           const float bary[2]) {
-    const mf_u32 grid = tr->grid, cells = tr->cells, patch = tr->patch;
+MF_HOT mf_u32 mf_grid_patch(mf_u32 word, MF_GLOBAL const mf_u32* table, const float bary[2]) {
+    if ((word & MF_GRID_BIT) == 0u) return word;
+    MF_GLOBAL const mf_u32* rec = table + (word & ~MF_GRID_BIT);
+    const mf_u32 patch = rec[0], grid = rec[1], cells = rec[4];
     const mf_u32 kind = (grid >> 28) & 3u;
-    if (kind == 0u) return patch;
     const int swap = (grid & MF_GRID_SWAP) != 0u;
     const float b1 = swap ? bary[1] : bary[0], b2 = swap ? bary[0] : bary[1];
     const int nu = (int)(grid & 0x3fffu), nv = (int)((grid >> 14) & 0x3fffu);
@@ -61,7 +71,7 @@ MF_HOT mf_u32 mf_grid_patch(MF_GLOBAL const MfTriangle* tr, MF_GLOBAL const mf_u
     if (kind != MF_GRID_TRIANGLE) {
         /* the point in the frame (c1 - c0, c3 - c0), then the bilinear map's inverse:
            x = u + sa u v, y = v + sb u v */
-        const float sa = tr->shape[0], sb = tr->shape[1];
+        const float sa = MF_AS_FLOAT(rec[2]), sb = MF_AS_FLOAT(rec[3]);
         const float x = kind == MF_GRID_QUAD_LOW ? b1 + b2 * (1.0f + sa) : b1 * (1.0f + sa);
         const float y = kind == MF_GRID_QUAD_LOW ? b2 * (1.0f + sb) : b1 * (1.0f + sb) + b2;
         if (sa == 0.0f && sb == 0.0f) {

@@ -86,7 +86,6 @@ Bvh patch_hierarchy(const PatchScene& ps, int group) {
                 t.v2[j] = q.corners[std::size_t(c)][j];
             }
             t.patch = std::uint32_t(p);
-            t.cells = MF_NO_CELLS;
             tris.push_back(t);
         };
         add(0, 1, 2);
@@ -122,12 +121,16 @@ TEST(PolygonHits, TheHierarchiesHoldPolygonsOfEveryGridKind) {
     std::map<std::string, int> seen;
     auto count = [&](const Bvh& b) {
         for (const MfTriangle& t : b.triangles) {
-            const std::uint32_t kind = (t.grid >> 28) & 3u;
-            if (kind == 0u) ++seen["patch"];
+            if ((t.patch & MF_GRID_BIT) == 0u) {
+                ++seen["patch"];
+                continue;
+            }
+            const std::uint32_t* rec = &b.cells[t.patch & ~MF_GRID_BIT];  // patch, grid, shape, cells
+            const std::uint32_t kind = (rec[1] >> 28) & 3u;
             if (kind == MF_GRID_TRIANGLE) ++seen["triangle grid"];
-            if (kind != 0u && kind != MF_GRID_TRIANGLE) ++seen[t.shape[0] != 0.0f || t.shape[1] != 0.0f ? "trapezoid" : "parallelogram"];
-            if (t.cells != MF_NO_CELLS) ++seen[(b.cells[t.cells - 1] & MF_CELLS_MIRRORED) ? "cut, mirrored" : "cut"];
-            if (t.grid & MF_GRID_SWAP) ++seen["wound back"];
+            else ++seen[rec[2] != 0u || rec[3] != 0u ? "trapezoid" : "parallelogram"];
+            if (rec[4] != MF_NO_CELLS) ++seen[(b.cells[rec[4] - 1] & MF_CELLS_MIRRORED) ? "cut, mirrored" : "cut"];
+            if (rec[1] & MF_GRID_SWAP) ++seen["wound back"];
         }
     };
     count(ps.static_bvh);
