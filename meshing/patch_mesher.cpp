@@ -276,13 +276,13 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
         PolygonGrid g;
         g.corners = polys[p].c;
         g.n_corners = polys[p].n;
-        g.first = static_cast<std::uint32_t>(out.size());
+        const std::size_t first = out.size();
         if (polys[p].n == 4) {
             std::tie(g.nu, g.nv) = grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
         } else {
             g.nu = g.nv = grid_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
         }
-        g.count = static_cast<std::uint32_t>(out.size()) - g.first;
+        g.count = static_cast<std::uint32_t>(out.size() - first);
         if (grids) grids->push_back(g);
     }
     return out;

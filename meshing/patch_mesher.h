@@ -20,14 +20,14 @@ struct PatchPolygon {
 // A polygon's regular grid of patches, what a hierarchy intersects in place of its patches
 // (a hit's place in the polygon gives its patch: mf_grid_patch, kernels/shared/polygon_grid.h): the
 // polygon's corners (the mesher's order: u runs c0 -> c1, v c0 -> c3 on a quad's bilinear map; a
-// triangle's v runs a -> c), its cuts along u and v (a triangle: n both ways) and its patches
-// [first, first + count) of the mesher's output. `mirrored`: placed by a transform that turned its
+// triangle's v runs a -> c), its cuts along u and v (a triangle: n both ways) and how many patches
+// it makes (consecutive in the mesher's output). `mirrored`: placed by a transform that turned its
 // winding, so its patches' corners run the other way.
 struct PolygonGrid {
     std::array<glm::vec3, 4> corners{};
     int n_corners = 3;
     int nu = 1, nv = 1;
-    std::uint32_t first = 0, count = 0;
+    std::uint32_t count = 0;
     bool mirrored = false;
 };
 

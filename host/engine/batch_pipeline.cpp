@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "util/clock.h"
+#include "util/parallel.h"
 
 namespace mflm {
 namespace {
@@ -137,17 +138,10 @@ LineBatch& BatchPipeline::next(StageTimes& times) {
 std::uint64_t transfer_batch(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
                              MultipathCounters& counters, int n_frames, int threads) {
     std::vector<std::uint64_t> sends(std::size_t(threads), 0);
-    if (threads == 1) {
-        transfer_frames(b, bank_every, roles, counters, 0, n_frames, &sends[0]);
-    } else {
-        std::vector<std::thread> pool;
-        for (int t = 0; t < threads; ++t) {
-            const int fa = n_frames * t / threads, fb = n_frames * (t + 1) / threads;
-            pool.emplace_back(transfer_frames, std::cref(b), bank_every, std::cref(roles),
-                              std::ref(counters), fa, fb, &sends[std::size_t(t)]);
-        }
-        for (auto& th : pool) th.join();
-    }
+    run_on_threads(threads, [&](int t) {
+        transfer_frames(b, bank_every, roles, counters, n_frames * t / threads, n_frames * (t + 1) / threads,
+                        &sends[std::size_t(t)]);
+    });
     std::uint64_t total = 0;
     for (auto v : sends) total += v;
     return total;

@@ -3,7 +3,6 @@
 
 #include "util/error.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <utility>

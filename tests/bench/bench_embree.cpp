@@ -220,8 +220,12 @@ void bench(const std::string& path, std::uint64_t n_lines, int threads, ClContex
             lines.push_back(l);
     }
     n_lines = lines.size();
-    std::printf("\n%s: %zu triangles, %llu lines", path.c_str(), tris.size(),
-                static_cast<unsigned long long>(n_lines));
+    // the patches' own triangles, which the hierarchy held before it held polygons
+    std::size_t patch_triangles = 0;
+    for (std::size_t p = 0; p < ps.patch_count(); ++p)
+        if (ps.group[p] < 0) patch_triangles += ps.polygon[p].n_corners == 4 ? 2 : 1;
+    std::printf("\n%s: %zu triangles (the patches' own: %zu), %llu lines", path.c_str(), tris.size(),
+                patch_triangles, static_cast<unsigned long long>(n_lines));
     if (bundle_side > 0)
         std::printf(" in %llu bundles of %u x %u (%.1f%% of the grid meets the box)",
                     static_cast<unsigned long long>(slots / (std::uint64_t(bundle_side) * bundle_side)),
