@@ -69,7 +69,7 @@ inline Place first_place(const MfHit* b, const MfHit* end, std::uint32_t from,
     while (b != end && !past(*b, from)) ++b;
     if (b == end) return out;  // the void
     out.begin = b;
-    out.end = cluster_end(b, end);
+    out.end = cluster_end(b, end, roles);
     const MfHit* to = cluster_representative(b, out.end, true, roles);
     out.to = to == out.end ? nullptr : to;  // null: a back face
     return out;

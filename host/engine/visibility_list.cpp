@@ -30,12 +30,24 @@ void send_across(const MfHit* from, const MfHit* to, const MfHit* to_b, const Mf
             out.push_back(Send{i, patch_of(*h) | kMirrorBit});
 }
 
+// Whether hits a then b of opposite sides, within kBackToBackT, are one place. Met front then
+// back, they are alike one place or two (nothing crosses between them); back then front, two
+// faces of a closed room's edge face each other across the clipped corner.
+bool one_place(const MfHit& a, const MfHit& b, const PatchRoles& roles) {
+    if (met_front(a) || roles.normal.empty()) return true;
+    const std::uint32_t i = patch_of(a), j = patch_of(b);
+    const std::int32_t si = roles.space[i];
+    if (si != roles.space[j] || si == kChangingSpace) return true;
+    return glm::dot(roles.normal[i], roles.normal[j]) < kBackToBackCos;
+}
+
 }  // namespace
 
-const MfHit* cluster_end(const MfHit* b, const MfHit* end) {
+const MfHit* cluster_end(const MfHit* b, const MfHit* end, const PatchRoles& roles) {
     const MfHit* e = b + 1;
     while (e != end && e->t - b->t <= kCoincidentT &&
-           (met_front(*e) == met_front(e[-1]) || e->t - e[-1].t <= kBackToBackT))
+           (met_front(*e) == met_front(e[-1]) ||
+            (e->t - e[-1].t <= kBackToBackT && one_place(e[-1], *e, roles))))
         ++e;
     return e;
 }
@@ -62,6 +74,10 @@ PatchRoles patch_roles(const PatchScene& ps) {
         r.can_receive[p] = reflects;
         r.can_send[p] = reflects || emits;
     }
+    r.normal = ps.normal;
+    r.space.resize(P);
+    for (std::size_t p = 0; p < P; ++p)
+        r.space[p] = ps.deformed.row_of(p) >= 0 ? kChangingSpace : ps.group[p] < 0 ? kStaticSpace : ps.group[p];
     return r;
 }
 
@@ -75,7 +91,7 @@ void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
     for (const MfHit* b = hits; b != end;) {
         // a run of one side (copies of a face), or a front-met hit just before a back-met one
         // (two faces back to back, whose order rounding may have swapped)
-        const MfHit* e = cluster_end(b, end);
+        const MfHit* e = cluster_end(b, end, roles);
         // this cluster's front-met side faces back, toward the previous cluster's back-met side
         const MfHit* f = cluster_representative(b, e, true, roles);
         const MfHit* pb = prev_b ? cluster_representative(prev_b, prev_e, false, roles) : nullptr;

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "shared/mflm_shared.h"
 
 namespace mflm {
@@ -20,6 +22,13 @@ constexpr float kCoincidentT = 1e-6f;
 // Hits of opposite sides are one place only when closer still (a rounding apart: the two sides
 // of a face), so faces meeting at an edge still see each other along a line grazing it.
 constexpr float kBackToBackT = 2.5e-7f;
+// ...and, a face met from behind just before one met on its front, only when their normals are
+// opposite within about 2.6 degrees: the two sides of a double-sided face, not the two walls of a
+// closed room's edge that a line clips (whose inside segment may be shorter than any rounding).
+constexpr float kBackToBackCos = -0.999f;
+// PatchRoles::space of a static patch, and of a deforming one (its normal changes by frame)
+constexpr std::int32_t kStaticSpace = -1;
+constexpr std::int32_t kChangingSpace = -2;
 
 // Patch `from` sends through its front along the line; `to` receives, or kNoReceiver when the
 // power is lost (the void, or the back of the next surface).
@@ -28,10 +37,15 @@ struct Send {
     std::uint32_t to;
 };
 
-// Which patches can ever hold power (they emit or reflect) and which can receive (they reflect).
+// Which patches can ever hold power (they emit or reflect) and which can receive (they reflect);
+// and what tells two sides of a face from two faces at an edge: each patch's normal in its space
+// (world for static patches, its motion group's for a rigid one). Without normals (empty) every
+// pair of opposite sides within kBackToBackT is one place.
 struct PatchRoles {
     std::vector<std::uint8_t> can_send;
     std::vector<std::uint8_t> can_receive;
+    std::vector<glm::vec3> normal;
+    std::vector<std::int32_t> space;  // kStaticSpace, a rigid group's index, or kChangingSpace
 };
 
 // Appends the sends of one sorted visibility list. Hits crossed from their back (n.d > 0) face
@@ -46,8 +60,10 @@ void append_sends(const MfHit* hits, std::size_t m, const PatchRoles& roles,
 
 // The end of the cluster of a sorted list that begins at b: the hits at one place on the line
 // (copies of a face, each within kCoincidentT of b; or a face's two sides, whose order rounding
-// may have swapped, within kBackToBackT of each other).
-const MfHit* cluster_end(const MfHit* b, const MfHit* end);
+// may have swapped, within kBackToBackT of each other and, met back then front, of opposite
+// normals). Faces of different spaces (a moving one against a static one) are taken for two
+// sides: their normals at the frame are not known here.
+const MfHit* cluster_end(const MfHit* b, const MfHit* end, const PatchRoles& roles);
 
 // The representative of one side of a cluster [b, e): of its hits met from the front (or the
 // back), the lowest patch that can receive, else the lowest patch -- the same copy on every line,

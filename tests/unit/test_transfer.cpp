@@ -72,6 +72,37 @@ TEST(VisibilityList, BackToBackSidesNeverSeeEachOther) {
     EXPECT_EQ(to_of(sends, 5), 3);
 }
 
+// Roles with normals: patch i's normal normals[i], every patch static.
+PatchRoles roles_with_normals(const std::vector<glm::vec3>& normals) {
+    PatchRoles r = all_roles(normals.size());
+    r.normal = normals;
+    r.space.assign(normals.size(), kStaticSpace);
+    return r;
+}
+
+TEST(VisibilityList, AClippedEdgeOfAClosedRoomIsTwoPlacesTheDoubleSidedFaceOne) {
+    // a line clipping a closed room's edge from outside: into the floor (0, normal up, met from
+    // its back) and out through the wall (1, normal -x, met on its front) 1e-7 later, less than
+    // a rounding: the two walls face each other across the corner, nothing is lost
+    std::vector<Send> sends;
+    std::vector<MfHit> edge = {H(0.5f, 0, false), H(0.5f + 1e-7f, 1, true)};
+    append_sends(edge.data(), edge.size(), roles_with_normals({{0, 1, 0}, {-1, 0, 0}}), sends);
+    EXPECT_EQ(to_of(sends, 0), 1);
+    EXPECT_EQ(to_of(sends, 1), 0);
+    // the same hits on the two sides of one double-sided face (opposite normals): one place,
+    // each side sends into the void on its own side
+    sends.clear();
+    append_sends(edge.data(), edge.size(), roles_with_normals({{0, 1, 0}, {0, -1, 0}}), sends);
+    EXPECT_EQ(to_of(sends, 0), kNoReceiver);
+    EXPECT_EQ(to_of(sends, 1), kNoReceiver);
+    // a moving face against a static one: their normals at the frame are unknown here, one place
+    sends.clear();
+    PatchRoles mixed = roles_with_normals({{0, 1, 0}, {-1, 0, 0}});
+    mixed.space[1] = 0;
+    append_sends(edge.data(), edge.size(), mixed, sends);
+    EXPECT_EQ(to_of(sends, 0), kNoReceiver);
+}
+
 TEST(VisibilityList, FacesMeetingAtAnEdgeStillSeeEachOther) {
     // a line grazing a corner: floor (0, met from its back) and wall (1, met on its front) a
     // hair apart, but more than a rounding: they face each other
