@@ -3,11 +3,15 @@
 # lines, SEEDS seeds, frame 0 alone, once with lines through the sphere and once with parallel
 # bundles of the default side (cells about a patch wide); one line per scene with the mean RMS
 # error of each (and its standard error over the seeds) and their ratio. After a build:
-#   scripts/bundle_accuracy.sh [LINES] [SEEDS]   (defaults 1e6 and 4; references are cached)
+#   scripts/bundle_accuracy.sh [LINES] [SEEDS] [SCENE...]   (defaults 1e6, 4, every scene of
+#   data/; references are cached)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LINES=${1:-1e6}
 SEEDS=${2:-4}
+shift $(( $# < 2 ? $# : 2 ))
+SCENES=("$@")
+if [[ ${#SCENES[@]} -eq 0 ]]; then SCENES=(data/*.gltf data/*.glb); fi
 export POCL_CACHE_DIR="$PWD/build/pocl-cache"
 mean_se() {  # the mean and its standard error of the rms_error column of a study.csv
   awk -F, 'NR > 1 { x = $14; s += x; q += x * x; n++ }
@@ -15,7 +19,7 @@ mean_se() {  # the mean and its standard error of the rms_error column of a stud
                  printf "%.4f %.4f", 100 * m, 100 * sqrt(v / n) }' "$1"
 }
 printf "%-28s %-9s %18s %18s %8s\n" scene bundles "sphere rms %" "bundles rms %" ratio
-for scene in data/*.gltf data/*.glb; do
+for scene in "${SCENES[@]}"; do
   name=$(basename "$scene")
   out="out/bundle_accuracy/${name%.*}"
   mkdir -p "$out"

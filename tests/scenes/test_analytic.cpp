@@ -66,8 +66,9 @@ TEST(Analytic, ParallelSquares) {
 // Parallel bundles carry the same density (the solver counts their lines by the box's share of
 // the grid): without the first shot the global lines carry the direct light too, and the mean of
 // sixteen seeds meets the answer within four of its standard errors; with the first shot (the
-// default) one solve meets the 2% bar for small and large bundles. Bundles sample few
-// directions, so one bundle solve is far noisier than lines through the sphere here (printed).
+// default) one solve meets the 2% bar for small and large bundles. Consecutive bundles'
+// directions spread evenly (the R2 sequence): one solve is no noisier than lines through the
+// sphere (independent random directions were 5x noisier: 6.5% against 1.2%).
 TEST(Analytic, ParallelSquaresWithBundles) {
     const float rho = 0.5f, le = 1.0f;
     PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par_b.gltf", 0.25f);
@@ -92,6 +93,8 @@ TEST(Analytic, ParallelSquaresWithBundles) {
                     100 * std::sqrt(var), 100 * relative_sigma(ps, N, 1.0, F));
         EXPECT_NEAR(mean, 1.0, 4 * se + 1e-3);
         EXPECT_LT(se, 0.03) << "too noisy to tell a bias";
+        // 15 degrees of freedom: the spread is known to about 20%
+        EXPECT_LT(std::sqrt(var), 1.5 * relative_sigma(ps, N, 1.0, F)) << "bundles' directions clump";
     }
     for (std::uint32_t side : {32u, 256u}) {
         Solution sol = run(ps, 1000000, SolveOptions{}.first_shot, 1, side);
@@ -107,7 +110,8 @@ TEST(Analytic, ParallelSquaresWithBundles) {
 // line as lines through the sphere, patch by patch: without the first shot, sixteen seeds of
 // each, the receiver's patches spread no more with bundles (their mean variance, within the
 // noise of estimating it). A bundle's lines share one direction, so neighbouring patches' errors
-// go together and a whole mesh's mean is noisier with bundles (printed, docs/benchmarks.md).
+// go together: the whole mesh's mean is as little noisy only because consecutive bundles cover
+// the directions evenly (with independent random directions it spread 2.2x the sphere's).
 TEST(Analytic, BundlesOfTheDefaultSideAreAsAccuratePerPatch) {
     const float rho = 0.5f, le = 1.0f;
     PatchScene ps = prepared(parallel_squares(1.0f, rho, le), "a_par_auto.gltf", 0.25f);
@@ -153,6 +157,8 @@ TEST(Analytic, BundlesOfTheDefaultSideAreAsAccuratePerPatch) {
                 bundle_side_for(ps.radius, ps.patch_size), 100 * mesh_sd[0], 100 * mesh_sd[1]);
     // 16 patches x 15 degrees of freedom each: the variance ratio is known to about 10-15%
     EXPECT_LT(patch_var[1], 1.3 * patch_var[0]) << "bundles noisier per patch than sphere lines";
+    // 15 degrees of freedom each: the ratio of spreads is known to about 25%
+    EXPECT_LT(mesh_sd[1], 1.2 * mesh_sd[0]) << "a mesh's mean noisier with bundles";
 }
 
 TEST(Analytic, PerpendicularSquares) {
