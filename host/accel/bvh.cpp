@@ -253,6 +253,41 @@ bool any_hit(const Bvh& bvh, const float o[3], const float d[3]) {
     return false;
 }
 
+bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& r) {
+    if (bvh.nodes.empty()) return false;
+    auto meets = [&](const float* lo, const float* hi) {
+        return lo[0] <= r.bmax[0] && hi[0] >= r.bmin[0] && lo[1] <= r.bmax[1] && hi[1] >= r.bmin[1] &&
+               lo[2] <= r.bmax[2] && hi[2] >= r.bmin[2];
+    };
+    auto along = [&](const float* p) {
+        return (p[0] - r.ref[0]) * r.v[0] + (p[1] - r.ref[1]) * r.v[1] + (p[2] - r.ref[2]) * r.v[2];
+    };
+    unsigned stack[MF_BVH_STACK];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const MfBvhNode& n = bvh.nodes[stack[--sp]];
+        if (!meets(n.bmin, n.bmax)) continue;
+        if (n.count == 0) {
+            stack[sp++] = n.child_or_first;
+            stack[sp++] = n.child_or_first + 1;
+            continue;
+        }
+        for (unsigned k = 0; k < n.count; ++k) {
+            const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
+            float lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min({tr.v0[a], tr.v1[a], tr.v2[a]});
+                hi[a] = std::max({tr.v0[a], tr.v1[a], tr.v2[a]});
+            }
+            if (!meets(lo, hi)) continue;
+            const float a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
+            if (std::max({a0, a1, a2}) >= r.lo && std::min({a0, a1, a2}) <= r.hi) return true;
+        }
+    }
+    return false;
+}
+
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
                         std::vector<MfHit>& out) {
     if (bvh.nodes.empty()) return;

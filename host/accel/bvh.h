@@ -31,4 +31,15 @@ void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
 // at the first hit found.
 bool any_hit(const Bvh& bvh, const float o[3], const float d[3]);
 
+// A region of space: the box [bmin, bmax] cut by the slab lo <= (x - ref) . v <= hi.
+struct BoxSlab {
+    float bmin[3], bmax[3];
+    float ref[3], v[3];
+    float lo, hi;
+};
+// Whether some triangle may meet the region: its bounding box meets the box and its corners lie
+// on both sides of neither slab plane (touching counts). When none may, no segment inside the
+// region hits anything.
+bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& region);
+
 }  // namespace mflm

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <thread>
 
 #include "util/error.h"
@@ -18,6 +19,38 @@ bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n) {
     const glm::vec3 o = p + n * (1e-3f * t.gap), d = n * t.gap;
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     return any_hit(*t.surfaces, of, df);
+}
+
+// Whether some segment from the points `pts` along v (covered_at's) may hit: a surface may meet
+// the region around all of them -- their box, cut by the slab of their ends along v, each widened
+// by a rounding. The slab begins a thousandth of the gap off the patch, so the patch's own plane
+// and the surfaces behind it are out: an open patch is known open by one query instead of nine
+// segments.
+bool may_be_covered(const ContactTest& t, const std::vector<glm::vec3>& pts, glm::vec3 v) {
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    float a_lo = std::numeric_limits<float>::max(), a_hi = -a_lo;
+    const glm::vec3 ref = pts[0];
+    for (const glm::vec3& p : pts)
+        for (float s : {1e-3f, 1.001f}) {
+            const glm::vec3 e = p + v * (s * t.gap);
+            lo = glm::min(lo, e);
+            hi = glm::max(hi, e);
+            a_lo = std::min(a_lo, glm::dot(e - ref, v));
+            a_hi = std::max(a_hi, glm::dot(e - ref, v));
+        }
+    const glm::vec3 pad = 1e-6f * glm::max(glm::abs(lo), glm::abs(hi)) + glm::vec3(1e-30f);
+    // the ends' rounding, and the triangle test's, are a few ulps of the coordinates
+    const float a_pad = std::max({pad.x, pad.y, pad.z});
+    BoxSlab r;
+    for (int a = 0; a < 3; ++a) {
+        r.bmin[a] = lo[a] - pad[a];
+        r.bmax[a] = hi[a] + pad[a];
+        r.ref[a] = ref[a];
+        r.v[a] = v[a];
+    }
+    r.lo = a_lo - a_pad;
+    r.hi = a_hi + a_pad;
+    return any_triangle_may_meet(*t.surfaces, r);
 }
 
 // Per side (front, then back when both count): kOpen, kCovered all over, or kMixed -- over nine
@@ -36,8 +69,10 @@ std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q
     const glm::vec3 n = patch_normal(q);
     std::array<std::uint8_t, 2> out{kOpen, kOpen};
     for (int side = 0; side < (both_sides ? 2 : 1); ++side) {
+        const glm::vec3 v = side == 0 ? n : -n;
+        if (!may_be_covered(t, pts, v)) continue;  // kOpen
         int hit = 0;
-        for (const glm::vec3& p : pts) hit += covered_at(t, p, side == 0 ? n : -n) ? 1 : 0;
+        for (const glm::vec3& p : pts) hit += covered_at(t, p, v) ? 1 : 0;
         out[std::size_t(side)] = hit == 0 ? kOpen : hit == int(pts.size()) ? kCovered : kMixed;
     }
     return out;
