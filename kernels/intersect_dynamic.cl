@@ -29,7 +29,8 @@ inline bool mf_same_affine(__global const MfAffine* a, __global const MfAffine* 
    is the last traversed frame's to the bit (the group at rest) takes that frame's hits again
    without traversing: an object that stops costs a comparison per frame, not a traversal. A frame with more than
    `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past `capacity` are
-   not written; n_out still counts them, so the host can grow the buffer and launch again. */
+   not written; n_out still counts them, so the host can grow the buffer and launch again. A
+   given ray is met up to given_reach[line] only (boxes beyond it are not entered). */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfDynamicTask* tasks, uint n_tasks,
                                 uint n_frames, uint frame_offset,
@@ -39,7 +40,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const uint* cells, uint cap, __global MfHit* scratch, uint capacity,
                                 __global MfFrameHit* out, __global uint* n_out,
                                 __global const MfLine* given, uint use_given,
-                                __global const uint* given_frame) {
+                                __global const uint* given_frame, __global const float* given_reach) {
     uint task_id = get_global_id(0);
     if (task_id >= n_tasks) return;
     MfDynamicTask task = tasks[task_id];
@@ -64,19 +65,23 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
         f_begin = max(f_begin, min(own, n_frames));
         f_end = min(f_end, min(own + 1u, n_frames));
     }
+    /* a given ray's hits matter up to its first static place past its source (LineBatcher) */
+    const float reach = use_given ? given_reach[task.line] : 1.0f;
     uint traversed = 0xffffffffu, traversed_count = 0u;  /* the last frame traversed, its hits */
     /* the frame boxes are culls (widened: frame_box), so the slab test by the reciprocals, made
        once for all the frames, may round as it likes */
     const float inv_d[3] = {1.0f / line.d[0], 1.0f / line.d[1], 1.0f / line.d[2]};
     for (uint f = f_begin; f < f_end; ++f) {
         const uint fi = g.frame_base + frame_offset + f;
-        if (!mf_line_meets_node(line.o, inv_d, frame_boxes + 6u * fi, frame_boxes + 6u * fi + 3u)) continue;
+        if (!mf_line_part_meets_node(line.o, inv_d, frame_boxes + 6u * fi, frame_boxes + 6u * fi + 3u, reach))
+            continue;
         uint count = traversed_count;
         if (traversed == 0xffffffffu || !mf_same_affine(inverse + fi, inverse + traversed)) {
             float o[3], d[3];
             mf_apply_affine(inverse + fi, line.o, 1.0f, o);
             mf_apply_affine(inverse + fi, line.d, 0.0f, d);
-            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells + g.cell_base, o, d, cap, mine);
+            count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells + g.cell_base, o, d, reach, cap,
+                                     mine);
             traversed = fi;
             traversed_count = count;
         }

@@ -36,6 +36,6 @@ __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, u
 
     uint count = 0u;
     if (n_nodes > 0u)
-        count = mf_all_hits_wide(nodes, tris, cells, line.o, line.d, cap, hits + (size_t)i * cap);
+        count = mf_all_hits_wide(nodes, tris, cells, line.o, line.d, 1.0f, cap, hits + (size_t)i * cap);
     counts[i] = count;
 }

@@ -28,7 +28,7 @@ add_test(NAME Link.OneTinygltf
 set_tests_properties(Link.OneTinygltf PROPERTIES LABELS unit)
 target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 mflm_test(kernel_tests kernel
-  kernel/test_triangle.cpp kernel/test_kernels.cpp kernel/test_polygon_hits.cpp)
+  kernel/test_triangle.cpp kernel/test_kernels.cpp kernel/test_polygon_hits.cpp kernel/test_given_rays.cpp)
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp scenes/test_contact.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp

@@ -115,6 +115,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
         std::uint64_t n = 0;
         std::vector<MfLine> lines;
         std::vector<std::uint32_t> segment;
+        std::vector<std::uint32_t> from;  // per ray: the patch it leaves (kNoReceiver: a light)
         std::vector<glm::vec3> power;
         std::vector<std::uint32_t> frame;  // per ray: its frame, when some source is shot per frame
         BatchHits bh;
@@ -131,6 +132,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
             segments.begin() - 1);
         rb.lines.resize(n);
         rb.segment.resize(n);
+        rb.from.resize(n);
         rb.power.resize(n);
         rb.frame.resize(per_frame ? n : 0);
         for (std::uint64_t r = 0; r < n; ++r) {
@@ -153,11 +155,12 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 rb.lines[r] = light.ray(at_frame, ps.centre, ps.radius, rng, double(seg.count), &rb.power[r]);
             }
             rb.segment[r] = static_cast<std::uint32_t>(sg);
+            rb.from[r] = src.light < 0 ? src.patch : kNoReceiver;
             if (per_frame) rb.frame[r] = seg.frame < 0 ? MF_EVERY_FRAME : std::uint32_t(seg.frame);
         }
         rb.making = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         rb.inner = StageTimes{};
-        batcher.run_given(rb.lines, rb.bh, rb.inner, per_frame ? &rb.frame : nullptr);
+        batcher.run_given(rb.lines, rb.from, rb.bh, rb.inner, per_frame ? &rb.frame : nullptr);
     };
     RayBatch cur, next;
     std::vector<MfHit> frame_dyn, merged;

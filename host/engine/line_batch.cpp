@@ -19,6 +19,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
       n_words(static_cast<std::uint32_t>((p.groups.size() + 31) / 32)), scene(c, p, prm),
       d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
       d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY), d_given_frames(c, 1, CL_MEM_READ_ONLY),
+      d_given_reach(c, 1, CL_MEM_READ_ONLY),
       d_bundles(c, 1, CL_MEM_READ_ONLY), d_region_hits(c, 1), d_item_counts(c, 1),
       d_frame_hits(c, 1), d_n_frame_hits(c, 1) {
     MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.state_count(),
@@ -29,7 +30,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
     k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
                              "groups", "inverse", "frame_boxes", "nodes", "tris", "cells", "cap", "scratch",
-                             "capacity", "out", "n_out", "given", "use_given", "given_frame"});
+                             "capacity", "out", "n_out", "given", "use_given", "given_frame", "given_reach"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
     k_bundle_static = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_static",
@@ -95,21 +96,26 @@ void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
     impl_->run(first_line, n, out, times);
 }
 
-void LineBatcher::run_given(const std::vector<MfLine>& lines, BatchHits& out, StageTimes& times,
-                            const std::vector<std::uint32_t>* frames) {
+void LineBatcher::run_given(const std::vector<MfLine>& lines, const std::vector<std::uint32_t>& from,
+                            BatchHits& out, StageTimes& times, const std::vector<std::uint32_t>* frames) {
     MFLM_CHECK(lines.size() <= 0xffffffffu, lines.size() << " lines in one batch");
     MFLM_CHECK(!frames || frames->size() == lines.size(), frames->size() << " frames for " << lines.size() << " rays");
+    MFLM_CHECK(from.size() == lines.size(), from.size() << " sources for " << lines.size() << " rays");
     impl_->given = &lines;
     impl_->given_frames = frames;
+    impl_->given_from = &from;
+    auto clear = [&] {
+        impl_->given = nullptr;
+        impl_->given_frames = nullptr;
+        impl_->given_from = nullptr;
+    };
     try {
         impl_->run(0, static_cast<std::uint32_t>(lines.size()), out, times);
     } catch (...) {
-        impl_->given = nullptr;
-        impl_->given_frames = nullptr;
+        clear();
         throw;
     }
-    impl_->given = nullptr;
-    impl_->given_frames = nullptr;
+    clear();
 }
 
 }  // namespace mflm

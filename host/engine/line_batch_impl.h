@@ -45,6 +45,9 @@ struct LineBatcher::Impl {
     // --- sphere_lines.cpp
     void run_lines(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times);
     void launch_static(std::uint64_t first, std::uint32_t n);
+    // given rays: each one's reach (reach[]) from its static hits, and the (ray, group) tasks
+    // only for the motion volumes met before it
+    void reach_of_given(std::uint32_t n, const BatchHits& out);
     void make_dynamic_tasks(std::uint32_t n);
     double run_dynamic(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times);
 
@@ -68,8 +71,11 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfDynamicTask> d_tasks;
     DeviceBuffer<MfLine> d_given;
     DeviceBuffer<std::uint32_t> d_given_frames;
+    DeviceBuffer<float> d_given_reach;
     const std::vector<MfLine>* given = nullptr;  // set while run_given works
     const std::vector<std::uint32_t>* given_frames = nullptr;  // and each ray's frame, when given
+    const std::vector<std::uint32_t>* given_from = nullptr;    // each ray's source
+    std::vector<float> reach;  // each given ray's reach: the dynamic hits up to it matter
     // bundles: the batch's bundles; each work-item's static hits in its own region, and how
     // many it found
     DeviceBuffer<MfBundle> d_bundles;

@@ -17,6 +17,7 @@ std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, const PatchRoles
     std::vector<std::uint32_t> out(sources.size() * F, kNoReceiver);
     const float reach = 2.0f * ps.radius;
     std::vector<MfLine> lines;
+    std::vector<std::uint32_t> from;
     BatchHits bh;
     std::vector<MfHit> frame_dyn, merged;
     for (std::size_t first = 0; first < sources.size(); first += batch) {
@@ -30,7 +31,8 @@ std::vector<std::uint32_t> draw_receivers(const PatchScene& ps, const PatchRoles
             lines[r] = cosine_ray(ps, sources[first + r], rng, reach);
         }
         StageTimes inner;
-        batcher.run_given(lines, bh, inner);
+        from.assign(sources.begin() + std::ptrdiff_t(first), sources.begin() + std::ptrdiff_t(first + n));
+        batcher.run_given(lines, from, bh, inner);
         for (std::size_t r = 0; r < n; ++r) {
             const std::uint32_t from = sources[first + r];
             for_each_frame_list(bh, r, frames, frame_dyn, merged,

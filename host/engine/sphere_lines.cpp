@@ -7,6 +7,7 @@
 
 #include "engine/hit_sort.h"
 #include "engine/line_batch_impl.h"
+#include "engine/patch_rays.h"
 #include "util/clock.h"
 #include "util/error.h"
 
@@ -52,6 +53,18 @@ void LineBatcher::Impl::launch_static(std::uint64_t first, std::uint32_t n) {
     d_masks.download(masks.data(), masks.size());
 }
 
+void LineBatcher::Impl::reach_of_given(std::uint32_t n, const BatchHits& out) {
+    reach.assign(n, 1.0f);
+    for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t k = out.static_offsets[i]; k < out.static_offsets[i + 1]; ++k)
+            if (past(out.static_hits[k], (*given_from)[i])) {
+                // the first place's cluster ends within kCoincidentT; one more for the rounding
+                // of the box tests
+                reach[i] = std::min(1.0f, out.static_hits[k].t + 2.0f * kCoincidentT);
+                break;
+            }
+}
+
 void LineBatcher::Impl::make_dynamic_tasks(std::uint32_t n) {
     tasks.clear();
     // a deforming mesh's group of a frame outside this pass has nothing to meet
@@ -60,10 +73,17 @@ void LineBatcher::Impl::make_dynamic_tasks(std::uint32_t n) {
         const int own = ps.groups[g].only_frame;
         if (own < 0 || (own >= frame_offset && own < frame_offset + n_frames)) in_pass[g / 32] |= 1u << (g % 32);
     }
-    for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t i = 0; i < n; ++i) {
+        // a given ray's part up to its reach (the kernel marked the whole segment's volumes)
+        const bool part = given && reach[i] < 1.0f;
+        MfLine l = part ? (*given)[i] : MfLine{};
+        for (float& d : l.d) d *= part ? reach[i] : 1.0f;
         for (std::uint32_t w = 0; w < n_words; ++w)
             for (std::uint32_t b = 0, m = masks[std::size_t(i) * n_words + w] & in_pass[w]; m; ++b, m >>= 1)
-                if (m & 1u) tasks.push_back(MfDynamicTask{i, 32 * w + b});
+                if ((m & 1u) && (!part || mf_segment_meets_box(l.o, l.d, ps.groups[32 * w + b].volume_min,
+                                                               ps.groups[32 * w + b].volume_max)))
+                    tasks.push_back(MfDynamicTask{i, 32 * w + b});
+    }
 }
 
 void LineBatcher::Impl::run_lines(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
@@ -78,6 +98,7 @@ void LineBatcher::Impl::run_lines(std::uint64_t first, std::uint32_t n, BatchHit
     double redo = 0.0;
     d_hits.read_mapped(std::size_t(n) * kStaticCap,
                        [&](const MfHit* h) { redo = assemble_static(first, n, h, kStaticCap, out); });
+    if (given) reach_of_given(n, out);
     make_dynamic_tasks(n);
     double merge = seconds_since(t1) - redo;
     times.intersect += redo;
@@ -96,6 +117,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
     double merge = 0.0;
     const cl_uint use_given = !given ? 0u : given_frames ? MF_GIVEN_EACH_AT_ITS_FRAME : MF_GIVEN_AT_EVERY_FRAME;
     if (given_frames) d_given_frames.upload(*given_frames);
+    if (given) d_given_reach.upload(reach);
     const std::size_t per_launch = std::max<std::size_t>(1, kDynamicSlots / std::size_t(n_frames));
     std::uint32_t next_line = 0;  // first line whose start offset is not yet set
     std::vector<FrameHit> line_hits;
@@ -133,6 +155,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
             k_dynamic.set("given", d_given.get());
             k_dynamic.set("use_given", use_given);
             k_dynamic.set("given_frame", d_given_frames.get());
+            k_dynamic.set("given_reach", d_given_reach.get());
             cl.queue().enqueueNDRangeKernel(k_dynamic.kernel(), cl::NullRange,
                                             cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
         }, out);

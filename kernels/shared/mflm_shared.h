@@ -483,11 +483,12 @@ MF_HOT int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const f
     return 1;
 }
 
-/* Slab test of the segment against a node's box. The interval is widened by a few ulps (Ize 2013,
-   "Robust BVH ray traversal") so a hit on a face lying in a box plane is never culled. */
-MF_INLINE int mf_line_meets_node(const float o[3], const float inv_d[3], const MF_GLOBAL float* bmin,
-                                 const MF_GLOBAL float* bmax) {
-    float t0 = 0.0f, t1 = 1.0f;
+/* Slab test of the part t in [0, t_max] of the segment against a node's box. The interval is
+   widened by a few ulps (Ize 2013, "Robust BVH ray traversal") so a hit on a face lying in a box
+   plane is never culled. */
+MF_INLINE int mf_line_part_meets_node(const float o[3], const float inv_d[3], const MF_GLOBAL float* bmin,
+                                      const MF_GLOBAL float* bmax, float t_max) {
+    float t0 = 0.0f, t1 = t_max;
     for (int a = 0; a < 3; ++a) {
         float ta = (bmin[a] - o[a]) * inv_d[a];
         float tb = (bmax[a] - o[a]) * inv_d[a];
@@ -498,6 +499,12 @@ MF_INLINE int mf_line_meets_node(const float o[3], const float inv_d[3], const M
         if (hi == hi) t1 = hi < t1 ? hi : t1;
     }
     return t0 * 0.9999996f <= t1 * 1.0000004f;
+}
+
+/* The whole segment, t in [0, 1]. */
+MF_INLINE int mf_line_meets_node(const float o[3], const float inv_d[3], const MF_GLOBAL float* bmin,
+                                 const MF_GLOBAL float* bmax) {
+    return mf_line_part_meets_node(o, inv_d, bmin, bmax, 1.0f);
 }
 
 MF_HOT void mf_apply_affine(const MF_GLOBAL MfAffine* a, const float p[3], float w,
