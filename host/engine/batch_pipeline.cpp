@@ -24,9 +24,9 @@ bool same_frame_hits(const FrameHit* dyn, const FrameHit* end, int g, const std:
     return hits.size() == std::size_t(end - dyn) || int(dyn[hits.size()].frame) != g;
 }
 
-// Transfers the lines of one batch for frames [fa, fb) of the counters.
-void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
-                     MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
+// Transfers lines [begin, end) of one batch for frames [fa, fb) of the counters.
+void transfer_frames(const LineBatch& b, std::uint32_t begin, std::uint32_t end, std::uint64_t bank_every,
+                     const PatchRoles& roles, MultipathCounters& counters, int fa, int fb, std::uint64_t* n_sends) {
     const BatchHits& bh = b.hits;
     std::vector<float> scratch;
     std::vector<MfHit> merged, frame_dyn;
@@ -34,8 +34,8 @@ void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRo
     std::uint64_t count = 0;
     // banked at fixed line indices (multiples of bank_every), so batch sizes and checkpoints
     // change no rounding
-    std::uint64_t next_bank = (b.first + bank_every - 1) / bank_every * bank_every;
-    for (std::uint32_t i = 0; i < bh.n; ++i) {
+    std::uint64_t next_bank = (b.first + begin + bank_every - 1) / bank_every * bank_every;
+    for (std::uint32_t i = begin; i < end; ++i) {
         if (b.first + i == next_bank) {
             counters.bank_accumulated(fa, fb);
             next_bank += bank_every;
@@ -84,8 +84,8 @@ void transfer_frames(const LineBatch& b, std::uint64_t bank_every, const PatchRo
 }  // namespace
 
 BatchPipeline::BatchPipeline(LineBatcher& batcher, const PatchRoles& roles, std::uint64_t first,
-                             std::uint64_t end, std::uint64_t split, std::uint32_t batch)
-    : batcher_(batcher), roles_(roles), next_first_(first), end_(end), split_(split), batch_(batch) {
+                             std::uint64_t end, std::uint32_t batch)
+    : batcher_(batcher), roles_(roles), next_first_(first), end_(end), batch_(batch) {
     if (!done()) intersect_ahead(first);
 }
 
@@ -94,8 +94,7 @@ BatchPipeline::~BatchPipeline() {
 }
 
 std::uint32_t BatchPipeline::lines_from(std::uint64_t first) const {
-    const std::uint64_t stop = first < split_ ? split_ : end_;
-    return static_cast<std::uint32_t>(std::min<std::uint64_t>(batch_, stop - first));
+    return static_cast<std::uint32_t>(std::min<std::uint64_t>(batch_, end_ - first));
 }
 
 void BatchPipeline::intersect_ahead(std::uint64_t first) {
@@ -136,11 +135,14 @@ LineBatch& BatchPipeline::next(StageTimes& times) {
 }
 
 std::uint64_t transfer_batch(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
-                             MultipathCounters& counters, int n_frames, int threads) {
+                             MultipathCounters& counters, int n_frames, int threads, std::uint32_t begin,
+                             std::uint32_t end) {
+    end = std::min(end, b.hits.n);
     std::vector<std::uint64_t> sends(std::size_t(threads), 0);
+    if (begin >= end) return 0;
     run_on_threads(threads, [&](int t) {
-        transfer_frames(b, bank_every, roles, counters, n_frames * t / threads, n_frames * (t + 1) / threads,
-                        &sends[std::size_t(t)]);
+        transfer_frames(b, begin, end, bank_every, roles, counters, n_frames * t / threads,
+                        n_frames * (t + 1) / threads, &sends[std::size_t(t)]);
     });
     std::uint64_t total = 0;
     for (auto v : sends) total += v;

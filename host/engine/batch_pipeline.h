@@ -24,10 +24,10 @@ struct LineBatch {
 
 class BatchPipeline {
 public:
-    // Lines [first, end) in batches of at most `batch` lines; no batch crosses `split` (where a
-    // chain's flush begins).
+    // Lines [first, end) in batches of at most `batch` lines (a chain's flush may begin inside
+    // one: the transfer takes a batch's lines in two runs, transfer_batch's begin and end).
     BatchPipeline(LineBatcher& batcher, const PatchRoles& roles, std::uint64_t first,
-                  std::uint64_t end, std::uint64_t split, std::uint32_t batch);
+                  std::uint64_t end, std::uint32_t batch);
     ~BatchPipeline();
     bool done() const { return next_first_ >= end_; }
     // The next batch (valid until the next call): its intersection joined, the one after it
@@ -40,7 +40,7 @@ private:
 
     LineBatcher& batcher_;
     const PatchRoles& roles_;
-    std::uint64_t next_first_, end_, split_;
+    std::uint64_t next_first_, end_;
     std::uint32_t batch_;
     LineBatch current_;
     // Only the worker touches the batcher, ahead_ and ahead_times_ until it is joined.
@@ -49,12 +49,14 @@ private:
     std::future<void> intersecting_;
 };
 
-// Transfers one batch for all `n_frames` frames of the counters, the frames split over
+// Transfers lines [begin, end) of one batch (all of it by default) for all `n_frames` frames of
+// the counters, the frames split over
 // `threads` threads (each frame's counters are its own: the result does not depend on the
 // split). Frames without a dynamic hit on a line share its static list; the others merge their
 // own (the paper's visibility list per frame). Banks the float accumulators at every multiple of
 // bank_every line indices. Returns the sends applied.
 std::uint64_t transfer_batch(const LineBatch& b, std::uint64_t bank_every, const PatchRoles& roles,
-                             MultipathCounters& counters, int n_frames, int threads);
+                             MultipathCounters& counters, int n_frames, int threads,
+                             std::uint32_t begin = 0, std::uint32_t end = ~0u);
 
 }  // namespace mflm

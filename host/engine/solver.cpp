@@ -186,13 +186,21 @@ private:
     // or followed by a boundary where the solve may stop (multi-path).
     void transfer_lines(std::uint64_t chain, const ChainSpan& span, std::uint64_t start_line,
                         MultipathCounters& counters, std::vector<LineBatch>* store) {
-        BatchPipeline batches(batcher_, roles_, start_line, span.end(), span.flush_from, plan_.line_batch);
+        BatchPipeline batches(batcher_, roles_, start_line, span.end(), plan_.line_batch);
         while (!batches.done()) {
             LineBatch& b = batches.next(sol_.times);
-            if (b.first >= span.flush_from) counters.stop_emission();  // (idempotent)
             sol_.counts += b.counts;
             const auto t0 = std::chrono::steady_clock::now();
-            sol_.counts.sends += transfer_batch(b, plan_.bank_every, roles_, counters, n_frames_, plan_.threads);
+            // the lines before the flush inject emission, those from it on do not
+            const std::uint32_t inject = b.first >= span.flush_from
+                ? 0u : static_cast<std::uint32_t>(std::min<std::uint64_t>(b.hits.n, span.flush_from - b.first));
+            if (inject > 0)
+                sol_.counts.sends += transfer_batch(b, plan_.bank_every, roles_, counters, n_frames_, plan_.threads, 0, inject);
+            if (inject < b.hits.n) {
+                counters.stop_emission();  // (idempotent)
+                sol_.counts.sends += transfer_batch(b, plan_.bank_every, roles_, counters, n_frames_, plan_.threads,
+                                                    inject, b.hits.n);
+            }
             sol_.times.transfer += seconds_since(t0);
             const std::uint64_t next = b.first + b.hits.n;
             work_done_ += b.hits.n;
