@@ -75,6 +75,7 @@ add_custom_command(
 add_library(mflm_core STATIC
   ${MFLM_KERNEL_CPP}
   host/cl/cl_context.cpp
+  host/cl/program_cache.cpp
   host/cl/kernel_args.cpp
   host/scene/gltf_scene.cpp
   host/scene/gltf_materials.cpp

@@ -5,6 +5,9 @@ include(GoogleTest)
 
 set(MFLM_POCL_CACHE ${CMAKE_BINARY_DIR}/pocl-cache)
 set(MFLM_TEST_ENV "POCL_CACHE_DIR=${MFLM_POCL_CACHE}")
+# the kept kernel binaries (cl/program_cache.h) inside the build tree too (a second property:
+# gtest_discover_tests splits a list)
+set(MFLM_TEST_ENV_MOD "MFLM_KERNEL_CACHE=set:${CMAKE_BINARY_DIR}/kernel-cache")
 
 function(mflm_test name label)
   add_executable(${name} ${ARGN} support/test_scenes.cpp)
@@ -14,6 +17,7 @@ function(mflm_test name label)
   # scene builders initialise materials as aggregates, leaving the optional texture out
   target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${MFLM_TEST_ENV}"
+                       ENVIRONMENT_MODIFICATION "${MFLM_TEST_ENV_MOD}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -28,7 +32,8 @@ add_test(NAME Link.OneTinygltf
 set_tests_properties(Link.OneTinygltf PROPERTIES LABELS unit)
 target_compile_definitions(unit_tests PRIVATE MFLM_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 mflm_test(kernel_tests kernel
-  kernel/test_triangle.cpp kernel/test_kernels.cpp kernel/test_polygon_hits.cpp kernel/test_given_rays.cpp)
+  kernel/test_triangle.cpp kernel/test_kernels.cpp kernel/test_polygon_hits.cpp kernel/test_given_rays.cpp
+  kernel/test_program_cache.cpp)
 mflm_test(scene_tests scenes
   scenes/test_analytic.cpp scenes/test_identity.cpp scenes/test_blender.cpp scenes/test_gltfpack.cpp scenes/test_contact.cpp
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp

@@ -1,6 +1,8 @@
 // cl_context.cpp — device selection and program builds for the OpenCL layer.
 #include "cl/cl_context.h"
 
+#include "cl/program_cache.h"
+
 #include <algorithm>
 #include <cctype>
 #include <stdexcept>
@@ -134,7 +136,6 @@ cl::Program ClContext::program(const std::string& name) {
 }
 
 cl::Program ClContext::build_program(const std::string& label, const std::string& source) {
-    cl::Program program(context_, source);
     // Exact arithmetic is part of the contract with the C++ reference: no relaxed math, and
     // correctly rounded division and square root where the device offers them.
     std::string options = "-cl-std=CL1.2 -cl-kernel-arg-info";  // kernel_args.h checks names
@@ -144,6 +145,21 @@ cl::Program ClContext::build_program(const std::string& label, const std::string
     // a CPU device's compiler (PoCL's clang) turns __builtin_prefetch into cache hints, where
     // OpenCL's own prefetch() compiles to nothing; other devices get prefetch()
     if (device_.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) options += " -DMF_CPU_PREFETCH=1";
+    // the binary an earlier process built from the same source, options and device
+    const std::string dir = program_cache_dir();
+    const std::string cached = dir.empty() ? std::string() : program_cache_path(dir, label, device_, source, options);
+    if (!cached.empty())
+        if (const auto binary = read_cached_program(cached)) {
+            try {
+                cl::Program program(context_, {device_}, cl::Program::Binaries{*binary});
+                program.build({device_}, options.c_str());
+                ++programs_from_cache_;
+                return program;
+            } catch (const cl::Error&) {
+                // a stale or foreign binary: built from source below, and kept anew
+            }
+        }
+    cl::Program program(context_, source);
     try {
         program.build({device_}, options.c_str());
     } catch (const cl::Error&) {
@@ -151,6 +167,7 @@ cl::Program ClContext::build_program(const std::string& label, const std::string
         throw InternalError("OpenCL program " + label + " failed to build on " + device_name() +
                             ":\n" + log);
     }
+    if (!cached.empty()) keep_program(cached, program);
     return program;
 }
 

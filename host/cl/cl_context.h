@@ -22,9 +22,12 @@ public:
 
     // Builds an embedded program (kernels/NAME.cl) once; a failure throws with the build log.
     cl::Program program(const std::string& name);
-    // Builds OpenCL C source with the options every program gets; a failure throws
+    // Builds OpenCL C source with the options every program gets, or loads the binary an earlier
+    // build of the same source, options and device kept (program_cache.h); a failure throws
     // InternalError carrying the build log. `label` names the source in the message.
     cl::Program build_program(const std::string& label, const std::string& source);
+    // How many programs came from kept binaries.
+    int programs_from_cache() const { return programs_from_cache_; }
 
     std::string device_name() const;
     const cl::Context& context() const { return context_; }
@@ -39,6 +42,7 @@ private:
     cl::Context context_;
     cl::CommandQueue queue_;
     std::vector<std::pair<std::string, cl::Program>> programs_;  // built once per context
+    int programs_from_cache_ = 0;
 };
 
 // A device buffer of T. Sizes are in elements; resize() only grows.
