@@ -163,7 +163,7 @@ Command add_run_command(CLI::App& app, const std::string& argv0) {
 Command add_study_command(CLI::App& app) {
     struct State {
         StudyOptions so;
-        std::string lines_from = "sphere";
+        std::string lines_from = "bundles";
         std::vector<std::string> transfers{"multipath"};
     };
     auto st = std::make_shared<State>();
@@ -191,8 +191,8 @@ Command add_study_command(CLI::App& app) {
     cmd->add_option("--device", so->device, "OpenCL device");
     cmd->add_option("--fps", so->fps, "frames per second")->check(finite_number())->check(CLI::PositiveNumber);
     cmd->add_option("--lines-from", st->lines_from,
-                    "the sweep's lines: sphere or bundles (a converged reference always uses "
-                    "sphere lines)")
+                    "the sweep's lines: bundles (the default, as solve's) or sphere (a converged "
+                    "reference always uses sphere lines)")
         ->check(name_of({"sphere", "bundles"}));
     cmd->add_option("--bundle-side", so->bundle_side,
                     "bundles: lines per side of each grid (0: cells about a patch wide)")

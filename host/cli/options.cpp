@@ -95,8 +95,9 @@ void add_solve_flags(CLI::App& cmd, SolveFlags& f) {
     cmd.add_option("--lines", f.lines, "global lines (200000, 2e5, 200k, 2M)")->transform(count_form());
     cmd.add_option("--scene", f.scene_choice, "the glTF scene to solve, by index or name (default: the file's)");
     cmd.add_option("--lines-from", f.lines_from,
-                   "how the lines are made: sphere (through two uniform points on the bounding "
-                   "sphere) or bundles (parallel lines on a grid, one random direction per bundle)")
+                   "how the lines are made: bundles (the default: parallel lines on a grid, a "
+                   "direction per bundle) or sphere (through two uniform points on the bounding "
+                   "sphere)")
         ->check(name_of({"sphere", "bundles"}));
     cmd.add_option("--bundle-side", f.bundle_side,
                    "bundles: lines per side of each bundle's square grid (0, the default: cells "

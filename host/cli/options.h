@@ -31,7 +31,7 @@ TransferRule transfer_rule_named(const std::string& name);  // multipath | jacob
 struct SolveFlags {
     std::uint64_t lines = 1000000;
     std::string scene_choice;
-    std::string lines_from = "sphere";
+    std::string lines_from = "bundles";
     std::uint32_t bundle_side = SolveOptions{}.bundle_side;
     std::uint64_t seed = 1;
     CLI::Option* frames = nullptr;  // given at all (an empty range is an error)

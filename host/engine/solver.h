@@ -25,7 +25,7 @@ struct SolveOptions {
     // lines that meet the scene's box (bundles: that many in expectation; the grid cells whose
     // lines miss it are empty lines, which cost nothing)
     std::uint64_t lines = 1000000;
-    LineSource lines_from = LineSource::Sphere;
+    LineSource lines_from = LineSource::Bundles;
     // lines per side of a bundle; 0: cells about a patch wide (bundle_side_for), as accurate per
     // line as the sphere's; larger ones are faster and noisier (docs/benchmarks.md)
     std::uint32_t bundle_side = 0;

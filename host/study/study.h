@@ -26,7 +26,7 @@ struct StudyOptions {
     double first_shot = 1.0;
     std::vector<TransferRule> transfers{TransferRule::MultiPath};  // compared side by side
     // the construction of the sweep's lines (a converged reference always uses the sphere's)
-    LineSource lines_from = LineSource::Sphere;
+    LineSource lines_from = LineSource::Bundles;
     std::uint32_t bundle_side = SolveOptions{}.bundle_side;
     std::string device;
     bool quiet = false;
