@@ -36,6 +36,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 uint n_frames, uint frame_offset,
                                 __global const MfMotionGroup* groups,
                                 __global const MfAffine* inverse, __global const float* frame_boxes,
+                                __global const float* block_boxes,
                                 __global const MfWideNode* nodes, __global const MfTriangle* tris,
                                 __global const uint* cells, uint cap, __global MfHit* scratch, uint capacity,
                                 __global MfFrameHit* out, __global uint* n_out,
@@ -72,7 +73,16 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
        once for all the frames, may round as it likes */
     const float inv_d[3] = {1.0f / line.d[0], 1.0f / line.d[1], 1.0f / line.d[2]};
     for (uint f = f_begin; f < f_end; ++f) {
-        const uint fi = g.frame_base + frame_offset + f;
+        /* a block of frames whose joined box the line misses is skipped whole */
+        const uint gf = frame_offset + f;
+        if (f == f_begin || gf % MF_FRAME_BLOCK == 0u) {
+            __global const float* bb = block_boxes + 6u * (g.block_base + gf / MF_FRAME_BLOCK);
+            if (!mf_line_part_meets_node(line.o, inv_d, bb, bb + 3u, reach)) {
+                f = min(f_end, (gf / MF_FRAME_BLOCK + 1u) * MF_FRAME_BLOCK - frame_offset) - 1u;
+                continue;
+            }
+        }
+        const uint fi = g.frame_base + gf;
         if (!mf_line_part_meets_node(line.o, inv_d, frame_boxes + 6u * fi, frame_boxes + 6u * fi + 3u, reach))
             continue;
         uint count = traversed_count;

@@ -5,6 +5,26 @@
 #include <cmath>
 
 namespace mflm {
+namespace {
+
+// The boxes of each MF_FRAME_BLOCK frames' boxes (6 floats a frame) joined, appended to `out`:
+// a box holding theirs, so a line that misses it misses each of them (the slab test is
+// monotone in the box).
+void append_block_boxes(const std::vector<float>& frame_boxes, std::vector<float>& out) {
+    const std::size_t frames = frame_boxes.size() / 6;
+    for (std::size_t b = 0; b < frames; b += MF_FRAME_BLOCK) {
+        float box[6] = {frame_boxes[6 * b], frame_boxes[6 * b + 1], frame_boxes[6 * b + 2],
+                        frame_boxes[6 * b + 3], frame_boxes[6 * b + 4], frame_boxes[6 * b + 5]};
+        for (std::size_t f = b + 1; f < std::min(frames, b + MF_FRAME_BLOCK); ++f)
+            for (int a = 0; a < 3; ++a) {
+                box[a] = std::min(box[a], frame_boxes[6 * f + std::size_t(a)]);
+                box[3 + a] = std::max(box[3 + a], frame_boxes[6 * f + 3 + std::size_t(a)]);
+            }
+        out.insert(out.end(), box, box + 6);
+    }
+}
+
+}  // namespace
 
 DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams& line_prm)
     : prm(c, 1, CL_MEM_READ_ONLY), static_nodes(c, 1, CL_MEM_READ_ONLY),
@@ -12,7 +32,7 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
       group_tris(c, 1, CL_MEM_READ_ONLY), static_cells(c, 1, CL_MEM_READ_ONLY),
       group_cells(c, 1, CL_MEM_READ_ONLY), groups(c, 1, CL_MEM_READ_ONLY),
       forward(c, 1, CL_MEM_READ_ONLY), inverse(c, 1, CL_MEM_READ_ONLY),
-      frame_boxes(c, 1, CL_MEM_READ_ONLY) {
+      frame_boxes(c, 1, CL_MEM_READ_ONLY), block_boxes(c, 1, CL_MEM_READ_ONLY) {
     float extent = ps.radius;
     for (int a = 0; a < 3; ++a) extent = std::max(extent, ps.radius + std::fabs(ps.centre[a]));
     margin = 1e-5f * extent;
@@ -28,13 +48,15 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
     std::vector<MfTriangle> gtris;
     std::vector<mf_u32> gcells;
     std::vector<MfAffine> fwd, inv;
-    std::vector<float> boxes;
+    std::vector<float> boxes, blocks;
     for (const auto& g : ps.groups) {
         MfMotionGroup mg{};
         mg.node_base = static_cast<mf_u32>(gnodes.size());
         mg.tri_base = static_cast<mf_u32>(gtris.size());
         mg.frame_base = static_cast<mf_u32>(inv.size());
         mg.cell_base = static_cast<mf_u32>(gcells.size());
+        mg.block_base = static_cast<mf_u32>(blocks.size() / 6);
+        append_block_boxes(g.frame_boxes, blocks);
         mg.only_frame = g.only_frame < 0 ? MF_EVERY_FRAME : static_cast<mf_u32>(g.only_frame);
         for (int a = 0; a < 3; ++a) {
             mg.vol_min[a] = g.volume_min[a];
@@ -56,6 +78,7 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
     forward.upload(fwd);
     inverse.upload(inv);
     frame_boxes.upload(boxes);
+    block_boxes.upload(blocks);
 }
 
 }  // namespace mflm

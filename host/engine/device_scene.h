@@ -21,6 +21,7 @@ struct DeviceScene {
     DeviceBuffer<MfMotionGroup> groups;  // each group's bases into the concatenated tables
     DeviceBuffer<MfAffine> forward, inverse;  // [group frame_base + frame]
     DeviceBuffer<float> frame_boxes;          // [group frame_base + frame][6]
+    DeviceBuffer<float> block_boxes;          // [group block_base + frame / MF_FRAME_BLOCK][6]
     std::vector<MfMotionGroup> host_groups;
     // bundles: world distance by which candidate cells are widened (rounding moves a line or a
     // projected vertex by a few ulps of the coordinates; the exact test then decides, so the

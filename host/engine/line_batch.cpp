@@ -29,7 +29,7 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
                             "counts", "groups", "n_groups", "group_masks", "given", "use_given"});
     k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
-                             "groups", "inverse", "frame_boxes", "nodes", "tris", "cells", "cap", "scratch",
+                             "groups", "inverse", "frame_boxes", "block_boxes", "nodes", "tris", "cells", "cap", "scratch",
                              "capacity", "out", "n_out", "given", "use_given", "given_frame", "given_reach"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");

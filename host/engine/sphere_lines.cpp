@@ -144,6 +144,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
             k_dynamic.set("groups", scene.groups.get());
             k_dynamic.set("inverse", scene.inverse.get());
             k_dynamic.set("frame_boxes", scene.frame_boxes.get());
+            k_dynamic.set("block_boxes", scene.block_boxes.get());
             k_dynamic.set("nodes", scene.group_nodes.get());
             k_dynamic.set("tris", scene.group_tris.get());
             k_dynamic.set("cells", scene.group_cells.get());

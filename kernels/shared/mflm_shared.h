@@ -163,9 +163,13 @@ typedef struct {
     float m[12];
 } MfAffine;
 
+/* Frames whose boxes are joined into one (a block's box at index block_base + frame / MF_FRAME_BLOCK
+   of the group's frames): a line that misses it skips the block's frame tests. */
+#define MF_FRAME_BLOCK 8u
+
 /* A motion group as the kernels see it: its local BVH and triangles, and its per-frame inverse
    transforms and world boxes (frame f of a pass starting at frame_offset at index
-   frame_base + frame_offset + f). A deforming mesh is
+   frame_base + frame_offset + f) and blocks of them (MF_FRAME_BLOCK). A deforming mesh is
    a group per frame (state) of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
    rigid group, met at every frame). */
 typedef struct {
@@ -176,7 +180,7 @@ typedef struct {
     float vol_min[3]; /* motion volume: the world box over every frame */
     mf_u32 cell_base; /* its table (grid records, cell tables) in the concatenated tables */
     float vol_max[3];
-    float pad2;
+    mf_u32 block_base; /* its blocks' boxes in the concatenated table */
 } MfMotionGroup;
 
 /* Work item of the dynamic kernel: a line of the batch (index within the batch) and one motion
