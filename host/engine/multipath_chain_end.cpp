@@ -67,52 +67,72 @@ void MultipathCounters::close_chain(int threads) {
 
 void MultipathCounters::close_frames(int f0, int f1) {
     // One frame at a time, its column of the [patch][frame][rgb] tables gathered into arrays of
-    // the patches (a frame's bounces then stay in a core's cache): bounces in double,
-    // carried[p][c] what patch p holds to send at this bounce, total[p][c] the frame's banked
-    // totals, added to in the order the tables were.
+    // the patches (a core's cache). Each patch sends all it holds to one receiver `to`, which
+    // keeps its reflectance's share to send on: the receivers make a functional graph (trees
+    // feeding cycles), and what every patch ever holds, X[j] = held[j] + rho[j] * sum of X[p]
+    // over p with to[p] = j, is solved exactly in one pass -- the trees leaves first, then each
+    // cycle in closed form -- instead of bounce after bounce. X - held is what the bounces add to
+    // the patch's radiosity.
     const std::size_t F = std::size_t(frames_), P = patches_;
-    std::vector<double> carried(3 * P), next(3 * P), total(3 * P);
+    std::vector<double> held(3 * P), X(3 * P);
     std::vector<float> rho(3 * P);
-    std::vector<std::uint32_t> to(P);
-    constexpr int kMaxBounces = 256;
+    std::vector<std::uint32_t> to(P), in(P), order;
+    order.reserve(P);
     for (std::size_t f = std::size_t(f0); f < std::size_t(f1); ++f) {
-        double first = 0.0;
+        std::fill(in.begin(), in.end(), 0u);
         for (std::size_t p = 0; p < P; ++p) {
             const std::size_t i = (p * F + f) * 3;
             for (std::size_t c = 0; c < 3; ++c) {
-                carried[3 * p + c] = double(unshot_[i + c]);
-                total[3 * p + c] = total_[i + c];
+                held[3 * p + c] = X[3 * p + c] = double(unshot_[i + c]);
                 rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
-                first += carried[3 * p + c];
             }
             to[p] = completion_receiver(p, f);
+            if (to[p] != kNoReceiver) ++in[to[p]];
         }
-        double held = first, prev = 0.0;
-        auto active = [&] { return first > 0.0 && held > 1e-6 * first; };
-        for (int b = 0; b < kMaxBounces && active(); ++b) {
-            std::fill(next.begin(), next.end(), 0.0);
-            for (std::size_t p = 0; p < P; ++p) {
-                const std::uint32_t j = to[p];
-                if (j == kNoReceiver) continue;  // the void
-                const double* u = &carried[3 * p];
-                double* v = &next[3 * std::size_t(j)];
-                const float* r = &rho[3 * std::size_t(j)];
-                for (int c = 0; c < 3; ++c) v[c] += double(r[c]) * u[c];
-            }
-            prev = held;
-            held = 0.0;
-            for (std::size_t i = 0; i < 3 * P; ++i) {
-                total[i] += next[i];
-                held += next[i];
-            }
-            std::swap(carried, next);
-        }
-        // what further bounces would bring: the last bounce again and again at the last ratio
-        const double r = prev > 0.0 ? held / prev : 0.0;
-        if (active() && r > 0.0 && r < 1.0)
-            for (std::size_t i = 0; i < 3 * P; ++i) total[i] += carried[i] * r / (1.0 - r);
+        // the trees: a patch no one sends to is final; it passes its share on (Kahn's order)
+        order.clear();
         for (std::size_t p = 0; p < P; ++p)
-            for (std::size_t c = 0; c < 3; ++c) total_[(p * F + f) * 3 + c] = total[3 * p + c];
+            if (in[p] == 0) order.push_back(std::uint32_t(p));
+        for (std::size_t k = 0; k < order.size(); ++k) {
+            const std::uint32_t p = order[k], j = to[p];
+            if (j == kNoReceiver) continue;  // the void
+            for (int c = 0; c < 3; ++c) X[3 * j + c] += double(rho[3 * j + c]) * X[3 * p + c];
+            if (--in[j] == 0) order.push_back(j);
+        }
+        // the cycles: what is left has one sender on its cycle; around a cycle c_0 .. c_{L-1}
+        // (to[c_k] = c_{k+1}), X[c_0] = (a_0 + rho_0 a_{L-1} + rho_0 rho_{L-1} a_{L-2} + ...) /
+        // (1 - the product of the rho), a_k what c_k holds from its own and its trees
+        for (std::size_t p0 = 0; p0 < P; ++p0) {
+            if (in[p0] == 0) continue;
+            for (int c = 0; c < 3; ++c) close_cycle(std::uint32_t(p0), c, to, rho, X);
+            for (std::uint32_t q = std::uint32_t(p0); in[q] != 0; q = to[q]) in[q] = 0;
+        }
+        for (std::size_t p = 0; p < P; ++p)
+            for (std::size_t c = 0; c < 3; ++c) total_[(p * F + f) * 3 + c] += X[3 * p + c] - held[3 * p + c];
+    }
+}
+
+void MultipathCounters::close_cycle(std::uint32_t c0, int c, const std::vector<std::uint32_t>& to,
+                                    const std::vector<float>& rho, std::vector<double>& X) {
+    // walking backwards from c0 is walking the cycle forward from c0's successor: the sum
+    // a_0 + rho_0 (a_{L-1} + rho_{L-1} (a_{L-2} + ...)) by Horner's rule along the cycle
+    double sum = 0.0, gain = 1.0;  // sum of the a's brought to c_k by the cycle, product of rho
+    std::uint32_t q = to[c0];
+    for (;;) {  // q = c_1, c_2, ..., c_{L-1}, then c_0
+        sum = double(rho[3 * q + std::size_t(c)]) * sum + X[3 * q + std::size_t(c)];
+        gain *= double(rho[3 * q + std::size_t(c)]);
+        if (q == c0) break;
+        q = to[q];
+    }
+    // sum = a_0 + rho_0 a_{L-1} + ... + rho_0 .. rho_2 a_1 (each a_k once); gain = prod of rho.
+    // A cycle that reflects everything keeps its power for ever: the bounces the iteration
+    // would have taken (kMaxClosingBounces) stand for infinity.
+    const double trips = gain < 1.0 - 1e-12 ? 1.0 / (1.0 - gain) : double(kMaxClosingBounces);
+    double x = sum * trips;  // X[c_0]
+    X[3 * c0 + std::size_t(c)] = x;
+    for (q = to[c0]; q != c0; q = to[q]) {
+        x = X[3 * q + std::size_t(c)] + double(rho[3 * q + std::size_t(c)]) * x;
+        X[3 * q + std::size_t(c)] = x;
     }
 }
 

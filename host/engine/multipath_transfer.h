@@ -82,8 +82,8 @@ public:
     // crossing, where its crossings send. It came in by its last crossing's line, whose
     // receiver is where it came from; the crossing before is an independent line, so its
     // receiver is a fair draw of where the power would go: it is carried there (reflected, and
-    // again from there, for as many bounces as carry a millionth of it, the rest as the
-    // geometric tail of the last bounces' ratio).
+    // again from there, every bounce to the last: the receivers make a functional graph,
+    // solved exactly in one pass).
     // Without it every chain ends short by the power it had not yet carried (1% of a furnished
     // room's radiosity at 125k lines a chain); a pocket (a lamp just under a ceiling) keeps its
     // own. The unshot counters are cleared. Jacobi iterates to convergence instead: only the
@@ -159,8 +159,12 @@ private:
         return r ? r[c] : rho_[3 * std::size_t(j) + std::size_t(c)];
     }
     void check_receivers(const std::vector<std::uint32_t>& r) const;
-    // close_chain's bounces for frames [f0, f1)
+    // close_chain for frames [f0, f1)
     void close_frames(int f0, int f1);
+    // close_frames' closed form around the cycle of receivers through c0, channel c
+    static void close_cycle(std::uint32_t c0, int c, const std::vector<std::uint32_t>& to,
+                            const std::vector<float>& rho, std::vector<double>& X);
+    static constexpr int kMaxClosingBounces = 256;
     // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)
     std::uint32_t completion_receiver(std::size_t p, std::size_t f) const;
 

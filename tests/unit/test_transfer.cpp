@@ -189,3 +189,30 @@ TEST(MultipathTransfer, AChainEndsWithReceiversOfIndependentCrossings) {
     for (std::size_t p = 0; p < 3; ++p)
         for (int c = 0; c < 3; ++c) EXPECT_EQ(restarted.accumulated(p, 0, c), fresh.accumulated(p, 0, c));
 }
+
+// The chain's end carries the unshot power along the receivers through every bounce: patch 0
+// sends to 1, and 1 and 2 send to each other (a cycle of receivers), so what 0 held reaches 1
+// and 2 as the whole geometric series, X1 = rho1 (X0 + X2), X2 = rho2 X1, channel by channel.
+TEST(MultipathTransfer, TheChainsEndIsEveryBounceAlongTheReceivers) {
+    const std::vector<float> rho = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.8f, 0.6f, 0.0f, 0.5f, 0.5f, 0.5f};
+    const std::vector<float> exit = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
+    MultipathCounters c(4, 1, exit, rho);
+    std::vector<float> scratch;
+    // each of patches 0, 1, 2 crossed twice (nothing to send yet): the crossing before the last
+    // is where the chain's end sends
+    const std::vector<Send> crossings = {{1, 2}, {1, 3}, {2, 1}, {2, 3}, {0, 1}, {0, 3}};
+    for (const Send& s : crossings) c.apply(&s, 1, 0, 1, scratch);
+    const Send emit{3, 0};  // patch 3 emits 1: patch 0 holds 0.5 unshot
+    c.apply(&emit, 1, 0, 1, scratch);
+    ASSERT_FLOAT_EQ(c.unshot(0, 0, 0), 0.5f);
+    c.close_chain();
+    for (int ch = 0; ch < 3; ++ch) {
+        const double r2 = rho[6 + std::size_t(ch)];
+        const double x1 = 0.25 / (1.0 - 0.5 * r2), x2 = r2 * x1;
+        EXPECT_NEAR(c.accumulated(0, 0, ch), 0.5, 1e-7);
+        EXPECT_NEAR(c.accumulated(1, 0, ch), x1, 1e-7) << "channel " << ch;
+        EXPECT_NEAR(c.accumulated(2, 0, ch), x2, 1e-7) << "channel " << ch;
+        EXPECT_EQ(c.accumulated(3, 0, ch), 0.0f);
+        EXPECT_EQ(c.unshot(0, 0, ch), 0.0f);
+    }
+}
