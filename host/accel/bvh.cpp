@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <numeric>
 
 namespace mflm {
@@ -259,8 +260,14 @@ bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& r) {
         return lo[0] <= r.bmax[0] && hi[0] >= r.bmin[0] && lo[1] <= r.bmax[1] && hi[1] >= r.bmin[1] &&
                lo[2] <= r.bmax[2] && hi[2] >= r.bmin[2];
     };
+    // in double, and each triangle's tests widened by a few ulps of its distance from ref: the
+    // segment test's rounding grows with the triangle's coordinates, not the region's
+    auto off = [&](const float* p, int a) { return double(p[a]) - double(r.ref[a]); };
     auto along = [&](const float* p) {
-        return (p[0] - r.ref[0]) * r.v[0] + (p[1] - r.ref[1]) * r.v[1] + (p[2] - r.ref[2]) * r.v[2];
+        return off(p, 0) * double(r.v[0]) + off(p, 1) * double(r.v[1]) + off(p, 2) * double(r.v[2]);
+    };
+    auto reach = [&](const float* p) {
+        return std::max({std::fabs(off(p, 0)), std::fabs(off(p, 1)), std::fabs(off(p, 2))});
     };
     unsigned stack[MF_BVH_STACK];
     int sp = 0;
@@ -275,14 +282,16 @@ bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& r) {
         }
         for (unsigned k = 0; k < n.count; ++k) {
             const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
+            const double pad = 1e-6 * std::max({reach(tr.v0), reach(tr.v1), reach(tr.v2)});
             float lo[3], hi[3];
             for (int a = 0; a < 3; ++a) {
-                lo[a] = std::min({tr.v0[a], tr.v1[a], tr.v2[a]});
-                hi[a] = std::max({tr.v0[a], tr.v1[a], tr.v2[a]});
+                lo[a] = float(double(std::min({tr.v0[a], tr.v1[a], tr.v2[a]})) - pad);
+                hi[a] = float(double(std::max({tr.v0[a], tr.v1[a], tr.v2[a]})) + pad);
             }
             if (!meets(lo, hi)) continue;
-            const float a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
-            if (std::max({a0, a1, a2}) >= r.lo && std::min({a0, a1, a2}) <= r.hi) return true;
+            const double a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
+            if (std::max({a0, a1, a2}) >= double(r.lo) - pad && std::min({a0, a1, a2}) <= double(r.hi) + pad)
+                return true;
         }
     }
     return false;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "engine/line_constructions.h"
 #include "engine/patch_scene.h"
 
 namespace mflm {

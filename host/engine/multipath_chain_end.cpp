@@ -117,17 +117,20 @@ void MultipathCounters::close_cycle(std::uint32_t c0, int c, const std::vector<s
     // walking backwards from c0 is walking the cycle forward from c0's successor: the sum
     // a_0 + rho_0 (a_{L-1} + rho_{L-1} (a_{L-2} + ...)) by Horner's rule along the cycle
     double sum = 0.0, gain = 1.0;  // sum of the a's brought to c_k by the cycle, product of rho
+    std::size_t length = 0;
     std::uint32_t q = to[c0];
     for (;;) {  // q = c_1, c_2, ..., c_{L-1}, then c_0
         sum = double(rho[3 * q + std::size_t(c)]) * sum + X[3 * q + std::size_t(c)];
         gain *= double(rho[3 * q + std::size_t(c)]);
+        ++length;
         if (q == c0) break;
         q = to[q];
     }
     // sum = a_0 + rho_0 a_{L-1} + ... + rho_0 .. rho_2 a_1 (each a_k once); gain = prod of rho.
-    // A cycle that reflects everything keeps its power for ever: the bounces the iteration
-    // would have taken (kMaxClosingBounces) stand for infinity.
-    const double trips = gain < 1.0 - 1e-12 ? 1.0 / (1.0 - gain) : double(kMaxClosingBounces);
+    // The trips around the cycle, 1 / (1 - gain), are capped at kMaxClosingBounces bounces' worth
+    // (a cycle that reflects everything would keep its power for ever), continuously in the gain.
+    const double cap = double(kMaxClosingBounces) / double(length);
+    const double trips = gain < 1.0 - 1.0 / cap ? 1.0 / (1.0 - gain) : cap;
     double x = sum * trips;  // X[c_0]
     X[3 * c0 + std::size_t(c)] = x;
     for (q = to[c0]; q != c0; q = to[q]) {

@@ -188,7 +188,10 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
                 mf_apply_affine(&inv, line.d, 0.0f, d);
                 scratch.clear();
                 reference_all_hits(g.bvh, o, d, scratch);
-                MFLM_CHECK(scratch.size() == fh.hit.patch_side,
+                // a given ray was met only up to its reach: the reference, over the whole
+                // segment, may find more (past the first place, where none matters)
+                const bool whole = !given || reach[task.line] >= 1.0f;
+                MFLM_CHECK(whole ? scratch.size() == fh.hit.patch_side : scratch.size() >= fh.hit.patch_side,
                            "line " << first + task.line << " frame " << fh.frame << ": kernel counted "
                                    << fh.hit.patch_side << " dynamic hits, reference " << scratch.size());
                 for (const auto& hh : scratch) line_hits.push_back(FrameHit{fh.frame, hh});
