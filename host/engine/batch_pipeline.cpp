@@ -100,37 +100,40 @@ std::uint32_t BatchPipeline::lines_from(std::uint64_t first) const {
 void BatchPipeline::intersect_ahead(std::uint64_t first) {
     ahead_times_ = StageTimes{};
     intersecting_ = std::async(std::launch::async, [this, first, n = lines_from(first)] {
-        batcher_.run(first, n, ahead_, ahead_times_);
+        ahead_.first = first;
+        batcher_.run(first, n, ahead_.hits, ahead_times_);
+        const auto t0 = std::chrono::steady_clock::now();
+        make_static_sends(ahead_, roles_);
+        ahead_times_.merge += seconds_since(t0);
     });
 }
 
-LineBatch& BatchPipeline::next(StageTimes& times) {
-    const std::uint64_t first = next_first_;
-    const std::uint32_t n = lines_from(first);
-    intersecting_.get();  // rethrows what the worker threw
-    std::swap(current_.hits, ahead_);
-    current_.first = first;
-    times += ahead_times_;
-    next_first_ = first + n;
-    if (!done()) intersect_ahead(next_first_);
-    const auto t0 = std::chrono::steady_clock::now();
-    const BatchHits& bh = current_.hits;
-    SolveCounts& counts = current_.counts;
+void make_static_sends(LineBatch& b, const PatchRoles& roles) {
+    const BatchHits& bh = b.hits;
+    const std::uint32_t n = bh.n;
+    SolveCounts& counts = b.counts;
     counts = SolveCounts{};
-    current_.static_sends.clear();
-    current_.send_offsets.assign(n + 1, 0);
+    b.static_sends.clear();
+    b.send_offsets.assign(n + 1, 0);
     for (std::uint32_t i = 0; i < n; ++i) {
-        append_sends(bh.static_hits.data() + bh.static_offsets[i],
-                     bh.static_offsets[i + 1] - bh.static_offsets[i], roles_, current_.static_sends);
-        current_.send_offsets[i + 1] = static_cast<std::uint32_t>(current_.static_sends.size());
-        for (std::size_t k = current_.send_offsets[i]; k < current_.static_sends.size(); ++k)
-            counts.lost_sends += current_.static_sends[k].to == kNoReceiver;
+        append_sends(bh.static_hits.data() + bh.static_offsets[i], bh.static_offsets[i + 1] - bh.static_offsets[i],
+                     roles, b.static_sends);
+        b.send_offsets[i + 1] = static_cast<std::uint32_t>(b.static_sends.size());
+        for (std::size_t k = b.send_offsets[i]; k < b.static_sends.size(); ++k)
+            counts.lost_sends += b.static_sends[k].to == kNoReceiver;
         if (bh.dynamic_offsets[i + 1] > bh.dynamic_offsets[i]) ++counts.motion_volume_lines;
     }
-    times.merge += seconds_since(t0);
     counts.static_hits += bh.static_hits.size();
     counts.dynamic_hits += bh.dynamic_hits.size();
     counts.overflow_lines += bh.overflow_lines;
+}
+
+LineBatch& BatchPipeline::next(StageTimes& times) {
+    intersecting_.get();  // rethrows what the worker threw
+    std::swap(current_, ahead_);
+    times += ahead_times_;
+    next_first_ = current_.first + current_.hits.n;
+    if (!done()) intersect_ahead(next_first_);
     return current_;
 }
 

@@ -1,6 +1,6 @@
 // batch_pipeline.h — a chain's global lines in batches, ready for the transfer: the next batch
-// is intersected on a worker (kernels, then its hits sorted) while this one's static visibility
-// lists become sends and are transferred, frame by frame, on the transfer threads.
+// is intersected on a worker (kernels, then its hits sorted, then its static visibility lists
+// made sends) while this one is transferred, frame by frame, on the transfer threads.
 #pragma once
 #include <cstdint>
 #include <future>
@@ -30,8 +30,8 @@ public:
                   std::uint64_t end, std::uint32_t batch);
     ~BatchPipeline();
     bool done() const { return next_first_ >= end_; }
-    // The next batch (valid until the next call): its intersection joined, the one after it
-    // started, its sends and counts made; the worker's times added to `times`.
+    // The next batch (valid until the next call): its intersection and sends joined, the one
+    // after it started; the worker's times added to `times`.
     LineBatch& next(StageTimes& times);
 
 private:
@@ -43,11 +43,16 @@ private:
     std::uint64_t next_first_, end_;
     std::uint32_t batch_;
     LineBatch current_;
-    // Only the worker touches the batcher, ahead_ and ahead_times_ until it is joined.
-    BatchHits ahead_;
+    // Only the worker touches the batcher, ahead_ and ahead_times_ until it is joined: it
+    // intersects a batch and makes its sends while the last one is transferred.
+    LineBatch ahead_;
     StageTimes ahead_times_;
     std::future<void> intersecting_;
 };
+
+// A batch's static visibility lists as sends, and its counts (hits, lines through a motion
+// volume, static sends to no one).
+void make_static_sends(LineBatch& b, const PatchRoles& roles);
 
 // Transfers lines [begin, end) of one batch (all of it by default) for all `n_frames` frames of
 // the counters, the frames split over
