@@ -141,8 +141,8 @@ std::uint64_t transfer_batch(const LineBatch& b, std::uint64_t bank_every, const
                              MultipathCounters& counters, int n_frames, int threads, std::uint32_t begin,
                              std::uint32_t end) {
     end = std::min(end, b.hits.n);
-    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
     if (begin >= end) return 0;
+    std::vector<std::uint64_t> sends(std::size_t(threads), 0);
     run_on_threads(threads, [&](int t) {
         transfer_frames(b, begin, end, bank_every, roles, counters, n_frames * t / threads,
                         n_frames * (t + 1) / threads, &sends[std::size_t(t)]);

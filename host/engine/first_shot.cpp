@@ -155,7 +155,7 @@ FirstShotCounts first_shot(const PatchScene& ps, LineBatcher& batcher, std::uint
                 rb.lines[r] = light.ray(at_frame, ps.centre, ps.radius, rng, double(seg.count), &rb.power[r]);
             }
             rb.segment[r] = static_cast<std::uint32_t>(sg);
-            rb.from[r] = src.light < 0 ? src.patch : kNoReceiver;
+            rb.from[r] = src.patch;  // (kNoReceiver for a light)
             if (per_frame) rb.frame[r] = seg.frame < 0 ? MF_EVERY_FRAME : std::uint32_t(seg.frame);
         }
         rb.making = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -76,8 +76,11 @@ void LineBatcher::Impl::make_dynamic_tasks(std::uint32_t n) {
     for (std::uint32_t i = 0; i < n; ++i) {
         // a given ray's part up to its reach (the kernel marked the whole segment's volumes)
         const bool part = given && reach[i] < 1.0f;
-        MfLine l = part ? (*given)[i] : MfLine{};
-        for (float& d : l.d) d *= part ? reach[i] : 1.0f;
+        MfLine l{};
+        if (part) {
+            l = (*given)[i];
+            for (float& d : l.d) d *= reach[i];
+        }
         for (std::uint32_t w = 0; w < n_words; ++w)
             for (std::uint32_t b = 0, m = masks[std::size_t(i) * n_words + w] & in_pass[w]; m; ++b, m >>= 1)
                 if ((m & 1u) && (!part || mf_segment_meets_box(l.o, l.d, ps.groups[32 * w + b].volume_min,
