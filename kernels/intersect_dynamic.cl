@@ -30,7 +30,8 @@ inline bool mf_same_affine(__global const MfAffine* a, __global const MfAffine* 
    without traversing: an object that stops costs a comparison per frame, not a traversal. A frame with more than
    `cap` hits appends one MF_OVERFLOW_SLOT record with the true count. Entries past `capacity` are
    not written; n_out still counts them, so the host can grow the buffer and launch again. A
-   given ray is met up to given_reach[line] only (boxes beyond it are not entered). */
+   given ray is met up to given_reach[line] only (boxes beyond it are not entered), and at each
+   frame only up to its first place past its source given_from[line] (mf_all_hits_wide's nearest). */
 __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const MfDynamicTask* tasks, uint n_tasks,
                                 uint n_frames, uint frame_offset,
@@ -41,7 +42,8 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
                                 __global const uint* cells, uint cap, __global MfHit* scratch, uint capacity,
                                 __global MfFrameHit* out, __global uint* n_out,
                                 __global const MfLine* given, uint use_given,
-                                __global const uint* given_frame, __global const float* given_reach) {
+                                __global const uint* given_frame, __global const float* given_reach,
+                                __global const uint* given_from) {
     uint task_id = get_global_id(0);
     if (task_id >= n_tasks) return;
     MfDynamicTask task = tasks[task_id];
@@ -68,6 +70,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
     }
     /* a given ray's hits matter up to its first static place past its source (LineBatcher) */
     const float reach = use_given ? given_reach[task.line] : 1.0f;
+    const uint source = use_given ? given_from[task.line] : MF_NO_SOURCE;
     uint traversed = 0xffffffffu, traversed_count = 0u;  /* the last frame traversed, its hits */
     /* the frame boxes are culls (widened: frame_box), so the slab test by the reciprocals, made
        once for all the frames, may round as it likes */
@@ -91,7 +94,7 @@ __kernel void intersect_dynamic(__constant MfLineParams* prm, ulong first_line,
             mf_apply_affine(inverse + fi, line.o, 1.0f, o);
             mf_apply_affine(inverse + fi, line.d, 0.0f, d);
             count = mf_all_hits_wide(nodes + g.node_base, tris + g.tri_base, cells + g.cell_base, o, d, reach, cap,
-                                     mine);
+                                     mine, use_given, source);
             traversed = fi;
             traversed_count = count;
         }

@@ -3,14 +3,16 @@
 #include "shared/all_hits.clh"
 
 /* One work-item per line: global line first_line + i, or given[i] (first-shot rays). Hits are written unsorted (the host merges), at most `cap` per line;
-   counts[i] is the true number, so an overflowing line is detected and redone by the host. */
+   counts[i] is the true number, so an overflowing line is detected and redone by the host. A
+   given ray keeps only the hits up to its first place past its source given_from[i]
+   (mf_all_hits_wide's nearest). */
 __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, uint n,
                                __global const MfWideNode* nodes, uint n_nodes,
                                __global const MfTriangle* tris, __global const uint* cells, uint cap,
                                __global MfHit* hits, __global uint* counts,
                                __global const MfMotionGroup* groups, uint n_groups,
                                __global uint* group_masks, __global const MfLine* given,
-                               uint use_given) {
+                               uint use_given, __global const uint* given_from) {
     uint i = get_global_id(0);
     if (i >= n) return;
     MfLine line;
@@ -36,6 +38,7 @@ __kernel void intersect_static(__constant MfLineParams* prm, ulong first_line, u
 
     uint count = 0u;
     if (n_nodes > 0u)
-        count = mf_all_hits_wide(nodes, tris, cells, line.o, line.d, 1.0f, cap, hits + (size_t)i * cap);
+        count = mf_all_hits_wide(nodes, tris, cells, line.o, line.d, 1.0f, cap, hits + (size_t)i * cap,
+                                 use_given, use_given ? given_from[i] : MF_NO_SOURCE);
     counts[i] = count;
 }

@@ -19,18 +19,19 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
       n_words(static_cast<std::uint32_t>((p.groups.size() + 31) / 32)), scene(c, p, prm),
       d_hits(c, 1), d_dyn_scratch(c, 1), d_counts(c, 1), d_masks(c, 1),
       d_tasks(c, 1, CL_MEM_READ_ONLY), d_given(c, 1, CL_MEM_READ_ONLY), d_given_frames(c, 1, CL_MEM_READ_ONLY),
-      d_given_reach(c, 1, CL_MEM_READ_ONLY),
+      d_given_reach(c, 1, CL_MEM_READ_ONLY), d_given_from(c, 1, CL_MEM_READ_ONLY),
       d_bundles(c, 1, CL_MEM_READ_ONLY), d_region_hits(c, 1), d_item_counts(c, 1),
       d_frame_hits(c, 1), d_n_frame_hits(c, 1) {
     MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.state_count(),
                "frames " << fo << "+" << nf << " of " << ps.state_count());
     k_static = BoundKernel(cl.program("intersect_static"), "intersect_static",
                            {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cells", "cap", "hits",
-                            "counts", "groups", "n_groups", "group_masks", "given", "use_given"});
+                            "counts", "groups", "n_groups", "group_masks", "given", "use_given", "given_from"});
     k_dynamic = BoundKernel(cl.program("intersect_dynamic"), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
                              "groups", "inverse", "frame_boxes", "block_boxes", "nodes", "tris", "cells", "cap", "scratch",
-                             "capacity", "out", "n_out", "given", "use_given", "given_frame", "given_reach"});
+                             "capacity", "out", "n_out", "given", "use_given", "given_frame", "given_reach",
+                             "given_from"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
     k_bundle_static = BoundKernel(cl.program("intersect_bundles"), "intersect_bundles_static",
@@ -71,7 +72,8 @@ double LineBatcher::Impl::assemble_static(std::uint64_t first, std::uint32_t n, 
             const MfLine line = line_of(first, i);
             scratch.clear();
             reference_all_hits(ps.static_bvh, line.o, line.d, scratch);
-            MFLM_CHECK(scratch.size() == counts[i], "line " << first + i << ": kernel counted " << counts[i]
+            // a given ray's kernel kept its first place only: the reference may find more
+            MFLM_CHECK(given ? scratch.size() >= counts[i] : scratch.size() == counts[i], "line " << first + i << ": kernel counted " << counts[i]
                                                             << " static hits, reference found "
                                                             << scratch.size());
             out.static_hits.insert(out.static_hits.end(), scratch.begin(), scratch.end());

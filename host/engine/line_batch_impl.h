@@ -72,6 +72,7 @@ struct LineBatcher::Impl {
     DeviceBuffer<MfLine> d_given;
     DeviceBuffer<std::uint32_t> d_given_frames;
     DeviceBuffer<float> d_given_reach;
+    DeviceBuffer<std::uint32_t> d_given_from;
     const std::vector<MfLine>* given = nullptr;  // set while run_given works
     const std::vector<std::uint32_t>* given_frames = nullptr;  // and each ray's frame, when given
     const std::vector<std::uint32_t>* given_from = nullptr;    // each ray's source

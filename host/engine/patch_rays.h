@@ -59,8 +59,8 @@ struct Place {
 // From a punctual light (from == kNoReceiver) a surface the light sits on stops the rays that go
 // into it (met from behind) and lets those that leave its front go.
 inline bool past(const MfHit& h, std::uint32_t from) {
-    if (from == kNoReceiver) return h.t > 1e-6f || !(h.patch_side & MF_FRONT_BIT);
-    return h.t > 1e-6f && (h.patch_side & MF_PATCH_MASK) != from;
+    if (from == kNoReceiver) return h.t > MF_SOURCE_T || !(h.patch_side & MF_FRONT_BIT);
+    return h.t > MF_SOURCE_T && (h.patch_side & MF_PATCH_MASK) != from;
 }
 
 inline Place first_place(const MfHit* b, const MfHit* end, std::uint32_t from,

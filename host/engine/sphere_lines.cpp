@@ -44,6 +44,7 @@ void LineBatcher::Impl::launch_static(std::uint64_t first, std::uint32_t n) {
     k_static.set("group_masks", d_masks.get());
     k_static.set("given", d_given.get());
     k_static.set("use_given", given ? 1u : 0u);
+    k_static.set("given_from", d_given_from.get());
     // fixed work-group sizes: PoCL generates code per local size, so one size means one build
     cl.queue().enqueueNDRangeKernel(k_static.kernel(), cl::NullRange, cl::NDRange(round_up(n, 64)),
                                     cl::NDRange(64));
@@ -91,7 +92,10 @@ void LineBatcher::Impl::make_dynamic_tasks(std::uint32_t n) {
 
 void LineBatcher::Impl::run_lines(std::uint64_t first, std::uint32_t n, BatchHits& out, StageTimes& times) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (given) d_given.upload(*given);
+    if (given) {
+        d_given.upload(*given);
+        d_given_from.upload(*given_from);
+    }
     launch_static(first, n);
     times.intersect += seconds_since(t0);
 
@@ -160,6 +164,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
             k_dynamic.set("use_given", use_given);
             k_dynamic.set("given_frame", d_given_frames.get());
             k_dynamic.set("given_reach", d_given_reach.get());
+            k_dynamic.set("given_from", d_given_from.get());
             cl.queue().enqueueNDRangeKernel(k_dynamic.kernel(), cl::NullRange,
                                             cl::NDRange(round_up(nt, 16)), cl::NDRange(16));
         }, out);
@@ -191,10 +196,9 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
                 mf_apply_affine(&inv, line.d, 0.0f, d);
                 scratch.clear();
                 reference_all_hits(g.bvh, o, d, scratch);
-                // a given ray was met only up to its reach: the reference, over the whole
-                // segment, may find more (past the first place, where none matters)
-                const bool whole = !given || reach[task.line] >= 1.0f;
-                MFLM_CHECK(whole ? scratch.size() == fh.hit.patch_side : scratch.size() >= fh.hit.patch_side,
+                // a given ray was met only up to its first place: the reference, over the
+                // whole segment, may find more (past the first place, where none matters)
+                MFLM_CHECK(!given ? scratch.size() == fh.hit.patch_side : scratch.size() >= fh.hit.patch_side,
                            "line " << first + task.line << " frame " << fh.frame << ": kernel counted "
                                    << fh.hit.patch_side << " dynamic hits, reference " << scratch.size());
                 for (const auto& hh : scratch) line_hits.push_back(FrameHit{fh.frame, hh});

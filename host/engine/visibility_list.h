@@ -13,12 +13,13 @@ namespace mflm {
 struct PatchScene;
 
 constexpr std::uint32_t kNoReceiver = 0xffffffffu;
+static_assert(kNoReceiver == MF_NO_SOURCE, "a light's rays leave no patch, in the kernels too");
 // Send::to with this bit: a mirror receiver, a coincident copy of the receiver (a duplicated or
 // overlapping face) that takes the same power into its radiosity but never sends it on.
 constexpr std::uint32_t kMirrorBit = 0x80000000u;
 // Hits closer than this along a line (in the line's parameter, its chord being t in [0, 1]) are
 // one place: a cluster of coincident faces.
-constexpr float kCoincidentT = 1e-6f;
+constexpr float kCoincidentT = MF_COINCIDENT_T;  // (the kernels' nearest cut keeps it)
 // Hits of opposite sides are one place only when closer still (a rounding apart: the two sides
 // of a face), so faces meeting at an edge still see each other along a line grazing it.
 constexpr float kBackToBackT = 2.5e-7f;

@@ -154,6 +154,12 @@ typedef struct {
 #define MF_GIVEN_AT_EVERY_FRAME 1u
 #define MF_GIVEN_EACH_AT_ITS_FRAME 2u
 #define MF_EVERY_FRAME 0xffffffffu
+/* Along a line (its chord t in [0, 1]): hits closer than MF_COINCIDENT_T are one place, and a
+   ray's hit closer than MF_SOURCE_T to its start is its source (kCoincidentT, past() on the host) */
+#define MF_COINCIDENT_T 1e-6f
+#define MF_SOURCE_T 1e-6f
+/* the patch a given ray leaves when it leaves none (a punctual light) */
+#define MF_NO_SOURCE 0xffffffffu
 /* hits a work-item of intersect_dynamic gathers before appending them: at least the cap it is
    given (kDynamicCap), so one frame's hits always fit */
 #define MF_DYN_PENDING 32

@@ -3,6 +3,7 @@
 // reference's at every frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "engine/patch_rays.h"
@@ -40,8 +41,10 @@ GScene wall_and_comb() {
     comb.name = "comb";
     comb.positions.clear();
     comb.indices.clear();
+    // its first tooth ten times over (coincident copies: one place of ten hits, more than the
+    // kernel keeps even of the first place alone), then ten teeth
     for (int k = 0; k < 20; ++k) {
-        const float x = -0.95f + 0.1f * float(k);
+        const float x = -0.95f + 0.1f * float(std::max(0, k - 9));
         comb.quad_facing({x, -0.5f, -0.5f}, {x, 0.5f, -0.5f}, {x, 0.5f, 0.5f}, {x, -0.5f, 0.5f}, {-3, 0, 0});
     }
     comb.key_translations = {{0, 0, 0}, {0, 0.1f, 0}};
@@ -125,7 +128,7 @@ TEST(GivenRays, MeetMovingObjectsOnlyUpToTheirFirstStaticPlace) {
 }
 
 // More hits of a moving object at a frame than the kernel keeps are redone by the reference over
-// the whole ray, which finds those past the reach too: still the same first places.
+// the whole ray, which finds those past the first place too: still the same first places.
 TEST(GivenRays, OverflowingAMovingObjectPastTheWallIsRedoneAlike) {
     const int frames = 10;
     PatchScene ps = prepared(wall_and_comb(), "k_given_comb.gltf", 0.5f, 0, frames - 1);
