@@ -10,13 +10,11 @@
 namespace mflm {
 
 std::uint32_t MultipathCounters::completion_receiver(std::size_t p, std::size_t f) const {
-    // the crossing before the last (or, crossed once in the chain, drawn: give_receivers); else
-    // only the line the power came by, which carries it back where it came from (a moving patch
-    // crossed once)
-    const std::uint32_t* before = &receivers_[2 * p * std::size_t(frames_) + f];
-    const std::uint32_t last = before[frames_];
-    if (*before != kNotCrossed) return *before;
-    return last != kNotCrossed ? last : kNoReceiver;
+    // the first crossing, crossed again (or, crossed once in the chain, drawn: give_receivers);
+    // else only the line the power came by, which carries it back where it came from (a moving
+    // patch crossed once)
+    const std::uint32_t code = receivers_[p * std::size_t(frames_) + f];
+    return code == kNotCrossed ? kNoReceiver : receiver_of(code);
 }
 
 std::vector<std::uint32_t> MultipathCounters::needing_receivers(
@@ -25,10 +23,10 @@ std::vector<std::uint32_t> MultipathCounters::needing_receivers(
     const std::size_t F = std::size_t(frames_);
     for (std::size_t p = 0; p < patches_; ++p) {
         if (!may_draw[p]) continue;
-        const std::uint32_t* before = &receivers_[2 * p * F];
+        const std::uint32_t* first = &receivers_[p * F];
         const float* u = &unshot_[p * F * 3];
         for (std::size_t f = 0; f < F; ++f)
-            if (before[f] == kNotCrossed && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) {
+            if (!crossed_again(first[f]) && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) {
                 out.push_back(std::uint32_t(p));
                 break;
             }
@@ -41,12 +39,13 @@ void MultipathCounters::give_receivers(const std::vector<std::uint32_t>& sources
     const std::size_t F = std::size_t(frames_);
     MFLM_CHECK(drawn.size() == sources.size() * F, drawn.size() << " receivers for " << sources.size());
     for (std::size_t s = 0; s < sources.size(); ++s) {
-        std::uint32_t* before = &receivers_[2 * std::size_t(sources[s]) * F];
+        std::uint32_t* first = &receivers_[std::size_t(sources[s]) * F];
         const float* u = &unshot_[std::size_t(sources[s]) * F * 3];
         // only at the frames that need one (needing_receivers' rule, frame by frame), as a frame
         // solved alone draws them
         for (std::size_t f = 0; f < F; ++f)
-            if (before[f] == kNotCrossed && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f) before[f] = drawn[s * F + f];
+            if (!crossed_again(first[f]) && u[3 * f] + u[3 * f + 1] + u[3 * f + 2] > 0.0f)
+                first[f] = receiver_code(drawn[s * F + f]) | kAgainBit;
     }
 }
 

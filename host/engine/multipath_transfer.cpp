@@ -15,7 +15,8 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       acc_(patches * std::size_t(frames) * 3, 0.0f),
       prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
       total_(patches * std::size_t(frames) * 3, 0.0),
-      receivers_(2 * patches * std::size_t(frames), kNotCrossed) {
+      receivers_(patches * std::size_t(frames), kNotCrossed) {
+    MFLM_CHECK(patches < kVoidCode, patches << " patches");
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
     if (!varying.row.empty()) {
@@ -82,8 +83,8 @@ void MultipathCounters::set_rule(TransferRule rule) {
 void MultipathCounters::check_receivers(const std::vector<std::uint32_t>& r) const {
     if (r.size() != receivers_.size())
         throw InputError("the saved transfer counters do not fit this scene");
-    for (std::uint32_t j : r)
-        if (j != kNoReceiver && j != kNotCrossed && j >= patches_)
+    for (std::uint32_t code : r)
+        if (code != kNotCrossed && ((code & 0x80000000u) || (receiver_of(code) != kNoReceiver && receiver_of(code) >= patches_)))
             throw InputError("the saved transfer counters do not fit this scene");
 }
 
@@ -166,11 +167,14 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
     for (std::size_t s = 0; s < n; ++s) {
         std::uint32_t j = sends[s].to;
         if (!(j & kMirrorBit) || j == kNoReceiver) {  // where the sender's power went
-            std::uint32_t* __restrict before = receivers_.data() +
-                2 * std::size_t(sends[s].from) * std::size_t(frames_) + std::size_t(fa);
-            std::uint32_t* __restrict last = before + frames_;
-            for (std::size_t x = 0; x < nf; ++x) before[x] = last[x] != kNotCrossed ? last[x] : before[x];
-            std::fill(last, last + nf, j);
+            std::uint32_t* __restrict first = receivers_.data() + std::size_t(sends[s].from) * std::size_t(frames_) +
+                                              std::size_t(fa);
+            const std::uint32_t code = receiver_code(j);
+            for (std::size_t x = 0; x < nf; ++x) {  // (mostly read only: written twice a chain)
+                const std::uint32_t v = first[x];
+                if (v == kNotCrossed) first[x] = code;
+                else if (!(v & kAgainBit)) first[x] = v | kAgainBit;
+            }
         }
         if (j == kNoReceiver) continue;
         const bool mirror = (j & kMirrorBit) != 0;

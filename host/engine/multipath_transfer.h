@@ -80,8 +80,10 @@ public:
     void bank_accumulated(int fa, int fb);
     // Multi-path: ends a chain. The power a patch still holds unshot would go, at its next
     // crossing, where its crossings send. It came in by its last crossing's line, whose
-    // receiver is where it came from; the crossing before is an independent line, so its
-    // receiver is a fair draw of where the power would go: it is carried there (reflected, and
+    // receiver is where it came from; any other crossing is an independent line, so the
+    // receiver of the chain's first crossing of the patch (kept frame by frame: written on the
+    // first crossing, marked on the second, only read after -- a crossing before the last would
+    // be written on every one) is a fair draw of where the power would go: it is carried there (reflected, and
     // again from there, every bounce to the last: the receivers make a functional graph,
     // solved exactly in one pass).
     // Without it every chain ends short by the power it had not yet carried (1% of a furnished
@@ -94,7 +96,7 @@ public:
     // once in the chain: the line their power came by), among those `may_draw` marks; a
     // fair receiver is drawn for them (draw_receivers) and given before close_chain.
     std::vector<std::uint32_t> needing_receivers(const std::vector<std::uint8_t>& may_draw) const;
-    // drawn[s][frame] for patch sources[s], taken where no crossing before the last is known
+    // drawn[s][frame] for patch sources[s], taken where no crossing but the last is known
     void give_receivers(const std::vector<std::uint32_t>& sources,
                         const std::vector<std::uint32_t>& drawn);
     // additions a float sum takes between banks: the solver banks every kBankAdditions / c
@@ -129,7 +131,7 @@ public:
     struct State {
         std::vector<float> unshot, accumulated, shot_exit;
         std::vector<double> total;
-        std::vector<std::uint32_t> receivers;  // [patch][the crossing before, the last][frame]
+        std::vector<std::uint32_t> receivers;  // [patch][frame], receivers_' codes
     };
     State state() const;
     // throws InputError when the sizes do not fit these counters
@@ -184,9 +186,17 @@ private:
     TransferRule rule_ = TransferRule::MultiPath;
     bool prefetching_;  // the float counters are larger than kPrefetchAbove
     std::vector<double> total_;     // banked accumulated power (Jacobi: the iterations ended)
-    // [patch][2][frame]: the receivers of the patch's crossing before the last, then of its last
-    // (kNoReceiver: the void; kNotCrossed: no such crossing yet)
+    // [patch][frame]: kNotCrossed, or the receiver of the patch's first crossing in the chain
+    // (kVoidCode: the void), with kAgainBit once the patch is crossed again (the first crossing
+    // is then not the last: a fair receiver)
     std::vector<std::uint32_t> receivers_;
+    static constexpr std::uint32_t kAgainBit = 0x40000000u, kVoidCode = 0x3fffffffu;
+    static std::uint32_t receiver_code(std::uint32_t j) { return j == kNoReceiver ? kVoidCode : j; }
+    static std::uint32_t receiver_of(std::uint32_t code) {
+        code &= ~kAgainBit;
+        return code == kVoidCode ? kNoReceiver : code;
+    }
+    static bool crossed_again(std::uint32_t code) { return code != kNotCrossed && (code & kAgainBit); }
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)
     bool deposited_ = false;
