@@ -15,8 +15,10 @@ MultipathCounters::MultipathCounters(std::size_t patches, int frames, std::vecto
       acc_(patches * std::size_t(frames) * 3, 0.0f),
       prefetching_(3 * unshot_.size() * sizeof(float) > kPrefetchAbove),
       total_(patches * std::size_t(frames) * 3, 0.0),
-      receivers_(patches * std::size_t(frames), kNotCrossed) {
+      receivers_(patches * std::size_t(frames), kNotCrossed),
+      settled_(std::make_unique<std::atomic<std::uint32_t>[]>(patches)) {
     MFLM_CHECK(patches < kVoidCode, patches << " patches");
+    count_settled();
     MFLM_CHECK(exit_.size() == 3 * patches && rho_.size() == 3 * patches,
                exit_.size() << " exit, " << rho_.size() << " reflectance values for " << patches);
     if (!varying.row.empty()) {
@@ -58,6 +60,7 @@ void MultipathCounters::restart(std::vector<float> exit, std::vector<float> vary
     std::fill(acc_.begin(), acc_.end(), 0.0f);
     std::fill(total_.begin(), total_.end(), 0.0);
     std::fill(receivers_.begin(), receivers_.end(), kNotCrossed);
+    count_settled();
     shot_exit_.clear();
     deposit_.clear();
     deposit_per_crossing_.clear();
@@ -96,10 +99,19 @@ void MultipathCounters::restore(State s) {
     if (s.total.size() != n) throw InputError("the saved transfer counters do not fit this scene");
     check_receivers(s.receivers);
     receivers_ = std::move(s.receivers);
+    count_settled();
     unshot_ = std::move(s.unshot);
     acc_ = std::move(s.accumulated);
     shot_exit_ = std::move(s.shot_exit);
     total_ = std::move(s.total);
+}
+
+void MultipathCounters::count_settled() {
+    const std::size_t F = std::size_t(frames_);
+    for (std::size_t p = 0; p < patches_; ++p)
+        settled_[p].store(std::uint32_t(std::count_if(receivers_.begin() + std::ptrdiff_t(p * F),
+                                                      receivers_.begin() + std::ptrdiff_t((p + 1) * F), crossed_again)),
+                          std::memory_order_relaxed);
 }
 
 MultipathCounters::State MultipathCounters::state() const {
@@ -166,15 +178,22 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
     const std::size_t nf = w / 3;
     for (std::size_t s = 0; s < n; ++s) {
         std::uint32_t j = sends[s].to;
-        if (!(j & kMirrorBit) || j == kNoReceiver) {  // where the sender's power went
+        std::atomic<std::uint32_t>& settled = settled_[sends[s].from];
+        if ((!(j & kMirrorBit) || j == kNoReceiver) &&  // where the sender's power went
+            settled.load(std::memory_order_relaxed) != std::uint32_t(frames_)) {
             std::uint32_t* __restrict first = receivers_.data() + std::size_t(sends[s].from) * std::size_t(frames_) +
                                               std::size_t(fa);
             const std::uint32_t code = receiver_code(j);
-            for (std::size_t x = 0; x < nf; ++x) {  // (mostly read only: written twice a chain)
+            std::uint32_t again = 0;
+            for (std::size_t x = 0; x < nf; ++x) {  // (written twice a chain, then only read)
                 const std::uint32_t v = first[x];
                 if (v == kNotCrossed) first[x] = code;
-                else if (!(v & kAgainBit)) first[x] = v | kAgainBit;
+                else if (!(v & kAgainBit)) {
+                    first[x] = v | kAgainBit;
+                    ++again;
+                }
             }
+            if (again) settled.fetch_add(again, std::memory_order_relaxed);
         }
         if (j == kNoReceiver) continue;
         const bool mirror = (j & kMirrorBit) != 0;

@@ -1,7 +1,9 @@
 // multipath_transfer.h — the global multi-path counters of every patch at every frame, laid out
 // [patch][frame][rgb] so one send is a contiguous sweep over the frames.
 #pragma once
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -197,6 +199,10 @@ private:
         return code == kVoidCode ? kNoReceiver : code;
     }
     static bool crossed_again(std::uint32_t code) { return code != kNotCrossed && (code & kAgainBit); }
+    // per patch: its frames crossed again (receivers_ then only read: at all frames, not even
+    // read); threads owning disjoint frames add to it
+    std::unique_ptr<std::atomic<std::uint32_t>[]> settled_;
+    void count_settled();  // from receivers_ (a restored state)
     std::vector<double> deposit_;   // Jacobi: first-shot power received, until end_deposits()
                                     // (the multi-path rule deposits straight into total_)
     bool deposited_ = false;
