@@ -23,7 +23,7 @@ void ByteWriter::chunk(const char tag[4], const ByteWriter& body) {
 }
 
 ChunkedFileWriter::ChunkedFileWriter(const std::string& path)
-    : fp_(std::fopen(path.c_str(), "wb")), hash_(fnv1a(nullptr, 0)) {
+    : fp_(std::fopen(path.c_str(), "wb")) {
     if (!fp_) {
         ok_ = false;
         error_ = std::strerror(errno);
@@ -42,7 +42,7 @@ void ChunkedFileWriter::write(const void* p, std::size_t n) {
         error_ = "a chunk longer than its length (a bug)";
         return;
     }
-    hash_ = fnv1a(b, n, hash_);
+    hash_.add(b, n);
     if (std::fwrite(b, 1, n, fp_) != n) {
         ok_ = false;
         error_ = std::strerror(errno);
@@ -73,7 +73,7 @@ bool ChunkedFileWriter::finish(std::string* why) {
         error_ = "a chunk shorter than its length (a bug)";
     }
     ByteWriter sum;
-    sum.put(hash_);
+    sum.put(hash_.value());
     in_chunk_ = false;
     chunk_left_ = 0;
     chunk("END!", sum);
@@ -102,7 +102,7 @@ void ByteReader::need(std::size_t size, std::uint64_t count) {
 }
 
 std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const std::string& path,
-                                const std::string& kind) {
+                                const std::string& kind, bool byte_checksum) {
     std::vector<Chunk> chunks;
     std::size_t at = 16;
     while (at < bytes.size()) {
@@ -117,7 +117,9 @@ std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const s
             std::uint64_t sum = 0;
             if (len < 8) throw InputError(path + ": corrupt " + kind + " (end chunk)");
             std::memcpy(&sum, body, 8);
-            if (sum != fnv1a(bytes.data(), at))
+            WordHash words;
+            if (!byte_checksum) words.add(bytes.data(), at);
+            if (sum != (byte_checksum ? fnv1a(bytes.data(), at) : words.value()))
                 throw InputError(path + ": corrupt " + kind + " (checksum mismatch)");
             if (at + 12 + len != bytes.size())
                 throw InputError(path + ": corrupt " + kind + " (bytes after the end)");

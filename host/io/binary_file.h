@@ -72,7 +72,7 @@ public:
 private:
     void write(const void* p, std::size_t n);
     std::FILE* fp_ = nullptr;
-    std::uint64_t hash_;
+    WordHash hash_;
     std::uint64_t chunk_left_ = 0;  // bytes the open chunk's body still owes
     bool in_chunk_ = false;
     bool ok_ = true;
@@ -124,8 +124,9 @@ struct Chunk {
 };
 
 // Splits a chunked file after its 16-byte header into chunks, checking every length and the
-// END! checksum; `kind` names the file type in messages (".radani file", "checkpoint").
+// END! checksum (WordHash; byte_checksum: fnv1a, as .radani versions 1 and 2 were written);
+// `kind` names the file type in messages (".radani file", "checkpoint").
 std::vector<Chunk> split_chunks(const std::vector<unsigned char>& bytes, const std::string& path,
-                                const std::string& kind);
+                                const std::string& kind, bool byte_checksum = false);
 
 }  // namespace mflm

@@ -15,8 +15,8 @@ namespace {
 constexpr char kMagic[8] = {'M', 'F', 'L', 'M', 'C', 'K', 'P', 'T'};
 // 2: each patch's last two receivers; 3: kept across chains; 4: sums of the pass only, DONE;
 // 5: chains independent (no RCVR), a chain part's CHNB
-// 6: a patch's first receivers in a chain, one per frame
-constexpr std::uint32_t kVersion = 6;
+// 6: a patch's first receivers in a chain, one per frame; 7: the checksum a word at a time
+constexpr std::uint32_t kVersion = 7;
 const char* const kKind = "checkpoint";
 
 static_assert(std::is_trivially_copyable<SolveCounts>::value, "SolveCounts is saved as bytes");

@@ -83,8 +83,7 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
     const RadiosityAnimation& r = need_index ? indexed : in;
     ByteWriter file;
     file.put_array(kMagic, 8);
-    // a file whose frames are all their own is as version 1 wrote it (older readers open it)
-    file.put(r.frame_solution.empty() ? std::uint32_t(1) : kRadaniVersion);
+    file.put(kRadaniVersion);
     file.put(static_cast<std::uint32_t>(0));  // flags
 
     ByteWriter meta;
@@ -453,7 +452,7 @@ RadiosityAnimation read_radani_from_memory(const std::vector<unsigned char>& byt
                          "); update mflm");
     RadiosityAnimation r;
     bool have_meta = false, have_rad = false, have_vidx = false;
-    for (const Chunk& ch : split_chunks(bytes, path, kKind)) {
+    for (const Chunk& ch : split_chunks(bytes, path, kKind, version <= 2)) {
         ByteReader rd(ch.body, ch.size, path, std::string(kKind) + ", chunk " + ch.tag);
         for (const auto& [tag, read] : kChunkReaders)
             if (ch.tag == tag) read(rd, r, path);

@@ -9,8 +9,9 @@
 
 namespace mflm {
 
-// 2: frames may share a solution (FSOL); a file without that table is written as version 1
-constexpr std::uint32_t kRadaniVersion = 2;
+// 2: frames may share a solution (FSOL; a file without that table was written as version 1);
+// 3: the END! checksum a word at a time (WordHash; 1 and 2 still read, byte by byte)
+constexpr std::uint32_t kRadaniVersion = 3;
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.
 void write_radani(const RadiosityAnimation& r, const std::string& path);

@@ -1,6 +1,7 @@
 // bytes.cpp — reading a file whole, hashing bytes.
 #include "util/bytes.h"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -16,6 +17,29 @@ std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h) {
     }
     return h;
 }
+
+namespace {
+constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+}  // namespace
+
+void WordHash::add(const unsigned char* p, std::size_t n) {
+    std::size_t i = 0;
+    while (n_pending_ > 0 && n_pending_ < 8 && i < n) pending_[n_pending_++] = p[i++];
+    if (n_pending_ == 8) {
+        std::uint64_t w;
+        std::memcpy(&w, pending_, 8);
+        h_ = (h_ ^ w) * kFnvPrime;
+        n_pending_ = 0;
+    }
+    for (; i + 8 <= n; i += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, p + i, 8);
+        h_ = (h_ ^ w) * kFnvPrime;
+    }
+    for (; i < n; ++i) pending_[n_pending_++] = p[i];
+}
+
+std::uint64_t WordHash::value() const { return fnv1a(pending_, n_pending_, h_); }
 
 std::vector<unsigned char> read_whole_file(const std::string& path, const std::string& kind) {
     std::error_code ec;

@@ -10,6 +10,21 @@ namespace mflm {
 
 std::uint64_t fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull);
 
+// FNV-1a taken a little-endian u64 word at a time (the bytes from the first, in words of 8 from
+// it; the last few bytes one by one), fed piece by piece: the checksum of the chunked files from
+// .radani version 3 and checkpoint version 7 on, eight times fewer multiplications than fnv1a
+// (a 27 MB answer hashed in 4 ms, not 30).
+class WordHash {
+public:
+    void add(const unsigned char* p, std::size_t n);
+    std::uint64_t value() const;  // of the bytes added so far
+
+private:
+    std::uint64_t h_ = 1469598103934665603ull;
+    unsigned char pending_[8] = {};  // the bytes of a word not yet whole
+    std::size_t n_pending_ = 0;
+};
+
 // h taken on over the bytes of n values at p (a fingerprint of fields, a table), or of one value.
 template <class T>
 void fnv1a_mix(std::uint64_t& h, const T* p, std::size_t n) {

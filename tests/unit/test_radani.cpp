@@ -148,7 +148,7 @@ TEST(RadiosityAnimation, FramesSharingASolutionRoundTripAndAreChecked) {
     const auto bytes = bytes_of(path);
     std::uint32_t version = 0;
     std::memcpy(&version, bytes.data() + 8, 4);
-    EXPECT_EQ(version, 2u);
+    EXPECT_EQ(version, kRadaniVersion);
     RadiosityAnimation r = read_radani(path);
     EXPECT_EQ(r.frame_count(), 3);
     EXPECT_EQ(r.solution_count(), 2);
@@ -163,14 +163,52 @@ TEST(RadiosityAnimation, FramesSharingASolutionRoundTripAndAreChecked) {
         write_radani(bad, path);
         EXPECT_THROW(read_radani(path), InputError);
     }
-    // a file whose frames are all their own is written as version 1, which older readers open
-    write_radani(sample(), path);
-    std::memcpy(&version, bytes_of(path).data() + 8, 4);
-    EXPECT_EQ(version, 1u);
 }
 
-// The streamed writer makes the very bytes of the framing (chunks, END! with the FNV-1a of every
-// byte before it), and says when the disk is full.
+// Versions 1 and 2 (their END! the FNV-1a of every byte before it) are still read; a version 3
+// file checked byte by byte is corrupt.
+TEST(RadiosityAnimation, OlderVersionsWithTheByteChecksumAreRead) {
+    const std::string path = mflm::testing::temp_path("older.radani");
+    write_radani(sample(), path);
+    auto bytes = bytes_of(path);
+    const std::size_t end = bytes.size() - 20;  // END!: tag, length, the u64 checksum
+    ASSERT_EQ(std::string(bytes.data() + end, 4), "END!");
+    auto with_byte_sum = [&](std::uint32_t version) {
+        auto b = bytes;
+        std::memcpy(b.data() + 8, &version, 4);
+        const std::uint64_t sum = fnv1a(reinterpret_cast<const unsigned char*>(b.data()), end);
+        std::memcpy(b.data() + end + 12, &sum, 8);
+        return b;
+    };
+    for (std::uint32_t version : {1u, 2u}) {
+        write_bytes(path, with_byte_sum(version));
+        EXPECT_EQ(read_radani(path).radiosity, sample().radiosity) << "version " << version;
+    }
+    write_bytes(path, with_byte_sum(3));
+    EXPECT_THROW(read_radani(path), InputError);
+}
+
+// Fed piece by piece, in any cut, the word hash is the one of the whole; it tells apart bytes
+// the same words would hide (a tail) and is not the byte-wise FNV-1a.
+TEST(WordHash, PiecesGiveTheWholesHash) {
+    std::vector<unsigned char> bytes(1000);
+    for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<unsigned char>(i * 7 + 3);
+    WordHash whole;
+    whole.add(bytes.data(), bytes.size());
+    for (std::size_t piece : {1, 3, 7, 8, 9, 64, 333}) {
+        WordHash h;
+        for (std::size_t at = 0; at < bytes.size(); at += piece)
+            h.add(bytes.data() + at, std::min(piece, bytes.size() - at));
+        EXPECT_EQ(h.value(), whole.value()) << "pieces of " << piece;
+    }
+    WordHash shorter;
+    shorter.add(bytes.data(), bytes.size() - 1);
+    EXPECT_NE(shorter.value(), whole.value());
+    EXPECT_NE(whole.value(), fnv1a(bytes.data(), bytes.size()));
+}
+
+// The streamed writer makes the very bytes of the framing (chunks, END! with the word hash of
+// every byte before it), and says when the disk is full.
 TEST(ChunkedFileWriter, WritesWhatByteWriterWritesAndReportsAFullDisk) {
     ByteWriter whole, body;
     whole.put_array("MFLMTEST", 8);
@@ -181,7 +219,9 @@ TEST(ChunkedFileWriter, WritesWhatByteWriterWritesAndReportsAFullDisk) {
     big_body.put_vector(big);
     whole.chunk("BIGG", big_body);
     ByteWriter sum;
-    sum.put(fnv1a(whole.bytes.data(), whole.bytes.size()));
+    WordHash hash;
+    hash.add(whole.bytes.data(), whole.bytes.size());
+    sum.put(hash.value());
     whole.chunk("END!", sum);
     const std::string path = mflm::testing::temp_path("stream.bin");
     {
