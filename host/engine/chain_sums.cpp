@@ -4,15 +4,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "util/parallel.h"
+
 namespace mflm {
 namespace {
 
-// One chain's radiosity at the counters' frame f (the solve's frame, or state, `frame`), [patch][rgb]:
-// B = E + accumulated / A, except that the pieces of a pool (PatchScene::pool; pool_members from
-// pool_sizes) share their irradiance (accumulated / reflectance, over the pool's area), each
-// reflecting it with its own reflectance.
+// One chain's radiosity at the solve's frame (or state) `frame`, [patch][rgb], from the
+// accumulated power there (acc, [patch][rgb]): B = E + accumulated / A, except that the pieces of
+// a pool (PatchScene::pool; pool_members from pool_sizes) share their irradiance (accumulated /
+// reflectance, over the pool's area), each reflecting it with its own reflectance.
 void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                     const MultipathCounters& counters, int f, int frame, std::vector<double>& b,
+                     const double* acc, int frame, std::vector<double>& b,
                      std::vector<double>& incident, std::vector<double>& area) {
     const std::size_t P = ps.patch_count();
     b.resize(3 * P);
@@ -20,7 +22,7 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
         const double a = double(ps.area_at(p, frame));  // (0: a deforming part scaled to nothing)
         for (int c = 0; c < 3; ++c)
             b[3 * p + std::size_t(c)] = double(ps.emission_at(p, frame)[c]) +
-                                        (a > 0.0 ? double(counters.accumulated(p, f, c)) / a : 0.0);
+                                        (a > 0.0 ? acc[3 * p + std::size_t(c)] / a : 0.0);
     }
     if (pool_members.empty()) return;
     incident.assign(3 * P, 0.0);
@@ -31,7 +33,7 @@ void chain_radiosity(const PatchScene& ps, const std::vector<std::uint32_t>& poo
         for (int c = 0; c < 3; ++c) {
             const double rho = ps.reflectance_at(p, frame)[c];
             if (!(rho > 0.0)) continue;
-            incident[3 * root + std::size_t(c)] += double(counters.accumulated(p, f, c)) / rho;
+            incident[3 * root + std::size_t(c)] += acc[3 * p + std::size_t(c)] / rho;
             area[3 * root + std::size_t(c)] += double(ps.area[p]);
         }
     }
@@ -64,16 +66,27 @@ std::vector<std::uint32_t> pool_sizes(const PatchScene& ps) {
 }
 
 void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                          const MultipathCounters& counters, int frame_offset, float* kept) {
+                          const MultipathCounters& counters, int frame_offset, float* kept, int threads) {
     const std::size_t n = 3 * ps.patch_count();
-    std::vector<double> b, incident, area;
-    std::vector<float> rounded(kept ? 0 : n);
-    for (int f = 0; f < counters.frames(); ++f) {
-        chain_radiosity(ps, pool_members, counters, f, frame_offset + f, b, incident, area);
-        float* out = kept ? kept + std::size_t(f) * n : rounded.data();
-        for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(b[i]);
-        add(out, std::size_t(f) * n, n);
-    }
+    const int F = counters.frames(), blocks = (F + kFramesAtOnce - 1) / kFramesAtOnce;
+    // blocks of frames, read from the counters together, dealt over the threads (each frame's
+    // sums its own)
+    run_on_threads(std::max(1, std::min(threads, blocks)), [&](int t) {
+        const int T = std::max(1, std::min(threads, blocks));
+        std::vector<double> acc(std::size_t(kFramesAtOnce) * n), b, incident, area;
+        std::vector<float> rounded(kept ? 0 : n);
+        for (int blk = t; blk < blocks; blk += T) {
+            const int f0 = blk * kFramesAtOnce, f1 = std::min(F, f0 + kFramesAtOnce);
+            counters.accumulated_frames(f0, f1, acc.data());
+            for (int f = f0; f < f1; ++f) {
+                chain_radiosity(ps, pool_members, acc.data() + std::size_t(f - f0) * n, frame_offset + f, b, incident,
+                                area);
+                float* out = kept ? kept + std::size_t(f) * n : rounded.data();
+                for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(b[i]);
+                add(out, std::size_t(f) * n, n);
+            }
+        }
+    });
 }
 
 void ChainSums::add(const float* b, std::size_t at, std::size_t n) {

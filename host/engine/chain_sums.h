@@ -22,8 +22,10 @@ struct ChainSums {
     // its own reflectance.
     // The chain's radiosity is rounded to float before it is summed (what a chain part keeps:
     // `kept`, [frame of the pass][patch][rgb], when not null), so parts pool exactly.
+    // Frames split over `threads` threads (the result does not depend on it).
     void add_chain(const PatchScene& ps, const std::vector<std::uint32_t>& pool_members,
-                   const MultipathCounters& counters, int frame_offset, float* kept = nullptr);
+                   const MultipathCounters& counters, int frame_offset, float* kept = nullptr, int threads = 1);
+    static constexpr int kFramesAtOnce = 8;
     // One chain's radiosity b[0 .. n) added at sum[at ..): the chains are summed in chain order,
     // here as in mflm merge, so the pooled mean of parts is the one-process mean to the bit.
     void add(const float* b, std::size_t at, std::size_t n);

@@ -114,6 +114,16 @@ void MultipathCounters::count_settled() {
                           std::memory_order_relaxed);
 }
 
+void MultipathCounters::accumulated_frames(int f0, int f1, double* out) const {
+    const std::size_t F = std::size_t(frames_), per_frame = 3 * patches_;
+    for (std::size_t p = 0; p < patches_; ++p)
+        for (std::size_t f = std::size_t(f0); f < std::size_t(f1); ++f) {
+            const std::size_t i = (p * F + f) * 3;
+            double* o = out + (f - std::size_t(f0)) * per_frame + 3 * p;
+            for (std::size_t c = 0; c < 3; ++c) o[c] = static_cast<double>(static_cast<float>(total_[i + c] + double(acc_[i + c])));
+        }
+}
+
 MultipathCounters::State MultipathCounters::state() const {
     return {unshot_, acc_, shot_exit_, total_, receivers_};
 }

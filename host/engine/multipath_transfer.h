@@ -125,6 +125,9 @@ public:
         const std::size_t i = (p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c);
         return static_cast<float>(total_[i] + double(acc_[i]));
     }
+    // accumulated(p, f, c) for frames [f0, f1) of every patch, out[f - f0][p][rgb] in double: read
+    // along the [patch][frame][rgb] tables once, not a cache line a value
+    void accumulated_frames(int f0, int f1, double* out) const;
     float unshot(std::size_t p, int f, int c) const {
         return unshot_[(p * std::size_t(frames_) + std::size_t(f)) * 3 + std::size_t(c)];
     }

@@ -101,7 +101,7 @@ private:
         if (jacobi_) further_bounces(stored, power_to_crossing, counters);
         else receive_chain_end(chain, counters);
         counters.close_chain(plan_.threads);
-        sums_.add_chain(ps_, pool_members_, counters, frame_offset_, kept_chain(chain));  // (the pass's frames)
+        sums_.add_chain(ps_, pool_members_, counters, frame_offset_, kept_chain(chain), plan_.threads);  // (the pass's frames)
         if (chain + 1 < end_chain_ && opt_.at_boundary)
             opt_.at_boundary([&] { return snapshot(chain + 1, span.end(), nullptr); });
     }
