@@ -97,9 +97,16 @@ void ChainSums::add(const float* b, std::size_t at, std::size_t n) {
     }
 }
 
-void ChainSums::finish_into(double M, float* mean_out, float* standard_error) const {
+void ChainSums::finish_into(double M, float* mean_out, float* standard_error, int threads) const {
     const std::size_t n = sum.size();
-    for (std::size_t i = 0; i < n; ++i) {
+    const int T = std::max(1, threads);
+    run_on_threads(T, [&](int t) { finish_range(M, mean_out, standard_error, n * std::size_t(t) / std::size_t(T),
+                                                n * std::size_t(t + 1) / std::size_t(T)); });
+}
+
+void ChainSums::finish_range(double M, float* mean_out, float* standard_error, std::size_t begin,
+                             std::size_t end) const {
+    for (std::size_t i = begin; i < end; ++i) {
         const double mean = sum[i] / M;
         mean_out[i] = static_cast<float>(mean);
         if (M > 1 && standard_error) {

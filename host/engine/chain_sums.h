@@ -31,7 +31,11 @@ struct ChainSums {
     void add(const float* b, std::size_t at, std::size_t n);
     // The mean of `chains` chains into mean[0 .. sum.size()), and (chains > 1, standard_error
     // not null) its standard error from their spread.
-    void finish_into(double chains, float* mean, float* standard_error) const;
+    // (values split over `threads` threads)
+    void finish_into(double chains, float* mean, float* standard_error, int threads = 1) const;
+
+private:
+    void finish_range(double chains, float* mean, float* standard_error, std::size_t begin, std::size_t end) const;
 };
 
 }  // namespace mflm

@@ -66,52 +66,66 @@ void MultipathCounters::close_chain(int threads) {
 
 void MultipathCounters::close_frames(int f0, int f1) {
     // One frame at a time, its column of the [patch][frame][rgb] tables gathered into arrays of
-    // the patches (a core's cache). Each patch sends all it holds to one receiver `to`, which
+    // the patches (a core's cache; kCloseAtOnce frames' columns read and written along the rows
+    // together, not a cache line a value). Each patch sends all it holds to one receiver `to`, which
     // keeps its reflectance's share to send on: the receivers make a functional graph (trees
     // feeding cycles), and what every patch ever holds, X[j] = held[j] + rho[j] * sum of X[p]
     // over p with to[p] = j, is solved exactly in one pass -- the trees leaves first, then each
     // cycle in closed form -- instead of bounce after bounce. X - held is what the bounces add to
     // the patch's radiosity.
+    constexpr std::size_t kCloseAtOnce = 8;
     const std::size_t F = std::size_t(frames_), P = patches_;
-    std::vector<double> held(3 * P), X(3 * P);
+    std::vector<double> held(kCloseAtOnce * 3 * P), X(3 * P);
     std::vector<float> rho(3 * P);
-    std::vector<std::uint32_t> to(P), in(P), order;
+    std::vector<std::uint32_t> receivers(kCloseAtOnce * P), in(P), order;
     order.reserve(P);
-    for (std::size_t f = std::size_t(f0); f < std::size_t(f1); ++f) {
-        std::fill(in.begin(), in.end(), 0u);
-        for (std::size_t p = 0; p < P; ++p) {
-            const std::size_t i = (p * F + f) * 3;
-            for (std::size_t c = 0; c < 3; ++c) {
-                held[3 * p + c] = X[3 * p + c] = double(unshot_[i + c]);
-                rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
+    for (std::size_t b0 = std::size_t(f0); b0 < std::size_t(f1); b0 += kCloseAtOnce) {
+        const std::size_t b1 = std::min(std::size_t(f1), b0 + kCloseAtOnce);
+        for (std::size_t p = 0; p < P; ++p)
+            for (std::size_t f = b0; f < b1; ++f) {
+                for (std::size_t c = 0; c < 3; ++c) held[(f - b0) * 3 * P + 3 * p + c] = double(unshot_[(p * F + f) * 3 + c]);
+                receivers[(f - b0) * P + p] = completion_receiver(p, f);
             }
-            to[p] = completion_receiver(p, f);
-            if (to[p] != kNoReceiver) ++in[to[p]];
+        for (std::size_t f = b0; f < b1; ++f) {
+            const double* h = held.data() + (f - b0) * 3 * P;
+            const std::uint32_t* to = receivers.data() + (f - b0) * P;
+            std::fill(in.begin(), in.end(), 0u);
+            for (std::size_t p = 0; p < P; ++p) {
+                for (std::size_t c = 0; c < 3; ++c) {
+                    X[3 * p + c] = h[3 * p + c];
+                    rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
+                }
+                if (to[p] != kNoReceiver) ++in[to[p]];
+            }
+            // the trees: a patch no one sends to is final; it passes its share on (Kahn's order)
+            order.clear();
+            for (std::size_t p = 0; p < P; ++p)
+                if (in[p] == 0) order.push_back(std::uint32_t(p));
+            for (std::size_t k = 0; k < order.size(); ++k) {
+                const std::uint32_t p = order[k], j = to[p];
+                if (j == kNoReceiver) continue;  // the void
+                for (int c = 0; c < 3; ++c) X[3 * j + c] += double(rho[3 * j + c]) * X[3 * p + c];
+                if (--in[j] == 0) order.push_back(j);
+            }
+            // the cycles: what is left has one sender on its cycle; around a cycle c_0 .. c_{L-1}
+            // (to[c_k] = c_{k+1}), X[c_0] = (a_0 + rho_0 a_{L-1} + rho_0 rho_{L-1} a_{L-2} + ...) /
+            // (1 - the product of the rho), a_k what c_k holds from its own and its trees
+            for (std::size_t p0 = 0; p0 < P; ++p0) {
+                if (in[p0] == 0) continue;
+                for (int c = 0; c < 3; ++c) close_cycle(std::uint32_t(p0), c, to, rho, X);
+                for (std::uint32_t q = std::uint32_t(p0); in[q] != 0; q = to[q]) in[q] = 0;
+            }
+            // what the bounces add, kept in the frame's column until the rows are written
+            double* added = held.data() + (f - b0) * 3 * P;
+            for (std::size_t i = 0; i < 3 * P; ++i) added[i] = X[i] - added[i];
         }
-        // the trees: a patch no one sends to is final; it passes its share on (Kahn's order)
-        order.clear();
         for (std::size_t p = 0; p < P; ++p)
-            if (in[p] == 0) order.push_back(std::uint32_t(p));
-        for (std::size_t k = 0; k < order.size(); ++k) {
-            const std::uint32_t p = order[k], j = to[p];
-            if (j == kNoReceiver) continue;  // the void
-            for (int c = 0; c < 3; ++c) X[3 * j + c] += double(rho[3 * j + c]) * X[3 * p + c];
-            if (--in[j] == 0) order.push_back(j);
-        }
-        // the cycles: what is left has one sender on its cycle; around a cycle c_0 .. c_{L-1}
-        // (to[c_k] = c_{k+1}), X[c_0] = (a_0 + rho_0 a_{L-1} + rho_0 rho_{L-1} a_{L-2} + ...) /
-        // (1 - the product of the rho), a_k what c_k holds from its own and its trees
-        for (std::size_t p0 = 0; p0 < P; ++p0) {
-            if (in[p0] == 0) continue;
-            for (int c = 0; c < 3; ++c) close_cycle(std::uint32_t(p0), c, to, rho, X);
-            for (std::uint32_t q = std::uint32_t(p0); in[q] != 0; q = to[q]) in[q] = 0;
-        }
-        for (std::size_t p = 0; p < P; ++p)
-            for (std::size_t c = 0; c < 3; ++c) total_[(p * F + f) * 3 + c] += X[3 * p + c] - held[3 * p + c];
+            for (std::size_t f = b0; f < b1; ++f)
+                for (std::size_t c = 0; c < 3; ++c) total_[(p * F + f) * 3 + c] += held[(f - b0) * 3 * P + 3 * p + c];
     }
 }
 
-void MultipathCounters::close_cycle(std::uint32_t c0, int c, const std::vector<std::uint32_t>& to,
+void MultipathCounters::close_cycle(std::uint32_t c0, int c, const std::uint32_t* to,
                                     const std::vector<float>& rho, std::vector<double>& X) {
     // walking backwards from c0 is walking the cycle forward from c0's successor: the sum
     // a_0 + rho_0 (a_{L-1} + rho_{L-1} (a_{L-2} + ...)) by Horner's rule along the cycle

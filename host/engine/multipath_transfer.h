@@ -169,7 +169,7 @@ private:
     // close_chain for frames [f0, f1)
     void close_frames(int f0, int f1);
     // close_frames' closed form around the cycle of receivers through c0, channel c
-    static void close_cycle(std::uint32_t c0, int c, const std::vector<std::uint32_t>& to,
+    static void close_cycle(std::uint32_t c0, int c, const std::uint32_t* to,
                             const std::vector<float>& rho, std::vector<double>& X);
     static constexpr int kMaxClosingBounces = 256;
     // where close_chain carries patch p's unshot power at frame f (kNoReceiver: the void)

@@ -61,7 +61,7 @@ public:
         }
         const std::size_t at = std::size_t(frame_offset_) * ps_.patch_count() * 3;
         sums_.finish_into(double(end_chain_ - first_chain_), sol_.radiosity.data() + at,
-                          sol_.standard_error.empty() ? nullptr : sol_.standard_error.data() + at);
+                          sol_.standard_error.empty() ? nullptr : sol_.standard_error.data() + at, plan_.threads);
         sums_ = ChainSums();
         std::uint64_t lines = 0;  // (the part's chains')
         for (std::uint64_t c = first_chain_; c < end_chain_; ++c) lines += plan_.chain(c, 0.0).lines;
