@@ -69,9 +69,10 @@ public:
     void run(std::uint64_t first_line, std::uint32_t n, BatchHits& out, StageTimes& times);
     // Given rays (from emitters, lights, patches at the chain's end) of which only the first place
     // past the source counts (patch_rays.h, first_place); `from`: each ray's source patch
-    // (kNoReceiver: a punctual light). Every static hit is found; the motion groups are met only
-    // up to the first static place past the source and its cluster (kCoincidentT on), where a
-    // moving object may still come first -- the rest of a ray never matters. `frames`: each
+    // (kNoReceiver: a punctual light). Static hits are kept up to the first place past the
+    // source (its cluster, kCoincidentT on); the motion groups are met only up to the first
+    // static place, where a moving object may still come first -- the rest of a ray never
+    // matters. `frames`: each
     // ray's own frame of the pass (MF_EVERY_FRAME: all), the one frame at which the motion
     // groups are met (a moving light's rays light their own frame only).
     void run_given(const std::vector<MfLine>& lines, const std::vector<std::uint32_t>& from,
