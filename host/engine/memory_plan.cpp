@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 #include <unordered_set>
 
 #include "engine/line_plan.h"
@@ -17,10 +18,10 @@ namespace {
 
 // Per patch and frame solved together: the chain's counters under the multi-path rule (unshot,
 // accumulated and shot-exit floats and the banked total, a double, per channel; the chain end's
-// two receivers) and the pass's sums of the chains (sum and square, doubles, per channel).
+// receiver) and the pass's sums of the chains (sum and square, doubles, per channel).
 // Jacobi keeps the first-shot deposits (double, and their mirror), the per-crossing deposit and
 // each patch's crossings besides.
-constexpr double kCounterBytesMultiPath = 3.0 * (4 + 4 + 4 + 8) + 2 * 4;
+constexpr double kCounterBytesMultiPath = 3.0 * (4 + 4 + 4 + 8) + 4;
 constexpr double kCounterBytesJacobi = kCounterBytesMultiPath + 3.0 * (8 + 8 + 4) + 4;
 constexpr double kPassSumBytes = 3.0 * (8 + 8);
 // Per animated row (material or deforming patch) and frame of a pass: reflectance, exit and
@@ -35,6 +36,11 @@ constexpr double kPatchRecordBytes = 2.0 * 96 + 64;
 // The OpenCL runtime with its compiled kernels, and two batches of lines in flight (their hits,
 // sorted lists and sends: bounded by the batch sizes of line_plan.cpp, not by the scene).
 constexpr double kRuntimeBytes = 384.0 * 1024 * 1024;
+// Per patch and transfer thread, at a chain's end: close_frames' eight frames' columns (held in
+// double, receivers) and one frame's arrays (X in double, rho, the receivers' in-counts and
+// order), or add_chain's eight frames of accumulated power and one frame's radiosity -- the larger
+// (multipath_chain_end.cpp, chain_sums.cpp).
+constexpr double kChainEndBytesPerThread = 8 * (3.0 * 8 + 4) + 3.0 * 8 + 3.0 * 4 + 4 + 4;
 
 // Per patch, the patch scene itself (area, normal, reflectance, emission, group, polygon with its
 // texture coordinates, cover, pool), before any hierarchy.
@@ -140,7 +146,9 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
     const std::uint64_t solved = std::min(opt.last_chain, chains - 1) + 1 - std::min(opt.first_chain, chains - 1);
     const double answer = (solved > 1 ? kAnswerBytes : kAnswerBytes / 2.0) +
                           (solved > 1 && solved < chains ? double(solved) * kAnswerBytes / 2.0 : 0.0);
-    const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies);
+    const double threads = double(std::max(1u, std::thread::hardware_concurrency()));
+    const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies) +
+                         P * kChainEndBytesPerThread * threads;
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;
     const double per_frame = (P * (counters + kPassSumBytes) + z.rows * kRowBytesPerFrame) * double(copies);
     plan.fixed = static_cast<std::uint64_t>(std::min(fixed, 1e19));

@@ -1,5 +1,5 @@
 // binary_file.h — little-endian chunked files (tag, length, bytes; an "END!" chunk with the
-// FNV-1a 64 checksum of every byte before it), written atomically: the .radani and the checkpoint.
+// word-wise FNV-1a 64 checksum of every byte before it: WordHash), written atomically: the .radani and the checkpoint.
 #pragma once
 #include <cstdint>
 #include <cstdio>

@@ -1,5 +1,6 @@
 // radani.cpp — chunked little-endian binary: "MFLMRADA", version, then chunks (tag, length,
-// bytes); the last chunk "END!" holds the FNV-1a 64 checksum of every byte before it.
+// bytes); the last chunk "END!" holds the checksum of every byte before it (WordHash; versions 1
+// and 2, byte-wise FNV-1a 64).
 #include "io/radani.h"
 
 #include <algorithm>

@@ -1,5 +1,6 @@
-// bytes.h — a file's bytes, and their FNV-1a 64 hash (the checksum of our chunked files, the
-// identity of a scene's content).
+// bytes.h — a file's bytes, and their FNV-1a 64 hashes: byte by byte (a scene's content's
+// identity, the fingerprints) and a word at a time (the chunked files' checksum). Both start from
+// 1469598103934665603, mflm's from its first file (not FNV's standard basis).
 #pragma once
 #include <cstddef>
 #include <cstdint>
