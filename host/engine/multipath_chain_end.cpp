@@ -79,6 +79,12 @@ void MultipathCounters::close_frames(int f0, int f1) {
     std::vector<float> rho(3 * P);
     std::vector<std::uint32_t> receivers(kCloseAtOnce * P), in(P), order;
     order.reserve(P);
+    // the reflectances, frame by frame only where some patch's change (rho_at)
+    auto gather_rho = [&](std::size_t f) {
+        for (std::size_t p = 0; p < P; ++p)
+            for (std::size_t c = 0; c < 3; ++c) rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
+    };
+    if (row_.empty()) gather_rho(0);
     for (std::size_t b0 = std::size_t(f0); b0 < std::size_t(f1); b0 += kCloseAtOnce) {
         const std::size_t b1 = std::min(std::size_t(f1), b0 + kCloseAtOnce);
         for (std::size_t p = 0; p < P; ++p)
@@ -89,14 +95,11 @@ void MultipathCounters::close_frames(int f0, int f1) {
         for (std::size_t f = b0; f < b1; ++f) {
             const double* h = held.data() + (f - b0) * 3 * P;
             const std::uint32_t* to = receivers.data() + (f - b0) * P;
+            if (!row_.empty()) gather_rho(f);
             std::fill(in.begin(), in.end(), 0u);
-            for (std::size_t p = 0; p < P; ++p) {
-                for (std::size_t c = 0; c < 3; ++c) {
-                    X[3 * p + c] = h[3 * p + c];
-                    rho[3 * p + c] = rho_at(std::uint32_t(p), f, int(c));
-                }
+            std::copy(h, h + 3 * P, X.begin());
+            for (std::size_t p = 0; p < P; ++p)
                 if (to[p] != kNoReceiver) ++in[to[p]];
-            }
             // the trees: a patch no one sends to is final; it passes its share on (Kahn's order)
             order.clear();
             for (std::size_t p = 0; p < P; ++p)

@@ -87,7 +87,8 @@ void MultipathCounters::check_receivers(const std::vector<std::uint32_t>& r) con
     if (r.size() != receivers_.size())
         throw InputError("the saved transfer counters do not fit this scene");
     for (std::uint32_t code : r)
-        if (code != kNotCrossed && ((code & 0x80000000u) || (receiver_of(code) != kNoReceiver && receiver_of(code) >= patches_)))
+        if (code != kNotCrossed && (code > (kAgainBit | kVoidCode) ||
+                                    (receiver_of(code) != kNoReceiver && receiver_of(code) >= patches_)))
             throw InputError("the saved transfer counters do not fit this scene");
 }
 
@@ -115,12 +116,11 @@ void MultipathCounters::count_settled() {
 }
 
 void MultipathCounters::accumulated_frames(int f0, int f1, double* out) const {
-    const std::size_t F = std::size_t(frames_), per_frame = 3 * patches_;
+    const std::size_t per_frame = 3 * patches_;
     for (std::size_t p = 0; p < patches_; ++p)
         for (std::size_t f = std::size_t(f0); f < std::size_t(f1); ++f) {
-            const std::size_t i = (p * F + f) * 3;
             double* o = out + (f - std::size_t(f0)) * per_frame + 3 * p;
-            for (std::size_t c = 0; c < 3; ++c) o[c] = static_cast<double>(static_cast<float>(total_[i + c] + double(acc_[i + c])));
+            for (int c = 0; c < 3; ++c) o[c] = double(accumulated(p, int(f), c));
         }
 }
 
