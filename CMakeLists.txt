@@ -35,6 +35,9 @@ find_package(meshoptimizer REQUIRED)  # EXT_meshopt_compression
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# The movie encoder (render --format mp4): FFmpeg's libraries, in the image module only.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
 
 # Sanitizers for every target (scripts/test.sh runs the unit tests under address,undefined), and
 # the libFuzzer harnesses (clang only; scripts/fuzz.sh).
@@ -72,8 +75,40 @@ add_custom_command(
   DEPENDS ${MFLM_KERNEL_DEPS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels" VERBATIM)
 
+# The view page's files embedded at build time: the page (host/view/page) and three.js, pinned by
+# host/view/package-lock.json and installed from npm at configure time.
+include(cmake/npm_install.cmake)
+mflm_npm_ci(three ${CMAKE_SOURCE_DIR}/host/view MFLM_THREE_NPM)
+set(MFLM_VIEW_FILES index.html=${CMAKE_SOURCE_DIR}/host/view/page/index.html
+                    viewer.js=${CMAKE_SOURCE_DIR}/host/view/page/viewer.js)
+set(MFLM_VIEW_MISSING "")
+if(MFLM_THREE_NPM)
+  set(three ${MFLM_THREE_NPM}/node_modules/three)
+  list(APPEND MFLM_VIEW_FILES three/three.module.min.js=${three}/build/three.module.min.js
+       three/addons/loaders/GLTFLoader.js=${three}/examples/jsm/loaders/GLTFLoader.js
+       three/addons/utils/BufferGeometryUtils.js=${three}/examples/jsm/utils/BufferGeometryUtils.js
+       three/addons/controls/OrbitControls.js=${three}/examples/jsm/controls/OrbitControls.js
+       three/LICENSE=${three}/LICENSE)
+else()
+  set(MFLM_VIEW_MISSING "three.js did not install from npm when this mflm was built (see cmake's warning)")
+endif()
+set(MFLM_VIEW_DEPS)
+foreach(pair IN LISTS MFLM_VIEW_FILES)
+  string(REGEX REPLACE "^[^=]*=" "" path "${pair}")
+  list(APPEND MFLM_VIEW_DEPS ${path})
+endforeach()
+string(REPLACE ";" "," MFLM_VIEW_LIST "${MFLM_VIEW_FILES}")
+set(MFLM_VIEW_CPP ${CMAKE_BINARY_DIR}/generated/view_assets.cpp)
+add_custom_command(
+  OUTPUT ${MFLM_VIEW_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${MFLM_VIEW_CPP} -DFILES=${MFLM_VIEW_LIST} -DMISSING=${MFLM_VIEW_MISSING}
+          -DFUNCTION=view_assets -DHEADER=pipeline/view_assets.h -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${MFLM_VIEW_DEPS} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the view page and three.js" VERBATIM)
+
 add_library(mflm_core STATIC
   ${MFLM_KERNEL_CPP}
+  ${MFLM_VIEW_CPP}
   host/cl/cl_context.cpp
   host/cl/program_cache.cpp
   host/cl/kernel_args.cpp
@@ -120,12 +155,18 @@ add_library(mflm_core STATIC
   host/pipeline/submit_job.cpp
   host/pipeline/solve_job.cpp
   host/pipeline/render_job.cpp
+  host/pipeline/export_job.cpp
+  host/pipeline/view_job.cpp
+  host/render/baked_scene.cpp
+  host/io/glb_writer.cpp
+  host/io/baked_gltf.cpp
   host/render/camera.cpp
   host/render/vertex_radiosity.cpp
   host/render/rasterizer.cpp
   host/render/tone_map.cpp
   host/io/image_io.cpp
   host/io/image_module.cpp
+  host/io/movie_file.cpp
   host/study/study.cpp
   host/study/reference.cpp
   host/study/figures.cpp
@@ -147,14 +188,15 @@ target_compile_definitions(mflm_core PRIVATE MFLM_BUILD_DIR="${CMAKE_BINARY_DIR}
 
 # The image module: OpenImageIO and everything it links (hundreds of libraries, half a second
 # of start-up) loaded only by the commands that read or write images (io/image_module.h).
-add_library(mflm_images MODULE host/images/image_module_oiio.cpp host/images/plot_drawing.cpp)
+add_library(mflm_images MODULE host/images/image_module_oiio.cpp host/images/plot_drawing.cpp
+            host/images/movie_encoder_ffmpeg.cpp)
 target_include_directories(mflm_images PRIVATE host ${CMAKE_SOURCE_DIR} kernels)
-target_link_libraries(mflm_images PRIVATE OpenImageIO::OpenImageIO glm::glm mflm_flags)
+target_link_libraries(mflm_images PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFMPEG glm::glm mflm_flags)
 set_target_properties(mflm_images PROPERTIES PREFIX "lib" OUTPUT_NAME mflm_images
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
 add_dependencies(mflm_core mflm_images)
 
-add_executable(mflm host/cli/main.cpp host/cli/commands.cpp host/cli/options.cpp)
+add_executable(mflm host/cli/main.cpp host/cli/commands.cpp host/cli/share_commands.cpp host/cli/options.cpp)
 target_link_libraries(mflm PRIVATE mflm_core CLI11::CLI11 mflm_flags)
 target_compile_options(mflm PRIVATE -Wdouble-promotion)
 target_compile_definitions(mflm PRIVATE MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -39,12 +39,23 @@ mflm_test(scene_tests scenes
   scenes/test_render_scene.cpp scenes/test_study.cpp scenes/test_estimators.cpp scenes/test_lights.cpp
   scenes/test_materials.cpp scenes/test_deforming.cpp scenes/test_frame_states.cpp)
 mflm_test(stress_tests stress stress/test_stress.cpp)
-mflm_test(cli_tests cli cli/test_cli.cpp cli/test_memory_plan.cpp cli/test_merge.cpp slurm/test_slurm.cpp)
-target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>" MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The browser-side tools (the Khronos glTF validator, puppeteer-core for headless Chromium), pinned by
+# browser/package-lock.json, installed from npm at configure time beside copies of their scripts.
+mflm_npm_ci(browser ${CMAKE_CURRENT_SOURCE_DIR}/browser MFLM_BROWSER_NPM)
+if(MFLM_BROWSER_NPM)
+  foreach(script validate.mjs view_check.mjs)
+    configure_file(browser/${script} ${MFLM_BROWSER_NPM}/${script} COPYONLY)
+  endforeach()
+endif()
+mflm_test(cli_tests cli cli/test_cli.cpp cli/test_memory_plan.cpp cli/test_merge.cpp cli/test_outputs.cpp
+          slurm/test_slurm.cpp)
+target_compile_definitions(cli_tests PRIVATE MFLM_EXE="$<TARGET_FILE:mflm>" MFLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           MFLM_BROWSER_NPM="${MFLM_BROWSER_NPM}")
 add_dependencies(cli_tests mflm)
-# the program links no image library: OpenImageIO is a module loaded on first use (start-up)
+# the program links no image or movie library: OpenImageIO and FFmpeg are in a module loaded on
+# first use (start-up)
 add_test(NAME Link.NoImageLibrariesAtStartUp
-         COMMAND sh -c "ldd $<TARGET_FILE:mflm> > mflm.libs && ! grep -q OpenImageIO mflm.libs")
+         COMMAND sh -c "ldd $<TARGET_FILE:mflm> > mflm.libs && ! grep -qE 'OpenImageIO|libavcodec|libswscale' mflm.libs")
 set_tests_properties(Link.NoImageLibrariesAtStartUp PROPERTIES LABELS cli)  # (needs the program built)
 
 add_executable(bench_multiframe bench/bench_multiframe.cpp)

@@ -107,18 +107,24 @@ Command add_render_command(CLI::App& app) {
     struct State {
         std::string radani, dir, frames;
         int threads = 0;
+        double fps = 0.0;
         RenderFlags flags;
     };
     auto st = std::make_shared<State>();
-    CLI::App* cmd = app.add_subcommand("render", "render a .radani animation to frames");
+    CLI::App* cmd = app.add_subcommand("render", "render a .radani animation to frames or a movie");
     cmd->add_option("radani", st->radani, ".radani file")->required();
     cmd->add_option("-o", st->dir, "output directory")->required();
     add_render_flags(*cmd, st->flags);
     CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame");
     cmd->add_option("--threads", st->threads, "render threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-    return {cmd, [st, frames] {
+    CLI::Option* fps = cmd->add_option("--fps", st->fps, "mp4: frames per second (default: the file's)")
+                           ->check(finite_number())->check(CLI::PositiveNumber);
+    return {cmd, [st, frames, fps] {
+                if (fps->count() > 0 && st->flags.format != "mp4")
+                    throw UsageError("--fps is the movie's rate: it needs --format mp4 (images carry no rate)");
                 const RadiosityAnimation r = read_radani(st->radani);
                 RenderJob job = render_job_of(st->flags, st->dir, st->threads);
+                if (fps->count() > 0) job.fps = float(st->fps);
                 if (frames->count() > 0) {
                     const auto fr = frame_range_of(st->frames);
                     job.first_frame = fr.first;
@@ -155,7 +161,8 @@ Command add_run_command(CLI::App& app, const std::string& argv0) {
                 fs::remove(job.checkpoint_path, ec);
                 report_solve(res, out);
                 report_render(run_render_job(res.radani, rjob), st->dir);
-                std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", st->dir.c_str(), st->render.format.c_str());
+                if (st->render.format == "mp4") std::fprintf(stderr, "the movie is %s/animation.mp4\n", st->dir.c_str());
+                else std::fprintf(stderr, "frames are in %s/frame_NNNN.%s\n", st->dir.c_str(), st->render.format.c_str());
                 return 0;
             }};
 }
@@ -336,6 +343,7 @@ Command add_submit_command(CLI::App& app) {
                 // --resume), every render option to the render
                 job.solve_args = given_options(*cmd, st->solve_from, st->solve_to, {"--frames", "--resume"});
                 job.render_args = given_options(*cmd, st->render_from, st->render_to, {});
+                job.render_movie = st->render.format == "mp4";
                 const SubmitResult res = run_submit_job(job);
                 std::fprintf(stderr, "submit: wrote %s/ (task.sh, merge.sh%s, README)\n", res.dir.c_str(),
                              job.render_dir.empty() ? "" : ", render.sh");

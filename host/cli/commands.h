@@ -21,5 +21,8 @@ Command add_stats_command(CLI::App& app);
 Command add_merge_command(CLI::App& app);
 Command add_submit_command(CLI::App& app);
 Command add_devices_command(CLI::App& app);
+// share_commands.cpp
+Command add_export_command(CLI::App& app);
+Command add_view_command(CLI::App& app);
 
 }  // namespace mflm::cli

@@ -21,7 +21,7 @@ int parse(CLI::App& app, int argc, char** argv) {
         if (!known) {
             std::fprintf(stderr,
                          "mflm: unknown command '%s' (commands: solve, stats, render, run, study, "
-                         "devices, merge, submit; see mflm --help)\n",
+                         "devices, merge, submit, export, view; see mflm --help)\n",
                          argv[1]);
             return 2;
         }
@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
     const std::vector<cli::Command> commands{
         cli::add_solve_command(app), cli::add_stats_command(app),          cli::add_render_command(app),
         cli::add_run_command(app, argv[0]), cli::add_study_command(app), cli::add_devices_command(app),
-        cli::add_merge_command(app), cli::add_submit_command(app)};
+        cli::add_merge_command(app), cli::add_submit_command(app),   cli::add_export_command(app),
+        cli::add_view_command(app)};
     if (const int code = parse(app, argc, argv); code >= 0) return code;
     try {
         for (const auto& c : commands)

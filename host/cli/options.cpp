@@ -188,8 +188,14 @@ SolveJob solve_job_of(const SolveFlags& f, const std::string& scene, const std::
 void add_render_flags(CLI::App& cmd, RenderFlags& f) {
     cmd.add_option("--camera", f.camera, "glTF camera name (default: the first camera)");
     cmd.add_option("--size", f.size, "image size WxH (default 640 wide, camera aspect)")->check(size_form());
-    cmd.add_option("--format", f.format, "png (tone-mapped sRGB) or exr (linear radiance)")
-        ->check(CLI::IsMember({"png", "exr"}));
+    cmd.add_option("--format", f.format,
+                   "png (tone-mapped sRGB frames), exr (linear radiance frames) or mp4 (the "
+                   "tone-mapped frames as one H.264 movie, DIR/animation.mp4)")
+        ->check(CLI::IsMember({"png", "exr", "mp4"}));
+    cmd.add_option("--quality", f.quality,
+                   "mp4: x264's constant rate factor, 0 (lossless) to 51 (default 18: visually "
+                   "lossless; +6 halves the size)")
+        ->check(CLI::Range(0, 51));
     cmd.add_option("--exposure", f.exposure,
                    "multiplier on radiance before the tone map (default: one automatic exposure "
                    "for the whole sequence)")
@@ -206,6 +212,7 @@ RenderJob render_job_of(const RenderFlags& f, const std::string& dir, int thread
     job.format = f.format;
     if (f.exposure > 0.0) job.exposure = static_cast<float>(f.exposure);
     job.supersampling = f.supersampling;
+    job.quality = f.quality;
     job.threads = threads;
     return job;
 }

@@ -60,6 +60,7 @@ struct RenderFlags {
     std::string format = "png";
     double exposure = 0.0;  // 0: automatic
     int supersampling = 3;
+    int quality = RenderJob{}.quality;
 };
 void add_render_flags(CLI::App& cmd, RenderFlags& f);
 RenderJob render_job_of(const RenderFlags& f, const std::string& dir, int threads);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <exception>
 
+#include "images/movie_encoder_ffmpeg.h"
 #include "images/plot_drawing.h"
 #include "io/image_module.h"
 
@@ -71,7 +72,8 @@ bool write_plot(const Plot& plot, const char* path, int width, int height, std::
     return false;
 }
 
-const ImageModuleApi kApi = {kImageModuleVersion, write_rgb, read_rgb, write_plot};
+const ImageModuleApi kApi = {kImageModuleVersion, write_rgb, read_rgb, write_plot,
+                             movie_open, movie_frame, movie_close};
 
 }  // namespace
 }  // namespace mflm

@@ -1,34 +1,213 @@
 // render_job.cpp — frames rendered in parallel, each by its own rasterizer: patches placed at
-// their frame, back faces culled, Gouraud-shaded vertex radiance B/pi, one exposure for all.
+// their frame, back faces culled, Gouraud-shaded vertex radiance B/pi, one exposure for all;
+// written as numbered images, or encoded in order into one movie.
 #include "pipeline/render_job.h"
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <thread>
 
 #include "io/image_io.h"
+#include "io/movie_file.h"
 #include "render/camera.h"
 #include "render/rasterizer.h"
 #include "render/tone_map.h"
 #include "render/vertex_radiosity.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/interrupt.h"
+#include "util/parallel.h"
 #include "util/progress.h"
 
 namespace mflm {
+namespace {
 
-RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
-    auto t0 = std::chrono::steady_clock::now();
-    MFLM_CHECK(job.format == "png" || job.format == "exr", job.format);
-    const int first = job.first_frame.value_or(r.first_frame);
-    const int last = job.last_frame.value_or(r.last_frame);
+namespace fs = std::filesystem;
+
+// The frames of one render: what every frame shares.
+struct FrameSetup {
+    const RadiosityAnimation& r;
+    const VertexRadiosity vertex;
+    int camera, width, height, supersampling;
+    explicit FrameSetup(const RadiosityAnimation& a, int cam, int w, int h, int ss)
+        : r(a), vertex(a), camera(cam), width(w), height(h), supersampling(ss) {}
+};
+
+// What one thread draws with.
+struct FrameCanvas {
+    Rasterizer rast;
+    std::vector<glm::vec3> vrad;
+    explicit FrameCanvas(const FrameSetup& s) : rast(s.width, s.height, std::max(1, s.supersampling)) {}
+};
+
+// Frame index f drawn into `image` (linear radiance rgb, top row first).
+void draw_frame(const FrameSetup& s, FrameCanvas& canvas, int f, std::vector<float>& image) {
+    const RadiosityAnimation& r = s.r;
+    Rasterizer& rast = canvas.rast;
+    const FrameCamera cam = frame_camera(r, s.camera, f);
+    if (cam.orthographic) rast.begin_orthographic(cam.view, cam.ymag, cam.znear);
+    else rast.begin(cam.view, cam.yfov, cam.znear);
+    s.vertex.evaluate(r, f, canvas.vrad);
+    for (std::size_t p = 0; p < r.patches.size(); ++p) {
+        const AnimationPatch& pp = r.patches[p];
+        glm::vec3 w[4];
+        for (std::uint32_t c = 0; c < pp.n_corners; ++c) w[c] = r.world_corner(p, f, c);
+        glm::vec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
+        if (pp.n_corners == 4) n += glm::cross(w[2] - w[0], w[3] - w[0]);
+        if (!cam.sees_front(n, w[0])) continue;  // seen from behind
+        glm::vec3 col[4];
+        for (std::uint32_t c = 0; c < pp.n_corners; ++c)
+            col[c] = canvas.vrad[4 * p + c] * (1.0f / 3.14159265f);  // radiance B / pi
+        const glm::vec3 t0p[3] = {w[0], w[1], w[2]}, t0c[3] = {col[0], col[1], col[2]};
+        rast.triangle(t0p, t0c);
+        if (pp.n_corners == 4) {
+            const glm::vec3 t1p[3] = {w[0], w[2], w[3]}, t1c[3] = {col[0], col[2], col[3]};
+            rast.triangle(t1p, t1c);
+        }
+    }
+    rast.resolve(image);
+}
+
+// Frames [first, first + n) as numbered images, drawn on `threads` threads in any order.
+void write_images(const FrameSetup& s, const RenderJob& job, int first, int n, int threads, float exposure) {
+    const RadiosityAnimation& r = s.r;
+    Progress progress("render");
+    std::atomic<int> next{0}, done{0};
+    std::mutex progress_mutex;
+    run_on_threads(threads, [&](int) {
+        FrameCanvas canvas(s);
+        std::vector<float> image;
+        std::vector<std::uint8_t> png;
+        for (int i = next++; i < n; i = next++) {
+            draw_frame(s, canvas, first + i - r.first_frame, image);
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%04d.%s", first + i, job.format.c_str());
+            const std::string path = (fs::path(job.output_dir) / name).string();
+            if (job.format == "exr") {
+                write_exr(path, s.width, s.height, image);
+            } else {
+                tone_map_srgb8(image, exposure, png);
+                write_png(path, s.width, s.height, png);
+            }
+            const int d = ++done;
+            if (!job.quiet) {
+                std::lock_guard<std::mutex> lock(progress_mutex);
+                progress.update(double(d) / double(n));
+            }
+        }
+        next = n;  // another thread failed: stop drawing
+    });
+    if (!job.quiet) progress.finish();
+}
+
+// Frames [first, first + n) as DIR/animation.mp4: drawn on `threads` threads at most a window of
+// frames ahead of the encoder, encoded in order on this one; the file appears once finished (an
+// interrupt or an error leaves no file under its name).
+void write_movie(const FrameSetup& s, const RenderJob& job, int first, int n, int threads, float exposure) {
+    const RadiosityAnimation& r = s.r;
+    const double fps = job.fps.value_or(r.fps);
+    const std::string path = (fs::path(job.output_dir) / "animation.mp4").string();
+    if ((s.width | s.height) & 1 && !job.quiet)
+        std::fprintf(stderr, "note: H.264 in yuv420p needs an even size: %dx%d is padded to %dx%d "
+                             "(the last column or row repeated)\n",
+                     s.width, s.height, s.width + (s.width & 1), s.height + (s.height & 1));
+    InterruptGuard interrupts;  // Ctrl-C ends the encode cleanly: no half movie left behind
+    std::mutex m;
+    std::condition_variable changed;
+    std::map<int, std::vector<std::uint8_t>> drawn;
+    int encoded = 0;
+    bool stop = false;
+    const int window = 2 * threads;
+    std::atomic<int> next{0};
+    auto halt = [&] {
+        std::lock_guard<std::mutex> lock(m);
+        stop = true;
+        changed.notify_all();
+    };
+    auto encode_in_order = [&](const std::string& tmp) {
+        MovieFile movie(tmp, s.width, s.height, fps, job.quality);
+        Progress progress("render");
+        for (int i = 0; i < n; ++i) {
+            std::vector<std::uint8_t> rgb;
+            {
+                std::unique_lock<std::mutex> lock(m);
+                changed.wait(lock, [&] { return stop || drawn.count(i) > 0; });
+                if (drawn.count(i) == 0) return;  // a drawing thread failed: its error is rethrown
+                rgb = std::move(drawn[i]);
+                drawn.erase(i);
+                encoded = i + 1;
+                changed.notify_all();
+            }
+            if (interrupt_requested())
+                throw Interrupted("render interrupted (signal " + std::to_string(interrupt_signal()) +
+                                  "): no movie written");
+            movie.add(rgb);
+            if (!job.quiet) progress.update(double(i + 1) / double(n));
+        }
+        movie.finish();
+        if (!job.quiet) progress.finish();
+    };
+    auto draw_ahead = [&] {
+        FrameCanvas canvas(s);
+        std::vector<float> image;
+        for (int i = next++; i < n; i = next++) {
+            {
+                std::unique_lock<std::mutex> lock(m);
+                changed.wait(lock, [&] { return stop || i < encoded + window; });
+                if (stop) return;
+            }
+            draw_frame(s, canvas, first + i - r.first_frame, image);
+            std::vector<std::uint8_t> rgb;
+            tone_map_srgb8(image, exposure, rgb);
+            std::lock_guard<std::mutex> lock(m);
+            drawn[i] = std::move(rgb);
+            changed.notify_all();
+        }
+    };
+    write_atomically(path, "the movie", [&](const std::string& tmp, std::string*) {
+        run_on_threads(threads + 1, [&](int t) {
+            try {
+                if (t == 0) encode_in_order(tmp);
+                else draw_ahead();
+            } catch (...) {
+                halt();  // the others stop waiting
+                throw;
+            }
+            if (t == 0) halt();  // every frame encoded (or none left to wait for)
+        });
+        return true;
+    });
+}
+
+}  // namespace
+
+std::pair<int, int> frames_asked(const RadiosityAnimation& r, std::optional<int> first_frame,
+                                 std::optional<int> last_frame) {
+    const int first = first_frame.value_or(r.first_frame);
+    const int last = last_frame.value_or(r.last_frame);
     if (first < r.first_frame || last > r.last_frame || last < first)
         throw UsageError("--frames " + std::to_string(first) + "-" + std::to_string(last) +
                          ": the file holds frames " + std::to_string(r.first_frame) + "-" +
                          std::to_string(r.last_frame));
+    return {first, last};
+}
+
+void create_output_dir(const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!fs::is_directory(dir)) throw EnvironmentError("-o " + dir + ": cannot create the output directory");
+}
+
+RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
+    auto t0 = std::chrono::steady_clock::now();
+    MFLM_CHECK(job.format == "png" || job.format == "exr" || job.format == "mp4", job.format);
+    const auto [first, last] = frames_asked(r, job.first_frame, job.last_frame);
     const int camera = find_camera(r, job.camera);
     int width = job.width, height = job.height;
     if (width <= 0 || height <= 0) {
@@ -39,82 +218,19 @@ RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
         width = 640;
         height = std::max(1, int(std::lround(640.0f / aspect)));
     }
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::create_directories(job.output_dir, ec);
-    if (!fs::is_directory(job.output_dir))
-        throw EnvironmentError("-o " + job.output_dir + ": cannot create the output directory");
+    create_output_dir(job.output_dir);
 
     RenderResult res;
     res.camera = camera >= 0 ? r.cameras[std::size_t(camera)].name : "auto";
     // one exposure for the file's whole sequence, whichever frames are rendered: frames rendered
     // apart (render --frames on a farm) are the frames of one render
     res.exposure = job.exposure.value_or(auto_exposure(r, 0, r.frame_count() - 1));
-    const VertexRadiosity vertex(r);
+    const FrameSetup setup(r, camera, width, height, job.supersampling);
     const int n_frames = last - first + 1;
     int threads = job.threads > 0 ? job.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::min(threads, n_frames);
-
-    Progress progress("render");
-    std::atomic<int> next{0}, done{0};
-    std::mutex error_mutex;
-    std::exception_ptr error;
-    auto worker = [&]() {
-        try {
-            Rasterizer rast(width, height, std::max(1, job.supersampling));
-            std::vector<glm::vec3> vrad;
-            std::vector<float> image;
-            std::vector<std::uint8_t> png;
-            for (int i = next++; i < n_frames; i = next++) {
-                const int f = first + i - r.first_frame;  // index into the file
-                const FrameCamera cam = frame_camera(r, camera, f);
-                if (cam.orthographic) rast.begin_orthographic(cam.view, cam.ymag, cam.znear);
-                else rast.begin(cam.view, cam.yfov, cam.znear);
-                vertex.evaluate(r, f, vrad);
-                for (std::size_t p = 0; p < r.patches.size(); ++p) {
-                    const AnimationPatch& pp = r.patches[p];
-                    glm::vec3 w[4];
-                    for (std::uint32_t c = 0; c < pp.n_corners; ++c) w[c] = r.world_corner(p, f, c);
-                    glm::vec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
-                    if (pp.n_corners == 4) n += glm::cross(w[2] - w[0], w[3] - w[0]);
-                    if (!cam.sees_front(n, w[0])) continue;  // seen from behind
-                    glm::vec3 col[4];
-                    for (std::uint32_t c = 0; c < pp.n_corners; ++c)
-                        col[c] = vrad[4 * p + c] * (1.0f / 3.14159265f);  // radiance B / pi
-                    const glm::vec3 t0p[3] = {w[0], w[1], w[2]}, t0c[3] = {col[0], col[1], col[2]};
-                    rast.triangle(t0p, t0c);
-                    if (pp.n_corners == 4) {
-                        const glm::vec3 t1p[3] = {w[0], w[2], w[3]}, t1c[3] = {col[0], col[2], col[3]};
-                        rast.triangle(t1p, t1c);
-                    }
-                }
-                rast.resolve(image);
-                char name[32];
-                std::snprintf(name, sizeof name, "frame_%04d.%s", first + i, job.format.c_str());
-                const std::string path = (fs::path(job.output_dir) / name).string();
-                if (job.format == "exr") {
-                    write_exr(path, width, height, image);
-                } else {
-                    tone_map_srgb8(image, res.exposure, png);
-                    write_png(path, width, height, png);
-                }
-                int d = ++done;
-                if (!job.quiet) {
-                    std::lock_guard<std::mutex> lock(error_mutex);
-                    progress.update(double(d) / double(n_frames));
-                }
-            }
-        } catch (...) {
-            std::lock_guard<std::mutex> lock(error_mutex);
-            if (!error) error = std::current_exception();
-            next = n_frames;
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
-    if (!job.quiet) progress.finish();
+    if (job.format == "mp4") write_movie(setup, job, first, n_frames, threads, res.exposure);
+    else write_images(setup, job, first, n_frames, threads, res.exposure);
     res.frames = n_frames;
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;

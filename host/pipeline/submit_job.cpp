@@ -215,6 +215,8 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     const std::vector<Block> frame_blocks =
         split_evenly(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame), std::uint64_t(job.tasks));
     const std::vector<Block> blocks = job.by_chains ? split_evenly(0, job.chains - 1, std::uint64_t(job.tasks)) : frame_blocks;
+    const std::vector<Block> render_blocks =
+        job.render_movie ? split_evenly(std::uint64_t(job.first_frame), std::uint64_t(job.last_frame), 1) : frame_blocks;
     SubmitResult res;
     res.dir = job.output_path + ".slurm";
     std::error_code ec;
@@ -225,7 +227,7 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     }
     if (!fs::is_directory(fs::path(res.dir) / "parts"))
         throw EnvironmentError(res.dir + ": cannot create the job's directory");
-    const Scripts s = make_scripts(job, res.dir, blocks, frame_blocks);
+    const Scripts s = make_scripts(job, res.dir, blocks, render_blocks);
     write_text_atomically(res.dir + "/task.sh", "the task script", s.task);
     write_text_atomically(res.dir + "/merge.sh", "the merge script", s.merge);
     if (!s.render.empty()) write_text_atomically(res.dir + "/render.sh", "the render script", s.render);
@@ -240,7 +242,7 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     if (job.dry_run) {
         res.commands = {line("", array, "task.sh"), line(after + "<array job id>", "", "merge.sh")};
         if (render)
-            res.commands.push_back(line(after + "<merge job id>", " --array=0-" + std::to_string(frame_blocks.size() - 1),
+            res.commands.push_back(line(after + "<merge job id>", " --array=0-" + std::to_string(render_blocks.size() - 1),
                                         "render.sh"));
         return res;
     }
@@ -267,7 +269,7 @@ SubmitResult run_submit_job(const SubmitJob& job) {
     };
     submit(line("", array, "task.sh"), res.array_id);
     submit(line(after + res.array_id, "", "merge.sh"), res.merge_id);
-    if (render) submit(line(after + res.merge_id, " --array=0-" + std::to_string(frame_blocks.size() - 1), "render.sh"), res.render_id);
+    if (render) submit(line(after + res.merge_id, " --array=0-" + std::to_string(render_blocks.size() - 1), "render.sh"), res.render_id);
     if (job.wait) {
         // the last job's outcome; one cancelled because a job before it failed is that job's
         JobOutcome o = wait_for(render ? res.render_id : res.merge_id);

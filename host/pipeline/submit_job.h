@@ -23,6 +23,7 @@ struct SubmitJob {
     std::vector<std::string> sbatch_args;  // passed to every sbatch
     std::string render_dir;                // non-empty: a render array after the merge
     std::vector<std::string> render_args;
+    bool render_movie = false;             // the render is one movie: one task, not an array of blocks
     bool dry_run = false;  // write the scripts, print the sbatch commands, submit nothing
     bool wait = false;     // return when the last job (merge, or render) has finished
 };

@@ -4,6 +4,7 @@
 #include "render/vertex_radiosity.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace mflm {
 
@@ -80,6 +81,27 @@ void VertexRadiosity::evaluate(const RadiosityAnimation& r, int f, std::vector<g
         }
         out[i] = s;
     }
+}
+
+bool VertexRadiosity::same_average(std::size_t a, std::size_t b) const {
+    const std::uint32_t n = offsets_[a + 1] - offsets_[a];
+    if (n != offsets_[b + 1] - offsets_[b]) return false;
+    for (std::uint32_t k = 0; k < n; ++k)
+        if (neighbours_[offsets_[a] + k] != neighbours_[offsets_[b] + k] ||
+            weights_[offsets_[a] + k] != weights_[offsets_[b] + k])
+            return false;
+    return true;
+}
+
+std::uint64_t VertexRadiosity::average_hash(std::size_t corner) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (std::uint32_t k = offsets_[corner]; k < offsets_[corner + 1]; ++k) {
+        std::uint32_t w;
+        std::memcpy(&w, &weights_[k], 4);
+        h = (h ^ neighbours_[k]) * 1099511628211ull;
+        h = (h ^ w) * 1099511628211ull;
+    }
+    return h;
 }
 
 }  // namespace mflm

@@ -16,6 +16,10 @@ public:
     explicit VertexRadiosity(const RadiosityAnimation& r, float crease_degrees = 30.0f);
     // Fills out[4 * p + c] with corner c of patch p at frame index f.
     void evaluate(const RadiosityAnimation& r, int f, std::vector<glm::vec3>& out) const;
+    // Whether corners a and b (4 * patch + c) average the same patches with the same weights, so
+    // hold the same value at every frame; and a hash that is equal when they do.
+    bool same_average(std::size_t a, std::size_t b) const;
+    std::uint64_t average_hash(std::size_t corner) const;
 
 private:
     // corner (4 * patch + c) averages patches neighbours[offsets[i] .. offsets[i + 1])

@@ -3,7 +3,12 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cstdlib>
 #include <filesystem>
@@ -98,6 +103,39 @@ inline std::string patch_answer(const std::string& dir, const std::string& radan
     const CliRun r = mflm({"stats", radani, "--json", "--patches"}, dir);
     EXPECT_EQ(r.code, 0) << r.err;
     return r.out;
+}
+
+// Starts mflm with `args` in `dir` in the background (stderr into stderr_bg.txt).
+inline pid_t spawn_mflm(const std::vector<std::string>& args, const std::string& dir) {
+    std::vector<std::string> argv_s = {"/bin/sh", "-c", ""};
+    std::string cmd = "cd " + quote(dir) + " && exec " + quote(MFLM_EXE);
+    for (const auto& a : args) cmd += " " + quote(a);
+    cmd += " 2>" + quote(dir + "/stderr_bg.txt");
+    argv_s[2] = cmd;
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+    return pid;
+}
+
+// Its exit code (128 + the signal that ended it).
+inline int wait_exit(pid_t pid) {
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// Whether `path` appeared within `seconds`.
+inline bool wait_for_file(const std::string& path, double seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!fs::exists(path)) {
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > seconds)
+            return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
 }
 
 }  // namespace mflm::testing

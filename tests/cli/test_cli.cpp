@@ -253,36 +253,6 @@ TEST(Environment, KernelBuildFailureShowsTheLog) {
 
 // --- nothing lost ---------------------------------------------------------------------------
 
-pid_t spawn_mflm(const std::vector<std::string>& args, const std::string& dir) {
-    std::vector<std::string> argv_s = {"/bin/sh", "-c", ""};
-    std::string cmd = "cd " + quote(dir) + " && exec " + quote(MFLM_EXE);
-    for (const auto& a : args) cmd += " " + quote(a);
-    cmd += " 2>" + quote(dir + "/stderr_bg.txt");
-    argv_s[2] = cmd;
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
-    return pid;
-}
-
-int wait_exit(pid_t pid) {
-    int st = 0;
-    waitpid(pid, &st, 0);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
-
-bool wait_for_file(const std::string& path, double seconds) {
-    const auto t0 = std::chrono::steady_clock::now();
-    while (!fs::exists(path)) {
-        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > seconds)
-            return false;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return true;
-}
-
 // Solves with checkpoints, stops the solve with `sig` once a checkpoint exists, resumes, and
 // compares with an uninterrupted solve.
 void interrupt_and_resume(int sig, const std::vector<std::string>& extra, const std::string& name) {
