@@ -82,11 +82,12 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         json mj = {{"name", "mflm_mesh_" + std::to_string(m)}, {"label", bm.name},
                    {"firstVertex", bm.first_vertex}, {"vertexCount", bm.corner.size()},
                    {"matrices", nullptr}, {"positions", nullptr}};
-        if (bm.deforming || bm.world_positions) {
+        if (bm.deforming || bm.world_positions) {  // its shape by frame, in its node's space
             mj["positions"] = {{"offset", colour_stride * std::size_t(n) + position_bytes},
                                {"frameStride", 12 * bm.corner.size()}};
             position_bytes += 12 * bm.corner.size() * std::size_t(n);
-        } else if (bm.group >= 0) {
+        }
+        if (bm.group >= 0 && !bm.world_positions) {  // its node's place by frame
             mj["matrices"] = json::array();
             for (int k = 0; k < n; ++k) mj["matrices"].push_back(scene.node_matrix(m, first + k));
         }
