@@ -189,6 +189,32 @@ TEST(Export, FramesPassTheKhronosValidatorAndTheirColoursFollowTheLight) {
     for (std::size_t i = 0; i < cc.size(); ++i) ASSERT_EQ(cc[i], std::min(1.0f, 4.0f * rc[i]));
 }
 
+// Blender's importer opens an exported frame: every mesh, every vertex, the camera, the colours.
+// Skipped where Blender is absent (Debian's blender is not among the test dependencies: 300 MB).
+TEST(Export, BlendersImporterOpensAFrame) {
+    if (shell("command -v blender").code != 0) GTEST_SKIP() << "no blender on the PATH (apt-get install blender python3-numpy)";
+    const std::string d = solved_cornell("export_blender");
+    ASSERT_EQ(mflm({"export", "cb.radani", "-o", "g", "--frames", "12"}, d).code, 0);
+    const CliRun b = shell("blender -b --factory-startup --python " + quote(std::string(MFLM_SOURCE_DIR) + "/tests/cli/blender_import.py") +
+                           " -- " + quote(d + "/g/frame_0012.glb"));
+    const std::size_t at = b.out.find("BLENDER_IMPORT ");
+    ASSERT_NE(at, std::string::npos) << b.out;
+    std::istringstream line(b.out.substr(at + 15));
+    std::size_t meshes = 0, vertices = 0, cameras = 0;
+    std::string colours;
+    line >> meshes >> vertices >> cameras >> colours;
+    const Glb g(d + "/g/frame_0012.glb");
+    std::size_t ours = 0;
+    for (std::size_t m = 0; m < g.doc["meshes"].size(); ++m)
+        ours += g.doc["accessors"][g.primitive(m)["attributes"]["POSITION"].get<std::size_t>()]["count"].get<std::size_t>();
+    std::printf("Blender imported %zu meshes, %zu vertices (ours %zu), %zu cameras, colours %s\n", meshes, vertices, ours,
+                cameras, colours.c_str());
+    EXPECT_EQ(meshes, g.doc["meshes"].size());
+    EXPECT_EQ(vertices, ours);
+    EXPECT_EQ(cameras, 1u);
+    EXPECT_NE(colours, "-");
+}
+
 TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
     const std::string d = solved_cornell("view");
     const CliRun r = mflm({"view", "cb.radani", "-o", "page"}, d);
