@@ -118,7 +118,7 @@ Command add_render_command(CLI::App& app) {
     CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame");
     cmd->add_option("--threads", st->threads, "render threads (0 = all cores)")->check(CLI::NonNegativeNumber);
     CLI::Option* fps = cmd->add_option("--fps", st->fps, "mp4: frames per second (default: the file's)")
-                           ->check(finite_number())->check(CLI::PositiveNumber);
+                           ->check(positive_number());
     return {cmd, [st, frames, fps] {
                 if (fps->count() > 0 && st->flags.format != "mp4")
                     throw UsageError("--fps is the movie's rate: it needs --format mp4 (images carry no rate)");
@@ -196,7 +196,7 @@ Command add_study_command(CLI::App& app) {
     cmd->add_option("--first-shot", so->first_shot, "first-shot rays as a fraction of --lines")
         ->check(finite_number())->check(CLI::Range(0.0, 100.0));
     cmd->add_option("--device", so->device, "OpenCL device");
-    cmd->add_option("--fps", so->fps, "frames per second")->check(finite_number())->check(CLI::PositiveNumber);
+    cmd->add_option("--fps", so->fps, "frames per second")->check(positive_number());
     cmd->add_option("--lines-from", st->lines_from,
                     "the sweep's lines: bundles (the default, as solve's) or sphere (a converged "
                     "reference always uses sphere lines)")

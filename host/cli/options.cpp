@@ -70,6 +70,18 @@ CLI::Validator finite_number() {
         "NUMBER");
 }
 
+CLI::Validator positive_number() {
+    return CLI::Validator(
+        [](std::string& s) -> std::string {
+            char* end = nullptr;
+            const double v = std::strtod(s.c_str(), &end);
+            if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0.0))
+                return "'" + s + "' is not a number above 0";
+            return {};
+        },
+        "POSITIVE");
+}
+
 CLI::Validator size_form() {
     return parsed_by(
         [](std::string& s) {
@@ -106,7 +118,7 @@ void add_solve_flags(CLI::App& cmd, SolveFlags& f) {
     cmd.add_option("--seed", f.seed, "random seed");
     f.frames = cmd.add_option("--frames", f.frames_text, "frames A-B or a single frame");
     cmd.add_option("--fps", f.fps, "frames per second (frame f is at t = f / fps)")
-        ->check(finite_number())->check(CLI::PositiveNumber);
+        ->check(positive_number());
     cmd.add_option("--patch-size", f.patch_size, "largest patch edge, in scene units (0: from the scene's size)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
     cmd.add_flag("--independent", f.independent,
@@ -192,10 +204,11 @@ void add_render_flags(CLI::App& cmd, RenderFlags& f) {
                    "png (tone-mapped sRGB frames), exr (linear radiance frames) or mp4 (the "
                    "tone-mapped frames as one H.264 movie, DIR/animation.mp4)")
         ->check(CLI::IsMember({"png", "exr", "mp4"}));
-    cmd.add_option("--quality", f.quality,
-                   "mp4: x264's constant rate factor, 0 (lossless) to 51 (default 18: visually "
-                   "lossless; +6 halves the size)")
-        ->check(CLI::Range(0, 51));
+    f.quality_option = cmd.add_option("--quality", f.quality,
+                                      "mp4: x264's constant rate factor, 1 to 51 (default 18: visually "
+                                      "lossless; +6 halves the size), or 0: lossless (High 4:4:4 "
+                                      "Predictive, which browsers do not play)")
+                           ->check(CLI::Range(0, 51));
     cmd.add_option("--exposure", f.exposure,
                    "multiplier on radiance before the tone map (default: one automatic exposure "
                    "for the whole sequence)")
@@ -205,6 +218,8 @@ void add_render_flags(CLI::App& cmd, RenderFlags& f) {
 }
 
 RenderJob render_job_of(const RenderFlags& f, const std::string& dir, int threads) {
+    if (f.quality_option && f.quality_option->count() > 0 && f.format != "mp4")
+        throw UsageError("--quality is the movie's: it needs --format mp4 (PNG is lossless, EXR holds floats)");
     RenderJob job;
     job.output_dir = dir;
     job.camera = f.camera;

@@ -21,6 +21,7 @@ CLI::Validator bytes_form();        // 24G, 500M, 8GiB
 CLI::Validator size_form();         // WxH
 CLI::Validator bundle_side_form();  // 0 (cells about a patch wide) or 2..4096 lines a side
 CLI::Validator finite_number();     // a number, not inf or nan (CLI11's ranges let nan through)
+CLI::Validator positive_number();   // a finite number above 0
 
 // --lines-from's and --transfer's names, checked by name_of (a value in --help's {set}).
 CLI::Validator name_of(const std::vector<std::string>& names);
@@ -61,6 +62,7 @@ struct RenderFlags {
     double exposure = 0.0;  // 0: automatic
     int supersampling = 3;
     int quality = RenderJob{}.quality;
+    CLI::Option* quality_option = nullptr;  // given at all (it needs --format mp4)
 };
 void add_render_flags(CLI::App& cmd, RenderFlags& f);
 RenderJob render_job_of(const RenderFlags& f, const std::string& dir, int threads);

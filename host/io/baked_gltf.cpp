@@ -25,13 +25,13 @@ json camera_of(const AnimationCamera& c, float depth) {
     if (c.orthographic) {
         const float znear = c.znear > 0.0f ? c.znear : 0.0f;
         const float zfar = c.zfar > znear ? c.zfar : znear + depth;
-        return {{"type", "orthographic"},
+        return {{"name", c.camera_name}, {"type", "orthographic"},
                 {"orthographic", {{"xmag", c.xmag}, {"ymag", c.ymag}, {"znear", znear}, {"zfar", zfar}}}};
     }
     json p = {{"yfov", c.yfov > 0.0f ? c.yfov : 0.8f}, {"znear", c.znear > 0.0f ? c.znear : 0.01f}};
     if (c.aspect > 0.0f) p["aspectRatio"] = c.aspect;
     if (c.zfar > 0.0f) p["zfar"] = c.zfar;
-    return {{"type", "perspective"}, {"perspective", p}};
+    return {{"name", c.camera_name}, {"type", "perspective"}, {"perspective", p}};
 }
 
 void add_mesh(GlbWriter& glb, const BakedScene& s, std::size_t mi, int f, const std::vector<glm::vec3>& colour,

@@ -13,6 +13,8 @@
 #include "pipeline/render_job.h"
 #include "render/baked_scene.h"
 #include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/interrupt.h"
 #include "util/parallel.h"
 #include "util/progress.h"
 
@@ -33,9 +35,13 @@ ExportResult run_export_job(const RadiosityAnimation& r, const ExportJob& job) {
     Progress progress("export");
     const int file_first = r.first_frame;
     std::atomic<std::size_t> clipped{0};
+    InterruptGuard interrupts;  // Ctrl-C stops between frames: every frame file written is whole
     run_on_threads(threads, [&](int) {
         std::vector<glm::vec3> radiance, colour;
         for (int i = next++; i < n; i = next++) {
+            if (interrupt_requested())
+                throw Interrupted("export interrupted (signal " + std::to_string(interrupt_signal()) + ") after " +
+                                  std::to_string(done.load()) + " of " + std::to_string(n) + " frames");
             const int f = first + i - file_first;
             scene.radiance(f, radiance);
             colour.resize(radiance.size());

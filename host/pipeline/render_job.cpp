@@ -35,8 +35,11 @@ struct FrameSetup {
     const RadiosityAnimation& r;
     const VertexRadiosity vertex;
     int camera, width, height, supersampling;
+    std::optional<FrameCamera> automatic;  // the automatic view, made once (camera < 0)
     explicit FrameSetup(const RadiosityAnimation& a, int cam, int w, int h, int ss)
-        : r(a), vertex(a), camera(cam), width(w), height(h), supersampling(ss) {}
+        : r(a), vertex(a), camera(cam), width(w), height(h), supersampling(ss) {
+        if (camera < 0) automatic = automatic_camera(a);
+    }
 };
 
 // What one thread draws with.
@@ -50,7 +53,7 @@ struct FrameCanvas {
 void draw_frame(const FrameSetup& s, FrameCanvas& canvas, int f, std::vector<float>& image) {
     const RadiosityAnimation& r = s.r;
     Rasterizer& rast = canvas.rast;
-    const FrameCamera cam = frame_camera(r, s.camera, f);
+    const FrameCamera cam = s.automatic ? *s.automatic : frame_camera(r, s.camera, f);
     if (cam.orthographic) rast.begin_orthographic(cam.view, cam.ymag, cam.znear);
     else rast.begin(cam.view, cam.yfov, cam.znear);
     s.vertex.evaluate(r, f, canvas.vrad);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include <glm/gtc/type_ptr.hpp>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include "render/tone_map.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/progress.h"
 
 namespace mflm {
@@ -33,7 +35,10 @@ json camera_json(const RadiosityAnimation& r, int first, int n) {
     const int camera = find_camera(r, "");
     json c = {{"name", camera >= 0 ? r.cameras[std::size_t(camera)].name : "auto"}};
     const AnimationCamera* ac = camera >= 0 ? &r.cameras[std::size_t(camera)] : nullptr;
-    const FrameCamera f0 = frame_camera(r, camera, first);
+    const std::optional<FrameCamera> automatic =
+        camera < 0 ? std::optional<FrameCamera>(automatic_camera(r)) : std::nullopt;
+    auto at = [&](int f) { return automatic ? *automatic : frame_camera(r, camera, f); };
+    const FrameCamera f0 = at(first);
     c["orthographic"] = f0.orthographic;
     c["yfov"] = f0.yfov;
     c["aspect"] = ac ? ac->aspect : 0.0f;
@@ -43,7 +48,7 @@ json camera_json(const RadiosityAnimation& r, int first, int n) {
     c["zfar"] = ac ? ac->zfar : 0.0f;
     json matrices = json::array();
     for (int k = 0; k < n; ++k) {
-        const glm::mat4 to_world = glm::inverse(frame_camera(r, camera, first + k).view);
+        const glm::mat4 to_world = glm::inverse(at(first + k).view);
         const float* m = glm::value_ptr(to_world);
         matrices.push_back(std::vector<float>(m, m + 16));
     }
@@ -51,14 +56,22 @@ json camera_json(const RadiosityAnimation& r, int first, int n) {
     return c;
 }
 
+// The page's files, index.html last: a folder with an index.html is a whole view.
 void write_page(const std::string& dir) {
-    if (*view_assets_missing()) throw EnvironmentError(std::string("view: ") + view_assets_missing());
+    const EmbeddedFile* index = nullptr;
     for (const EmbeddedFile& f : view_assets()) {
+        if (std::string(f.name) == "index.html") {
+            index = &f;
+            continue;
+        }
         const fs::path path = fs::path(dir) / f.name;
         std::error_code ec;
         fs::create_directories(path.parent_path(), ec);
         write_file_atomically(path.string(), std::vector<unsigned char>(f.bytes.begin(), f.bytes.end()));
     }
+    MFLM_CHECK(index, "the page's index.html embedded");
+    write_file_atomically((fs::path(dir) / "index.html").string(),
+                          std::vector<unsigned char>(index->bytes.begin(), index->bytes.end()));
 }
 
 }  // namespace
@@ -67,8 +80,9 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::pair<int, int> span = frames_asked(r, job.first_frame, job.last_frame);
     const int first = span.first - r.first_frame, n = span.second - span.first + 1;  // frame indices
+    if (*view_assets_missing()) throw EnvironmentError(std::string("view: ") + view_assets_missing());
     create_output_dir(job.output_dir);
-    write_page(job.output_dir);
+    InterruptGuard interrupts;  // Ctrl-C stops between frames, before the page is written
     ViewResult res;
     res.exposure = job.exposure.value_or(auto_exposure(r, 0, r.frame_count() - 1));
     const BakedScene scene(r);
@@ -99,6 +113,8 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     std::vector<std::uint8_t> srgb;
     Progress progress("view");
     for (int k = 0; k < n; ++k) {
+        if (interrupt_requested())
+            throw Interrupted("view interrupted (signal " + std::to_string(interrupt_signal()) + "): no page written");
         scene.radiance(first + k, radiance);
         flat.assign(glm::value_ptr(radiance.front()), glm::value_ptr(radiance.front()) + 3 * V);
         tone_map_srgb8(flat, res.exposure, srgb);
@@ -130,6 +146,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     write_file_atomically((fs::path(job.output_dir) / "scene.glb").string(), glb);
     write_file_atomically((fs::path(job.output_dir) / "frames.bin").string(), bin);
     write_text_atomically((fs::path(job.output_dir) / "frames.json").string(), "the frames' data", text);
+    write_page(job.output_dir);
     res.frames = n;
     res.vertices = V;
     res.triangles = scene.triangle_count();

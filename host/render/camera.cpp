@@ -74,6 +74,11 @@ FrameCamera frame_camera(const RadiosityAnimation& r, int camera, int f) {
         }
         return fc;
     }
+    return automatic_camera(r);
+}
+
+FrameCamera automatic_camera(const RadiosityAnimation& r) {
+    FrameCamera fc;
     // the box of every patch at every frame
     glm::vec3 lo(FLT_MAX), hi(-FLT_MAX);
     const int k = r.frame_count();

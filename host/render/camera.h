@@ -33,5 +33,8 @@ int find_camera(const RadiosityAnimation& r, const std::string& name);
 // the same at every frame: from the centre of an enclosed scene (a room), looking along its longer
 // horizontal side; otherwise from the front-right-above, framing the box of every frame.
 FrameCamera frame_camera(const RadiosityAnimation& r, int camera, int f);
+// The automatic view alone (frame_camera's camera < 0): it looks over every patch at every frame,
+// so a caller drawing many frames makes it once.
+FrameCamera automatic_camera(const RadiosityAnimation& r);
 
 }  // namespace mflm

@@ -89,6 +89,9 @@ TEST(Movie, AnOddSizeIsPaddedAndFpsSetsTheRate) {
     const CliRun bad = mflm({"render", "cb.radani", "-o", "q", "--fps", "12"}, d);
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.last_line().find("--fps"), std::string::npos) << bad.err;
+    const CliRun bad_quality = mflm({"render", "cb.radani", "-o", "q", "--quality", "20"}, d);
+    EXPECT_EQ(bad_quality.code, 2);
+    EXPECT_NE(bad_quality.last_line().find("--quality"), std::string::npos) << bad_quality.err;
     EXPECT_FALSE(fs::exists(d + "/q"));
 }
 
