@@ -122,8 +122,8 @@ Command add_render_command(CLI::App& app) {
     return {cmd, [st, frames, fps] {
                 if (fps->count() > 0 && st->flags.format != "mp4")
                     throw UsageError("--fps is the movie's rate: it needs --format mp4 (images carry no rate)");
+                RenderJob job = render_job_of(st->flags, st->dir, st->threads);  // its checks before the read
                 const RadiosityAnimation r = read_radani(st->radani);
-                RenderJob job = render_job_of(st->flags, st->dir, st->threads);
                 if (fps->count() > 0) job.fps = float(st->fps);
                 if (frames->count() > 0) {
                     const auto fr = frame_range_of(st->frames);
@@ -344,6 +344,7 @@ Command add_submit_command(CLI::App& app) {
                 job.solve_args = given_options(*cmd, st->solve_from, st->solve_to, {"--frames", "--resume"});
                 job.render_args = given_options(*cmd, st->render_from, st->render_to, {});
                 job.render_movie = st->render.format == "mp4";
+                if (!job.render_dir.empty()) render_job_of(st->render, job.render_dir, 0);  // its checks now, not after the solve
                 const SubmitResult res = run_submit_job(job);
                 std::fprintf(stderr, "submit: wrote %s/ (task.sh, merge.sh%s, README)\n", res.dir.c_str(),
                              job.render_dir.empty() ? "" : ", render.sh");

@@ -5,6 +5,7 @@
 #include "images/movie_encoder_ffmpeg.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -25,6 +26,15 @@ std::string av_error(int code) {
     char text[AV_ERROR_MAX_STRING_SIZE] = {0};
     av_strerror(code, text, sizeof text);
     return text;
+}
+
+// The rate as a fraction: NTSC's 24000/1001, 30000/1001, 60000/1001 where fps is one of them to
+// the float it passed through, else fps to a thousandth.
+AVRational frame_rate(double fps) {
+    const double ntsc = fps * 1.001;
+    if (std::fabs(ntsc - std::round(ntsc)) < 1e-4 * ntsc && std::fabs(fps - std::round(fps)) > 1e-3)
+        return AVRational{int(std::lround(ntsc)) * 1000, 1001};
+    return av_d2q(std::round(fps * 1000.0) / 1000.0, 1000000);
 }
 
 struct Movie {
@@ -74,10 +84,10 @@ bool encode(Movie& m, const AVFrame* f, std::string* why) {
 }
 
 bool open_encoder(Movie& m, double fps, int crf, std::string* why) {
+    // x264 alone: other H.264 encoders (hardware ones) take no constant rate factor
     const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
-    if (!codec) codec = avcodec_find_encoder(AV_CODEC_ID_H264);
     if (!codec) {
-        *why = "this FFmpeg has no H.264 encoder";
+        *why = "this FFmpeg has no libx264 encoder (Debian's libavcodec has it)";
         return false;
     }
     m.stream = avformat_new_stream(m.format, nullptr);
@@ -88,7 +98,7 @@ bool open_encoder(Movie& m, double fps, int crf, std::string* why) {
         *why = "out of memory";
         return false;
     }
-    const AVRational rate = av_d2q(fps, 100000);
+    const AVRational rate = frame_rate(fps);
     m.encoder->width = m.even_width;
     m.encoder->height = m.even_height;
     m.encoder->pix_fmt = AV_PIX_FMT_YUV420P;
@@ -99,10 +109,8 @@ bool open_encoder(Movie& m, double fps, int crf, std::string* why) {
     m.encoder->color_primaries = AVCOL_PRI_BT709;
     m.encoder->color_trc = AVCOL_TRC_IEC61966_2_1;  // the frames are sRGB-encoded
     if (m.format->oformat->flags & AVFMT_GLOBALHEADER) m.encoder->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    if (std::strcmp(codec->name, "libx264") == 0) {
-        av_opt_set_int(m.encoder->priv_data, "crf", crf, 0);
-        av_opt_set(m.encoder->priv_data, "preset", "medium", 0);
-    }
+    av_opt_set_int(m.encoder->priv_data, "crf", crf, 0);
+    av_opt_set(m.encoder->priv_data, "preset", "medium", 0);
     int rc = avcodec_open2(m.encoder, codec, nullptr);
     if (rc < 0) {
         *why = std::string("cannot open the ") + codec->name + " encoder (" + av_error(rc) + ")";
@@ -110,7 +118,11 @@ bool open_encoder(Movie& m, double fps, int crf, std::string* why) {
     }
     m.stream->time_base = m.encoder->time_base;
     m.stream->avg_frame_rate = rate;
-    avcodec_parameters_from_context(m.stream->codecpar, m.encoder);
+    rc = avcodec_parameters_from_context(m.stream->codecpar, m.encoder);
+    if (rc < 0) {
+        *why = "cannot describe the stream (" + av_error(rc) + ")";
+        return false;
+    }
     m.frame->format = m.encoder->pix_fmt;
     m.frame->width = m.even_width;
     m.frame->height = m.even_height;
@@ -144,13 +156,14 @@ void* movie_open(const char* path, int width, int height, double fps, int crf, s
     m->height = height;
     m->even_width = width + (width & 1);
     m->even_height = height + (height & 1);
-    int rc = avformat_alloc_output_context2(&m->format, nullptr, "mp4", path);
+    const std::string file = std::string("file:") + path;  // a path with a colon is no protocol
+    int rc = avformat_alloc_output_context2(&m->format, nullptr, "mp4", file.c_str());
     if (rc < 0 || !m->format) {
         *why = "no MP4 muxer (" + av_error(rc) + ")";
         return nullptr;
     }
     if (!open_encoder(*m, fps, crf, why)) return nullptr;
-    rc = avio_open(&m->format->pb, path, AVIO_FLAG_WRITE);
+    rc = avio_open(&m->format->pb, file.c_str(), AVIO_FLAG_WRITE);
     if (rc < 0) {
         *why = av_error(rc);
         return nullptr;
@@ -188,9 +201,12 @@ bool movie_frame(void* movie, const std::uint8_t* rgb, std::string* why) try {
         *why = av_error(rc);
         return false;
     }
-    const std::uint8_t* planes[1] = {source};
-    const int strides[1] = {3 * m.even_width};
-    sws_scale(m.convert, planes, strides, 0, m.even_height, m.frame->data, m.frame->linesize);
+    const std::uint8_t* planes[4] = {source, nullptr, nullptr, nullptr};  // swscale reads four
+    const int strides[4] = {3 * m.even_width, 0, 0, 0};
+    if (sws_scale(m.convert, planes, strides, 0, m.even_height, m.frame->data, m.frame->linesize) != m.even_height) {
+        *why = "the colour conversion failed";
+        return false;
+    }
     m.frame->pts = m.next_pts++;
     return encode(m, m.frame, why);
 } catch (const std::exception& e) {

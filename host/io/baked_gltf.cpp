@@ -90,9 +90,13 @@ std::vector<unsigned char> baked_frame_glb(const RadiosityAnimation& r, const Ba
     for (std::size_t mi = 0; mi < s.meshes().size(); ++mi)
         add_mesh(glb, s, mi, f, colour, radiance, names.by_index ? "mflm_mesh_" + std::to_string(mi) : s.meshes()[mi].name,
                  nodes);
-    glm::vec3 lo, hi;
-    s.bounds(lo, hi);
-    const float depth = 2.0f * glm::length(hi - lo) + 1.0f;
+    float depth = 0.0f;  // the far plane of an orthographic camera without one: past the scene
+    for (const AnimationCamera& c : r.cameras)
+        if (c.orthographic && !(c.zfar > c.znear) && depth == 0.0f) {
+            glm::vec3 lo, hi;
+            s.bounds(lo, hi);
+            depth = 2.0f * glm::length(hi - lo) + 1.0f;
+        }
     if (!r.cameras.empty()) doc["cameras"] = json::array();
     for (std::size_t c = 0; c < r.cameras.size(); ++c) {
         doc["cameras"].push_back(camera_of(r.cameras[c], depth));

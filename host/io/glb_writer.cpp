@@ -69,7 +69,10 @@ std::vector<unsigned char> GlbWriter::bytes() const {
     std::vector<unsigned char> bin = bin_;
     while (bin.size() % 4) bin.push_back(0);
     if (!bin.empty()) doc["buffers"] = {{{"byteLength", bin.size()}}};
-    std::string json = doc.dump();
+    for (const char* list : {"bufferViews", "accessors"})  // glTF wants no empty arrays
+        if (doc[list].empty()) doc.erase(list);
+    // names from a file that are not UTF-8 are written with U+FFFD, not refused
+    std::string json = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     while (json.size() % 4) json.push_back(' ');
     std::vector<unsigned char> out;
     const std::size_t total = 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin.size());

@@ -6,11 +6,11 @@
 
 namespace mflm {
 
-MovieFile::MovieFile(const std::string& path, int width, int height, double fps, int crf)
-    : path_(path), frame_bytes_(std::size_t(width) * std::size_t(height) * 3) {
+MovieFile::MovieFile(const std::string& path, const std::string& name, int width, int height, double fps, int crf)
+    : name_(name), frame_bytes_(std::size_t(width) * std::size_t(height) * 3) {
     std::string why;
     movie_ = image_module().movie_open(path.c_str(), width, height, fps, crf, &why);
-    if (!movie_) throw EnvironmentError(path + ": cannot start the movie (" + why + ")");
+    if (!movie_) throw EnvironmentError(name_ + ": cannot start the movie (" + why + ")");
 }
 
 MovieFile::~MovieFile() {
@@ -23,7 +23,7 @@ void MovieFile::add(const std::vector<std::uint8_t>& rgb) {
     MFLM_CHECK(movie_ && rgb.size() == frame_bytes_, "a movie frame of the movie's size");
     std::string why;
     if (!image_module().movie_frame(movie_, rgb.data(), &why))
-        throw EnvironmentError(path_ + ": cannot add a frame to the movie (" + why + ")");
+        throw EnvironmentError(name_ + ": cannot add a frame to the movie (" + why + ")");
 }
 
 void MovieFile::finish() {
@@ -32,7 +32,7 @@ void MovieFile::finish() {
     movie_ = nullptr;  // closed whatever the outcome
     std::string why;
     if (!image_module().movie_close(movie, true, &why))
-        throw EnvironmentError(path_ + ": cannot finish the movie (" + why + ")");
+        throw EnvironmentError(name_ + ": cannot finish the movie (" + why + ")");
 }
 
 }  // namespace mflm

@@ -9,8 +9,9 @@ namespace mflm {
 
 class MovieFile {
 public:
-    // Throws EnvironmentError naming `path` when the encoder cannot start.
-    MovieFile(const std::string& path, int width, int height, double fps, int crf);
+    // Writes `path` (a temporary); errors are EnvironmentErrors naming `name` (the movie's final
+    // name, which the user knows).
+    MovieFile(const std::string& path, const std::string& name, int width, int height, double fps, int crf);
     ~MovieFile();  // an unfinished movie is abandoned
     MovieFile(const MovieFile&) = delete;
     MovieFile& operator=(const MovieFile&) = delete;
@@ -19,7 +20,7 @@ public:
     void finish();                                   // the trailer written and the file closed
 
 private:
-    std::string path_;
+    std::string name_;
     void* movie_ = nullptr;
     std::size_t frame_bytes_ = 0;
 };

@@ -26,6 +26,7 @@ ExportResult run_export_job(const RadiosityAnimation& r, const ExportJob& job) {
     const int first = span.first, last = span.second;
     create_output_dir(job.output_dir);
     const BakedScene scene(r);
+    if (scene.triangle_count() == 0) throw InputError("export: the animation has no patches to bake");
     const int n = last - first + 1;
     int threads = job.threads > 0 ? job.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::min(threads, n);
@@ -38,7 +39,7 @@ ExportResult run_export_job(const RadiosityAnimation& r, const ExportJob& job) {
     InterruptGuard interrupts;  // Ctrl-C stops between frames: every frame file written is whole
     run_on_threads(threads, [&](int) {
         std::vector<glm::vec3> radiance, colour;
-        for (int i = next++; i < n; i = next++) {
+        for (int i = next++; i < n; i = next++) try {
             if (interrupt_requested())
                 throw Interrupted("export interrupted (signal " + std::to_string(interrupt_signal()) + ") after " +
                                   std::to_string(done.load()) + " of " + std::to_string(n) + " frames");
@@ -62,8 +63,10 @@ ExportResult run_export_job(const RadiosityAnimation& r, const ExportJob& job) {
                 std::lock_guard<std::mutex> lock(progress_mutex);
                 progress.update(double(d) / double(n));
             }
+        } catch (...) {
+            next = n;  // the other threads stop
+            throw;
         }
-        next = n;  // another thread failed: stop
     });
     if (!job.quiet) progress.finish();
     ExportResult res;

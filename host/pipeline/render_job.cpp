@@ -87,7 +87,7 @@ void write_images(const FrameSetup& s, const RenderJob& job, int first, int n, i
         FrameCanvas canvas(s);
         std::vector<float> image;
         std::vector<std::uint8_t> png;
-        for (int i = next++; i < n; i = next++) {
+        for (int i = next++; i < n; i = next++) try {
             draw_frame(s, canvas, first + i - r.first_frame, image);
             char name[32];
             std::snprintf(name, sizeof name, "frame_%04d.%s", first + i, job.format.c_str());
@@ -103,8 +103,10 @@ void write_images(const FrameSetup& s, const RenderJob& job, int first, int n, i
                 std::lock_guard<std::mutex> lock(progress_mutex);
                 progress.update(double(d) / double(n));
             }
+        } catch (...) {
+            next = n;  // the other threads stop drawing
+            throw;
         }
-        next = n;  // another thread failed: stop drawing
     });
     if (!job.quiet) progress.finish();
 }
@@ -133,23 +135,33 @@ void write_movie(const FrameSetup& s, const RenderJob& job, int first, int n, in
         stop = true;
         changed.notify_all();
     };
+    // a wait that also ends on Ctrl-C (polled: a signal handler cannot notify)
+    auto wait_until = [&](std::unique_lock<std::mutex>& lock, auto ready) {
+        while (!changed.wait_for(lock, std::chrono::milliseconds(100), ready))
+            if (interrupt_requested()) return false;
+        return true;
+    };
     auto encode_in_order = [&](const std::string& tmp) {
-        MovieFile movie(tmp, s.width, s.height, fps, job.quality);
+        MovieFile movie(tmp, path, s.width, s.height, fps, job.quality);
         Progress progress("render");
         for (int i = 0; i < n; ++i) {
             std::vector<std::uint8_t> rgb;
             {
                 std::unique_lock<std::mutex> lock(m);
-                changed.wait(lock, [&] { return stop || drawn.count(i) > 0; });
-                if (drawn.count(i) == 0) return;  // a drawing thread failed: its error is rethrown
-                rgb = std::move(drawn[i]);
-                drawn.erase(i);
-                encoded = i + 1;
-                changed.notify_all();
+                const bool ready = wait_until(lock, [&] { return stop || drawn.count(i) > 0; });
+                if (ready && drawn.count(i) == 0) return;  // a drawing thread failed: its error is rethrown
+                if (ready) {
+                    rgb = std::move(drawn[i]);
+                    drawn.erase(i);
+                    encoded = i + 1;
+                    changed.notify_all();
+                }
             }
-            if (interrupt_requested())
+            if (interrupt_requested()) {
+                progress.stop();
                 throw Interrupted("render interrupted (signal " + std::to_string(interrupt_signal()) +
                                   "): no movie written");
+            }
             movie.add(rgb);
             if (!job.quiet) progress.update(double(i + 1) / double(n));
         }
@@ -162,8 +174,7 @@ void write_movie(const FrameSetup& s, const RenderJob& job, int first, int n, in
         for (int i = next++; i < n; i = next++) {
             {
                 std::unique_lock<std::mutex> lock(m);
-                changed.wait(lock, [&] { return stop || i < encoded + window; });
-                if (stop) return;
+                if (!wait_until(lock, [&] { return stop || i < encoded + window; }) || stop) return;
             }
             draw_frame(s, canvas, first + i - r.first_frame, image);
             std::vector<std::uint8_t> rgb;
@@ -174,16 +185,21 @@ void write_movie(const FrameSetup& s, const RenderJob& job, int first, int n, in
         }
     };
     write_atomically(path, "the movie", [&](const std::string& tmp, std::string*) {
-        run_on_threads(threads + 1, [&](int t) {
-            try {
-                if (t == 0) encode_in_order(tmp);
-                else draw_ahead();
-            } catch (...) {
-                halt();  // the others stop waiting
-                throw;
-            }
-            if (t == 0) halt();  // every frame encoded (or none left to wait for)
-        });
+        remove_on_forced_exit(tmp);  // a second Ctrl-C ends at once: without the half movie
+        struct Forget { ~Forget() { remove_on_forced_exit(""); } } forget;
+        run_on_threads(
+            threads + 1,
+            [&](int t) {
+                try {
+                    if (t == 0) encode_in_order(tmp);
+                    else draw_ahead();
+                } catch (...) {
+                    halt();  // the others stop waiting
+                    throw;
+                }
+                if (t == 0) halt();  // every frame encoded (or none left to wait for)
+            },
+            halt);  // a drawing thread that cannot start: the started ones stop waiting
         return true;
     });
 }

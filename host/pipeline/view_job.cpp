@@ -93,7 +93,8 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     std::size_t position_bytes = 0;
     for (std::size_t m = 0; m < scene.meshes().size(); ++m) {
         const BakedMesh& bm = scene.meshes()[m];
-        json mj = {{"name", "mflm_mesh_" + std::to_string(m)}, {"label", bm.name},
+        if (bm.indices.empty()) continue;  // no triangle: not in scene.glb either
+        json mj = {{"name", "mflm_mesh_" + std::to_string(m)}, {"index", m}, {"label", bm.name},
                    {"firstVertex", bm.first_vertex}, {"vertexCount", bm.corner.size()},
                    {"matrices", nullptr}, {"positions", nullptr}};
         if (bm.deforming || bm.world_positions) {  // its shape by frame, in its node's space
@@ -107,7 +108,13 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         }
         meshes.push_back(mj);
     }
-    std::vector<unsigned char> bin(colour_stride * std::size_t(n) + position_bytes, 0);
+    const std::uint64_t bin_bytes = std::uint64_t(colour_stride) * std::uint64_t(n) + position_bytes;
+    constexpr std::uint64_t kBrowserLimit = 2ull << 30;  // an ArrayBuffer a browser reliably gives
+    if (bin_bytes > kBrowserLimit)
+        throw InputError("view: " + std::to_string(n) + " frames of " + std::to_string(V) + " vertices make " +
+                         std::to_string(bin_bytes >> 20) + " MiB of frame data, more than a browser loads at once "
+                         "(2 GiB): view fewer frames at a time (--frames A-B)");
+    std::vector<unsigned char> bin(bin_bytes, 0);
     std::vector<glm::vec3> radiance, display;
     std::vector<float> flat;
     std::vector<std::uint8_t> srgb;
@@ -124,11 +131,11 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
             for (std::size_t v = 0; v < V; ++v)
                 display[v] = glm::vec3(srgb[3 * v], srgb[3 * v + 1], srgb[3 * v + 2]) * (1.0f / 255.0f);
         }
-        for (std::size_t m = 0; m < scene.meshes().size(); ++m) {
-            if (meshes[m]["positions"].is_null()) continue;
+        for (const json& mj : meshes) {
+            if (mj["positions"].is_null()) continue;
             std::vector<glm::vec3> pos;
-            scene.positions(m, first + k, pos);
-            const std::size_t at = meshes[m]["positions"]["offset"].get<std::size_t>() + 12 * pos.size() * std::size_t(k);
+            scene.positions(mj["index"].get<std::size_t>(), first + k, pos);
+            const std::size_t at = mj["positions"]["offset"].get<std::size_t>() + 12 * pos.size() * std::size_t(k);
             std::memcpy(bin.data() + at, pos.data(), 12 * pos.size());  // little-endian hosts only (x86, ARM)
         }
         progress.update(double(k + 1) / double(n));
@@ -142,7 +149,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
                          {"meshes", meshes}, {"camera", camera_json(r, first, n)},
                          {"bounds", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}}}};
     const std::vector<unsigned char> glb = baked_frame_glb(r, scene, first, display, BakedFrameNames{true});
-    const std::string text = frames.dump();
+    const std::string text = frames.dump(-1, ' ', false, json::error_handler_t::replace);
     write_file_atomically((fs::path(job.output_dir) / "scene.glb").string(), glb);
     write_file_atomically((fs::path(job.output_dir) / "frames.bin").string(), bin);
     write_text_atomically((fs::path(job.output_dir) / "frames.json").string(), "the frames' data", text);

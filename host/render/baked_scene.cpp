@@ -26,6 +26,20 @@ bool is_trs(const float* m) {
 }  // namespace
 
 BakedScene::BakedScene(const RadiosityAnimation& r) : r_(r), vertex_(r) {
+    // corners at one place in the rest pose that a deformation parts (a seam, lips) stay apart
+    auto together_always = [&](std::size_t a, std::size_t b) {
+        const std::int32_t ra = r.deformed_row.empty() ? -1 : r.deformed_row[a / 4];
+        const std::int32_t rb = r.deformed_row.empty() ? -1 : r.deformed_row[b / 4];
+        if (ra < 0 && rb < 0) return true;
+        if (ra < 0 || rb < 0) return false;
+        for (int sol = 0; sol < r.solution_count(); ++sol) {
+            const std::size_t base = std::size_t(sol) * r.deformed_rows();
+            if (r.deformed_corners[(base + std::size_t(ra)) * 3 + a % 4] !=
+                r.deformed_corners[(base + std::size_t(rb)) * 3 + b % 4])
+                return false;
+        }
+        return true;
+    };
     for (std::size_t mi = 0; mi < r.meshes.size(); ++mi) {
         const AnimationMesh& am = r.meshes[mi];
         BakedMesh m;
@@ -38,7 +52,9 @@ BakedScene::BakedScene(const RadiosityAnimation& r) : r_(r), vertex_(r) {
             if (v != kNoVertex) {
                 std::vector<std::uint32_t>& same = alike[std::uint64_t(v) * 0x9E3779B97F4A7C15ull ^ vertex_.average_hash(corner)];
                 for (std::uint32_t k : same)
-                    if (r.corner_vertex[m.corner[k]] == v && vertex_.same_average(m.corner[k], corner)) return k;
+                    if (r.corner_vertex[m.corner[k]] == v && vertex_.same_average(m.corner[k], corner) &&
+                        together_always(m.corner[k], corner))
+                        return k;
                 same.push_back(std::uint32_t(m.corner.size()));
             }
             m.corner.push_back(std::uint32_t(corner));
@@ -106,15 +122,19 @@ std::array<float, 16> BakedScene::node_matrix(std::size_t mi, int f) const {
 }
 
 void BakedScene::bounds(glm::vec3& lo, glm::vec3& hi) const {
-    lo = glm::vec3(FLT_MAX);
-    hi = glm::vec3(-FLT_MAX);
-    for (const BakedMesh& m : meshes_)
-        for (int f = 0; f < (m.group < 0 && !m.deforming ? 1 : r_.frame_count()); ++f)
-            for (std::uint32_t corner : m.corner) {
-                const glm::vec3 q = r_.world_corner(corner / 4, f, corner % 4);
-                lo = glm::min(lo, q);
-                hi = glm::max(hi, q);
-            }
+    std::call_once(bounds_once_, [&] {
+        lo_ = glm::vec3(FLT_MAX);
+        hi_ = glm::vec3(-FLT_MAX);
+        for (const BakedMesh& m : meshes_)
+            for (int f = 0; f < (m.group < 0 && !m.deforming ? 1 : r_.frame_count()); ++f)
+                for (std::uint32_t corner : m.corner) {
+                    const glm::vec3 q = r_.world_corner(corner / 4, f, corner % 4);
+                    lo_ = glm::min(lo_, q);
+                    hi_ = glm::max(hi_, q);
+                }
+    });
+    lo = lo_;
+    hi = hi_;
 }
 
 }  // namespace mflm

@@ -1,9 +1,11 @@
 // baked_scene.h — a radiosity animation's patches as indexed triangle meshes for other tools and
 // the browser: a mesh per mesh node, one vertex where corners of a smooth surface meet and take
-// the same average (so no cracks and the renderer's Gouraud shading), the frame's vertex radiance.
+// the same average (so no cracks and the renderer's Gouraud shading; a deforming mesh's corners
+// also stay together at every frame), the frame's vertex radiance.
 #pragma once
 #include <array>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -41,7 +43,7 @@ public:
     // Mesh m's node matrix at frame index f, column-major (glTF's and three.js's order); the
     // identity when static or world_positions.
     std::array<float, 16> node_matrix(std::size_t m, int f) const;
-    // The box of every vertex at every frame, world space.
+    // The box of every vertex at every frame, world space (made once, on first use).
     void bounds(glm::vec3& lo, glm::vec3& hi) const;
 
 private:
@@ -49,6 +51,8 @@ private:
     VertexRadiosity vertex_;
     std::vector<BakedMesh> meshes_;
     std::size_t vertices_ = 0;
+    mutable std::once_flag bounds_once_;
+    mutable glm::vec3 lo_{0.0f}, hi_{0.0f};
 };
 
 }  // namespace mflm

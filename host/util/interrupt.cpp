@@ -2,6 +2,7 @@
 #include "util/interrupt.h"
 
 #include <csignal>
+#include <cstring>
 #include <unistd.h>
 
 namespace mflm {
@@ -9,9 +10,14 @@ namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
 struct sigaction g_old_int, g_old_term;
+char g_partial[4096];                       // a file to remove on a forced exit
+volatile std::sig_atomic_t g_partial_set = 0;
 
 extern "C" void on_signal(int sig) {
-    if (g_signal != 0) _exit(130);  // a second signal: the user insists
+    if (g_signal != 0) {  // a second signal: the user insists
+        if (g_partial_set) unlink(g_partial);  // (async-signal-safe)
+        _exit(130);
+    }
     g_signal = sig;
 }
 
@@ -30,6 +36,13 @@ InterruptGuard::InterruptGuard() {
 InterruptGuard::~InterruptGuard() {
     sigaction(SIGINT, &g_old_int, nullptr);
     sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+void remove_on_forced_exit(const std::string& path) {
+    g_partial_set = 0;
+    if (path.empty() || path.size() >= sizeof g_partial) return;
+    std::memcpy(g_partial, path.c_str(), path.size() + 1);
+    g_partial_set = 1;
 }
 
 bool interrupt_requested() { return g_signal != 0; }

@@ -109,11 +109,16 @@ TEST(Movie, AnInterruptedEncodeLeavesNoFile) {
     const auto t0 = std::chrono::steady_clock::now();
     while (temporaries() == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ASSERT_GT(temporaries(), 0) << "the encode never started: " << slurp(d + "/stderr_bg.txt");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // a few frames into the encode
     kill(pid, SIGINT);
-    const int code = wait_exit(pid);
-    if (code == 0) GTEST_SKIP() << "the render finished before the signal came";
-    EXPECT_EQ(code, 130) << slurp(d + "/stderr_bg.txt");
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const std::string err = slurp(d + "/stderr_bg.txt");
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) GTEST_SKIP() << "the render finished before the signal came";
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << err;
+    EXPECT_EQ(WEXITSTATUS(status), 130) << err;
+    EXPECT_NE(err.find("no movie written"), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(d + "/m/animation.mp4"));
     EXPECT_EQ(temporaries(), 0);
 }
