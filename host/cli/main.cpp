@@ -7,7 +7,6 @@
 #include "cl/cl_context.h"
 #include "cli/commands.h"
 #include "util/error.h"
-#include "util/huge_pages.h"
 #include "util/version.h"
 
 namespace {
@@ -46,7 +45,6 @@ int parse(CLI::App& app, int argc, char** argv) {
 
 int main(int argc, char** argv) {
     using namespace mflm;
-    restart_with_huge_pages(argv);  // (returns when there is nothing to gain)
     CLI::App app{"mflm — radiosity animations with the Multi-Frame Lighting Method"};
     app.set_version_flag("--version", std::string(kMflmVersion));
     app.require_subcommand(1);

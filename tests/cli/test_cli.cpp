@@ -230,24 +230,6 @@ TEST(Environment, NoOpenClPlatformNamesThePackage) {
     EXPECT_TRUE(outputs_in(d).empty());
 }
 
-// mflm starts itself again with glibc's huge-page tunable (util/huge_pages.h): the arguments pass
-// through whole (a name with spaces, quotes, an empty value) and the answer is the same bits,
-// whatever GLIBC_TUNABLES the user had.
-TEST(Environment, TheHugePageRestartKeepsTheArgumentsAndTheAnswer) {
-    const std::string d = work_dir("hugepages");
-    write_gltf(small_scene(), d + "/scene.gltf");
-    const std::vector<std::string> args = {"solve", "scene.gltf", "--lines", "20k", "--scene", "", "-o"};
-    const CliRun plain = mflm(with_args(args, {"it's a \"name\".radani"}), d, "MFLM_NO_HUGE_PAGES=1 ");
-    ASSERT_EQ(plain.code, 0) << plain.err;
-    const CliRun huge = mflm(with_args(args, {"huge name.radani"}), d);
-    ASSERT_EQ(huge.code, 0) << huge.err;
-    const CliRun tuned = mflm(with_args(args, {"tuned.radani"}), d, "GLIBC_TUNABLES=glibc.malloc.perturb=0 ");
-    ASSERT_EQ(tuned.code, 0) << tuned.err;
-    const std::string answer = patch_answer(d, "it's a \"name\".radani");
-    EXPECT_EQ(answer, patch_answer(d, "huge name.radani"));
-    EXPECT_EQ(answer, patch_answer(d, "tuned.radani"));
-}
-
 TEST(Environment, NoMatchingDeviceListsTheDevices) {
     const std::string d = work_dir("nodevice");
     write_gltf(small_scene(), d + "/scene.gltf");
