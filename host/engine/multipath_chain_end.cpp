@@ -60,11 +60,12 @@ void MultipathCounters::close_chain(int threads) {
     // split over threads, each thread its own frames and buffers
     const int F = frames_;
     const int T = std::max(1, std::min(threads, F));
-    run_on_threads(T, [&](int t) { close_frames(F * t / T, F * (t + 1) / T); });
+    if (chain_end_scratch_.size() < std::size_t(T)) chain_end_scratch_.resize(std::size_t(T));
+    run_on_threads(T, [&](int t) { close_frames(F * t / T, F * (t + 1) / T, chain_end_scratch_[std::size_t(t)]); });
     std::fill(unshot_.begin(), unshot_.end(), 0.0f);
 }
 
-void MultipathCounters::close_frames(int f0, int f1) {
+void MultipathCounters::close_frames(int f0, int f1, ChainEndScratch& s) {
     // One frame at a time, its column of the [patch][frame][rgb] tables gathered into arrays of
     // the patches (a core's cache; kCloseAtOnce frames' columns read and written along the rows
     // together, not a cache line a value). Each patch sends all it holds to one receiver `to`, which
@@ -75,10 +76,20 @@ void MultipathCounters::close_frames(int f0, int f1) {
     // the patch's radiosity.
     constexpr std::size_t kCloseAtOnce = 8;
     const std::size_t F = std::size_t(frames_), P = patches_;
-    std::vector<double> held(kCloseAtOnce * 3 * P), X(3 * P);
-    std::vector<float> rho(3 * P);
-    std::vector<std::uint32_t> receivers(kCloseAtOnce * P), in(P), order;
-    order.reserve(P);
+    const std::size_t at_once = std::min(kCloseAtOnce, std::size_t(std::max(0, f1 - f0)));  // (no more columns than frames)
+    // every element is written before it is read: resizing keeps the pages of the last chain
+    s.held.resize(at_once * 3 * P);
+    s.X.resize(3 * P);
+    s.rho.resize(3 * P);
+    s.receivers.resize(at_once * P);
+    s.in.resize(P);
+    s.order.reserve(P);
+    std::vector<double>& held = s.held;
+    std::vector<double>& X = s.X;
+    std::vector<float>& rho = s.rho;
+    std::vector<std::uint32_t>& receivers = s.receivers;
+    std::vector<std::uint32_t>& in = s.in;
+    std::vector<std::uint32_t>& order = s.order;
     // the reflectances, frame by frame only where some patch's change (rho_at)
     auto gather_rho = [&](std::size_t f) {
         for (std::size_t p = 0; p < P; ++p)

@@ -167,7 +167,15 @@ private:
     }
     void check_receivers(const std::vector<std::uint32_t>& r) const;
     // close_chain for frames [f0, f1)
-    void close_frames(int f0, int f1);
+    // one transfer thread's columns at a chain's end, kept from chain to chain (so the pages of a
+    // few tens of megabytes are not given back and faulted in again each chain)
+    struct ChainEndScratch {
+        std::vector<double> held, X;
+        std::vector<float> rho;
+        std::vector<std::uint32_t> receivers, in, order;
+    };
+    std::vector<ChainEndScratch> chain_end_scratch_;
+    void close_frames(int f0, int f1, ChainEndScratch& s);
     // close_frames' closed form around the cycle of receivers through c0, channel c
     static void close_cycle(std::uint32_t c0, int c, const std::uint32_t* to,
                             const std::vector<float>& rho, std::vector<double>& X);
