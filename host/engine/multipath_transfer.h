@@ -166,7 +166,6 @@ private:
         return r ? r[c] : rho_[3 * std::size_t(j) + std::size_t(c)];
     }
     void check_receivers(const std::vector<std::uint32_t>& r) const;
-    // close_chain for frames [f0, f1)
     // one transfer thread's columns at a chain's end, kept from chain to chain (so the pages of a
     // few tens of megabytes are not given back and faulted in again each chain)
     struct ChainEndScratch {
@@ -175,6 +174,7 @@ private:
         std::vector<std::uint32_t> receivers, in, order;
     };
     std::vector<ChainEndScratch> chain_end_scratch_;
+    // close_chain for frames [f0, f1), in the columns of `s`
     void close_frames(int f0, int f1, ChainEndScratch& s);
     // close_frames' closed form around the cycle of receivers through c0, channel c
     static void close_cycle(std::uint32_t c0, int c, const std::uint32_t* to,
