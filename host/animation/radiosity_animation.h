@@ -134,13 +134,16 @@ struct RadiosityAnimation {
         return 0.5f * glm::length(glm::cross(b - a, d - a));
     }
 
+    // Corner c of patch p at frame index f, in its group's space (world space for a static patch).
+    glm::vec3 local_corner(std::size_t p, int f, std::uint32_t c) const {
+        const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
+        return row < 0 ? patches[p].corners[c]
+                       : deformed_corners[(solution_of(f) * deformed_rows() + std::size_t(row)) * 3 + c];
+    }
     // Corner c of patch p at frame index f, in world space.
     glm::vec3 world_corner(std::size_t p, int f, std::uint32_t c) const {
-        const AnimationPatch& pp = patches[p];
-        const std::int32_t row = deformed_row.empty() ? -1 : deformed_row[p];
-        const glm::vec3 q = row < 0 ? pp.corners[c]
-                                    : deformed_corners[(solution_of(f) * deformed_rows() + std::size_t(row)) * 3 + c];
-        return pp.group >= 0 ? place(pp.group, f, q) : q;
+        const glm::vec3 q = local_corner(p, f, c);
+        return patches[p].group >= 0 ? place(patches[p].group, f, q) : q;
     }
 
     // Point p of motion group g's own space in world space at frame index f.

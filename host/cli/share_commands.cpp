@@ -12,44 +12,52 @@
 namespace mflm::cli {
 namespace {
 
-// --frames A-B into a job's first and last frame
-template <class Job>
-void set_frames(Job& job, const CLI::Option* frames, const std::string& text) {
-    if (frames->count() == 0) return;
-    const auto fr = frame_range_of(text);
-    job.first_frame = fr.first;
-    job.last_frame = fr.second;
-}
+// What both commands take: the .radani, -o DIR and --frames A-B.
+struct FileAndFrames {
+    std::string radani, dir, frames;
+    CLI::Option* frames_option = nullptr;
+    void declare(CLI::App& cmd) {
+        cmd.add_option("radani", radani, ".radani file")->required();
+        cmd.add_option("-o", dir, "output directory")->required();
+        frames_option = cmd.add_option("--frames", frames, "frames A-B or a single frame")->check(frame_range_form());
+    }
+    // the job's output folder and frames
+    template <class Job>
+    void into(Job& job) const {
+        job.output_dir = dir;
+        if (frames_option->count() == 0) return;
+        const auto fr = frame_range_of(frames);
+        job.first_frame = fr.first;
+        job.last_frame = fr.second;
+    }
+};
 
 }  // namespace
 
 Command add_export_command(CLI::App& app) {
     struct State {
-        std::string radani, dir, frames;
+        FileAndFrames io;
         double exposure = 1.0;
         int threads = 0;
     };
     auto st = std::make_shared<State>();
     CLI::App* cmd = app.add_subcommand(
         "export", "bake a .radani animation into glTF files (DIR/frame_NNNN.glb, the radiance as vertex colours)");
-    cmd->add_option("radani", st->radani, ".radani file")->required();
-    cmd->add_option("-o", st->dir, "output directory")->required();
-    CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame")->check(frame_range_form());
+    st->io.declare(*cmd);
     cmd->add_option("--exposure", st->exposure,
                     "multiplier on the linear radiance B/pi written as COLOR_0 (default 1: the radiance itself)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
     cmd->add_option("--threads", st->threads, "threads writing frames (0 = all cores)")->check(CLI::NonNegativeNumber);
-    return {cmd, [st, frames] {
-                const RadiosityAnimation r = read_radani(st->radani);
+    return {cmd, [st] {
+                const RadiosityAnimation r = read_radani(st->io.radani);
                 ExportJob job;
-                job.output_dir = st->dir;
+                st->io.into(job);
                 job.exposure = float(st->exposure);
                 job.threads = st->threads;
-                set_frames(job, frames, st->frames);
                 const ExportResult res = run_export_job(r, job);
                 std::fprintf(stderr, "exported %d frames (%zu vertices, %zu triangles each; %.1f MB) in %.2fs into %s/frame_NNNN.glb\n",
                              res.frames, res.vertices, res.triangles, double(res.bytes) / 1e6, res.seconds,
-                             st->dir.c_str());
+                             st->io.dir.c_str());
                 if (res.clipped > 0.0)
                     std::fprintf(stderr, "note: %.2g%% of the vertex colours are over 1 at --exposure %g and clamped "
                                  "(glTF's COLOR_0 holds 0..1; _RADIANCE keeps the radiance unclamped)\n",
@@ -60,29 +68,26 @@ Command add_export_command(CLI::App& app) {
 
 Command add_view_command(CLI::App& app) {
     struct State {
-        std::string radani, dir, frames;
+        FileAndFrames io;
         double exposure = 0.0;
     };
     auto st = std::make_shared<State>();
     CLI::App* cmd = app.add_subcommand(
         "view", "write a page to walk through a .radani animation in a browser (DIR/index.html)");
-    cmd->add_option("radani", st->radani, ".radani file")->required();
-    cmd->add_option("-o", st->dir, "output directory")->required();
-    CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame")->check(frame_range_form());
+    st->io.declare(*cmd);
     cmd->add_option("--exposure", st->exposure,
                     "multiplier on radiance before the tone map (default: render's automatic exposure)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
-    return {cmd, [st, frames] {
-                const RadiosityAnimation r = read_radani(st->radani);
+    return {cmd, [st] {
+                const RadiosityAnimation r = read_radani(st->io.radani);
                 ViewJob job;
-                job.output_dir = st->dir;
+                st->io.into(job);
                 if (st->exposure > 0.0) job.exposure = float(st->exposure);
-                set_frames(job, frames, st->frames);
                 const ViewResult res = run_view_job(r, job);
                 std::fprintf(stderr, "wrote the view of %d frames (%zu vertices, exposure %.3g; %.1f MB) in %.2fs: "
                              "serve %s (python3 -m http.server -d %s) and open index.html\n",
                              res.frames, res.vertices, double(res.exposure), double(res.bytes) / 1e6, res.seconds,
-                             st->dir.c_str(), st->dir.c_str());
+                             st->io.dir.c_str(), st->io.dir.c_str());
                 return 0;
             }};
 }

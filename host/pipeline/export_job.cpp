@@ -6,8 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
-#include <thread>
 
 #include "io/baked_gltf.h"
 #include "pipeline/render_job.h"
@@ -28,46 +26,37 @@ ExportResult run_export_job(const RadiosityAnimation& r, const ExportJob& job) {
     const BakedScene scene(r);
     if (scene.triangle_count() == 0) throw InputError("export: the animation has no patches to bake");
     const int n = last - first + 1;
-    int threads = job.threads > 0 ? job.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::min(threads, n);
-    std::atomic<int> next{0}, done{0};
-    std::atomic<std::size_t> bytes{0};
-    std::mutex progress_mutex;
+    std::atomic<int> done{0};
+    std::atomic<std::size_t> bytes{0}, clipped{0};
     Progress progress("export");
     const int file_first = r.first_frame;
-    std::atomic<std::size_t> clipped{0};
     InterruptGuard interrupts;  // Ctrl-C stops between frames: every frame file written is whole
-    run_on_threads(threads, [&](int) {
-        std::vector<glm::vec3> radiance, colour;
-        for (int i = next++; i < n; i = next++) try {
-            if (interrupt_requested())
-                throw Interrupted("export interrupted (signal " + std::to_string(interrupt_signal()) + ") after " +
-                                  std::to_string(done.load()) + " of " + std::to_string(n) + " frames");
-            const int f = first + i - file_first;
-            scene.radiance(f, radiance);
-            colour.resize(radiance.size());
-            std::size_t over = 0;
-            for (std::size_t v = 0; v < radiance.size(); ++v) {
-                const glm::vec3 c = radiance[v] * job.exposure;
-                over += c.x > 1.0f || c.y > 1.0f || c.z > 1.0f;
-                colour[v] = glm::clamp(c, 0.0f, 1.0f);
-            }
-            clipped += over;
-            const std::vector<unsigned char> glb = baked_frame_glb(r, scene, f, colour, {}, &radiance);
-            char name[32];
-            std::snprintf(name, sizeof name, "frame_%04d.glb", first + i);
-            write_file_atomically((std::filesystem::path(job.output_dir) / name).string(), glb);
-            bytes += glb.size();
-            const int d = ++done;
-            if (!job.quiet) {
-                std::lock_guard<std::mutex> lock(progress_mutex);
-                progress.update(double(d) / double(n));
-            }
-        } catch (...) {
-            next = n;  // the other threads stop
-            throw;
+    auto bake = [&, radiance = std::vector<glm::vec3>(), colour = std::vector<glm::vec3>()](int i) mutable {
+        if (interrupt_requested())
+            throw Interrupted("export interrupted (signal " + std::to_string(interrupt_signal()) + ") after " +
+                              std::to_string(done.load()) + " of " + std::to_string(n) + " frames");
+        const int f = first + i - file_first;
+        scene.radiance(f, radiance);
+        colour.resize(radiance.size());
+        std::size_t over = 0;
+        for (std::size_t v = 0; v < radiance.size(); ++v) {
+            const glm::vec3 c = radiance[v] * job.exposure;
+            over += c.x > 1.0f || c.y > 1.0f || c.z > 1.0f;
+            colour[v] = glm::clamp(c, 0.0f, 1.0f);
         }
-    });
+        clipped += over;
+        const std::vector<unsigned char> glb = baked_frame_glb(r, scene, f, colour, {}, &radiance);
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d.glb", first + i);
+        write_file_atomically((std::filesystem::path(job.output_dir) / name).string(), glb);
+        bytes += glb.size();
+    };
+    run_items_on_threads(
+        n, threads_for(job.threads, n), [&](int) { return bake; },
+        [&](int d) {
+            done = d;
+            if (!job.quiet) progress.update(double(d) / double(n));
+        });
     if (!job.quiet) progress.finish();
     ExportResult res;
     res.frames = n;

@@ -81,33 +81,26 @@ void draw_frame(const FrameSetup& s, FrameCanvas& canvas, int f, std::vector<flo
 void write_images(const FrameSetup& s, const RenderJob& job, int first, int n, int threads, float exposure) {
     const RadiosityAnimation& r = s.r;
     Progress progress("render");
-    std::atomic<int> next{0}, done{0};
-    std::mutex progress_mutex;
-    run_on_threads(threads, [&](int) {
-        FrameCanvas canvas(s);
-        std::vector<float> image;
-        std::vector<std::uint8_t> png;
-        for (int i = next++; i < n; i = next++) try {
-            draw_frame(s, canvas, first + i - r.first_frame, image);
-            char name[32];
-            std::snprintf(name, sizeof name, "frame_%04d.%s", first + i, job.format.c_str());
-            const std::string path = (fs::path(job.output_dir) / name).string();
-            if (job.format == "exr") {
-                write_exr(path, s.width, s.height, image);
-            } else {
-                tone_map_srgb8(image, exposure, png);
-                write_png(path, s.width, s.height, png);
-            }
-            const int d = ++done;
-            if (!job.quiet) {
-                std::lock_guard<std::mutex> lock(progress_mutex);
-                progress.update(double(d) / double(n));
-            }
-        } catch (...) {
-            next = n;  // the other threads stop drawing
-            throw;
-        }
-    });
+    run_items_on_threads(
+        n, threads,
+        [&](int) {
+            return [&, canvas = FrameCanvas(s), image = std::vector<float>(),
+                    png = std::vector<std::uint8_t>()](int i) mutable {
+                draw_frame(s, canvas, first + i - r.first_frame, image);
+                char name[32];
+                std::snprintf(name, sizeof name, "frame_%04d.%s", first + i, job.format.c_str());
+                const std::string path = (fs::path(job.output_dir) / name).string();
+                if (job.format == "exr") {
+                    write_exr(path, s.width, s.height, image);
+                } else {
+                    tone_map_srgb8(image, exposure, png);
+                    write_png(path, s.width, s.height, png);
+                }
+            };
+        },
+        [&](int done) {
+            if (!job.quiet) progress.update(double(done) / double(n));
+        });
     if (!job.quiet) progress.finish();
 }
 
@@ -246,8 +239,7 @@ RenderResult run_render_job(const RadiosityAnimation& r, const RenderJob& job) {
     res.exposure = job.exposure.value_or(auto_exposure(r, 0, r.frame_count() - 1));
     const FrameSetup setup(r, camera, width, height, job.supersampling);
     const int n_frames = last - first + 1;
-    int threads = job.threads > 0 ? job.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::min(threads, n_frames);
+    const int threads = threads_for(job.threads, n_frames);
     if (job.format == "mp4") write_movie(setup, job, first, n_frames, threads, res.exposure);
     else write_images(setup, job, first, n_frames, threads, res.exposure);
     res.frames = n_frames;

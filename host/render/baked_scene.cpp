@@ -92,13 +92,7 @@ void BakedScene::positions(std::size_t mi, int f, std::vector<glm::vec3>& out) c
     for (std::size_t k = 0; k < m.corner.size(); ++k) {
         const std::size_t p = m.corner[k] / 4;
         const std::uint32_t c = m.corner[k] % 4;
-        if (m.group < 0 || m.world_positions) {
-            out[k] = r_.world_corner(p, f, c);
-        } else {  // in the group's space: world_corner without the group's placement
-            const std::int32_t row = r_.deformed_row.empty() ? -1 : r_.deformed_row[p];
-            out[k] = row < 0 ? r_.patches[p].corners[c]
-                             : r_.deformed_corners[(r_.solution_of(f) * r_.deformed_rows() + std::size_t(row)) * 3 + c];
-        }
+        out[k] = m.world_positions ? r_.world_corner(p, f, c) : r_.local_corner(p, f, c);
     }
 }
 

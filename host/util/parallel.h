@@ -1,6 +1,9 @@
 // parallel.h — work split over threads, joined whatever happens.
 #pragma once
+#include <algorithm>
+#include <atomic>
 #include <exception>
+#include <mutex>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -39,6 +42,34 @@ void run_on_threads(int threads, Work&& work, Cancel&& cancel) {
 template <class Work>
 void run_on_threads(int threads, Work&& work) {
     run_on_threads(threads, std::forward<Work>(work), [] {});
+}
+
+// The threads for `items` items: `asked` (0: every core), no more than there are items.
+inline int threads_for(int asked, int items) {
+    const int t = asked > 0 ? asked : int(std::max(1u, std::thread::hardware_concurrency()));
+    return std::max(1, std::min(t, items));
+}
+
+// Items [0, n) shared out to `threads` threads, each taking the next item not yet taken: thread t
+// calls make(t) once (its buffers) and then the callable it returns on every item it takes;
+// done(k) is called, one thread at a time, as the k-th item finishes (progress). An item that
+// throws stops the others taking more, and the first exception is rethrown.
+template <class Make, class Done>
+void run_items_on_threads(int n, int threads, Make&& make, Done&& done) {
+    std::atomic<int> next{0};
+    int finished = 0;
+    std::mutex m;
+    run_on_threads(threads, [&](int t) {
+        auto item = make(t);
+        for (int i = next++; i < n; i = next++) try {
+            item(i);
+            std::lock_guard<std::mutex> lock(m);
+            done(++finished);
+        } catch (...) {
+            next = n;
+            throw;
+        }
+    });
 }
 
 }  // namespace mflm
