@@ -9,6 +9,7 @@
 #include <cfloat>
 #include <cmath>
 #include <numeric>
+#include <thread>
 
 namespace mflm {
 namespace {
@@ -38,7 +39,6 @@ struct Builder {
     std::vector<Box> boxes;
     std::vector<float> centroid;  // 3 per triangle
     std::vector<unsigned> order;
-    std::vector<MfBvhNode> nodes;
     unsigned max_leaf;
 
     Box bounds(unsigned first, unsigned count) const {
@@ -54,8 +54,9 @@ struct Builder {
         }
     }
 
-    // Splits node `ni` covering order[first, first + count).
-    void split(unsigned ni, unsigned first, unsigned count, int depth) {
+    // Splits node `ni` of `nodes`, covering order[first, first + count); `spawn` more levels
+    // build their second child on a thread of its own.
+    void split(std::vector<MfBvhNode>& nodes, unsigned ni, unsigned first, unsigned count, int depth, int spawn) {
         Box box = bounds(first, count);
         set_box(nodes[ni], box);
         nodes[ni].child_or_first = first;
@@ -117,14 +118,40 @@ struct Builder {
             float leaf_cost = box.area() * float(count);
             if (best_cost >= leaf_cost && count <= 2 * max_leaf) return;
         }
-        unsigned left = static_cast<unsigned>(nodes.size());
+        const auto left = static_cast<unsigned>(nodes.size());
         nodes.push_back(MfBvhNode{});
         nodes.push_back(MfBvhNode{});
         nodes[ni].child_or_first = left;
         nodes[ni].count = 0;
-        split(left, first, mid - first, depth + 1);
-        split(left + 1, mid, first + count - mid, depth + 1);
+        if (spawn <= 0 || count < kParallelBuild) {
+            split(nodes, left, first, mid - first, depth + 1, 0);
+            split(nodes, left + 1, mid, first + count - mid, depth + 1, 0);
+            return;
+        }
+        // the two subtrees apart (their ranges of `order` are disjoint), then laid out as the
+        // one-thread build lays them: the pair, the first's descendants, the second's
+        std::vector<MfBvhNode> a(1), b(1);
+        std::thread second([&] { split(b, 0, mid, first + count - mid, depth + 1, spawn - 1); });
+        split(a, 0, first, mid - first, depth + 1, spawn - 1);
+        second.join();
+        place(a, nodes, left);
+        place(b, nodes, left + 1);
     }
+
+    // Puts a subtree built on its own (its root sub[0]) at nodes[at] and its descendants at the
+    // end of `nodes`, in their order.
+    static void place(const std::vector<MfBvhNode>& sub, std::vector<MfBvhNode>& nodes, unsigned at) {
+        const auto base = static_cast<unsigned>(nodes.size()) - 1u;  // sub[j] goes to base + j, j > 0
+        auto moved = [&](MfBvhNode n) {
+            if (n.count == 0) n.child_or_first += base;
+            return n;
+        };
+        nodes[at] = moved(sub[0]);
+        for (std::size_t j = 1; j < sub.size(); ++j) nodes.push_back(moved(sub[j]));
+    }
+
+    // Below this many triangles a subtree is built on the thread that reached it.
+    static constexpr unsigned kParallelBuild = 8192;
 };
 
 void reference_node(const Bvh& bvh, unsigned ni, const MfLinePrep& lp, const float o[3],
@@ -147,10 +174,10 @@ void reference_node(const Bvh& bvh, unsigned ni, const MfLinePrep& lp, const flo
 
 }  // namespace
 
-Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf) {
+Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf, unsigned threads) {
     Bvh bvh;
     if (tris.empty()) return bvh;
-    Builder b{tris, {}, {}, {}, {}, max_leaf};
+    Builder b{tris, {}, {}, {}, max_leaf};
     b.boxes.resize(tris.size());
     b.centroid.resize(3 * tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i) {
@@ -163,10 +190,13 @@ Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf) {
     }
     b.order.resize(tris.size());
     std::iota(b.order.begin(), b.order.end(), 0u);
-    b.nodes.reserve(2 * tris.size());
-    b.nodes.push_back(MfBvhNode{});
-    b.split(0, 0, static_cast<unsigned>(tris.size()), 0);
-    bvh.nodes = std::move(b.nodes);
+    bvh.nodes.reserve(2 * tris.size());
+    bvh.nodes.push_back(MfBvhNode{});
+    // subtrees on up to twice the threads (their sizes differ): the same hierarchy for any number
+    const unsigned cores = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+    int spawn = 0;
+    while (cores > 1 && (1u << spawn) < 2 * cores && spawn < 5) ++spawn;
+    b.split(bvh.nodes, 0, 0, static_cast<unsigned>(tris.size()), 0, spawn);
     bvh.triangles.resize(tris.size());
     for (std::size_t k = 0; k < tris.size(); ++k) bvh.triangles[k] = tris[b.order[k]];
     return bvh;
@@ -229,33 +259,8 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh) {
     return out;
 }
 
-bool any_hit(const Bvh& bvh, const float o[3], const float d[3]) {
-    if (bvh.nodes.empty()) return false;
-    const MfLinePrep lp = mf_prepare_line(o, d);
-    const float inv_d[3] = {1.0f / d[0], 1.0f / d[1], 1.0f / d[2]};
-    unsigned stack[MF_BVH_STACK];
-    int sp = 0;
-    stack[sp++] = 0;
-    while (sp > 0) {
-        const MfBvhNode& n = bvh.nodes[stack[--sp]];
-        if (!mf_line_meets_node(o, inv_d, n.bmin, n.bmax)) continue;
-        if (n.count == 0) {  // (the build keeps the depth under MF_BVH_STACK / 2)
-            stack[sp++] = n.child_or_first;
-            stack[sp++] = n.child_or_first + 1;
-            continue;
-        }
-        for (unsigned k = 0; k < n.count; ++k) {
-            const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
-            float t, bary[2];
-            int front;
-            if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary)) return true;
-        }
-    }
-    return false;
-}
-
-bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& r) {
-    if (bvh.nodes.empty()) return false;
+void triangles_may_meet(const Bvh& bvh, const BoxSlab& r, std::vector<std::uint32_t>& out) {
+    if (bvh.nodes.empty()) return;
     auto meets = [&](const float* lo, const float* hi) {
         return lo[0] <= r.bmax[0] && hi[0] >= r.bmin[0] && lo[1] <= r.bmax[1] && hi[1] >= r.bmin[1] &&
                lo[2] <= r.bmax[2] && hi[2] >= r.bmin[2];
@@ -291,10 +296,9 @@ bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& r) {
             if (!meets(lo, hi)) continue;
             const double a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
             if (std::max({a0, a1, a2}) >= double(r.lo) - pad && std::min({a0, a1, a2}) <= double(r.hi) + pad)
-                return true;
+                out.push_back(n.child_or_first + k);
         }
     }
-    return false;
 }
 
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],

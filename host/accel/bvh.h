@@ -1,6 +1,8 @@
 // bvh.h — a binned-SAH bounding volume hierarchy over polygon and patch triangles, flattened for
 // the kernels.
 #pragma once
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "shared/mflm_shared.h"
@@ -15,8 +17,9 @@ struct Bvh {
 
 // Builds over `tris` (any order). An empty input gives an empty hierarchy. One triangle a leaf
 // (max_leaf 1) was the fastest all-hits traversal on the furnished rooms of bench_embree: 5.7
-// triangles tested a line against 69 with 4, and 1.3x the lines per second.
-Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf = 1);
+// triangles tested a line against 69 with 4, and 1.3x the lines per second. Large subtrees are
+// built on up to twice `threads` threads (0: the cores); the hierarchy is the same for any number.
+Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf = 1, unsigned threads = 0);
 
 // The 8-wide hierarchy the kernels traverse, over the same (reordered) triangles: each wide node
 // takes the binary node's descendants down to eight, opening the largest box first.
@@ -27,19 +30,15 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh);
 void reference_all_hits(const Bvh& bvh, const float o[3], const float d[3],
                         std::vector<MfHit>& out);
 
-// Whether the segment o + t d (t in [0,1]) hits any triangle: reference_all_hits' tests, stopping
-// at the first hit found.
-bool any_hit(const Bvh& bvh, const float o[3], const float d[3]);
-
 // A region of space: the box [bmin, bmax] cut by the slab lo <= (x - ref) . v <= hi.
 struct BoxSlab {
     float bmin[3], bmax[3];
     float ref[3], v[3];
     float lo, hi;
 };
-// Whether some triangle may meet the region: its bounding box meets the box and its corners lie
-// on both sides of neither slab plane (touching counts). When none may, no segment inside the
-// region hits anything.
-bool any_triangle_may_meet(const Bvh& bvh, const BoxSlab& region);
+// The triangles that may meet the region, appended to `out` as indices into bvh.triangles: those
+// whose bounding box meets the box and whose corners lie on both sides of neither slab plane
+// (touching counts). A segment inside the region can only hit one of them.
+void triangles_may_meet(const Bvh& bvh, const BoxSlab& region, std::vector<std::uint32_t>& out);
 
 }  // namespace mflm

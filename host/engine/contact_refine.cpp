@@ -13,20 +13,20 @@
 namespace mflm {
 namespace {
 
-// Whether a surface lies within the gap in front of point p (normal n, side +1 or -1): the
-// segment starts a thousandth of the gap off the plane, so the patch's own plane is not met.
-bool covered_at(const ContactTest& t, glm::vec3 p, glm::vec3 n) {
+// The segment of point p along n (side +1 or -1) that looks for a surface within the gap: it
+// starts a thousandth of the gap off the plane, so the patch's own plane is not met.
+struct GapSegment {
+    float o[3], d[3];
+};
+GapSegment gap_segment(const ContactTest& t, glm::vec3 p, glm::vec3 n) {
     const glm::vec3 o = p + n * (1e-3f * t.gap), d = n * t.gap;
-    const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
-    return any_hit(*t.surfaces, of, df);
+    return {{o.x, o.y, o.z}, {d.x, d.y, d.z}};
 }
 
-// Whether some segment from the points `pts` along v (covered_at's) may hit: a surface may meet
-// the region around all of them -- their box, cut by the slab of their ends along v, each widened
-// by a rounding. The slab begins a thousandth of the gap off the patch, so the patch's own plane
-// and the surfaces behind it are out: an open patch is known open by one query instead of nine
-// segments.
-bool may_be_covered(const ContactTest& t, const std::vector<glm::vec3>& pts, glm::vec3 v) {
+// The region around the segments of the points `pts` along v: their box, cut by the slab of
+// their ends along v, each widened by a rounding. The slab begins a thousandth of the gap off
+// the patch, so the patch's own plane and the surfaces behind it are out.
+BoxSlab gap_region(const ContactTest& t, const std::vector<glm::vec3>& pts, glm::vec3 v) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     float a_lo = std::numeric_limits<float>::max(), a_hi = -a_lo;
     const glm::vec3 ref = pts[0];
@@ -50,12 +50,41 @@ bool may_be_covered(const ContactTest& t, const std::vector<glm::vec3>& pts, glm
     }
     r.lo = a_lo - a_pad;
     r.hi = a_hi + a_pad;
-    return any_triangle_may_meet(*t.surfaces, r);
+    return r;
+}
+
+// How many of the points' segments along v hit a surface, or -1 when no surface may meet their
+// region (an open side known by one query instead of a walk per point). The triangles that may
+// are found by one walk and each segment is tested against them alone -- a segment in the
+// region hits only those -- with the hierarchy's own triangle test. (A walk per segment, as this
+// once was, also missed a triangle whose edge the segment touches where the segment lies in a
+// box's face: 0 times the infinite reciprocal of its zero direction.)
+int points_covered(const ContactTest& t, const std::vector<glm::vec3>& pts, glm::vec3 v,
+                   std::vector<std::uint32_t>& near) {
+    near.clear();
+    triangles_may_meet(*t.surfaces, gap_region(t, pts, v), near);
+    if (near.empty()) return -1;
+    int hit = 0;
+    for (const glm::vec3& p : pts) {
+        const GapSegment s = gap_segment(t, p, v);
+        const MfLinePrep lp = mf_prepare_line(s.o, s.d);
+        for (std::uint32_t i : near) {
+            const MfTriangle& tr = t.surfaces->triangles[i];
+            float th, bary[2];
+            int front;
+            if (mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &th, &front, bary)) {
+                ++hit;
+                break;
+            }
+        }
+    }
+    return hit;
 }
 
 // Per side (front, then back when both count): kOpen, kCovered all over, or kMixed -- over nine
 // points (corners and edge midpoints moved 1% toward the centre, and the centre).
-std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides) {
+std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q, bool both_sides,
+                                     std::vector<std::uint32_t>& near) {
     glm::vec3 c(0.0f);
     for (int k = 0; k < q.n_corners; ++k) c += q.corners[std::size_t(k)];
     c /= float(q.n_corners);
@@ -69,11 +98,8 @@ std::array<std::uint8_t, 2> coverage(const ContactTest& t, const PatchPolygon& q
     const glm::vec3 n = patch_normal(q);
     std::array<std::uint8_t, 2> out{kOpen, kOpen};
     for (int side = 0; side < (both_sides ? 2 : 1); ++side) {
-        const glm::vec3 v = side == 0 ? n : -n;
-        if (!may_be_covered(t, pts, v)) continue;  // kOpen
-        int hit = 0;
-        for (const glm::vec3& p : pts) hit += covered_at(t, p, v) ? 1 : 0;
-        out[std::size_t(side)] = hit == 0 ? kOpen : hit == int(pts.size()) ? kCovered : kMixed;
+        const int hit = points_covered(t, pts, side == 0 ? n : -n, near);
+        out[std::size_t(side)] = hit <= 0 ? kOpen : hit == int(pts.size()) ? kCovered : kMixed;
     }
     return out;
 }
@@ -124,8 +150,9 @@ void cut_in_four(const PatchPolygon& q, std::vector<PatchPolygon>& out) {
 }
 
 void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, const ContactTest& t,
-            bool both_sides, int levels, RefinedPolygons& out, std::size_t& splits) {
-    const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides);
+            bool both_sides, int levels, RefinedPolygons& out, std::size_t& splits,
+            std::vector<std::uint32_t>& near) {
+    const std::array<std::uint8_t, 2> c = coverage(t, q, both_sides, near);
     if (levels <= 0 || (c[0] != kMixed && c[1] != kMixed)) {
         out.polys.push_back(q);
         out.cover.push_back(std::uint8_t(c[0] | (c[1] << 2)));
@@ -139,7 +166,7 @@ void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, con
     const int depth = cut_depth(path);
     for (std::size_t k = 0; k < pieces.size(); ++k) {
         const auto deeper = static_cast<std::uint16_t>(((path & ~7) | (k << (3 + 2 * depth))) | (depth + 1));
-        refine(pieces[k], parent, deeper, t, both_sides, levels - 1, out, splits);
+        refine(pieces[k], parent, deeper, t, both_sides, levels - 1, out, splits, near);
     }
 }
 
@@ -163,8 +190,9 @@ RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const Co
     std::vector<std::size_t> splits(T, 0);
     run_on_threads(int(T), [&](int t) {
         const std::size_t k = std::size_t(t);
+        std::vector<std::uint32_t> near;
         for (std::size_t i = polys.size() * k / T; i < polys.size() * (k + 1) / T; ++i)
-            refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, part[k], splits[k]);
+            refine(polys[i], std::uint32_t(i), 0, test, both_sides, levels, part[k], splits[k], near);
     });
     out.polys.reserve(polys.size());
     for (std::size_t t = 0; t < T; ++t) {
