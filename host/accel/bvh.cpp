@@ -259,12 +259,9 @@ std::vector<MfWideNode> widen_bvh(const Bvh& bvh) {
     return out;
 }
 
-void triangles_may_meet(const Bvh& bvh, const BoxSlab& r, std::vector<std::uint32_t>& out) {
-    if (bvh.nodes.empty()) return;
-    auto meets = [&](const float* lo, const float* hi) {
-        return lo[0] <= r.bmax[0] && hi[0] >= r.bmin[0] && lo[1] <= r.bmax[1] && hi[1] >= r.bmin[1] &&
-               lo[2] <= r.bmax[2] && hi[2] >= r.bmin[2];
-    };
+void triangles_may_meet(const std::vector<MfWideNode>& nodes, const std::vector<MfTriangle>& tris,
+                        const BoxSlab& r, std::vector<std::uint32_t>& out) {
+    if (nodes.empty()) return;
     // in double, and each triangle's tests widened by a few ulps of its distance from ref: the
     // segment test's rounding grows with the triangle's coordinates, not the region's
     auto off = [&](const float* p, int a) { return double(p[a]) - double(r.ref[a]); };
@@ -274,29 +271,38 @@ void triangles_may_meet(const Bvh& bvh, const BoxSlab& r, std::vector<std::uint3
     auto reach = [&](const float* p) {
         return std::max({std::fabs(off(p, 0)), std::fabs(off(p, 1)), std::fabs(off(p, 2))});
     };
-    unsigned stack[MF_BVH_STACK];
+    auto meets = [&](const float* lo, const float* hi) {
+        return lo[0] <= r.bmax[0] && hi[0] >= r.bmin[0] && lo[1] <= r.bmax[1] && hi[1] >= r.bmin[1] &&
+               lo[2] <= r.bmax[2] && hi[2] >= r.bmin[2];
+    };
+    unsigned stack[MF_BVH_STACK * MF_WIDTH];
     int sp = 0;
     stack[sp++] = 0;
     while (sp > 0) {
-        const MfBvhNode& n = bvh.nodes[stack[--sp]];
-        if (!meets(n.bmin, n.bmax)) continue;
-        if (n.count == 0) {
-            stack[sp++] = n.child_or_first;
-            stack[sp++] = n.child_or_first + 1;
-            continue;
-        }
-        for (unsigned k = 0; k < n.count; ++k) {
-            const MfTriangle& tr = bvh.triangles[n.child_or_first + k];
-            const double pad = 1e-6 * std::max({reach(tr.v0), reach(tr.v1), reach(tr.v2)});
-            float lo[3], hi[3];
-            for (int a = 0; a < 3; ++a) {
-                lo[a] = float(double(std::min({tr.v0[a], tr.v1[a], tr.v2[a]})) - pad);
-                hi[a] = float(double(std::max({tr.v0[a], tr.v1[a], tr.v2[a]})) + pad);
+        const MfWideNode& n = nodes[stack[--sp]];
+        bool in[MF_WIDTH];  // the children whose boxes meet the region's (empty ones lie far away)
+        for (int k = 0; k < MF_WIDTH; ++k)
+            in[k] = (n.lo_x[k] <= r.bmax[0]) & (n.hi_x[k] >= r.bmin[0]) & (n.lo_y[k] <= r.bmax[1]) &
+                    (n.hi_y[k] >= r.bmin[1]) & (n.lo_z[k] <= r.bmax[2]) & (n.hi_z[k] >= r.bmin[2]);
+        for (int k = 0; k < MF_WIDTH; ++k) {
+            if (!in[k] || n.child[k] == MF_NO_CHILD) continue;
+            if (n.count[k] == 0) {
+                stack[sp++] = n.child[k];
+                continue;
             }
-            if (!meets(lo, hi)) continue;
-            const double a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
-            if (std::max({a0, a1, a2}) >= double(r.lo) - pad && std::min({a0, a1, a2}) <= double(r.hi) + pad)
-                out.push_back(n.child_or_first + k);
+            for (unsigned j = 0; j < n.count[k]; ++j) {
+                const MfTriangle& tr = tris[n.child[k] + j];
+                const double pad = 1e-6 * std::max({reach(tr.v0), reach(tr.v1), reach(tr.v2)});
+                float lo[3], hi[3];
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = float(double(std::min({tr.v0[a], tr.v1[a], tr.v2[a]})) - pad);
+                    hi[a] = float(double(std::max({tr.v0[a], tr.v1[a], tr.v2[a]})) + pad);
+                }
+                if (!meets(lo, hi)) continue;
+                const double a0 = along(tr.v0), a1 = along(tr.v1), a2 = along(tr.v2);
+                if (std::max({a0, a1, a2}) >= double(r.lo) - pad && std::min({a0, a1, a2}) <= double(r.hi) + pad)
+                    out.push_back(n.child[k] + j);
+            }
         }
     }
 }

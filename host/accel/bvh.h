@@ -38,7 +38,10 @@ struct BoxSlab {
 };
 // The triangles that may meet the region, appended to `out` as indices into bvh.triangles: those
 // whose bounding box meets the box and whose corners lie on both sides of neither slab plane
-// (touching counts). A segment inside the region can only hit one of them.
-void triangles_may_meet(const Bvh& bvh, const BoxSlab& region, std::vector<std::uint32_t>& out);
+// (touching counts). A segment inside the region can only hit one of them. Walks the 8-wide
+// hierarchy `nodes` (widen_bvh's) over `tris`, so its eight boxes are tested at once; its boxes
+// are the binary one's, so the list holds what a walk of that would find.
+void triangles_may_meet(const std::vector<MfWideNode>& nodes, const std::vector<MfTriangle>& tris,
+                        const BoxSlab& region, std::vector<std::uint32_t>& out);
 
 }  // namespace mflm

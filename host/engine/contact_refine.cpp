@@ -62,7 +62,7 @@ BoxSlab gap_region(const ContactTest& t, const std::vector<glm::vec3>& pts, glm:
 int points_covered(const ContactTest& t, const std::vector<glm::vec3>& pts, glm::vec3 v,
                    std::vector<std::uint32_t>& near) {
     near.clear();
-    triangles_may_meet(*t.surfaces, gap_region(t, pts, v), near);
+    triangles_may_meet(*t.wide, t.surfaces->triangles, gap_region(t, pts, v), near);
     if (near.empty()) return -1;
     int hit = 0;
     for (const glm::vec3& p : pts) {
@@ -175,7 +175,7 @@ void refine(const PatchPolygon& q, std::uint32_t parent, std::uint16_t path, con
 RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const ContactTest& test,
                                 bool both_sides, int levels, ContactStats* stats) {
     RefinedPolygons out;
-    if (!test.surfaces || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0) {
+    if (!test.surfaces || !test.wide || test.surfaces->nodes.empty() || !(test.gap > 0.0f) || levels <= 0) {
         out.polys = polys;
         out.cover.assign(polys.size(), kOpen);
         out.path.assign(polys.size(), 0);

@@ -15,6 +15,7 @@ namespace mflm {
 // the floor) are not in the way: they are one place to the lines already.
 struct ContactTest {
     const Bvh* surfaces = nullptr;
+    const std::vector<MfWideNode>* wide = nullptr;  // widen_bvh(*surfaces), the walks' hierarchy
     float gap = 0.0f;
 };
 

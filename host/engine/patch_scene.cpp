@@ -397,7 +397,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     const std::vector<char> deforms = posed ? deforming(file_scene, frames, scale) : std::vector<char>(scene.nodes.size(), 0);
     const std::vector<char> node_moves = moving_nodes(scene, world, deforms, scale);
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
-    const ContactTest contact{&contact_surfaces, kContactGap * ps.patch_size};
+    const std::vector<MfWideNode> contact_wide = widen_bvh(contact_surfaces);
+    const ContactTest contact{&contact_surfaces, &contact_wide, kContactGap * ps.patch_size};
     std::vector<MfTriangle> static_tris;
     std::vector<mf_u32> static_cells;
     AnimatedRows animated;

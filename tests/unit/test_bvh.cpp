@@ -53,6 +53,7 @@ TEST(Bvh, AnyNumberOfThreadsBuildsTheOneThreadHierarchy) {
 TEST(Bvh, TheRegionQueryListsEveryTriangleASegmentInsideCanHit) {
     const std::vector<MfTriangle> tris = random_triangles(30000, 7u);
     const Bvh bvh = build_bvh(tris);
+    const std::vector<MfWideNode> wide = widen_bvh(bvh);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     int hits = 0, empty = 0;
@@ -79,7 +80,7 @@ TEST(Bvh, TheRegionQueryListsEveryTriangleASegmentInsideCanHit) {
         r.lo = -1e-5f;
         r.hi = gap + 1e-5f;
         std::vector<std::uint32_t> near;
-        triangles_may_meet(bvh, r, near);
+        triangles_may_meet(wide, bvh.triangles, r, near);
         empty += near.empty();
         // every triangle the segment hits, found by testing them all, is listed
         const MfLinePrep lp = mf_prepare_line(o, d);
