@@ -1,5 +1,5 @@
-// deforming_mesh.cpp — deforming nodes as one motion group per frame sharing their patches
-// (deforming_mesh.h).
+// deforming_mesh.cpp — deforming nodes as one motion group per frame sharing their patches, each
+// frame's group holding the file's triangles at that frame (deforming_mesh.h).
 #include "engine/deforming_mesh.h"
 
 #include <algorithm>
@@ -13,15 +13,17 @@
 namespace mflm {
 namespace {
 
-// The group of node n at frame f of the range: that frame's triangles in the node's space, its
-// transform at every frame (only frame f's is used) and its world box at frame f alone.
+// The group of node n at frame f of the range: that frame's triangles in the node's space and
+// their grid records, its transform at every frame (only frame f's is used) and its world box
+// at frame f alone.
 MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_frame,
                         const std::vector<std::vector<glm::mat4>>& world, const std::vector<MfTriangle>& tris,
-                        float scale) {
+                        std::vector<mf_u32> cells, float scale) {
     MotionGroup g;
     g.node = int(n);
     g.only_frame = f;
     g.bvh = build_bvh(tris);
+    g.bvh.cells = std::move(cells);
     const Bounds box = frame_box(tris, world[std::size_t(f)][n], scale, scene.path, scene.nodes[n].name, first_frame + f);
     for (std::size_t ff = 0; ff < world.size(); ++ff) {
         g.forward.push_back(to_affine(world[ff][n]));
@@ -54,6 +56,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
     rows.corners.resize(k);
     rows.area.resize(k);
     std::vector<std::vector<MfTriangle>> tris(k);
+    std::vector<std::vector<mf_u32>> cells(k);
     for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
         const Primitive& prim = mesh.primitives[pi];
         const Material& mat = scene.material(prim.material);
@@ -72,6 +75,19 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         }
         const std::vector<glm::vec2> none;
         const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
+        // each file triangle's patches are a run of the grid, k x k of them: the triangle itself
+        // (at each frame) goes in the hierarchy, a hit's place giving its patch, unless k is
+        // past what a grid record holds (its patches' own triangles then)
+        std::vector<std::uint32_t> cuts(grid.size());
+        for (std::size_t q = 0; q < grid.size();) {
+            std::size_t e = q + 1;
+            while (e < grid.size() && grid[e].triangle == grid[q].triangle) ++e;
+            const auto per_side = std::uint32_t(std::lround(std::sqrt(double(e - q))));
+            MFLM_CHECK(std::size_t(per_side) * per_side == e - q, e - q << " patches in a triangle's grid");
+            std::fill(cuts.begin() + std::ptrdiff_t(q), cuts.begin() + std::ptrdiff_t(e), per_side);
+            q = e;
+        }
+        const auto prim_first = static_cast<std::uint32_t>(ps.area.size());
         if (double(ps.area.size()) + double(grid.size()) * (mat.double_sided ? 2 : 1) > kMaxPatches)
             throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
                              std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
@@ -108,15 +124,30 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                     const float a = world_area(world[f][n], p);
                     rows.area[f].push_back(std::isfinite(a) ? a : 0.0f);
                     ps.area.back() = std::max(ps.area.back(), rows.area[f].back());
-                    tris[f].push_back(patch_triangle(p, 0, 1, 2, pid));
+                    if (cuts[std::size_t(pid - prim_first) % grid.size()] > MF_GRID_CUTS_MAX)
+                        tris[f].push_back(patch_triangle(p, 0, 1, 2, pid));
                 }
             }
+        for (std::size_t q = 0; q < grid.size(); q += std::size_t(cuts[q]) * cuts[q]) {
+            if (cuts[q] > MF_GRID_CUTS_MAX) continue;
+            const std::size_t t = 3 * std::size_t(grid[q].triangle);
+            for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side)
+                for (std::size_t f = 0; f < k; ++f) {
+                    PolygonGrid g;
+                    g.corners = {pose[f][prim.indices[t]], pose[f][prim.indices[t + 1]], pose[f][prim.indices[t + 2]]};
+                    g.n_corners = 3;
+                    g.nu = g.nv = int(cuts[q]);
+                    g.count = cuts[q] * cuts[q];
+                    append_grid(g, prim_first + std::uint32_t(std::size_t(side) * grid.size() + q), side == 1, MF_NO_CELLS,
+                                tris[f], cells[f]);
+                }
+        }
     }
     mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
     if (mp.count == 0) return;
     ps.meshes.push_back(mp);
     for (std::size_t f = 0; f < k; ++f) {
-        ps.groups.push_back(frame_group(scene, n, int(f), frames.first, world, tris[f], scale));
+        ps.groups.push_back(frame_group(scene, n, int(f), frames.first, world, tris[f], std::move(cells[f]), scale));
         const MotionGroup& g = ps.groups.back();
         all.grow(glm::vec3(g.volume_min[0], g.volume_min[1], g.volume_min[2]));
         all.grow(glm::vec3(g.volume_max[0], g.volume_max[1], g.volume_max[2]));

@@ -83,6 +83,8 @@ std::uint32_t cell_table(const RefinedPolygons& refined, std::size_t q, std::siz
     return static_cast<std::uint32_t>(at);
 }
 
+}  // namespace
+
 // Grid g's triangles (mf_grid_patch's kinds) and their grid records, its first patch `patch`;
 // `reversed`: wound the other way from the mesher's corners, v1 and v2 swapped.
 void append_grid(const PolygonGrid& g, std::uint32_t patch, bool reversed, std::uint32_t cell_at,
@@ -104,8 +106,6 @@ void append_grid(const PolygonGrid& g, std::uint32_t patch, bool reversed, std::
     add(0, 1, 2, MF_GRID_QUAD_LOW);
     add(0, 2, 3, MF_GRID_QUAD_HIGH);
 }
-
-}  // namespace
 
 MfTriangle patch_triangle(const PatchPolygon& p, int a, int b, int c, std::uint32_t pid) {
     return triangle(p.corners[std::size_t(a)], p.corners[std::size_t(b)], p.corners[std::size_t(c)], pid);

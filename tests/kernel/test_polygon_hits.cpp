@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 #include "engine/line_batch.h"
+#include "scene/gltf_scene.h"
 #include "support/test_util.h"
 
 using namespace mflm;
@@ -211,5 +214,91 @@ TEST(PolygonHits, KernelsFindTheReferencesHitsOnPolygonGrids) {
             }
             ASSERT_EQ(bh.dynamic_offsets[i] + dyn, bh.dynamic_offsets[i + 1]) << "side " << side << " line " << i;
         }
+    }
+}
+
+namespace {
+
+// SimpleMorph (data/khronos/) with a double-sided material: its triangle's patches on both sides.
+std::string double_sided_morph() {
+    std::ifstream in(std::string(MFLM_DATA_DIR) + "/khronos/SimpleMorph.gltf");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t at = text.find("\"attributes\"");
+    const std::size_t asset = text.find("\"asset\"");
+    if (at == std::string::npos || asset == std::string::npos) return "";
+    text.insert(asset, "\"materials\":[{\"doubleSided\":true}],\n  ");
+    text.insert(at, "\"material\":0,\n          ");
+    const std::string path = temp_path("double_sided_morph.gltf");
+    // its buffer is embedded (a data: URI), so the copy stands alone
+    std::ofstream(path) << text;
+    return path;
+}
+
+}  // namespace
+
+// A deforming mesh's group at each frame holds the file's triangles at that frame with grid
+// records: a hit's place in one gives the patch that frame's patch triangles give (on both sides,
+// for skins and morphs), and none is lost or counted twice.
+TEST(PolygonHits, ADeformingMeshsTrianglesGiveItsPatchesAtEveryFrame) {
+    const std::string morph = double_sided_morph();
+    ASSERT_FALSE(morph.empty());
+    for (const std::string& path : {std::string(MFLM_DATA_DIR) + "/khronos/SimpleSkin.gltf", morph,
+                                    std::string(MFLM_DATA_DIR) + "/test1_room_skinned.gltf"}) {
+        Scene scene = load_gltf_scene(path);
+        const FrameRange fr = default_frames(scene, 24.0f);
+        const PatchScene ps = prepare_patch_scene(scene, fr, 0.0f);
+        const DeformedPatches& d = ps.deformed;
+        ASSERT_GT(d.rows(), 0u) << path;
+        MfLineParams prm = line_params(ps, 3);
+        std::size_t hits = 0, differ = 0, outside = 0, groups = 0;
+        for (const MotionGroup& g : ps.groups) {
+            if (g.only_frame < 0 || g.only_frame % 7 != 0) continue;  // (every seventh frame)
+            ++groups;
+            const std::size_t f = std::size_t(g.only_frame);
+            // that frame's patch triangles, and each patch's polygon at the frame
+            std::vector<MfTriangle> tris;
+            std::map<std::uint32_t, PatchPolygon> at_frame;
+            for (std::size_t r = 0; r < d.rows(); ++r) {
+                PatchPolygon q = ps.polygon[d.patch[r]];
+                q.n_corners = 3;
+                for (int j = 0; j < 3; ++j) q.corners[std::size_t(j)] = d.corners[(f * d.rows() + r) * 3 + std::size_t(j)];
+                at_frame[d.patch[r]] = q;
+                MfTriangle t{};
+                for (int j = 0; j < 3; ++j) {
+                    t.v0[j] = q.corners[0][j];
+                    t.v1[j] = q.corners[1][j];
+                    t.v2[j] = q.corners[2][j];
+                }
+                t.patch = d.patch[r];
+                tris.push_back(t);
+            }
+            const Bvh patches = build_bvh(tris);
+            EXPECT_LT(g.bvh.triangles.size() * 4, patches.triangles.size()) << path;
+            std::vector<MfHit> got, want;
+            for (std::uint32_t i = 0; i < 20000; ++i) {
+                const MfLine line = mf_global_line(&prm, i);
+                float o[3], dd[3];
+                mf_apply_affine(&g.inverse[f], line.o, 1.0f, o);
+                mf_apply_affine(&g.inverse[f], line.d, 0.0f, dd);
+                got.clear();
+                want.clear();
+                reference_all_hits(g.bvh, o, dd, got);
+                reference_all_hits(patches, o, dd, want);
+                ASSERT_EQ(got.size(), want.size()) << path << " frame " << f << " line " << i;
+                hits += got.size();
+                differ += sorted_patches(got) != sorted_patches(want);
+                for (const MfHit& h : got) {
+                    const std::uint32_t p = h.patch_side & MF_PATCH_MASK;
+                    ASSERT_TRUE(at_frame.count(p)) << path << ": a hit on patch " << p << ", not the mesh's";
+                    const glm::vec3 x = glm::vec3(o[0], o[1], o[2]) + h.t * glm::vec3(dd[0], dd[1], dd[2]);
+                    outside += !in_patch(at_frame[p], x, 1e-4f * ps.patch_size);
+                }
+            }
+        }
+        std::printf("%s: %zu groups, %zu hits, %zu lines differ\n", path.c_str(), groups, hits, differ);
+        EXPECT_GT(groups, 0u);
+        EXPECT_GT(hits, 100u) << path;
+        EXPECT_EQ(outside, 0u) << path << ": hits placed on a patch they are not on";
+        EXPECT_LE(differ, std::size_t(hits / 1000 + 1)) << path;
     }
 }
