@@ -39,6 +39,44 @@ MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_fram
     return g;
 }
 
+// Per patch of `grid` (grid_triangles'), how many cuts its file triangle's side has: a triangle's
+// patches are a run of the grid, k x k of them.
+std::vector<std::uint32_t> triangle_cuts(const std::vector<GridPatch>& grid) {
+    std::vector<std::uint32_t> cuts(grid.size());
+    for (std::size_t q = 0; q < grid.size();) {
+        std::size_t e = q + 1;
+        while (e < grid.size() && grid[e].triangle == grid[q].triangle) ++e;
+        const auto per_side = std::uint32_t(std::lround(std::sqrt(double(e - q))));
+        MFLM_CHECK(std::size_t(per_side) * per_side == e - q, e - q << " patches in a triangle's grid");
+        std::fill(cuts.begin() + std::ptrdiff_t(q), cuts.begin() + std::ptrdiff_t(e), per_side);
+        q = e;
+    }
+    return cuts;
+}
+
+// Each file triangle of `grid` at every frame (its pose), as a triangle grid of its patches (the
+// first patch of side s: first + s * grid.size() + its run's start; the back wound the other
+// way), appended to that frame's triangles and grid records; triangles cut past
+// MF_GRID_CUTS_MAX are left to their patches' own triangles.
+void append_triangle_grids(const std::vector<GridPatch>& grid, const std::vector<std::uint32_t>& cuts,
+                           const std::vector<std::vector<glm::vec3>>& pose, const std::vector<std::uint32_t>& indices,
+                           std::uint32_t first, int sides, std::vector<std::vector<MfTriangle>>& tris,
+                           std::vector<std::vector<mf_u32>>& cells) {
+    for (std::size_t q = 0; q < grid.size(); q += std::size_t(cuts[q]) * cuts[q]) {
+        if (cuts[q] > MF_GRID_CUTS_MAX) continue;
+        const std::size_t t = 3 * std::size_t(grid[q].triangle);
+        for (int side = 0; side < sides; ++side)
+            for (std::size_t f = 0; f < pose.size(); ++f) {
+                PolygonGrid g;
+                g.corners = {pose[f][indices[t]], pose[f][indices[t + 1]], pose[f][indices[t + 2]]};
+                g.n_corners = 3;
+                g.nu = g.nv = int(cuts[q]);
+                g.count = cuts[q] * cuts[q];
+                append_grid(g, first + std::uint32_t(std::size_t(side) * grid.size() + q), side == 1, MF_NO_CELLS,
+                            tris[f], cells[f]);
+            }
+    }
+}
 
 }  // namespace
 
@@ -75,18 +113,9 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         }
         const std::vector<glm::vec2> none;
         const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
-        // each file triangle's patches are a run of the grid, k x k of them: the triangle itself
-        // (at each frame) goes in the hierarchy, a hit's place giving its patch, unless k is
-        // past what a grid record holds (its patches' own triangles then)
-        std::vector<std::uint32_t> cuts(grid.size());
-        for (std::size_t q = 0; q < grid.size();) {
-            std::size_t e = q + 1;
-            while (e < grid.size() && grid[e].triangle == grid[q].triangle) ++e;
-            const auto per_side = std::uint32_t(std::lround(std::sqrt(double(e - q))));
-            MFLM_CHECK(std::size_t(per_side) * per_side == e - q, e - q << " patches in a triangle's grid");
-            std::fill(cuts.begin() + std::ptrdiff_t(q), cuts.begin() + std::ptrdiff_t(e), per_side);
-            q = e;
-        }
+        // the file's triangles go in the hierarchy, each a grid of its patches, unless cut past
+        // what a grid record holds (its patches' own triangles then)
+        const std::vector<std::uint32_t> cuts = triangle_cuts(grid);
         const auto prim_first = static_cast<std::uint32_t>(ps.area.size());
         if (double(ps.area.size()) + double(grid.size()) * (mat.double_sided ? 2 : 1) > kMaxPatches)
             throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
@@ -128,20 +157,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                         tris[f].push_back(patch_triangle(p, 0, 1, 2, pid));
                 }
             }
-        for (std::size_t q = 0; q < grid.size(); q += std::size_t(cuts[q]) * cuts[q]) {
-            if (cuts[q] > MF_GRID_CUTS_MAX) continue;
-            const std::size_t t = 3 * std::size_t(grid[q].triangle);
-            for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side)
-                for (std::size_t f = 0; f < k; ++f) {
-                    PolygonGrid g;
-                    g.corners = {pose[f][prim.indices[t]], pose[f][prim.indices[t + 1]], pose[f][prim.indices[t + 2]]};
-                    g.n_corners = 3;
-                    g.nu = g.nv = int(cuts[q]);
-                    g.count = cuts[q] * cuts[q];
-                    append_grid(g, prim_first + std::uint32_t(std::size_t(side) * grid.size() + q), side == 1, MF_NO_CELLS,
-                                tris[f], cells[f]);
-                }
-        }
+        append_triangle_grids(grid, cuts, pose, prim.indices, prim_first, mat.double_sided ? 2 : 1, tris, cells);
     }
     mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
     if (mp.count == 0) return;
