@@ -1,4 +1,5 @@
-// bvh.cpp — binned SAH build (16 bins per axis) and the recursive all-hits reference traversal.
+// bvh.cpp — binned SAH build (16 bins per axis, large subtrees on threads of their own), the
+// recursive all-hits reference traversal and the region query of the contact test.
 #include "accel/bvh.h"
 
 #include "shared/polygon_grid.h"
@@ -9,6 +10,8 @@
 #include <cfloat>
 #include <cmath>
 #include <numeric>
+#include <future>
+#include <system_error>
 #include <thread>
 
 namespace mflm {
@@ -130,10 +133,17 @@ struct Builder {
         }
         // the two subtrees apart (their ranges of `order` are disjoint), then laid out as the
         // one-thread build lays them: the pair, the first's descendants, the second's
+        // (a future: what either side throws reaches the caller once both are done; no thread to
+        // be had, the second is built here too)
         std::vector<MfBvhNode> a(1), b(1);
-        std::thread second([&] { split(b, 0, mid, first + count - mid, depth + 1, spawn - 1); });
+        std::future<void> second;
+        try {
+            second = std::async(std::launch::async, [&] { split(b, 0, mid, first + count - mid, depth + 1, spawn - 1); });
+        } catch (const std::system_error&) {
+            split(b, 0, mid, first + count - mid, depth + 1, 0);
+        }
         split(a, 0, first, mid - first, depth + 1, spawn - 1);
-        second.join();
+        if (second.valid()) second.get();
         place(a, nodes, left);
         place(b, nodes, left + 1);
     }

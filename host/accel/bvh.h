@@ -36,11 +36,11 @@ struct BoxSlab {
     float ref[3], v[3];
     float lo, hi;
 };
-// The triangles that may meet the region, appended to `out` as indices into bvh.triangles: those
-// whose bounding box meets the box and whose corners lie on both sides of neither slab plane
-// (touching counts). A segment inside the region can only hit one of them. Walks the 8-wide
-// hierarchy `nodes` (widen_bvh's) over `tris`, so its eight boxes are tested at once; its boxes
-// are the binary one's, so the list holds what a walk of that would find.
+// The triangles that may meet the region, appended to `out` as indices into `tris`: those whose
+// bounding box (widened by a few ulps) meets the box and whose corners lie on both sides of
+// neither slab plane (touching counts), found by walking the 8-wide hierarchy `nodes`
+// (widen_bvh's, over `tris`) eight boxes at a time. A segment inside the region can only hit one
+// of them; the list is a set (its order is the walk's).
 void triangles_may_meet(const std::vector<MfWideNode>& nodes, const std::vector<MfTriangle>& tris,
                         const BoxSlab& region, std::vector<std::uint32_t>& out);
 

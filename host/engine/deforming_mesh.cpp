@@ -40,7 +40,7 @@ MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_fram
 }
 
 // Per patch of `grid` (grid_triangles'), how many cuts its file triangle's side has: a triangle's
-// patches are a run of the grid, k x k of them.
+// patches are a run of the grid, c x c of them for c cuts.
 std::vector<std::uint32_t> triangle_cuts(const std::vector<GridPatch>& grid) {
     std::vector<std::uint32_t> cuts(grid.size());
     for (std::size_t q = 0; q < grid.size();) {

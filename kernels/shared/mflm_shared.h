@@ -7,6 +7,10 @@
    operation order on both sides. */
 #ifdef __OPENCL_VERSION__
 #pragma OPENCL FP_CONTRACT OFF
+/* the kernels read a vector of eight lane masks as the bytes of one ulong, lane k byte k */
+#ifndef __ENDIAN_LITTLE__
+#error "mflm's kernels need a little-endian OpenCL device"
+#endif
 typedef uint mf_u32;
 typedef ulong mf_u64;
 #define MF_INLINE inline

@@ -259,6 +259,7 @@ TEST(PolygonHits, ADeformingMeshsTrianglesGiveItsPatchesAtEveryFrame) {
             std::vector<MfTriangle> tris;
             std::map<std::uint32_t, PatchPolygon> at_frame;
             for (std::size_t r = 0; r < d.rows(); ++r) {
+                if (ps.groups[std::size_t(ps.group[d.patch[r]])].node != g.node) continue;  // (another node's)
                 PatchPolygon q = ps.polygon[d.patch[r]];
                 q.n_corners = 3;
                 for (int j = 0; j < 3; ++j) q.corners[std::size_t(j)] = d.corners[(f * d.rows() + r) * 3 + std::size_t(j)];
