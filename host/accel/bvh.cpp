@@ -26,9 +26,12 @@ struct Box {
             hi[a] = std::max(hi[a], p[a]);
         }
     }
+    // the union (an empty box, lo > hi, adds nothing)
     void grow(const Box& b) {
-        grow(b.lo);
-        grow(b.hi);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], b.lo[a]);
+            hi[a] = std::max(hi[a], b.hi[a]);
+        }
     }
     float area() const {
         if (lo[0] > hi[0]) return 0.0f;

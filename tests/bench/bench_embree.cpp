@@ -11,8 +11,6 @@
 // Ours and Embree run one after the other R times (default 3); the best time of each counts.
 // With bundles, N counts the lines that meet the scene's box (the grid cells outside it are
 // empty lines our kernel never touches); Embree is given those lines only.
-#include <embree3/rtcore.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -30,6 +28,7 @@
 #include "engine/solver.h"
 #include "scene/gltf_scene.h"
 #include "util/parse.h"
+#include "embree_scene.h"
 
 using namespace mflm;
 
@@ -38,76 +37,6 @@ namespace {
 double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-
-// Every hit of a ray: the filter records it and rejects it, so traversal goes on.
-struct HitCollector {
-    RTCIntersectContext context;  // first: the filter receives a pointer to it
-    std::uint64_t hits = 0;
-    std::vector<std::pair<float, std::uint32_t>>* record = nullptr;
-};
-
-void collect_all(const RTCFilterFunctionNArguments* args) {
-    auto* c = reinterpret_cast<HitCollector*>(args->context);
-    const RTCRay* ray = reinterpret_cast<const RTCRay*>(args->ray);
-    const RTCHit* hit = reinterpret_cast<const RTCHit*>(args->hit);
-    ++c->hits;
-    if (c->record) c->record->emplace_back(ray->tfar, hit->primID);
-    args->valid[0] = 0;  // not the closest: keep looking
-}
-
-struct EmbreeScene {
-    RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-    EmbreeScene(const std::vector<MfTriangle>& tris, int threads) {
-        const std::string config = "threads=" + std::to_string(threads);
-        device = rtcNewDevice(config.c_str());
-        if (!device) throw std::runtime_error("Embree: no device");
-        scene = rtcNewScene(device);
-        // medium quality: no spatial splits, which would show a triangle to the filter twice;
-        // robust: watertight, as our test is
-        rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-        rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-        RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * tris.size()));
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
-        for (std::size_t t = 0; t < tris.size(); ++t) {
-            for (int k = 0; k < 3; ++k) {
-                v[9 * t + k] = tris[t].v0[k];
-                v[9 * t + 3 + k] = tris[t].v1[k];
-                v[9 * t + 6 + k] = tris[t].v2[k];
-            }
-            for (unsigned k = 0; k < 3; ++k) idx[3 * t + k] = unsigned(3 * t + k);
-        }
-        rtcSetGeometryIntersectFilterFunction(g, collect_all);
-        rtcCommitGeometry(g);
-        rtcAttachGeometry(scene, g);
-        rtcReleaseGeometry(g);
-        rtcCommitScene(scene);
-    }
-    ~EmbreeScene() {
-        rtcReleaseScene(scene);
-        rtcReleaseDevice(device);
-    }
-    std::uint64_t intersect(const MfLine& l, HitCollector& c) const {
-        rtcInitIntersectContext(&c.context);
-        RTCRayHit rh{};
-        rh.ray.org_x = l.o[0];
-        rh.ray.org_y = l.o[1];
-        rh.ray.org_z = l.o[2];
-        rh.ray.dir_x = l.d[0];
-        rh.ray.dir_y = l.d[1];
-        rh.ray.dir_z = l.d[2];
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = 1.0f;  // the chord: t in [0, 1], as our kernels take it
-        rh.ray.mask = 0xffffffffu;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        const std::uint64_t before = c.hits;
-        rtcIntersect1(scene, &c.context, &rh);
-        return c.hits - before;
-    }
-};
 
 // Nodes whose box the line meets and triangles it is tested against, counted over the same
 // hierarchy the kernel traverses: the work of one line.

@@ -1,5 +1,6 @@
 // test_bvh.cpp — the hierarchy built on several threads is the one-thread hierarchy, and the
-// region query lists every triangle a segment inside the region can hit.
+// region query lists every triangle a segment inside the region can hit, and the SAH split
+// separates what lies apart.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -96,4 +97,26 @@ TEST(Bvh, TheRegionQueryListsEveryTriangleASegmentInsideCanHit) {
     std::printf("%d hits, %d empty regions of 400\n", hits, empty);
     EXPECT_GT(hits, 20);   // the segments do meet triangles
     EXPECT_GT(empty, 20);  // and some regions are empty
+}
+
+// The binned SAH split of a node whose bins are mostly empty: two clusters of three small
+// triangles far apart, listed alternately. Each of the root's children holds one cluster (an
+// empty bin once made the summed boxes infinite, no split was found and the list was cut in its
+// middle: both children spanned both clusters).
+TEST(Bvh, TheSplitSeparatesClustersWhenMostBinsAreEmpty) {
+    std::vector<MfTriangle> tris(6);
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+        const float x = (i % 2 == 0 ? -5.0f : 5.0f) + 0.1f * float(i);
+        const float v[3][3] = {{x, 0.0f, 0.0f}, {x + 0.05f, 0.0f, 0.0f}, {x, 0.05f, 0.0f}};
+        std::memcpy(tris[i].v0, v[0], sizeof v[0]);
+        std::memcpy(tris[i].v1, v[1], sizeof v[1]);
+        std::memcpy(tris[i].v2, v[2], sizeof v[2]);
+        tris[i].patch = std::uint32_t(i);
+    }
+    const Bvh bvh = build_bvh(tris);
+    ASSERT_EQ(bvh.nodes[0].count, 0u);
+    const MfBvhNode& a = bvh.nodes[bvh.nodes[0].child_or_first];
+    const MfBvhNode& b = bvh.nodes[bvh.nodes[0].child_or_first + 1];
+    EXPECT_TRUE(a.bmax[0] < 0.0f || a.bmin[0] > 0.0f) << a.bmin[0] << " .. " << a.bmax[0];
+    EXPECT_TRUE(b.bmax[0] < 0.0f || b.bmin[0] > 0.0f) << b.bmin[0] << " .. " << b.bmax[0];
 }
