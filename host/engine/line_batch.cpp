@@ -92,6 +92,10 @@ LineBatcher::LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed
     : impl_(std::make_unique<Impl>(cl, ps, seed, frame_offset, n_frames, bundle_side)) {}
 LineBatcher::~LineBatcher() = default;
 
+void LineBatcher::build_programs(ClContext& cl) {
+    for (const char* name : {"intersect_static", "intersect_dynamic", "intersect_bundles"}) cl.program(name);
+}
+
 void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
                       StageTimes& times) {
     impl_->given = nullptr;

@@ -59,6 +59,9 @@ struct StageTimes {
 
 class LineBatcher {
 public:
+    // Builds (or loads from the kept binaries) every program a LineBatcher uses, so that one
+    // made later on `cl` finds them built.
+    static void build_programs(ClContext& cl);
     // Frames [frame_offset, frame_offset + n_frames) of the scene's range are intersected.
     // bundle_side as for line_params.
     LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed, int frame_offset,

@@ -36,6 +36,9 @@ constexpr double kPatchRecordBytes = 2.0 * 96 + 64;
 // The OpenCL runtime with its compiled kernels, and two batches of lines in flight (their hits,
 // sorted lists and sends: bounded by the batch sizes of line_plan.cpp, not by the scene).
 constexpr double kRuntimeBytes = 384.0 * 1024 * 1024;
+// The part of it resident once the device is open and the programs are loaded: PoCL 5's 79 MB
+// (61 MB of its libraries' pages, 18 MB of its own), measured on this project's machine.
+constexpr std::uint64_t kRuntimeStartBytes = 80ull * 1024 * 1024;
 // Per patch and transfer thread, at a chain's end: close_frames' eight frames' columns (held in
 // double, receivers) and one frame's arrays (X in double, rho, the receivers' in-counts and
 // order), or add_chain's eight frames of accumulated power and one frame's radiosity -- the larger
@@ -131,6 +134,8 @@ MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint6
     sizes.held = double(in_use) + hierarchies + double(ps.deformed.corners.size()) * sizeof(glm::vec3);
     return plan_sizes(sizes, opt, limit, copies);
 }
+
+std::uint64_t runtime_excluded(std::uint64_t rss) { return rss > kRuntimeStartBytes ? rss - kRuntimeStartBytes : 0; }
 
 int table_copies(bool checkpoints, bool resuming) { return 1 + (checkpoints ? 1 : 0) + (resuming ? 1 : 0); }
 

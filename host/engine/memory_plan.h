@@ -27,9 +27,15 @@ struct MemoryPlan {
 int table_copies(bool checkpoints, bool resuming);
 
 // The plan of solving ps with opt under `limit` bytes; `in_use`: what the process holds already
-// (the scene and its patches); `copies`: table_copies.
+// (the scene and its patches, without the OpenCL runtime: runtime_excluded); `copies`:
+// table_copies.
 MemoryPlan plan_memory(const PatchScene& ps, const SolveOptions& opt, std::uint64_t limit,
                        std::uint64_t in_use, int copies);
+
+// The resident bytes `rss` of a process whose OpenCL device is open and its programs loaded,
+// less that runtime's share, which the plan counts on its own (about 80 MB of libraries and
+// state for PoCL).
+std::uint64_t runtime_excluded(std::uint64_t rss);
 
 // The sizes a plan is made from: patches, frames (states) solved, animated rows, and the bytes
 // held already (the scene, its patches and hierarchies).

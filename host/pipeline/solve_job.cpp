@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
+#include "engine/line_batch.h"
 #include "engine/memory_plan.h"
 #include "engine/patch_scene.h"
 #include "engine/solve_parts.h"
@@ -238,15 +240,23 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     const FrameRange whole = whole_animation(scene, frames);
     FrameRange meshed = whole;
     meshed.last = std::max(whole.last, frames.last);
+    // the device opened and its programs loaded on a thread of their own while the scene is
+    // meshed (PoCL's start: loading LLVM, reading the kept binaries); what it throws is thrown
+    // where the device is taken
+    std::future<ClContext> opening = std::async(std::launch::async, [spec = job.device] {
+        ClContext c(spec);
+        LineBatcher::build_programs(c);
+        return c;
+    });
     PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
     keep_frames(ps, frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
-    // the memory plan before the device and any big table: refused here, in seconds, when not
-    // even one frame fits
-    const MemoryPlan memory = plan_memory(ps, job.solve, limit, current_rss_bytes(), copies);
+    // the memory plan before any big table: refused here, in seconds, when not even one frame
+    // fits (the device taken first, so the resident bytes hold the whole runtime's start)
+    ClContext cl = opening.get();
+    const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(current_rss_bytes()), copies);
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
-    ClContext cl(job.device);
     SolveJobResult res;
     res.device_name = cl.device_name();
     res.seconds_prepare =
