@@ -370,15 +370,36 @@ void MultipathCounters::deposit(std::uint32_t j, int fa, int fb, glm::vec3 phi,
     const double p0 = double(rho_at(j, std::size_t(fa), 0) * phi.x), p1 = double(rho_at(j, std::size_t(fa), 1) * phi.y),
                  p2 = double(rho_at(j, std::size_t(fa), 2) * phi.z);
     if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
-    // the multi-path rule sums into total_, still zero: the first shot opens a chain
+    // the multi-path rule sums into total_: the first shot opens a chain
     std::vector<double>& into = rule_ == TransferRule::MultiPath ? total_ : deposit_;
     if (!deposited_) {
         if (rule_ != TransferRule::MultiPath) deposit_.assign(acc_.size(), 0.0);
         deposit_per_crossing_.assign(patches_, 0.0f);
+        deposit_rows_.assign(patches_, kRowUntouched);
+        uniform_deposit_.assign(3 * patches_, 0.0);
         deposited_ = true;
     }
     deposit_per_crossing_[j] = per_crossing;
-    double* a = into.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    const std::size_t stride = std::size_t(frames_) * 3;
+    double* row = into.data() + std::size_t(j) * stride;
+    std::uint8_t& state = deposit_rows_[j];
+    // A receiver whose row is zero and whose deposits so far all span every frame holds the same
+    // sum at each frame: it is kept once, in the same order of additions, until a deposit over
+    // fewer frames (or end_deposits) writes it to every frame -- the same bits, one frame's work.
+    if (state == kRowUntouched)
+        state = std::all_of(row, row + stride, [](double v) { return v == 0.0; }) ? kRowUniform : kRowPerFrame;
+    if (state == kRowUniform) {
+        double* u = uniform_deposit_.data() + 3 * std::size_t(j);
+        if (fa == 0 && fb == frames_) {
+            u[0] += p0;
+            u[1] += p1;
+            u[2] += p2;
+            return;
+        }
+        for (std::size_t k = 0; k < stride; ++k) row[k] = u[k % 3];
+        state = kRowPerFrame;
+    }
+    double* a = row + std::size_t(fa) * 3;
     for (int f = fa; f < fb; ++f, a += 3) {
         a[0] += p0;
         a[1] += p1;
@@ -391,6 +412,14 @@ void MultipathCounters::end_deposits() {
         if (shot_exit_.empty()) shot_exit_.assign(acc_.size(), 0.0f);
         const std::size_t stride = std::size_t(frames_) * 3;
         const bool multipath = rule_ == TransferRule::MultiPath;
+        std::vector<double>& into = multipath ? total_ : deposit_;
+        for (std::size_t p = 0; p < patches_; ++p)
+            if (deposit_rows_[p] == kRowUniform)
+                for (std::size_t k = 0; k < stride; ++k) into[p * stride + k] = uniform_deposit_[3 * p + k % 3];
+        deposit_rows_.clear();
+        deposit_rows_.shrink_to_fit();
+        uniform_deposit_.clear();
+        uniform_deposit_.shrink_to_fit();
         for (std::size_t p = 0; p < patches_; ++p)
             for (std::size_t k = 0; k < stride; ++k) {
                 const std::size_t i = p * stride + k;

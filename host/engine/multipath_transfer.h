@@ -218,6 +218,11 @@ private:
                                     // (the multi-path rule deposits straight into total_)
     bool deposited_ = false;
     std::vector<float> deposit_per_crossing_;
+    // per patch, until end_deposits(): whether its row of deposits is untouched, one sum alike
+    // at every frame (kept in uniform_deposit_, three a patch) or written frame by frame
+    static constexpr std::uint8_t kRowUntouched = 0, kRowUniform = 1, kRowPerFrame = 2;
+    std::vector<std::uint8_t> deposit_rows_;
+    std::vector<double> uniform_deposit_;
     std::vector<double> mirror_deposit_;
     bool emitting_ = true;
     std::vector<float> crossings_;  // Jacobi: crossings of each patch at each frame (first pass)
