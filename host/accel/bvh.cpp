@@ -3,6 +3,7 @@
 #include "accel/bvh.h"
 
 #include "shared/polygon_grid.h"
+#include "util/cpus.h"
 
 #include <functional>
 
@@ -206,7 +207,7 @@ Bvh build_bvh(const std::vector<MfTriangle>& tris, unsigned max_leaf, unsigned t
     bvh.nodes.reserve(2 * tris.size());
     bvh.nodes.push_back(MfBvhNode{});
     // subtrees on up to twice the threads (their sizes differ): the same hierarchy for any number
-    const unsigned cores = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+    const unsigned cores = threads > 0 ? threads : unsigned(usable_cpus());
     int spawn = 0;
     while (cores > 1 && (1u << spawn) < 2 * cores && spawn < 5) ++spawn;
     b.split(bvh.nodes, 0, 0, static_cast<unsigned>(tris.size()), 0, spawn);

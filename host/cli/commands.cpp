@@ -116,7 +116,7 @@ Command add_render_command(CLI::App& app) {
     cmd->add_option("-o", st->dir, "output directory")->required();
     add_render_flags(*cmd, st->flags);
     CLI::Option* frames = cmd->add_option("--frames", st->frames, "frames A-B or a single frame");
-    cmd->add_option("--threads", st->threads, "render threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--threads", st->threads, "render threads (0 = all this process may use)")->check(CLI::NonNegativeNumber);
     CLI::Option* fps = cmd->add_option("--fps", st->fps, "mp4: frames per second (default: the file's)")
                            ->check(positive_number());
     return {cmd, [st, frames, fps] {

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <thread>
 
 #include "engine/line_plan.h"
+#include "util/cpus.h"
 #include "util/error.h"
 #include "util/parse.h"
 
@@ -125,7 +127,7 @@ void add_solve_flags(CLI::App& cmd, SolveFlags& f) {
                  "solve every frame on its own with the same lines (the baseline)");
     cmd.add_option("--device", f.device, "OpenCL device: cpu, gpu, P:D or a name part");
     cmd.add_option("--threads", f.threads,
-                   "threads for the transfer, the renderer and PoCL's CPU device (0 = all; the "
+                   "threads for the transfer, the renderer and PoCL's CPU device (0 = all this process may use; the "
                    "transfer then takes one per 24 frames solved together)")
         ->check(CLI::NonNegativeNumber);
     cmd.add_option("--first-shot", f.first_shot,
@@ -170,7 +172,11 @@ SolveJob solve_job_of(const SolveFlags& f, const std::string& scene, const std::
     job.solve.independent = f.independent;
     job.solve.threads = f.threads;
     // PoCL reads its thread count once, when the platform starts: before any OpenCL call
-    if (f.threads > 0) ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(f.threads).c_str(), 0);
+    // (every core: those this process may use, a cgroup's quota or a Slurm task's mask, which
+    // PoCL would not count itself)
+    const int pocl_threads = f.threads > 0 ? f.threads : usable_cpus();
+    if (f.threads > 0 || usable_cpus() < int(std::thread::hardware_concurrency()))
+        ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(pocl_threads).c_str(), 0);
     job.solve.first_shot = f.first_shot;
     job.solve.error_batches = f.error_batches;
     job.solve.transfer = transfer_rule_named(f.transfer);

@@ -47,7 +47,7 @@ Command add_export_command(CLI::App& app) {
     cmd->add_option("--exposure", st->exposure,
                     "multiplier on the linear radiance B/pi written as COLOR_0 (default 1: the radiance itself)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
-    cmd->add_option("--threads", st->threads, "threads writing frames (0 = all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--threads", st->threads, "threads writing frames (0 = all this process may use)")->check(CLI::NonNegativeNumber);
     return {cmd, [st] {
                 const RadiosityAnimation r = read_radani(st->io.radani);
                 ExportJob job;

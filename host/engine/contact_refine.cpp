@@ -7,6 +7,7 @@
 #include <limits>
 #include <thread>
 
+#include "util/cpus.h"
 #include "util/error.h"
 #include "util/parallel.h"
 
@@ -185,7 +186,7 @@ RefinedPolygons refine_contacts(const std::vector<PatchPolygon>& polys, const Co
     MFLM_CHECK(levels <= 6, "contact levels " << levels);  // a piece's path holds six cuts
     // the polygons in contiguous runs, one a thread, joined in order: the same pieces for any
     // number of threads
-    const std::size_t T = polys.size() < 4096 ? 1 : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+    const std::size_t T = polys.size() < 4096 ? 1 : std::size_t(std::min(8, usable_cpus()));
     std::vector<RefinedPolygons> part(T);
     std::vector<std::size_t> splits(T, 0);
     run_on_threads(int(T), [&](int t) {

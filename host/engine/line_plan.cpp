@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <thread>
 
 #include "engine/line_batch.h"
 #include "engine/multipath_transfer.h"
+#include "util/cpus.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -74,6 +74,11 @@ ChainSpan PassPlan::chain(std::uint64_t c, double flush) const {
     return s;
 }
 
+int transfer_threads(int asked, int n_frames) {
+    const int t = asked > 0 ? asked : std::clamp(n_frames / kFramesPerTransferThread, 1, usable_cpus());
+    return std::max(1, std::min(t, n_frames));
+}
+
 PassPlan plan_pass(const PatchScene& ps, const SolveOptions& opt, int n_frames) {
     PassPlan plan;
     plan.space = line_space(ps, opt);
@@ -84,10 +89,7 @@ PassPlan plan_pass(const PatchScene& ps, const SolveOptions& opt, int n_frames) 
     plan.shots_total = static_cast<std::uint64_t>(std::ceil(shot * double(opt.lines)));
     plan.bank_every = bank_period(ps, plan.space.share);
     plan.box_area = ps.box_area();
-    plan.threads = opt.threads > 0 ? opt.threads
-                                   : std::clamp(n_frames / kFramesPerTransferThread, 1,
-                                                std::max(1, int(std::thread::hardware_concurrency())));
-    plan.threads = std::min(plan.threads, n_frames);
+    plan.threads = transfer_threads(opt.threads, n_frames);
     // many frames take smaller batches, so memory stays bounded (the result does not depend on
     // the batch size). Bundles: whole bundles, as many as the static kernel's packets want
     plan.ray_batch = static_cast<std::uint32_t>(std::min<std::uint64_t>(

@@ -55,4 +55,8 @@ struct PassPlan {
 };
 PassPlan plan_pass(const PatchScene& ps, const SolveOptions& opt, int n_frames);
 
+// The transfer's threads for n_frames frames solved together: `asked` (--threads), else one per
+// 24 frames up to the usable CPUs (util/cpus.h); never more than the frames.
+int transfer_threads(int asked, int n_frames);
+
 }  // namespace mflm

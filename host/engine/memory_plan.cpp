@@ -6,7 +6,6 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 #include <unordered_set>
 
 #include "engine/line_plan.h"
@@ -151,7 +150,8 @@ MemoryPlan plan_sizes(const SolveSizes& z, const SolveOptions& opt, std::uint64_
     const std::uint64_t solved = std::min(opt.last_chain, chains - 1) + 1 - std::min(opt.first_chain, chains - 1);
     const double answer = (solved > 1 ? kAnswerBytes : kAnswerBytes / 2.0) +
                           (solved > 1 && solved < chains ? double(solved) * kAnswerBytes / 2.0 : 0.0);
-    const double threads = double(std::max(1u, std::thread::hardware_concurrency()));
+    // the chain's end runs on the transfer's threads (at most those of all the frames together)
+    const double threads = double(transfer_threads(opt.threads, z.frames));
     const double fixed = z.held + kRuntimeBytes + P * kPatchRecordBytes + P * S * answer * double(copies) +
                          P * kChainEndBytesPerThread * threads;
     const double counters = opt.transfer == TransferRule::Jacobi ? kCounterBytesJacobi : kCounterBytesMultiPath;

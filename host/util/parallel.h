@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "util/cpus.h"
+
 namespace mflm {
 
 // Runs work(t) for every t in [0, threads), t = 0 on the calling thread and the others on threads
@@ -46,7 +48,7 @@ void run_on_threads(int threads, Work&& work) {
 
 // The threads for `items` items: `asked` (0: every core), no more than there are items.
 inline int threads_for(int asked, int items) {
-    const int t = asked > 0 ? asked : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int t = asked > 0 ? asked : usable_cpus();
     return std::max(1, std::min(t, items));
 }
 

@@ -1,0 +1,93 @@
+// cpus.cpp — the affinity mask counted, and the cgroup CPU quotas above this process read.
+#include "util/cpus.h"
+
+#include <sched.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace mflm {
+namespace {
+
+// The CPUs a quota of `quota` microseconds a `period` allows, rounded up (0: no quota).
+int cpus_of_quota(long long quota, long long period) {
+    if (quota <= 0 || period <= 0) return 0;
+    return int(std::min<long long>((quota + period - 1) / period, 1 << 20));
+}
+
+long long number_in(const std::string& path) {
+    std::ifstream in(path);
+    long long v = 0;
+    return in >> v ? v : 0;
+}
+
+// The lowest CPU quota of this process's cgroups and those above them (v2 cpu.max, v1
+// cpu.cfs_quota_us over cpu.cfs_period_us); 0 when none.
+int cgroup_cpu_quota() {
+    int least = 0;
+    auto take = [&](int c) {
+        if (c > 0 && (least == 0 || c < least)) least = c;
+    };
+    std::ifstream self("/proc/self/cgroup");
+    std::string line;
+    while (std::getline(self, line)) {
+        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
+        if (c1 == std::string::npos || c2 == std::string::npos) continue;
+        const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
+        std::string path = line.substr(c2 + 1);
+        const bool v2 = controllers.empty();
+        const bool v1 = !v2 && (controllers == "cpu" || controllers.rfind("cpu,", 0) == 0 ||
+                                controllers.find(",cpu,") != std::string::npos ||
+                                (controllers.size() > 4 && controllers.compare(controllers.size() - 4, 4, ",cpu") == 0));
+        if (!v2 && !v1) continue;
+        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/cpu";
+        for (;;) {
+            if (v2) {
+                std::ifstream in(root + path + "/cpu.max");
+                std::string text;
+                if (std::getline(in, text)) take(cpus_of_cpu_max(text));
+            } else {
+                take(cpus_of_quota(number_in(root + path + "/cpu.cfs_quota_us"),
+                                   number_in(root + path + "/cpu.cfs_period_us")));
+            }
+            if (path.empty() || path == "/") break;
+            path = path.substr(0, path.rfind('/'));
+        }
+    }
+    return least;
+}
+
+}  // namespace
+
+int cpus_of_cpu_max(const std::string& line) {
+    std::istringstream in(line);
+    std::string quota;
+    long long period = 0;
+    if (!(in >> quota >> period) || quota == "max") return 0;
+    try {
+        return cpus_of_quota(std::stoll(quota), period);
+    } catch (const std::exception&) {
+        return 0;
+    }
+}
+
+int count_usable_cpus() {
+    int n = 0;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0) n = CPU_COUNT(&set);
+    if (n <= 0) n = int(std::thread::hardware_concurrency());
+    const int quota = cgroup_cpu_quota();
+    if (quota > 0) n = std::min(n, quota);
+    return std::max(1, n);
+}
+
+int usable_cpus() {
+    static const int n = count_usable_cpus();
+    return n;
+}
+
+}  // namespace mflm
