@@ -431,7 +431,9 @@ MF_HOT int mf_intersect_triangle(const MfLinePrep* p, const float v0[3], const f
 
 /* Slab test of the part t in [0, t_max] of the segment against a node's box. The interval is
    widened by a few ulps (Ize 2013, "Robust BVH ray traversal") so a hit on a face lying in a box
-   plane is never culled. */
+   plane is never culled. A segment parallel to an axis's slab planes and lying in one of them
+   (a zero direction component and the origin on the plane: 0 x inf, NaN) is inside that slab:
+   the axis does not bound it. */
 MF_INLINE int mf_line_part_meets_node(const float o[3], const float inv_d[3], const MF_GLOBAL float* bmin,
                                       const MF_GLOBAL float* bmax, float t_max) {
     float t0 = 0.0f, t1 = t_max;
@@ -440,9 +442,11 @@ MF_INLINE int mf_line_part_meets_node(const float o[3], const float inv_d[3], co
         float tb = (bmax[a] - o[a]) * inv_d[a];
         float lo = ta < tb ? ta : tb;
         float hi = ta < tb ? tb : ta;
-        /* NaN (0 * inf) from a line lying in a slab plane: keep the interval */
-        if (lo == lo) t0 = lo > t0 ? lo : t0;
-        if (hi == hi) t1 = hi < t1 ? hi : t1;
+        /* NaN (0 * inf) from a line lying in a slab plane: the axis keeps the interval */
+        if (ta == ta && tb == tb) {
+            t0 = lo > t0 ? lo : t0;
+            t1 = hi < t1 ? hi : t1;
+        }
     }
     return t0 * 0.9999996f <= t1 * 1.0000004f;
 }

@@ -137,3 +137,43 @@ TEST(GivenRays, OverflowingAMovingObjectPastTheWallIsRedoneAlike) {
     EXPECT_EQ(fp.static_first, 0u) << "the comb's first square comes before the wall";
     EXPECT_GT(fp.overflows, 1000u) << "the comb must overflow the kernel's 8 hits a frame";
 }
+
+// Rays along x whose y or z is that of the wall's edge lie in the plane of the wall's box faces
+// (a zero direction component, the origin on the plane: 0 x inf): they still meet the wall, on
+// its edge, as a loop over its triangles finds (the kernel once dropped such a box).
+TEST(GivenRays, RaysInABoxsFacePlaneMeetWhatTheBoxHolds) {
+    GScene s = wall_and_passing_cube();
+    s.meshes.pop_back();  // the wall alone
+    PatchScene ps = prepared(s, "k_given_edge.gltf", 0.5f, 0, 0);
+    const PatchRoles roles = patch_roles(ps);
+    std::vector<MfLine> rays;
+    for (int k = 0; k < 40; ++k) {
+        const float u = -1.9f + 3.8f * float(k) / 39.0f, edge = k % 2 == 0 ? -2.0f : 2.0f;
+        MfLine r{};
+        r.o[0] = -3.0f;
+        r.d[0] = 6.0f;
+        r.o[1] = k % 4 < 2 ? u : edge;  // along the y or the z edges
+        r.o[2] = k % 4 < 2 ? edge : u;
+        rays.push_back(r);
+    }
+    const std::vector<std::uint32_t> from(rays.size(), kNoReceiver);
+    LineBatcher batcher(test_cl(), ps, 1, 0, 1);
+    BatchHits bh;
+    StageTimes times;
+    batcher.run_given(rays, from, bh, times);
+    std::size_t met = 0;
+    for (std::size_t r = 0; r < rays.size(); ++r) {
+        const MfLinePrep lp = mf_prepare_line(rays[r].o, rays[r].d);
+        bool any = false;
+        for (const MfTriangle& tr : ps.static_bvh.triangles) {
+            float t, bary[2];
+            int front;
+            any = any || mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary);
+        }
+        const std::uint32_t got = first_patch(bh.static_hits.data() + bh.static_offsets[r],
+                                              bh.static_hits.data() + bh.static_offsets[r + 1], kNoReceiver, roles);
+        EXPECT_EQ(got != kNoReceiver, any) << "ray " << r;
+        met += got != kNoReceiver;
+    }
+    EXPECT_GT(met, rays.size() / 4);  // (an edge is met from one side of its tie rule: half of them)
+}

@@ -1,6 +1,6 @@
 // test_bvh.cpp — the hierarchy built on several threads is the one-thread hierarchy, and the
 // region query lists every triangle a segment inside the region can hit, and the SAH split
-// separates what lies apart.
+// separates what lies apart; lines lying in a box face plane find every hit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -119,4 +119,38 @@ TEST(Bvh, TheSplitSeparatesClustersWhenMostBinsAreEmpty) {
     const MfBvhNode& b = bvh.nodes[bvh.nodes[0].child_or_first + 1];
     EXPECT_TRUE(a.bmax[0] < 0.0f || a.bmin[0] > 0.0f) << a.bmin[0] << " .. " << a.bmax[0];
     EXPECT_TRUE(b.bmax[0] < 0.0f || b.bmin[0] > 0.0f) << b.bmin[0] << " .. " << b.bmax[0];
+}
+
+// Lines along an axis through a triangle's corner lie in the planes of the boxes above it that
+// the corner bounds (a zero direction component, the origin on the plane: 0 x inf). The
+// reference traversal finds every hit a loop over all the triangles finds on them (such a box
+// was once dropped, and the corner's hit with it).
+TEST(Bvh, LinesInABoxsFacePlaneFindEveryHit) {
+    const std::vector<MfTriangle> tris = random_triangles(3000, 11);
+    const Bvh bvh = build_bvh(tris);
+    std::size_t lines = 0, hits = 0;
+    for (std::size_t i = 0; i < tris.size(); i += 7) {
+        for (int axis = 0; axis < 3; ++axis) {
+            MfLine l{};
+            for (int a = 0; a < 3; ++a) {
+                l.o[a] = tris[i].v1[a];
+                l.d[a] = 0.0f;
+            }
+            l.o[axis] = -10.0f;
+            l.d[axis] = 20.0f;
+            std::vector<MfHit> got;
+            reference_all_hits(bvh, l.o, l.d, got);
+            const MfLinePrep lp = mf_prepare_line(l.o, l.d);
+            std::size_t want = 0;
+            for (const MfTriangle& tr : tris) {
+                float t, bary[2];
+                int front;
+                want += mf_intersect_triangle(&lp, tr.v0, tr.v1, tr.v2, &t, &front, bary) ? 1 : 0;
+            }
+            EXPECT_EQ(got.size(), want) << "triangle " << i << ", along axis " << axis;
+            ++lines;
+            hits += want;
+        }
+    }
+    EXPECT_GT(hits, lines / 4);  // (a corner is met by about a third of them)
 }
