@@ -178,6 +178,7 @@ add_library(mflm_core STATIC
   host/util/interrupt.cpp
   host/util/memory.cpp
   host/util/cpus.cpp
+  host/util/cgroups.cpp
   host/util/atomic_file.cpp)
 target_include_directories(mflm_core PUBLIC host ${CMAKE_SOURCE_DIR} kernels)
 target_compile_definitions(mflm_core PUBLIC CL_TARGET_OPENCL_VERSION=120 _USE_MATH_DEFINES)

@@ -1,6 +1,8 @@
 // cpus.cpp — the affinity mask counted, and the cgroup CPU quotas above this process read.
 #include "util/cpus.h"
 
+#include "util/cgroups.h"
+
 #include <sched.h>
 
 #include <algorithm>
@@ -31,32 +33,12 @@ int cgroup_cpu_quota() {
     auto take = [&](int c) {
         if (c > 0 && (least == 0 || c < least)) least = c;
     };
-    std::ifstream self("/proc/self/cgroup");
-    std::string line;
-    while (std::getline(self, line)) {
-        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
-        if (c1 == std::string::npos || c2 == std::string::npos) continue;
-        const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
-        std::string path = line.substr(c2 + 1);
-        const bool v2 = controllers.empty();
-        const bool v1 = !v2 && (controllers == "cpu" || controllers.rfind("cpu,", 0) == 0 ||
-                                controllers.find(",cpu,") != std::string::npos ||
-                                (controllers.size() > 4 && controllers.compare(controllers.size() - 4, 4, ",cpu") == 0));
-        if (!v2 && !v1) continue;
-        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/cpu";
-        for (;;) {
-            if (v2) {
-                std::ifstream in(root + path + "/cpu.max");
-                std::string text;
-                if (std::getline(in, text)) take(cpus_of_cpu_max(text));
-            } else {
-                take(cpus_of_quota(number_in(root + path + "/cpu.cfs_quota_us"),
-                                   number_in(root + path + "/cpu.cfs_period_us")));
-            }
-            if (path.empty() || path == "/") break;
-            path = path.substr(0, path.rfind('/'));
-        }
-    }
+    for_each_cgroup_dir("cpu", [&](const std::string& dir) {
+        std::ifstream in(dir + "/cpu.max");  // v2
+        std::string text;
+        if (std::getline(in, text)) take(cpus_of_cpu_max(text));
+        take(cpus_of_quota(number_in(dir + "/cpu.cfs_quota_us"), number_in(dir + "/cpu.cfs_period_us")));  // v1
+    });
     return least;
 }
 

@@ -2,6 +2,8 @@
 // /proc/self/statm, the cgroup's limit from /sys/fs/cgroup.
 #include "util/memory.h"
 
+#include "util/cgroups.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -48,34 +50,16 @@ std::uint64_t limit_in(const std::string& path) {
 }  // namespace
 
 std::uint64_t cgroup_memory_limit_bytes() {
-    // this process's cgroups (/proc/self/cgroup: "0::/path" for v2, "N:memory:/path" for v1),
-    // and every cgroup above them: the lowest limit holds
+    // the lowest limit of this process's cgroups and every one above them
     std::uint64_t least = 0;
     auto take = [&](std::uint64_t b) {
         if (b > 0 && (least == 0 || b < least)) least = b;
     };
-    std::ifstream self("/proc/self/cgroup");
-    std::string line;
-    while (std::getline(self, line)) {
-        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
-        if (c1 == std::string::npos || c2 == std::string::npos) continue;
-        const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
-        std::string path = line.substr(c2 + 1);
-        const bool v2 = controllers.empty(), v1 = controllers.find("memory") != std::string::npos;
-        if (!v2 && !v1) continue;
-        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/memory";
-        for (;;) {
-            if (v2) {
-                take(limit_in(root + path + "/memory.max"));
-                take(limit_in(root + path + "/memory.high"));
-            } else {
-                take(limit_in(root + path + "/memory.limit_in_bytes"));
-            }
-            if (path.empty() || path == "/") break;
-            path = path.substr(0, path.rfind('/'));
-        }
-    }
-    take(limit_in("/sys/fs/cgroup/memory.max"));  // (a namespaced root)
+    for_each_cgroup_dir("memory", [&](const std::string& dir) {
+        take(limit_in(dir + "/memory.max"));  // v2
+        take(limit_in(dir + "/memory.high"));
+        take(limit_in(dir + "/memory.limit_in_bytes"));  // v1
+    });
     return least;
 }
 

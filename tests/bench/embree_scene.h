@@ -68,17 +68,7 @@ struct EmbreeScene {
     }
     std::uint64_t intersect(const MfLine& l, HitCollector& c) const {
         rtcInitIntersectContext(&c.context);
-        RTCRayHit rh{};
-        rh.ray.org_x = l.o[0];
-        rh.ray.org_y = l.o[1];
-        rh.ray.org_z = l.o[2];
-        rh.ray.dir_x = l.d[0];
-        rh.ray.dir_y = l.d[1];
-        rh.ray.dir_z = l.d[2];
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = 1.0f;  // the chord: t in [0, 1], as our kernels take it
-        rh.ray.mask = 0xffffffffu;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        RTCRayHit rh = ray_hit(l, 0.0f);
         const std::uint64_t before = c.hits;
         rtcIntersect1(scene, &c.context, &rh);
         return c.hits - before;
@@ -88,6 +78,12 @@ struct EmbreeScene {
     float closest(const MfLine& l, float t_near) const {
         RTCIntersectContext context;
         rtcInitIntersectContext(&context);
+        RTCRayHit rh = ray_hit(l, t_near);
+        rtcIntersect1(scene, &context, &rh);
+        return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0f : rh.ray.tfar;
+    }
+    // The segment o + t d, t in [t_near, 1] (the chord, as our kernels take it), no hit yet.
+    static RTCRayHit ray_hit(const MfLine& l, float t_near) {
         RTCRayHit rh{};
         rh.ray.org_x = l.o[0];
         rh.ray.org_y = l.o[1];
@@ -99,8 +95,7 @@ struct EmbreeScene {
         rh.ray.tfar = 1.0f;
         rh.ray.mask = 0xffffffffu;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &context, &rh);
-        return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0f : rh.ray.tfar;
+        return rh;
     }
 };
 

@@ -1,0 +1,41 @@
+// cgroups.cpp — /proc/self/cgroup read, each cgroup walked up to its root.
+#include "util/cgroups.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace mflm {
+namespace {
+
+// Whether a v1 hierarchy's comma-separated controllers name `controller`.
+bool names(const std::string& controllers, const std::string& controller) {
+    std::istringstream in(controllers);
+    std::string c;
+    while (std::getline(in, c, ','))
+        if (c == controller) return true;
+    return false;
+}
+
+}  // namespace
+
+void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit) {
+    std::ifstream self("/proc/self/cgroup");
+    std::string line;
+    while (std::getline(self, line)) {
+        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
+        if (c1 == std::string::npos || c2 == std::string::npos) continue;
+        const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
+        const bool v2 = controllers.empty();
+        if (!v2 && !names(controllers, controller)) continue;
+        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/" + controller;
+        std::string path = line.substr(c2 + 1);
+        for (;;) {
+            visit(root + path);
+            if (path.empty() || path == "/") break;
+            path = path.substr(0, path.rfind('/'));
+        }
+    }
+    visit("/sys/fs/cgroup");
+}
+
+}  // namespace mflm
