@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <stdexcept>
+#include <thread>
 
 #include "cl/kernel_sources.h"
+#include "util/cpus.h"
 #include "util/error.h"
 
 namespace mflm {
@@ -45,6 +48,12 @@ std::vector<cl::Device> devices_of(const cl::Platform& p) {
 }
 
 }  // namespace
+
+void set_cpu_device_threads(int threads) {
+    const int n = threads > 0 ? threads : usable_cpus();
+    if (threads > 0 || n < int(std::thread::hardware_concurrency()))
+        ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
+}
 
 std::vector<std::string> ClContext::list_devices() {
     std::vector<std::string> out;

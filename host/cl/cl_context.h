@@ -13,6 +13,12 @@
 
 namespace mflm {
 
+// Before the process's first OpenCL call (PoCL reads it once, when its platform starts): PoCL's
+// CPU device runs `threads` threads, or with 0 the CPUs this process may use (util/cpus.h) when
+// they are fewer than those online (a cgroup's quota, which PoCL does not count). A value the
+// environment holds already stays.
+void set_cpu_device_threads(int threads);
+
 // A device and its queue. `spec` chooses the device: "" or "default" (the first CPU device,
 // else the first device), "cpu", "gpu", "P:D" (platform and device index, as `mflm devices`
 // lists them) or a case-insensitive part of the device or platform name.

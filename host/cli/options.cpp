@@ -4,10 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
-#include <thread>
 
 #include "engine/line_plan.h"
-#include "util/cpus.h"
 #include "util/error.h"
 #include "util/parse.h"
 
@@ -171,12 +169,6 @@ SolveJob solve_job_of(const SolveFlags& f, const std::string& scene, const std::
     job.solve.seed = f.seed;
     job.solve.independent = f.independent;
     job.solve.threads = f.threads;
-    // PoCL reads its thread count once, when the platform starts: before any OpenCL call
-    // (every core: those this process may use, a cgroup's quota or a Slurm task's mask, which
-    // PoCL would not count itself)
-    const int pocl_threads = f.threads > 0 ? f.threads : usable_cpus();
-    if (f.threads > 0 || usable_cpus() < int(std::thread::hardware_concurrency()))
-        ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(pocl_threads).c_str(), 0);
     job.solve.first_shot = f.first_shot;
     job.solve.error_batches = f.error_batches;
     job.solve.transfer = transfer_rule_named(f.transfer);

@@ -125,6 +125,8 @@ void MultipathCounters::accumulated_frames(int f0, int f1, double* out) const {
 }
 
 MultipathCounters::State MultipathCounters::state() const {
+    // (between the first shot's deposits and end_deposits the uniform rows are not in total_)
+    MFLM_CHECK(!deposited_, "a state asked for between the first shot's deposits and their end");
     return {unshot_, acc_, shot_exit_, total_, receivers_};
 }
 

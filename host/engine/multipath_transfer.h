@@ -144,7 +144,8 @@ public:
 
     std::size_t bytes() const {
         return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float) +
-               (total_.size() + deposit_.size() + mirror_deposit_.size()) * sizeof(double) +
+               (total_.size() + deposit_.size() + mirror_deposit_.size() + uniform_deposit_.size()) * sizeof(double) +
+               deposit_rows_.size() +
                receivers_.size() * sizeof(std::uint32_t);
     }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <system_error>
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
@@ -223,6 +224,9 @@ void choose_group(const SolveJob& job, const PatchScene& ps, ClContext& cl, cons
 
 SolveJobResult run_solve_job(const SolveJob& job) {
     auto t0 = std::chrono::steady_clock::now();
+    // (here, not where the options are read: `mflm submit` reads them too, and its tasks take
+    // the environment it hands sbatch)
+    set_cpu_device_threads(job.solve.threads);
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -243,17 +247,24 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     // the device opened and its programs loaded on a thread of their own while the scene is
     // meshed (PoCL's start: loading LLVM, reading the kept binaries); what it throws is thrown
     // where the device is taken
-    std::future<ClContext> opening = std::async(std::launch::async, [spec = job.device] {
+    auto open_device = [spec = job.device] {
         ClContext c(spec);
         LineBatcher::build_programs(c);
         return c;
-    });
+    };
+    std::future<ClContext> opening;
+    try {
+        opening = std::async(std::launch::async, open_device);
+    } catch (const std::system_error&) {  // no thread to be had: opened when it is taken
+        opening = std::async(std::launch::deferred, open_device);
+    }
     PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
     keep_frames(ps, frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
-    // the memory plan before any big table: refused here, in seconds, when not even one frame
-    // fits (the device taken first, so the resident bytes hold the whole runtime's start)
+    // the memory plan before any big table: refused here, before the solve, when not even one
+    // frame fits (the device taken first, so the resident bytes hold the whole runtime's start;
+    // a scene that fails to mesh waits for the device to open before its error is said)
     ClContext cl = opening.get();
     const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(current_rss_bytes()), copies);
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());

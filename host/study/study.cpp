@@ -182,6 +182,7 @@ StudyResult run_study(const StudyOptions& opt) {
     const std::vector<int> together = frames_together_of(opt, all);
     const int kmax = *std::max_element(together.begin(), together.end());
     const PatchScene ps_span = prepare_patch_scene(scene, first_frames(all, kmax), opt.patch_size);
+    set_cpu_device_threads(0);
     ClContext cl(opt.device);
     StudyResult result;
     const StudyReference ref = study_reference(opt, scene, ps_span, cl);

@@ -18,24 +18,33 @@ bool names(const std::string& controllers, const std::string& controller) {
 
 }  // namespace
 
-void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit) {
-    std::ifstream self("/proc/self/cgroup");
+void for_each_cgroup_dir(const std::string& controller, const std::string& self_cgroup, const std::string& root,
+                         const std::function<void(const std::string& dir)>& visit) {
+    std::istringstream self(self_cgroup);
     std::string line;
     while (std::getline(self, line)) {
-        const auto c1 = line.find(':'), c2 = line.find(':', c1 + 1);
-        if (c1 == std::string::npos || c2 == std::string::npos) continue;
+        const auto c1 = line.find(':'), c2 = c1 == std::string::npos ? c1 : line.find(':', c1 + 1);
+        if (c2 == std::string::npos) continue;
         const std::string controllers = line.substr(c1 + 1, c2 - c1 - 1);
         const bool v2 = controllers.empty();
         if (!v2 && !names(controllers, controller)) continue;
-        const std::string root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/" + controller;
+        const std::string base = v2 ? root : root + "/" + controller;
         std::string path = line.substr(c2 + 1);
         for (;;) {
-            visit(root + path);
-            if (path.empty() || path == "/") break;
-            path = path.substr(0, path.rfind('/'));
+            visit(base + path);
+            const auto slash = path.rfind('/');
+            if (path.empty() || path == "/" || slash == std::string::npos) break;
+            path = path.substr(0, slash);
         }
     }
-    visit("/sys/fs/cgroup");
+    visit(root);
+}
+
+void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit) {
+    std::ifstream in("/proc/self/cgroup");
+    std::ostringstream text;
+    text << in.rdbuf();
+    for_each_cgroup_dir(controller, text.str(), "/sys/fs/cgroup", visit);
 }
 
 }  // namespace mflm

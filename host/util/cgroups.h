@@ -11,5 +11,9 @@ namespace mflm {
 // to the root, and last /sys/fs/cgroup itself (a container's namespaced root, where the path
 // /proc/self/cgroup gives is the host's). A limit is the lowest over them all.
 void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit);
+// The same over `self_cgroup` (the text of a /proc/self/cgroup) and a cgroup file system mounted
+// at `root`.
+void for_each_cgroup_dir(const std::string& controller, const std::string& self_cgroup, const std::string& root,
+                         const std::function<void(const std::string& dir)>& visit);
 
 }  // namespace mflm

@@ -26,22 +26,6 @@ long long number_in(const std::string& path) {
     return in >> v ? v : 0;
 }
 
-// The lowest CPU quota of this process's cgroups and those above them (v2 cpu.max, v1
-// cpu.cfs_quota_us over cpu.cfs_period_us); 0 when none.
-int cgroup_cpu_quota() {
-    int least = 0;
-    auto take = [&](int c) {
-        if (c > 0 && (least == 0 || c < least)) least = c;
-    };
-    for_each_cgroup_dir("cpu", [&](const std::string& dir) {
-        std::ifstream in(dir + "/cpu.max");  // v2
-        std::string text;
-        if (std::getline(in, text)) take(cpus_of_cpu_max(text));
-        take(cpus_of_quota(number_in(dir + "/cpu.cfs_quota_us"), number_in(dir + "/cpu.cfs_period_us")));  // v1
-    });
-    return least;
-}
-
 }  // namespace
 
 int cpus_of_cpu_max(const std::string& line) {
@@ -56,13 +40,30 @@ int cpus_of_cpu_max(const std::string& line) {
     }
 }
 
+int cgroup_cpu_quota(const std::string& self_cgroup, const std::string& root) {
+    int least = 0;
+    auto take = [&](int c) {
+        if (c > 0 && (least == 0 || c < least)) least = c;
+    };
+    for_each_cgroup_dir("cpu", self_cgroup, root, [&](const std::string& dir) {
+        std::ifstream in(dir + "/cpu.max");  // v2
+        std::string text;
+        if (std::getline(in, text)) take(cpus_of_cpu_max(text));
+        take(cpus_of_quota(number_in(dir + "/cpu.cfs_quota_us"), number_in(dir + "/cpu.cfs_period_us")));  // v1
+    });
+    return least;
+}
+
 int count_usable_cpus() {
     int n = 0;
     cpu_set_t set;
     CPU_ZERO(&set);
     if (sched_getaffinity(0, sizeof set, &set) == 0) n = CPU_COUNT(&set);
     if (n <= 0) n = int(std::thread::hardware_concurrency());
-    const int quota = cgroup_cpu_quota();
+    std::ifstream self("/proc/self/cgroup");
+    std::ostringstream text;
+    text << self.rdbuf();
+    const int quota = cgroup_cpu_quota(text.str(), "/sys/fs/cgroup");
     if (quota > 0) n = std::min(n, quota);
     return std::max(1, n);
 }

@@ -5,7 +5,8 @@
 //   bench_first_shot [SCENE...] [--rays N] [--threads T] [--device SPEC] [--repeats R]
 //                    [--patch-size L]
 // The patches are cut as a solve cuts them (default patch size, or L); the rays are made on the
-// host beforehand for both and shot in batches of 65,536 as the solve shoots them.
+// host beforehand for both and shot in batches of 65,536 as the solve shoots them. The static
+// scene at frame 0 only: moving objects and punctual lights are left out.
 #include <algorithm>
 #include <atomic>
 #include <chrono>

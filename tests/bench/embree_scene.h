@@ -34,7 +34,8 @@ struct EmbreeScene {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     // all_hits: every hit goes through collect_all; otherwise the scene answers closest hits
-    EmbreeScene(const std::vector<MfTriangle>& tris, int threads, bool all_hits = true) {
+    bool all_hits;
+    EmbreeScene(const std::vector<MfTriangle>& tris, int threads, bool all_hits_ = true) : all_hits(all_hits_) {
         const std::string config = "threads=" + std::to_string(threads);
         device = rtcNewDevice(config.c_str());
         if (!device) throw std::runtime_error("Embree: no device");
@@ -62,6 +63,8 @@ struct EmbreeScene {
         rtcReleaseGeometry(g);
         rtcCommitScene(scene);
     }
+    EmbreeScene(const EmbreeScene&) = delete;
+    EmbreeScene& operator=(const EmbreeScene&) = delete;
     ~EmbreeScene() {
         rtcReleaseScene(scene);
         rtcReleaseDevice(device);
@@ -76,6 +79,7 @@ struct EmbreeScene {
     // The closest hit of the ray o + t d, t in (t_near, 1]: its t, or a negative value for none
     // (a scene made with all_hits false).
     float closest(const MfLine& l, float t_near) const {
+        if (all_hits) throw std::logic_error("closest() on a scene made to collect every hit");
         RTCIntersectContext context;
         rtcInitIntersectContext(&context);
         RTCRayHit rh = ray_hit(l, t_near);

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <sched.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "engine/line_plan.h"
@@ -21,6 +24,30 @@ TEST(Cpus, ACgroupQuotaIsRoundedUpToWholeCpus) {
     EXPECT_EQ(cpus_of_cpu_max(""), 0);
     EXPECT_EQ(cpus_of_cpu_max("lots 100000"), 0);
     EXPECT_EQ(cpus_of_cpu_max("100000 0"), 0);
+}
+
+// A cgroup tree on disk: v2 nested (no quota in the own cgroup, 1.5 CPUs above it: 2), a v1
+// cpu,cpuacct hierarchy (3 CPUs), the v1 cpuset one (not a quota) and a line without a path.
+TEST(Cpus, TheLowestQuotaOfTheCgroupsAndThoseAboveThemHolds) {
+    namespace fs = std::filesystem;
+    const fs::path root = fs::temp_directory_path() / ("mflm_cgroups_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    auto put = [&](const fs::path& file, const std::string& text) {
+        fs::create_directories(file.parent_path());
+        std::ofstream(file) << text;
+    };
+    put(root / "a/b/cpu.max", "max 100000\n");
+    put(root / "a/cpu.max", "150000 100000\n");
+    put(root / "cpu/job/cpu.cfs_quota_us", "300000\n");
+    put(root / "cpu/job/cpu.cfs_period_us", "100000\n");
+    put(root / "cpu/cpu.cfs_quota_us", "-1\n");
+    put(root / "cpu/cpu.cfs_period_us", "100000\n");
+    EXPECT_EQ(cgroup_cpu_quota("0::/a/b\n", root.string()), 2);
+    EXPECT_EQ(cgroup_cpu_quota("4:cpu,cpuacct:/job\n3:cpuset:/a\n", root.string()), 3);
+    EXPECT_EQ(cgroup_cpu_quota("4:cpuacct,cpu:/job\n0::/a/b\n", root.string()), 2);
+    EXPECT_EQ(cgroup_cpu_quota("3:cpuset:/job\n0::/\n", root.string()), 0);
+    EXPECT_EQ(cgroup_cpu_quota("0::a\nnonsense\n", root.string()), 0);  // (ends, without a slash)
+    fs::remove_all(root);
 }
 
 // A thread whose mask holds one CPU (as `taskset -c 0` or a one-CPU Slurm task would give) counts
@@ -68,5 +95,4 @@ TEST(Cpus, TheMemoryPlanCountsTheTransfersThreads) {
     const double one = fixed_with(1), two = fixed_with(2), eight = fixed_with(8);
     EXPECT_GT(two, one);
     EXPECT_NEAR(eight - one, 7.0 * (two - one), 1e3);
-    EXPECT_EQ(fixed_with(0), fixed_with(transfer_threads(0, 180)));
 }

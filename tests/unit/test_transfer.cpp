@@ -216,3 +216,45 @@ TEST(MultipathTransfer, TheChainsEndIsEveryBounceAlongTheReceivers) {
         EXPECT_EQ(c.unshot(0, 0, ch), 0.0f);
     }
 }
+
+// The first shot's deposits over every frame are summed once per receiver while all of its
+// deposits span every frame; the answer is the frame-by-frame sums, in the same order, to the
+// bit (values whose sum depends on the order: 1e16 + 1 - 1e16), for either rule and one frame.
+TEST(MultipathTransfer, FirstShotDepositsAreTheFrameByFrameSumsInTheirOrder) {
+    struct Deposit {
+        std::uint32_t j;
+        int fa, fb;
+        float phi;
+    };
+    const std::vector<Deposit> deposits = {{0, 0, 5, 1e16f}, {0, 0, 5, 1.0f},  {0, 2, 3, 3.0f}, {0, 0, 5, -1e16f},
+                                           {0, 0, 5, 1.0f},  {1, 0, 5, 0.1f},  {1, 0, 5, 1e8f}, {1, 0, 5, -1e8f},
+                                           {2, 1, 4, 7.0f},  {2, 0, 5, 1e16f}, {2, 0, 5, 1.0f}, {2, 0, 5, -1e16f}};
+    for (const TransferRule rule : {TransferRule::MultiPath, TransferRule::Jacobi})
+        for (const int frames : {5, 1}) {
+            const std::size_t P = 3;
+            MultipathCounters c(P, frames, std::vector<float>(3 * P, 0.0f), std::vector<float>(3 * P, 0.5f));
+            c.set_rule(rule);
+            std::vector<double> want(P * std::size_t(frames) * 3, 0.0);
+            for (const Deposit& d : deposits) {
+                const int fa = std::min(d.fa, frames - 1), fb = std::min(d.fb, frames);
+                c.deposit(d.j, fa, fb, glm::vec3(d.phi, 2.0f * d.phi, 0.0f), 1.0f);
+                for (int f = fa; f < fb; ++f)
+                    for (int ch = 0; ch < 2; ++ch)
+                        want[(d.j * std::size_t(frames) + std::size_t(f)) * 3 + std::size_t(ch)] +=
+                            double(0.5f * (ch == 0 ? d.phi : 2.0f * d.phi));
+            }
+            c.end_deposits();
+            for (std::size_t p = 0; p < P; ++p)
+                for (int f = 0; f < frames; ++f)
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const double w = want[(p * std::size_t(frames) + std::size_t(f)) * 3 + std::size_t(ch)];
+                        // the multi-path rule banks the deposits; Jacobi holds them as accumulated power
+                        const double got = rule == TransferRule::MultiPath
+                                               ? c.state().total[(p * std::size_t(frames) + std::size_t(f)) * 3 + std::size_t(ch)]
+                                               : double(c.accumulated(p, f, ch));
+                        const double expect = rule == TransferRule::MultiPath ? w : double(static_cast<float>(w));
+                        EXPECT_EQ(got, expect) << transfer_rule_name(rule) << ", " << frames << " frames, patch " << p
+                                               << " frame " << f << " channel " << ch;
+                    }
+        }
+}
