@@ -220,6 +220,23 @@ void choose_group(const SolveJob& job, const PatchScene& ps, ClContext& cl, cons
     }
 }
 
+// The device `spec` opened and the solve's programs loaded on a thread of their own, while the
+// caller goes on (meshing the scene: PoCL's start is loading LLVM and reading the kept
+// binaries); what it throws is thrown where the device is taken. No thread to be had: opened
+// when it is taken.
+std::future<ClContext> open_device_beside(const std::string& spec) {
+    auto open = [spec] {
+        ClContext c(spec);
+        LineBatcher::build_programs(c);
+        return c;
+    };
+    try {
+        return std::async(std::launch::async, open);
+    } catch (const std::system_error&) {
+        return std::async(std::launch::deferred, open);
+    }
+}
+
 }  // namespace
 
 SolveJobResult run_solve_job(const SolveJob& job) {
@@ -244,20 +261,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     const FrameRange whole = whole_animation(scene, frames);
     FrameRange meshed = whole;
     meshed.last = std::max(whole.last, frames.last);
-    // the device opened and its programs loaded on a thread of their own while the scene is
-    // meshed (PoCL's start: loading LLVM, reading the kept binaries); what it throws is thrown
-    // where the device is taken
-    auto open_device = [spec = job.device] {
-        ClContext c(spec);
-        LineBatcher::build_programs(c);
-        return c;
-    };
-    std::future<ClContext> opening;
-    try {
-        opening = std::async(std::launch::async, open_device);
-    } catch (const std::system_error&) {  // no thread to be had: opened when it is taken
-        opening = std::async(std::launch::deferred, open_device);
-    }
+    std::future<ClContext> opening = open_device_beside(job.device);
     PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
     keep_frames(ps, frames);
     keep_distinct_states(ps);
