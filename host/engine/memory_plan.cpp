@@ -36,7 +36,9 @@ constexpr double kPatchRecordBytes = 2.0 * 96 + 64;
 // sorted lists and sends: bounded by the batch sizes of line_plan.cpp, not by the scene).
 constexpr double kRuntimeBytes = 384.0 * 1024 * 1024;
 // The part of it resident once the device is open and the programs are loaded: PoCL 5's 79 MB
-// (61 MB of its libraries' pages, 18 MB of its own), measured on this project's machine.
+// (61 MB of its libraries' pages, 18 MB of its own), measured on this project's machine with the
+// kernels' binaries kept. A first build (LLVM's heap) or a GPU driver holds more: the plan then
+// counts that excess twice, on the safe side.
 constexpr std::uint64_t kRuntimeStartBytes = 80ull * 1024 * 1024;
 // Per patch and transfer thread, at a chain's end: close_frames' eight frames' columns (held in
 // double, receivers) and one frame's arrays (X in double, rho, the receivers' in-counts and
