@@ -40,11 +40,15 @@ void for_each_cgroup_dir(const std::string& controller, const std::string& self_
     visit(root);
 }
 
-void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit) {
+std::string self_cgroup() {
     std::ifstream in("/proc/self/cgroup");
     std::ostringstream text;
     text << in.rdbuf();
-    for_each_cgroup_dir(controller, text.str(), "/sys/fs/cgroup", visit);
+    return text.str();
+}
+
+void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit) {
+    for_each_cgroup_dir(controller, self_cgroup(), "/sys/fs/cgroup", visit);
 }
 
 }  // namespace mflm

@@ -11,6 +11,8 @@ namespace mflm {
 // to the root, and last /sys/fs/cgroup itself (a container's namespaced root, where the path
 // /proc/self/cgroup gives is the host's). A limit is the lowest over them all.
 void for_each_cgroup_dir(const std::string& controller, const std::function<void(const std::string& dir)>& visit);
+// The text of /proc/self/cgroup (empty where there is none).
+std::string self_cgroup();
 // The same over `self_cgroup` (the text of a /proc/self/cgroup) and a cgroup file system mounted
 // at `root`.
 void for_each_cgroup_dir(const std::string& controller, const std::string& self_cgroup, const std::string& root,

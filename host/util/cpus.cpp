@@ -60,10 +60,7 @@ int count_usable_cpus() {
     CPU_ZERO(&set);
     if (sched_getaffinity(0, sizeof set, &set) == 0) n = CPU_COUNT(&set);
     if (n <= 0) n = int(std::thread::hardware_concurrency());
-    std::ifstream self("/proc/self/cgroup");
-    std::ostringstream text;
-    text << self.rdbuf();
-    const int quota = cgroup_cpu_quota(text.str(), "/sys/fs/cgroup");
+    const int quota = cgroup_cpu_quota(self_cgroup(), "/sys/fs/cgroup");
     if (quota > 0) n = std::min(n, quota);
     return std::max(1, n);
 }

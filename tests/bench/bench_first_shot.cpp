@@ -26,15 +26,12 @@
 #include "engine/patch_scene.h"
 #include "engine/solver.h"
 #include "scene/gltf_scene.h"
+#include "util/clock.h"
 #include "util/parse.h"
 
 using namespace mflm;
 
 namespace {
-
-double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // N cosine rays from the static emitting patches, each patch's share by its power (channels
 // summed), and each ray's source patch.
@@ -111,21 +108,21 @@ void bench(const std::string& path, std::uint64_t n_rays, int threads, ClContext
     BatchHits bh;
     StageTimes warm;
     batcher.run_given(b_rays[0], b_from[0], bh, warm);  // the kernel's build and first launch
-    const double tb = now();
+    const auto tb = std::chrono::steady_clock::now();
     EmbreeScene es(ps.static_bvh.triangles, threads, false);
-    const double build_s = now() - tb;
+    const double build_s = seconds_since(tb);
 
     double ours_s = 1e30, stage_s = 1e30, embree_s = 1e30;
     std::uint64_t ours_kept = 0, embree_met = 0;
     for (int rep = 0; rep < repeats; ++rep) {
         StageTimes t;
         std::uint64_t kept = 0;
-        const double t0 = now();
+        const auto t0 = std::chrono::steady_clock::now();
         for (std::size_t b = 0; b < b_rays.size(); ++b) {
             batcher.run_given(b_rays[b], b_from[b], bh, t);
             kept += bh.static_hits.size();
         }
-        const double s = now() - t0;
+        const double s = seconds_since(t0);
         if (s < ours_s) {
             ours_s = s;
             stage_s = t.intersect;
@@ -133,7 +130,7 @@ void bench(const std::string& path, std::uint64_t n_rays, int threads, ClContext
         ours_kept = kept;
 
         std::atomic<std::uint64_t> met{0};
-        const double t1 = now();
+        const auto t1 = std::chrono::steady_clock::now();
         std::vector<std::thread> pool;
         for (int th = 0; th < threads; ++th)
             pool.emplace_back([&, th] {
@@ -144,7 +141,7 @@ void bench(const std::string& path, std::uint64_t n_rays, int threads, ClContext
                 met += m;
             });
         for (auto& p : pool) p.join();
-        embree_s = std::min(embree_s, now() - t1);
+        embree_s = std::min(embree_s, seconds_since(t1));
         embree_met = met;
     }
     std::printf("  ours   (%s): %7.3f s  %7.3f M rays/s  (intersect stage %.3f s; %llu hits kept up to "
