@@ -30,8 +30,15 @@ ChunkedFileWriter::ChunkedFileWriter(const std::string& path)
     }
 }
 
+ChunkedFileWriter::ChunkedFileWriter(std::FILE* stream) : fp_(stream), owns_(false) {
+    if (!fp_) {
+        ok_ = false;
+        error_ = "it could not be opened";
+    }
+}
+
 ChunkedFileWriter::~ChunkedFileWriter() {
-    if (fp_) std::fclose(fp_);
+    if (fp_ && owns_) std::fclose(fp_);
 }
 
 void ChunkedFileWriter::write(const void* p, std::size_t n) {
@@ -80,7 +87,7 @@ bool ChunkedFileWriter::finish(std::string* why) {
     if (fp_) {
         const bool flushed = std::fflush(fp_) == 0;
         if (!flushed && ok_) error_ = std::strerror(errno);
-        const bool closed = std::fclose(fp_) == 0;
+        const bool closed = !owns_ || std::fclose(fp_) == 0;
         ok_ = ok_ && flushed && closed;
         fp_ = nullptr;
     }

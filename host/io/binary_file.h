@@ -46,6 +46,9 @@ public:
 class ChunkedFileWriter {
 public:
     explicit ChunkedFileWriter(const std::string& path);
+    // Into a stream someone else opened and closes (AtomicFile::stream; null: it could not be
+    // opened, which finish reports); finish flushes it.
+    explicit ChunkedFileWriter(std::FILE* stream);
     ~ChunkedFileWriter();
     ChunkedFileWriter(const ChunkedFileWriter&) = delete;
     ChunkedFileWriter& operator=(const ChunkedFileWriter&) = delete;
@@ -65,13 +68,14 @@ public:
     }
     template <class T>
     static std::uint64_t vector_bytes(const std::vector<T>& v) { return 8 + v.size() * sizeof(T); }
-    // END!, flushed and closed; false with `why` set when anything failed (disk full, a chunk
-    // given another length than its puts)
+    // END!, flushed and closed (a stream given: flushed); false with `why` set when anything
+    // failed (disk full, a chunk given another length than its puts)
     bool finish(std::string* why);
 
 private:
     void write(const void* p, std::size_t n);
     std::FILE* fp_ = nullptr;
+    bool owns_ = true;  // fp_ is closed here
     WordHash hash_;
     std::uint64_t chunk_left_ = 0;  // bytes the open chunk's body still owes
     bool in_chunk_ = false;

@@ -73,15 +73,11 @@ void write_part(const RadiosityAnimation& r, ByteWriter& file) {
 
 }  // namespace
 
-void write_radani(const RadiosityAnimation& in, const std::string& path) {
-    // a caller that did not index the vertices gets them indexed here
-    RadiosityAnimation indexed;
-    const bool need_index = in.corner_vertex.size() != 4 * in.patches.size();
-    if (need_index) {
-        indexed = in;
-        index_patch_vertices(indexed);
-    }
-    const RadiosityAnimation& r = need_index ? indexed : in;
+namespace {
+
+// Every byte before the answers: the header and the chunks the solve does not change (r's
+// vertices indexed)
+ByteWriter scene_bytes(const RadiosityAnimation& r) {
     ByteWriter file;
     file.put_array(kMagic, 8);
     file.put(kRadaniVersion);
@@ -166,23 +162,64 @@ void write_radani(const RadiosityAnimation& in, const std::string& path) {
         file.chunk("FSOL", fsol);
     }
 
+    return file;
+}
+
+}  // namespace
+
+RadaniWriter::RadaniWriter(const std::string& path) : file_(path, "the output") {}
+
+RadaniWriter::~RadaniWriter() = default;
+
+void RadaniWriter::write_scene(const RadiosityAnimation& r) {
+    MFLM_CHECK(!scene_written_, "the scene's chunks written twice");
+    MFLM_CHECK(r.corner_vertex.size() == 4 * r.patches.size(), "a .radani's vertices written unindexed");
+    ByteWriter bytes = scene_bytes(r);
+    if (std::FILE* fp = file_.stream(true)) {
+        out_ = std::make_unique<ChunkedFileWriter>(fp);
+        out_->bytes(bytes);
+    } else {
+        scene_ = std::move(bytes);  // (on disk now, a named temporary would outlive a killed process)
+    }
+    scene_written_ = true;
+}
+
+void RadaniWriter::finish(const RadiosityAnimation& r) {
+    MFLM_CHECK(scene_written_, "a .radani's answers written before its scene");
+    if (!out_) {
+        out_ = std::make_unique<ChunkedFileWriter>(file_.stream());
+        out_->bytes(scene_);
+    }
     // the answers, the file's bulk, go to disk from where they are (memory_plan.h: no copy)
-    write_atomically(path, "the output", [&](const std::string& tmp, std::string* why) {
-        ChunkedFileWriter out(tmp);
-        out.bytes(file);
-        out.begin_chunk("RADI", ChunkedFileWriter::vector_bytes(r.radiosity));
-        out.put_vector(r.radiosity);
-        if (!r.standard_error.empty()) {
-            out.begin_chunk("SERR", sizeof(r.error_batches) + ChunkedFileWriter::vector_bytes(r.standard_error));
-            out.put(r.error_batches);
-            out.put_vector(r.standard_error);
-        }
-        if (!r.chain_radiosity.empty()) {  // a chain part's chains, for merge
-            out.begin_chunk("CHNB", ChunkedFileWriter::vector_bytes(r.chain_radiosity));
-            out.put_vector(r.chain_radiosity);
-        }
-        return out.finish(why);
-    });
+    ChunkedFileWriter& out = *out_;
+    out.begin_chunk("RADI", ChunkedFileWriter::vector_bytes(r.radiosity));
+    out.put_vector(r.radiosity);
+    if (!r.standard_error.empty()) {
+        out.begin_chunk("SERR", sizeof(r.error_batches) + ChunkedFileWriter::vector_bytes(r.standard_error));
+        out.put(r.error_batches);
+        out.put_vector(r.standard_error);
+    }
+    if (!r.chain_radiosity.empty()) {  // a chain part's chains, for merge
+        out.begin_chunk("CHNB", ChunkedFileWriter::vector_bytes(r.chain_radiosity));
+        out.put_vector(r.chain_radiosity);
+    }
+    std::string why;
+    const bool ok = out.finish(&why);
+    file_.commit(ok, why);
+}
+
+void write_radani(const RadiosityAnimation& in, const std::string& path) {
+    // a caller that did not index the vertices gets them indexed here
+    RadiosityAnimation indexed;
+    const bool need_index = in.corner_vertex.size() != 4 * in.patches.size();
+    if (need_index) {
+        indexed = in;
+        index_patch_vertices(indexed);
+    }
+    const RadiosityAnimation& r = need_index ? indexed : in;
+    RadaniWriter w(path);
+    w.write_scene(r);
+    w.finish(r);
 }
 
 RadiosityAnimation read_radani(const std::string& path) {

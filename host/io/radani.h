@@ -2,10 +2,13 @@
 // radiosity_animation.h) written atomically, read with every size and checksum verified.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "animation/radiosity_animation.h"
+#include "io/binary_file.h"
+#include "util/atomic_file.h"
 
 namespace mflm {
 
@@ -15,6 +18,31 @@ constexpr std::uint32_t kRadaniVersion = 3;
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.
 void write_radani(const RadiosityAnimation& r, const std::string& path);
+
+// The same in two steps, so the part of the file a solve does not change (its scene: patches,
+// meshes, groups, cameras, the vertex index; most of a few-frame file) goes to disk while the
+// solve runs, and only the answers are left for its end. Nothing is in place until finish();
+// destroyed before, or the process killed, nothing is left (an unnamed file: AtomicFile::stream;
+// a filesystem without them gets the scene's bytes at the end, as write_radani writes them).
+class RadaniWriter {
+public:
+    explicit RadaniWriter(const std::string& path);
+    ~RadaniWriter();
+    RadaniWriter(const RadaniWriter&) = delete;
+    RadaniWriter& operator=(const RadaniWriter&) = delete;
+    // Everything before the answers, from r (its vertices indexed: index_patch_vertices)
+    void write_scene(const RadiosityAnimation& r);
+    // r's answers (radiosity, standard error, a chain part's chains) and the checksum; the file
+    // synced and renamed into place. Throws EnvironmentError when it cannot be written. (r's
+    // other fields are those write_scene took.)
+    void finish(const RadiosityAnimation& r);
+
+private:
+    AtomicFile file_;
+    std::unique_ptr<ChunkedFileWriter> out_;
+    ByteWriter scene_;  // the scene's bytes, kept for finish where no unnamed file is to be had
+    bool scene_written_ = false;
+};
 
 // Reads and verifies `path`; throws InputError for a missing, truncated, corrupt or newer file.
 RadiosityAnimation read_radani(const std::string& path);

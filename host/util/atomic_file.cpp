@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <unistd.h>
+#include <utility>
 
 #include "util/error.h"
 
@@ -45,29 +46,71 @@ bool write_bytes(const std::string& tmp, const void* data, std::size_t n, std::s
 
 }  // namespace
 
+AtomicFile::AtomicFile(const std::string& path, const std::string& what)
+    : path_(path), what_(what), tmp_(temporary_for(fs::path(path)).string()) {}
+
+AtomicFile::~AtomicFile() {
+    if (stream_) std::fclose(stream_);  // (an unnamed file is gone with it)
+    if (committed_) return;
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+}
+
+std::FILE* AtomicFile::stream(bool unnamed_only) {
+    if (stream_ || !open_error_.empty()) return stream_;
+    fs::path dir = fs::path(path_).parent_path();
+    if (dir.empty()) dir = ".";
+#ifdef O_TMPFILE
+    const int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+        stream_ = ::fdopen(fd, "wb");
+        if (stream_) {
+            unnamed_ = true;
+            return stream_;
+        }
+        ::close(fd);
+    }
+#endif
+    if (unnamed_only) return nullptr;
+    stream_ = std::fopen(tmp_.c_str(), "wb");  // (a filesystem without unnamed files)
+    if (!stream_) open_error_ = std::strerror(errno);
+    return stream_;
+}
+
+namespace {
+
+// Flushes, syncs and closes a stream; an unnamed one is given `name` before it is closed.
+bool settle_stream(std::FILE* fp, bool unnamed, const std::string& name) {
+    bool ok = std::fflush(fp) == 0 && ::fsync(::fileno(fp)) == 0;
+    if (ok && unnamed) {
+        const std::string proc = "/proc/self/fd/" + std::to_string(::fileno(fp));
+        ok = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0 ||
+             ::linkat(::fileno(fp), "", AT_FDCWD, name.c_str(), AT_EMPTY_PATH) == 0;  // (no /proc)
+    }
+    return std::fclose(fp) == 0 && ok;
+}
+
+}  // namespace
+
+void AtomicFile::commit(bool written, const std::string& why) {
+    MFLM_CHECK(!committed_, path_ << " committed twice");
+    auto fail = [&](const std::string& message) { throw EnvironmentError(path_ + ": " + message); };
+    if (!open_error_.empty()) fail("cannot write " + what_ + " (" + open_error_ + ")");
+    if (!written) fail("cannot write " + what_ + (why.empty() ? "" : " (" + why + ")"));
+    std::FILE* fp = std::exchange(stream_, nullptr);
+    if (!(fp ? settle_stream(fp, unnamed_, tmp_) : sync_file(tmp_))) fail("writing " + what_ + " failed (disk full?)");
+    std::error_code ec;
+    fs::rename(tmp_, path_, ec);
+    if (ec) fail("cannot move " + what_ + " into place");
+    committed_ = true;
+}
+
 void write_atomically(const std::string& path, const std::string& what,
                       const std::function<bool(const std::string& tmp, std::string* why)>& write) {
-    const fs::path target(path);
-    const fs::path tmp = temporary_for(target);
-    auto fail = [&](const std::string& message) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw EnvironmentError(path + ": " + message);
-    };
+    AtomicFile file(path, what);
     std::string why;
-    bool ok = false;
-    try {
-        ok = write(tmp.string(), &why);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
-    if (!ok) fail("cannot write " + what + (why.empty() ? "" : " (" + why + ")"));
-    if (!sync_file(tmp)) fail("writing " + what + " failed (disk full?)");
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) fail("cannot move " + what + " into place");
+    const bool ok = write(file.tmp(), &why);  // (what it throws: the temporary removed with `file`)
+    file.commit(ok, why);
 }
 
 void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fcntl.h>
 #include <fstream>
+#include <unistd.h>
 #include <stdexcept>
 
 #include "support/test_util.h"
@@ -95,4 +97,74 @@ TEST(AtomicFile, TheTargetIsWholeOrUntouchedAndNoTemporaryStays) {
     // a directory that is not there: an EnvironmentError, nothing created
     EXPECT_THROW(write_file_atomically((d / "no" / "x.bin").string(), {1, 2, 3}), EnvironmentError);
     EXPECT_EQ(entries(d), 1u);
+}
+
+TEST(AtomicFile, AFileWrittenInStepsAppearsOnlyWhenCommitted) {
+    const fs::path d = fresh_dir("atomic_steps");
+    const std::string target = (d / "out.radani").string();
+    write_text_atomically(target, "the output", "old");
+    {  // filled but never committed (a solve that failed after its file was begun)
+        AtomicFile f(target, "the output");
+        std::ofstream(f.tmp()) << "half";
+        EXPECT_EQ(entries(d), 2u);
+        EXPECT_EQ(fs::path(f.tmp()).extension(), ".radani");
+    }
+    EXPECT_EQ(slurp(target), "old");
+    EXPECT_EQ(entries(d), 1u);
+    {  // the filler's failure: the old content stays and the message says why
+        AtomicFile f(target, "the output");
+        std::ofstream(f.tmp()) << "half";
+        try {
+            f.commit(false, "disk on fire");
+            ADD_FAILURE() << "a failed fill was committed";
+        } catch (const EnvironmentError& e) {
+            EXPECT_NE(std::string(e.what()).find("disk on fire"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(slurp(target), "old");
+    EXPECT_EQ(entries(d), 1u);
+    {
+        AtomicFile f(target, "the output");
+        std::ofstream(f.tmp()) << "new";
+        EXPECT_EQ(slurp(target), "old");  // (nothing in place before the commit)
+        f.commit(true, "");
+        EXPECT_THROW(f.commit(true, ""), InternalError);
+    }
+    EXPECT_EQ(slurp(target), "new");
+    EXPECT_EQ(entries(d), 1u);
+}
+
+TEST(AtomicFile, AStreamIsUnnamedUntilCommittedWhereTheFilesystemAllows) {
+    const fs::path d = fresh_dir("atomic_stream");
+    const std::string target = (d / "out.radani").string();
+    {  // begun, never committed: nothing stays (an unnamed file, or the named one removed)
+        AtomicFile f(target, "the output");
+        std::FILE* fp = f.stream();
+        ASSERT_NE(fp, nullptr);
+        EXPECT_GE(std::fputs("half", fp), 0);
+    }
+    EXPECT_EQ(entries(d), 0u);
+    AtomicFile f(target, "the output");
+    std::FILE* fp = f.stream(true);
+    const int probe = ::open(d.c_str(), O_TMPFILE | O_WRONLY, 0600);
+    if (probe >= 0) {  // this filesystem has unnamed files: the stream is one, invisible until committed
+        ::close(probe);
+        ASSERT_NE(fp, nullptr);
+        EXPECT_EQ(f.stream(), fp);
+        EXPECT_GE(std::fputs("whole", fp), 0);
+        EXPECT_EQ(entries(d), 0u);
+    } else {  // none: unnamed_only opens nothing; the named temporary is the fallback
+        EXPECT_EQ(fp, nullptr);
+        fp = f.stream();
+        ASSERT_NE(fp, nullptr);
+        EXPECT_GE(std::fputs("whole", fp), 0);
+        EXPECT_TRUE(fs::exists(f.tmp()));
+    }
+    f.commit(true, "");
+    EXPECT_EQ(slurp(target), "whole");
+    EXPECT_EQ(entries(d), 1u);
+    // a directory that is not there: said at the commit, nothing created
+    AtomicFile missing((d / "no" / "x.radani").string(), "the output");
+    EXPECT_EQ(missing.stream(), nullptr);
+    EXPECT_THROW(missing.commit(true, ""), EnvironmentError);
 }

@@ -132,6 +132,42 @@ TEST(RadiosityAnimation, TruncatedCorruptAndNewerFilesAreRejected) {
     EXPECT_THROW(read_radani(mflm::testing::temp_path("missing.radani")), InputError);
 }
 
+TEST(RadiosityAnimation, WrittenInTwoStepsTheFileIsTheSameAndAppearsOnlyAtTheEnd) {
+    RadiosityAnimation r = sample();
+    r.standard_error.assign(r.radiosity.size(), 0.25f);
+    r.error_batches = 4;
+    r.chain_radiosity.assign(2 * r.radiosity.size(), 0.5f);
+    index_patch_vertices(r);
+    const std::string whole = mflm::testing::temp_path("whole.radani"), steps = mflm::testing::temp_path("steps.radani");
+    write_radani(r, whole);
+    std::filesystem::remove(steps);
+    {
+        RadaniWriter w(steps);
+        RadiosityAnimation scene_only = r;  // the answers are not there yet when the scene is written
+        scene_only.radiosity.clear();
+        scene_only.standard_error.clear();
+        scene_only.chain_radiosity.clear();
+        w.write_scene(scene_only);
+        EXPECT_FALSE(std::filesystem::exists(steps));
+        w.finish(r);
+    }
+    EXPECT_EQ(bytes_of(steps), bytes_of(whole));
+    // begun and dropped (the solve failed): nothing in place, no temporary beside it
+    const std::string dropped = mflm::testing::temp_path("dropped_dir");
+    std::filesystem::remove_all(dropped);
+    std::filesystem::create_directories(dropped);
+    {
+        RadaniWriter w(dropped + "/x.radani");
+        w.write_scene(r);
+    }
+    EXPECT_TRUE(std::filesystem::is_empty(dropped));
+    // the answers before the scene, or unindexed vertices: a bug, said so
+    RadaniWriter early(dropped + "/y.radani");
+    EXPECT_THROW(early.finish(r), InternalError);
+    RadiosityAnimation unindexed = sample();
+    EXPECT_THROW(early.write_scene(unindexed), InternalError);
+}
+
 TEST(RadiosityAnimation, UnwritableDirectoryIsAnEnvironmentError) {
     EXPECT_THROW(write_radani(sample(), "/nonexistent-dir/x.radani"), EnvironmentError);
 }
