@@ -47,6 +47,15 @@ std::uint64_t chain_count(const SolveOptions& opt) {
         1, std::min<std::uint64_t>(std::uint64_t(opt.error_batches), opt.lines / kMinChainLines));
 }
 
+SolvedChains solved_chains(const SolveOptions& opt) {
+    SolvedChains c;
+    c.first = opt.first_chain;
+    c.total = chain_count(opt);
+    if (opt.first_chain < c.total && opt.last_chain >= opt.first_chain)
+        c.solved = std::min(opt.last_chain, c.total - 1) + 1 - opt.first_chain;
+    return c;
+}
+
 LineSpace line_space(const PatchScene& ps, const SolveOptions& opt) {
     LineSpace ls;
     ls.size = opt.lines;

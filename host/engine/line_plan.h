@@ -15,6 +15,12 @@ namespace mflm {
 // ends with power still unshot, a bias that grows as its lines shrink, so short solves stay one
 // chain and report no error estimate).
 std::uint64_t chain_count(const SolveOptions& opt);
+// The chains a solve of opt solves: opt.first_chain on to its last_chain or the last of the
+// chain_count(opt) (`solved` of them; none when first_chain is past the end, which solve refuses)
+struct SolvedChains {
+    std::uint64_t first = 0, solved = 0, total = 1;
+};
+SolvedChains solved_chains(const SolveOptions& opt);
 
 // The line space of a solve: indices 0 .. size - 1, each a line (sphere) or a grid cell of a
 // bundle; `share` is the expected fraction of indices whose line meets the box, so that size x

@@ -313,13 +313,14 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     const int group = requested_group(ps, opt);
     const int passes = (k + group - 1) / group;
     check_memory(ps, opt, group);
-    const std::uint64_t chains = chain_count(opt);
-    if (opt.first_chain >= chains || opt.last_chain < opt.first_chain)
+    const SolvedChains span = solved_chains(opt);
+    const std::uint64_t chains = span.total;
+    if (span.solved == 0)
         throw InputError("--chains " + std::to_string(opt.first_chain) + "-" +
                          (opt.last_chain == ~std::uint64_t(0) ? std::string("") : std::to_string(opt.last_chain)) +
                          ": this solve's lines make " + std::to_string(chains) + " chains, 0-" +
                          std::to_string(chains - 1) + " (at most --error-batches, each of at least 125k lines)");
-    const std::uint64_t end_chain = std::min(opt.last_chain, chains - 1) + 1, solved = end_chain - opt.first_chain;
+    const std::uint64_t solved = span.solved, end_chain = opt.first_chain + solved;
     sol.first_chain = opt.first_chain;
     sol.chains_total = chains;
     sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it

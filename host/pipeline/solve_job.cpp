@@ -8,11 +8,14 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <optional>
 #include <system_error>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "cl/cl_context.h"
 #include "engine/line_batch.h"
+#include "engine/line_plan.h"
 #include "engine/memory_plan.h"
 #include "engine/patch_scene.h"
 #include "engine/solve_parts.h"
@@ -22,6 +25,7 @@
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "util/memory.h"
+#include "util/parallel.h"
 #include "util/progress.h"
 #include "util/version.h"
 
@@ -54,23 +58,24 @@ FrameRange whole_animation(const Scene& scene, const FrameRange& frames) {
     return whole;
 }
 
-RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol, const SolveOptions& opt,
-                               const FrameRange& whole) {
+RadiosityAnimation make_radani_scene(const Scene& scene, const PatchScene& ps, const SolveOptions& opt,
+                                     const FrameRange& whole) {
     const bool independent = opt.independent;
+    const SolvedChains chains = solved_chains(opt);
     RadiosityAnimation r;
     r.has_part = true;
     r.part.options_hash = answer_fingerprint(scene.content_hash, ps.frames.fps, ps.patch_size, ps.patch_count(), opt);
     r.part.options = describe_answer_options(ps.frames.fps, ps.patch_size, ps.patch_count(), opt);
     r.part.whole_first = whole.first;
     r.part.whole_last = whole.last;
-    r.part.first_chain = sol.first_chain;
-    r.part.chains = std::uint64_t(sol.error_batches);
-    r.part.chains_total = sol.chains_total;
+    r.part.first_chain = chains.first;
+    r.part.chains = chains.solved;
+    r.part.chains_total = chains.total;
     r.part.state_hash = ps.states.hash;
     r.scene_name = scene.name;
     r.scene_hash = scene.content_hash;
-    r.lines = sol.lines;
-    r.seed = sol.seed;
+    r.lines = opt.lines;
+    r.seed = opt.seed;
     r.fps = ps.frames.fps;
     r.first_frame = ps.frames.first;
     r.last_frame = ps.frames.last;
@@ -112,7 +117,7 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         r.group_nodes.push_back(g.node);
         std::vector<float> fw;
         for (int f = 0; f < ps.frames.count(); ++f) {
-            const MfAffine& a = g.forward[sol.state_of(f)];
+            const MfAffine& a = g.forward[ps.states.of_frame.empty() ? std::size_t(f) : ps.states.of_frame[std::size_t(f)]];
             fw.insert(fw.end(), a.m, a.m + 12);
         }
         r.group_forward.push_back(std::move(fw));
@@ -124,9 +129,7 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
     if (ps.cover.size() == ps.patch_count() &&
         std::any_of(ps.cover.begin(), ps.cover.end(), [](std::uint8_t c) { return c != 0; }))
         r.cover = ps.cover;
-    r.radiosity = sol.radiosity;
-    r.standard_error = sol.standard_error;
-    r.error_batches = static_cast<std::uint32_t>(sol.error_batches);
+    r.error_batches = static_cast<std::uint32_t>(chains.solved);
     index_patch_vertices(r);
     // cameras: every node carrying one, with its world transform at every frame
     std::vector<std::vector<glm::mat4>> world;
@@ -153,6 +156,34 @@ RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const S
         r.cameras.push_back(std::move(c));
     }
     return r;
+}
+
+namespace {
+
+// r was begun (make_radani_scene) with the options sol was solved with
+void check_answers_fit(const RadiosityAnimation& r, const Solution& sol) {
+    MFLM_CHECK(r.part.chains == std::uint64_t(sol.error_batches) && r.part.first_chain == sol.first_chain &&
+                   r.part.chains_total == sol.chains_total && r.lines == sol.lines && r.seed == sol.seed &&
+                   r.patches.size() == sol.patches,
+               "a solution's chains, lines or patches are not those its file was begun with");
+}
+
+}  // namespace
+
+RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol, const SolveOptions& opt,
+                               const FrameRange& whole) {
+    RadiosityAnimation r = make_radani_scene(scene, ps, opt, whole);
+    check_answers_fit(r, sol);
+    r.radiosity = sol.radiosity;
+    r.standard_error = sol.standard_error;
+    return r;
+}
+
+void move_answers(RadiosityAnimation& r, Solution& sol) {
+    check_answers_fit(r, sol);
+    r.radiosity = std::move(sol.radiosity);
+    r.standard_error = std::move(sol.standard_error);
+    r.chain_radiosity = std::move(sol.chain_radiosity);
 }
 
 namespace {
@@ -221,20 +252,14 @@ void choose_group(const SolveJob& job, const PatchScene& ps, ClContext& cl, cons
 }
 
 // The device `spec` opened and the solve's programs loaded on a thread of their own, while the
-// caller goes on (meshing the scene: PoCL's start is loading LLVM and reading the kept
-// binaries); what it throws is thrown where the device is taken. No thread to be had: opened
-// when it is taken.
+// caller goes on (reading and meshing the scene: PoCL's start is loading LLVM and reading the
+// kept binaries); what it throws is thrown where the device is taken.
 std::future<ClContext> open_device_beside(const std::string& spec) {
-    auto open = [spec] {
+    return run_beside([spec] {
         ClContext c(spec);
         LineBatcher::build_programs(c);
         return c;
-    };
-    try {
-        return std::async(std::launch::async, open);
-    } catch (const std::system_error&) {
-        return std::async(std::launch::deferred, open);
-    }
+    });
 }
 
 }  // namespace
@@ -244,6 +269,8 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     // (here, not where the options are read: `mflm submit` reads them too, and its tasks take
     // the environment it hands sbatch)
     set_cpu_device_threads(job.solve.threads);
+    // the device's start on a thread of its own from the first: the critical path of a small solve
+    std::future<ClContext> opening = open_device_beside(job.device);
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -253,7 +280,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                                     job.resume && !job.checkpoint_path.empty() && std::filesystem::exists(job.checkpoint_path));
     if (limit > 0 && job.patch_size > 0.0f)  // a fine cut too big for the machine: said before meshing
         refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
-                                                         current_rss_bytes(), copies),
+                                                         runtime_excluded(current_rss_bytes()), copies),
                                      0);
     // meshed over the whole animation, then cut to the frames asked for: a part of the frames is
     // solved exactly as the whole is (the same patches, line space and lights)
@@ -261,18 +288,26 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     const FrameRange whole = whole_animation(scene, frames);
     FrameRange meshed = whole;
     meshed.last = std::max(whole.last, frames.last);
-    std::future<ClContext> opening = open_device_beside(job.device);
     PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
     keep_frames(ps, frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
+    // the output's scene part (most of a few-frame file) made while the device opens and written
+    // while the solve runs; only the answers are left for the end
+    SolveJobResult res;
+    res.radani = make_radani_scene(scene, ps, job.solve, whole);
+    std::optional<RadaniWriter> out;
+    std::future<void> writing;  // (declared after out: joined before out is destroyed)
+    if (!job.output_path.empty()) {
+        out.emplace(job.output_path);
+        writing = run_beside([&out, &r = std::as_const(res.radani)] { out->write_scene(r); });
+    }
     // the memory plan before any big table: refused here, before the solve, when not even one
     // frame fits (the device taken first, so the resident bytes hold the whole runtime's start;
     // a scene that fails to mesh waits for the device to open before its error is said)
     ClContext cl = opening.get();
     const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(current_rss_bytes()), copies);
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
-    SolveJobResult res;
     res.device_name = cl.device_name();
     res.seconds_prepare =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -330,16 +365,10 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     }
     res.solution = solve(cl, ps, opt);
     if (!job.quiet) progress.finish();
-    {  // the answers move into the animation (one copy of them, memory_plan.h)
-        std::vector<float> radiosity = std::move(res.solution.radiosity), error = std::move(res.solution.standard_error),
-                           chains = std::move(res.solution.chain_radiosity);
-        res.radani = make_radani(scene, ps, res.solution, opt, whole);
-        res.radani.radiosity = std::move(radiosity);
-        res.radani.standard_error = std::move(error);
-        res.radani.chain_radiosity = std::move(chains);
-    }
     auto t_write = std::chrono::steady_clock::now();
-    if (!job.output_path.empty()) write_radani(res.radani, job.output_path);
+    if (writing.valid()) writing.get();  // (the scene part is read until then)
+    move_answers(res.radani, res.solution);  // (one copy of them, memory_plan.h)
+    if (out) out->finish(res.radani);
     io += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_write).count();
     // the output is whole: the checkpoint is no longer needed (mflm run removes it after writing)
     if (!job.output_path.empty() && !job.checkpoint_path.empty()) {
@@ -349,6 +378,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     res.seconds_io = io;
     if (!job.profile_path.empty()) write_profile(job.profile_path, res, io);
     res.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (job.leave_device_open) ClContext::leave_open(std::move(cl));
     return res;
 }
 

@@ -26,6 +26,9 @@ struct SolveJob {
     double checkpoint_every = 60.0;
     bool resume = false;          // go on from checkpoint_path when it exists
     std::uint64_t memory_limit = 0;  // bytes the solve may use; 0: default_memory_limit_bytes()
+    // the caller ends the process soon after (the CLI): the device is left open, not released
+    // (ClContext::leave_open)
+    bool leave_device_open = false;
     SolveOptions solve;
 };
 
@@ -53,6 +56,12 @@ FrameRange whole_animation(const Scene& scene, const FrameRange& frames);
 // (its part: of `whole` frames, with opt's options and sol's chains)
 RadiosityAnimation make_radani(const Scene& scene, const PatchScene& ps, const Solution& sol, const SolveOptions& opt,
                                const FrameRange& whole);
+// The same in two steps: everything but the answers, known before the solve (its part: the
+// chains opt solves), so it can be written while the solve runs (RadaniWriter); then the
+// solution's answers moved in (they must be of that solve: else InternalError).
+RadiosityAnimation make_radani_scene(const Scene& scene, const PatchScene& ps, const SolveOptions& opt,
+                                     const FrameRange& whole);
+void move_answers(RadiosityAnimation& r, Solution& sol);
 
 SolveJobResult run_solve_job(const SolveJob& job);
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <future>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -44,6 +46,18 @@ void run_on_threads(int threads, Work&& work, Cancel&& cancel) {
 template <class Work>
 void run_on_threads(int threads, Work&& work) {
     run_on_threads(threads, std::forward<Work>(work), [] {});
+}
+
+// Runs work() on a thread of its own while the caller goes on; the future's get() returns its
+// result or rethrows what it threw (and its destruction waits for it). No thread to be had: work
+// runs when get() is called.
+template <class Work>
+auto run_beside(Work work) -> std::future<decltype(work())> {
+    try {
+        return std::async(std::launch::async, work);
+    } catch (const std::system_error&) {
+        return std::async(std::launch::deferred, std::move(work));
+    }
 }
 
 // The threads for `items` items: `asked` (0: every core), no more than there are items.

@@ -1,6 +1,7 @@
-// test_transfer.cpp — the facing-pair rule and the two transfer rules of the multi-path update.
+// test_transfer.cpp — the facing-pair rule, the two transfer rules of the multi-path update, the chains a solve solves.
 #include <gtest/gtest.h>
 
+#include "engine/line_plan.h"
 #include "engine/multipath_transfer.h"
 #include "engine/visibility_list.h"
 #include "util/error.h"
@@ -257,4 +258,28 @@ TEST(MultipathTransfer, FirstShotDepositsAreTheFrameByFrameSumsInTheirOrder) {
                                                << " frame " << f << " channel " << ch;
                     }
         }
+}
+
+TEST(Chains, ASolveSolvesTheChainsItsOptionsName) {
+    SolveOptions opt;
+    opt.lines = 600000;
+    opt.error_batches = 4;
+    SolvedChains c = solved_chains(opt);  // 4 chains of 150k lines, all of them
+    EXPECT_EQ(c.first, 0u);
+    EXPECT_EQ(c.solved, 4u);
+    EXPECT_EQ(c.total, 4u);
+    opt.first_chain = 2;  // a part: chains 2 on
+    c = solved_chains(opt);
+    EXPECT_EQ(c.first, 2u);
+    EXPECT_EQ(c.solved, 2u);
+    opt.last_chain = 2;
+    EXPECT_EQ(solved_chains(opt).solved, 1u);
+    opt.first_chain = 4;  // past the end: none (solve refuses it)
+    opt.last_chain = 9;
+    EXPECT_EQ(solved_chains(opt).solved, 0u);
+    opt.first_chain = 0;
+    opt.lines = 200000;  // too few lines for two chains of 125k
+    c = solved_chains(opt);
+    EXPECT_EQ(c.total, 1u);
+    EXPECT_EQ(c.solved, 1u);
 }
