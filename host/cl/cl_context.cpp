@@ -55,6 +55,11 @@ void set_cpu_device_threads(int threads) {
         ::setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
 }
 
+void ClContext::leave_open(ClContext&& c) {
+    static std::vector<ClContext*> open;  // (the pointers only: what they hold is never released)
+    open.push_back(new ClContext(std::move(c)));
+}
+
 std::vector<std::string> ClContext::list_devices() {
     std::vector<std::string> out;
     auto platforms = platforms_or_throw();

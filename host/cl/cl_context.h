@@ -43,6 +43,11 @@ public:
     // Every platform and device, one per line, "P:D  platform / device (type)".
     static std::vector<std::string> list_devices();
 
+    // Keeps c's device, queue and programs open to the end of the process, never released: for a
+    // process about to end (the CLI, which ends with std::_Exit), where PoCL's teardown (freeing
+    // every program's LLVM module) would cost a small solve about 10 ms for nothing.
+    static void leave_open(ClContext&& c);
+
 private:
     cl::Device device_;
     cl::Context context_;

@@ -94,6 +94,7 @@ Command add_solve_command(CLI::App& app) {
                 SolveJob job = solve_job_of(st->flags, st->scene, st->out);
                 check_output_file(st->out);
                 job.checkpoint_path = st->out + ".partial";
+                job.leave_device_open = true;  // (main ends with std::_Exit)
                 if (!st->profile.empty()) {
                     check_output_file(st->profile);
                     job.profile_path = st->profile;
@@ -154,6 +155,7 @@ Command add_run_command(CLI::App& app, const std::string& argv0) {
                 // solve first, so bad input leaves no output directory behind
                 SolveJob job = solve_job_of(st->solve, scene, "");
                 job.checkpoint_path = out + ".partial";
+                job.leave_device_open = true;  // (main ends with std::_Exit)
                 const SolveJobResult res = run_solve_job(job);
                 make_output_dir(st->dir);
                 write_radani(res.radani, out);

@@ -2,6 +2,7 @@
 // to exit codes (0 success, 2 bad input, usage or environment, 130 interrupted, 1 anything else).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "cl/cl_context.h"
@@ -56,7 +57,14 @@ int main(int argc, char** argv) {
     if (const int code = parse(app, argc, argv); code >= 0) return code;
     try {
         for (const auto& c : commands)
-            if (c.app->parsed()) return c.run();
+            if (c.app->parsed()) {
+                const int code = c.run();
+                // Every output is whole and in place (util/atomic_file.h): the process ends here,
+                // its memory, PoCL's programs and LLVM's modules left to the system (their
+                // destructors cost a small solve about 10 ms; the devices were left open).
+                std::fflush(nullptr);
+                std::_Exit(code);
+            }
     } catch (const Interrupted& e) {
         std::fprintf(stderr, "mflm: %s\n", e.what());
         return 130;
