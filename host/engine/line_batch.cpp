@@ -13,10 +13,8 @@
 
 namespace mflm {
 
-// the programs (kernels/NAME.cl) a LineBatcher's kernels come from
-constexpr const char* kStaticProgram = "intersect_static";
-constexpr const char* kDynamicProgram = "intersect_dynamic";
-constexpr const char* kBundleProgram = "intersect_bundles";
+// the program every LineBatcher kernel comes from (kernels/intersect_lines.cl)
+constexpr const char* kLineProgram = "intersect_lines";
 
 LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, int fo, int nf,
                         std::uint32_t side)
@@ -29,21 +27,21 @@ LineBatcher::Impl::Impl(ClContext& c, const PatchScene& p, std::uint64_t seed, i
       d_frame_hits(c, 1), d_n_frame_hits(c, 1) {
     MFLM_CHECK(fo >= 0 && nf >= 1 && fo + nf <= ps.state_count(),
                "frames " << fo << "+" << nf << " of " << ps.state_count());
-    k_static = BoundKernel(cl.program(kStaticProgram), "intersect_static",
+    k_static = BoundKernel(cl.program(kLineProgram), "intersect_static",
                            {"prm", "first_line", "n", "nodes", "n_nodes", "tris", "cells", "cap", "hits",
                             "counts", "groups", "n_groups", "group_masks", "given", "use_given", "given_from"});
-    k_dynamic = BoundKernel(cl.program(kDynamicProgram), "intersect_dynamic",
+    k_dynamic = BoundKernel(cl.program(kLineProgram), "intersect_dynamic",
                             {"prm", "first_line", "tasks", "n_tasks", "n_frames", "frame_offset",
                              "groups", "inverse", "frame_boxes", "block_boxes", "nodes", "tris", "cells", "cap", "scratch",
                              "capacity", "out", "n_out", "given", "use_given", "given_frame", "given_reach",
                              "given_from"});
     if (side == 0) return;
     MFLM_CHECK(side <= 4096, "bundles of " << side << " x " << side << " lines");
-    k_bundle_static = BoundKernel(cl.program(kBundleProgram), "intersect_bundles_static",
+    k_bundle_static = BoundKernel(cl.program(kLineProgram), "intersect_bundles_static",
                                   {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item",
                                    "rows_per_item", "nodes", "tris", "cells", "margin", "region_cap", "out",
                                    "n_out"});
-    k_bundle_dynamic = BoundKernel(cl.program(kBundleProgram), "intersect_bundles_dynamic",
+    k_bundle_dynamic = BoundKernel(cl.program(kLineProgram), "intersect_bundles_dynamic",
                                    {"prm", "first", "n", "bundles", "n_bundles", "bundles_per_item",
                                     "nodes", "node_base", "tris", "tri_base", "cells", "cell_base", "forward", "inverse",
                                     "frame_base", "n_frames", "margin", "capacity", "out", "n_out"});
@@ -98,7 +96,7 @@ LineBatcher::LineBatcher(ClContext& cl, const PatchScene& ps, std::uint64_t seed
 LineBatcher::~LineBatcher() = default;
 
 void LineBatcher::build_programs(ClContext& cl) {
-    for (const char* name : {kStaticProgram, kDynamicProgram, kBundleProgram}) cl.program(name);
+    cl.program(kLineProgram);
 }
 
 void LineBatcher::run(std::uint64_t first_line, std::uint32_t n, BatchHits& out,
