@@ -3,6 +3,7 @@
 #include "engine/multipath_transfer.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "util/error.h"
 
@@ -49,6 +50,23 @@ void MultipathCounters::add_varying_exit() {
         float* q = shot_exit_.data() + p * stride;
         for (std::size_t k = 0; k < stride; ++k) q[k] += e[k];
     }
+    note_uniform_shot_rows();
+}
+
+void MultipathCounters::note_uniform_shot_rows() {
+    shot_uniform_.clear();
+    shot_value_.clear();
+    if (shot_exit_.empty()) return;
+    const std::size_t stride = std::size_t(frames_) * 3;
+    shot_uniform_.assign(patches_, 1);
+    shot_value_.resize(3 * patches_);
+    for (std::size_t p = 0; p < patches_; ++p) {
+        const float* q = shot_exit_.data() + p * stride;
+        std::copy_n(q, 3, shot_value_.begin() + std::ptrdiff_t(3 * p));
+        // (to the bit: the sweep's (e + q) + u is then the same number either way)
+        for (std::size_t k = 3; k < stride && shot_uniform_[p]; ++k)
+            shot_uniform_[p] = std::memcmp(q + k, q + k % 3, sizeof(float)) == 0;
+    }
 }
 
 void MultipathCounters::restart(std::vector<float> exit, std::vector<float> varying_exit) {
@@ -62,6 +80,7 @@ void MultipathCounters::restart(std::vector<float> exit, std::vector<float> vary
     std::fill(receivers_.begin(), receivers_.end(), kNotCrossed);
     count_settled();
     shot_exit_.clear();
+    note_uniform_shot_rows();
     deposit_.clear();
     deposit_per_crossing_.clear();
     mirror_deposit_.clear();
@@ -105,6 +124,7 @@ void MultipathCounters::restore(State s) {
     acc_ = std::move(s.accumulated);
     shot_exit_ = std::move(s.shot_exit);
     total_ = std::move(s.total);
+    note_uniform_shot_rows();
 }
 
 void MultipathCounters::count_settled() {
@@ -172,6 +192,14 @@ void MultipathCounters::apply_sweeps(const Send* sends, std::size_t n, int fa, s
                 t[x] = e0 + u[x];
                 t[x + 1] = e1 + u[x + 1];
                 t[x + 2] = e2 + u[x + 2];
+            }
+        } else if (shot_uniform_[i]) {  // one value at every frame: its row is not read
+            const float* v = shot_value_.data() + 3 * i;
+            const float s0 = e0 + v[0], s1 = e1 + v[1], s2 = e2 + v[2];
+            for (std::size_t x = 0; x < w; x += 3) {
+                t[x] = s0 + u[x];
+                t[x + 1] = s1 + u[x + 1];
+                t[x + 2] = s2 + u[x + 2];
             }
         } else {
             const float* __restrict q = shot_exit_.data() + i * stride + off;
@@ -263,7 +291,7 @@ void MultipathCounters::prefetch(const Send* sends, std::size_t n, int fa, int f
     for (std::size_t s = 0; s < n; ++s) {
         const std::size_t i = std::size_t(sends[s].from) * stride + off;
         prefetch_row(unshot_.data() + i, w, 1);
-        if (shot) prefetch_row(shot_exit_.data() + i, w, 0);
+        if (shot && !shot_uniform_[sends[s].from]) prefetch_row(shot_exit_.data() + i, w, 0);
         std::uint32_t j = sends[s].to;
         if (j == kNoReceiver) continue;
         const std::size_t r = std::size_t(j & ~kMirrorBit) * stride + off;
@@ -341,6 +369,7 @@ double MultipathCounters::next_iteration(const std::vector<float>& per_crossing,
     } else if (!row_.empty()) {
         add_varying_exit();  // (the animated emitters' exit is still to be carried)
     }
+    note_uniform_shot_rows();
     return received;
 }
 
@@ -435,6 +464,7 @@ void MultipathCounters::end_deposits() {
         deposit_.shrink_to_fit();
         deposit_per_crossing_.clear();
         deposited_ = false;
+        note_uniform_shot_rows();
     }
     if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
         for (std::size_t i = 0; i < acc_.size(); ++i) total_[i] += mirror_deposit_[i];
@@ -448,6 +478,7 @@ void MultipathCounters::stop_emission() {
     emitting_ = false;
     std::fill(exit_.begin(), exit_.end(), 0.0f);
     std::fill(shot_exit_.begin(), shot_exit_.end(), 0.0f);
+    note_uniform_shot_rows();
 }
 
 void MultipathCounters::bank_accumulated() { bank_accumulated(0, frames_); }

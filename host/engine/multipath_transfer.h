@@ -143,7 +143,8 @@ public:
     void restore(State s);
 
     std::size_t bytes() const {
-        return (unshot_.size() + acc_.size() + shot_exit_.size()) * sizeof(float) +
+        return (unshot_.size() + acc_.size() + shot_exit_.size() + shot_value_.size()) * sizeof(float) +
+               shot_uniform_.size() +
                (total_.size() + deposit_.size() + mirror_deposit_.size() + uniform_deposit_.size()) * sizeof(double) +
                deposit_rows_.size() +
                receivers_.size() * sizeof(std::uint32_t);
@@ -157,6 +158,10 @@ private:
     void apply_jacobi(const Send* sends, std::size_t n, int fa, int fb);
     // the varying patches' exit joins the per-frame exit (shot_exit_)
     void add_varying_exit();
+    // After every change of shot_exit_: which patches' rows hold one value at every frame (most
+    // patches: the dynamic objects shadow a few), kept in shot_value_, so the sweeps read three
+    // numbers instead of the row and the row is never fetched.
+    void note_uniform_shot_rows();
     // patch j's reflectance row at frames off / 3.., null when it is constant (rho_)
     const float* rho_row(std::uint32_t j, std::size_t off) const {
         return row_.empty() || row_[j] < 0 ? nullptr
@@ -191,6 +196,8 @@ private:
     // [patch][frame][rgb], the exit that changes from frame to frame: the first shot's, and the
     // emission of animated emitters; empty until used
     std::vector<float> shot_exit_;
+    std::vector<std::uint8_t> shot_uniform_;  // per patch (empty with shot_exit_): its row one value
+    std::vector<float> shot_value_;           // that value, 3 per patch
     std::vector<std::int32_t> row_;       // FrameVarying::row
     std::vector<float> rho_rows_, exit_rows_, scale_rows_;
     // patch p's crossing scale at frame f (FrameVarying::crossing_scale; 1 without a row)

@@ -260,6 +260,37 @@ TEST(MultipathTransfer, FirstShotDepositsAreTheFrameByFrameSumsInTheirOrder) {
         }
 }
 
+// A first shot that is the same at every frame (most receivers: the moving objects shadow a few)
+// is sent from one value, the others from their rows; either way a crossing sends its exit plus
+// that frame's first shot, to the bit, also on counters restored from a checkpoint's state.
+TEST(MultipathTransfer, AFirstShotAlikeAtEveryFrameIsSentAsItsRowWouldBe) {
+    const int F = 4;
+    const std::vector<float> exit = {0.25f, 0.5f, 0.125f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    MultipathCounters c(3, F, exit, std::vector<float>(9, 0.75f));
+    c.deposit(0, 0, F, glm::vec3(0.3f, 0.7f, 1.1f), 0.1f);  // patch 0: one value at every frame
+    c.deposit(1, 1, 3, glm::vec3(0.9f, 0.2f, 0.4f), 0.1f);  // patch 1: frames 1 and 2 only
+    c.end_deposits();                                       // (patch 2: none)
+    const std::vector<float> q = c.state().shot_exit;
+    ASSERT_EQ(q.size(), std::size_t(3 * F * 3));
+    MultipathCounters restored(3, F, exit, std::vector<float>(9, 0.75f));
+    restored.restore(c.state());
+    const std::vector<Send> line = {{0, 2}, {1, 2}, {2, 0}};
+    std::vector<float> scratch;
+    for (MultipathCounters* m : {&c, &restored}) {
+        m->apply(line.data(), line.size(), 0, 1, scratch);  // frame 0 alone, then frames 1-3 together
+        m->apply(line.data(), line.size(), 1, F, scratch);
+        for (int f = 0; f < F; ++f)
+            for (int ch = 0; ch < 3; ++ch) {
+                const auto at = [&](std::size_t p) { return (p * std::size_t(F) + std::size_t(f)) * 3 + std::size_t(ch); };
+                float into2 = 0.0f;  // what patch 2 accumulates: the two sends in the line's order
+                into2 += 0.75f * ((exit[std::size_t(ch)] + q[at(0)]) + 0.0f);
+                into2 += 0.75f * ((exit[3 + std::size_t(ch)] + q[at(1)]) + 0.0f);
+                EXPECT_EQ(m->unshot(2, f, ch), into2) << "frame " << f << " channel " << ch;
+                EXPECT_EQ(m->unshot(0, f, ch), 0.75f * ((exit[6 + std::size_t(ch)] + q[at(2)]) + 0.0f));
+            }
+    }
+}
+
 TEST(Chains, ASolveSolvesTheChainsItsOptionsName) {
     SolveOptions opt;
     opt.lines = 600000;
