@@ -150,6 +150,7 @@ add_library(mflm_core STATIC
   host/engine/chain_sums.cpp
   host/io/binary_file.cpp
   host/io/radani.cpp
+  host/io/radani_write.cpp
   host/animation/radiosity_animation.cpp
   host/io/checkpoint.cpp
   host/io/stats_json.cpp

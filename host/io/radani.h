@@ -1,5 +1,6 @@
 // radani.h — the .radani file (docs/radani.md): a radiosity animation (animation/
-// radiosity_animation.h) written atomically, read with every size and checksum verified.
+// radiosity_animation.h) written atomically (radani_write.cpp), read with every size and checksum
+// verified (radani.cpp).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -15,6 +16,8 @@ namespace mflm {
 // 2: frames may share a solution (FSOL; a file without that table was written as version 1);
 // 3: the END! checksum a word at a time (WordHash; 1 and 2 still read, byte by byte)
 constexpr std::uint32_t kRadaniVersion = 3;
+// the first bytes of every .radani (then the version, the flags and the chunks)
+constexpr char kRadaniMagic[8] = {'M', 'F', 'L', 'M', 'R', 'A', 'D', 'A'};
 // Writes `path` atomically (a temporary file beside it, then rename). Throws EnvironmentError
 // when it cannot be written.
 void write_radani(const RadiosityAnimation& r, const std::string& path);
