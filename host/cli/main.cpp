@@ -63,7 +63,10 @@ int main(int argc, char** argv) {
                 // its memory, PoCL's programs and LLVM's modules left to the system (their
                 // destructors cost a small solve about 10 ms; the devices were left open).
                 std::fflush(nullptr);
-                std::_Exit(code);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+                std::_Exit(code);  // (a sanitizer's build returns: its checks run at the exit)
+#endif
+                return code;
             }
     } catch (const Interrupted& e) {
         std::fprintf(stderr, "mflm: %s\n", e.what());

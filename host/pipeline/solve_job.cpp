@@ -262,6 +262,18 @@ std::future<ClContext> open_device_beside(const std::string& spec) {
     });
 }
 
+// The bytes an animation's tables hold (its scene part: patches, vertices, groups, cameras, rows)
+std::uint64_t animation_bytes(const RadiosityAnimation& r) {
+    std::uint64_t n = r.patches.capacity() * sizeof(AnimationPatch) + r.vertices.capacity() * sizeof(r.vertices[0]) +
+                      r.corner_vertex.capacity() * sizeof(r.corner_vertex[0]) + r.cover.capacity() +
+                      r.deformed_row.capacity() * sizeof(r.deformed_row[0]) +
+                      r.deformed_corners.capacity() * sizeof(r.deformed_corners[0]) +
+                      r.frame_solution.capacity() * sizeof(r.frame_solution[0]);
+    for (const auto& g : r.group_forward) n += g.capacity() * sizeof(float);
+    for (const auto& c : r.cameras) n += c.world.capacity() * sizeof(float);
+    return n;
+}
+
 }  // namespace
 
 SolveJobResult run_solve_job(const SolveJob& job) {
@@ -269,8 +281,6 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     // (here, not where the options are read: `mflm submit` reads them too, and its tasks take
     // the environment it hands sbatch)
     set_cpu_device_threads(job.solve.threads);
-    // the device's start on a thread of its own from the first: the critical path of a small solve
-    std::future<ClContext> opening = open_device_beside(job.device);
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -280,8 +290,11 @@ SolveJobResult run_solve_job(const SolveJob& job) {
                                     job.resume && !job.checkpoint_path.empty() && std::filesystem::exists(job.checkpoint_path));
     if (limit > 0 && job.patch_size > 0.0f)  // a fine cut too big for the machine: said before meshing
         refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
-                                                         runtime_excluded(current_rss_bytes()), copies),
+                                                         current_rss_bytes(), copies),
                                      0);
+    // the device's start on a thread of its own once the scene is read and its frames checked
+    // (a mistake said before then does not wait for it): the critical path of a small solve
+    std::future<ClContext> opening = open_device_beside(job.device);
     // meshed over the whole animation, then cut to the frames asked for: a part of the frames is
     // solved exactly as the whole is (the same patches, line space and lights)
     // (frames past the animation's end hold its last pose: meshing them too changes nothing)
@@ -306,7 +319,9 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     // frame fits (the device taken first, so the resident bytes hold the whole runtime's start;
     // a scene that fails to mesh waits for the device to open before its error is said)
     ClContext cl = opening.get();
-    const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(current_rss_bytes()), copies);
+    // (the animation's scene part is resident already: the plan counts it as the patches' records)
+    const std::uint64_t rss = current_rss_bytes(), made = std::min(animation_bytes(res.radani), rss);
+    const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(rss - made), copies);
     if (memory.limit > 0) refuse_unless_one_frame_fits(memory, ps.patch_count());
     res.device_name = cl.device_name();
     res.seconds_prepare =

@@ -61,7 +61,8 @@ std::FILE* AtomicFile::stream(bool unnamed_only) {
     fs::path dir = fs::path(path_).parent_path();
     if (dir.empty()) dir = ".";
 #ifdef O_TMPFILE
-    const int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+    // (named at commit through /proc/self/fd: where /proc is missing, a named temporary)
+    const int fd = ::access("/proc/self/fd", X_OK) == 0 ? ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0666) : -1;
     if (fd >= 0) {
         stream_ = ::fdopen(fd, "wb");
         if (stream_) {
@@ -79,14 +80,28 @@ std::FILE* AtomicFile::stream(bool unnamed_only) {
 
 namespace {
 
+// Gives the unnamed file `fd` the name `name` (a file of that name a dead process left is
+// replaced); where the system refuses the link, its bytes are copied into a new file of that name.
+bool name_unnamed(int fd, const std::string& name) {
+    const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0) return true;
+        if (errno != EEXIST || ::unlink(name.c_str()) != 0) break;
+    }
+    const int to = ::open(name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (to < 0) return false;
+    bool ok = ::lseek(fd, 0, SEEK_SET) == 0;
+    char buf[1 << 16];
+    for (ssize_t n; ok && (n = ::read(fd, buf, sizeof buf)) != 0;)
+        ok = n > 0 && ::write(to, buf, std::size_t(n)) == n;
+    ok = ok && ::fsync(to) == 0;
+    return ::close(to) == 0 && ok;
+}
+
 // Flushes, syncs and closes a stream; an unnamed one is given `name` before it is closed.
 bool settle_stream(std::FILE* fp, bool unnamed, const std::string& name) {
     bool ok = std::fflush(fp) == 0 && ::fsync(::fileno(fp)) == 0;
-    if (ok && unnamed) {
-        const std::string proc = "/proc/self/fd/" + std::to_string(::fileno(fp));
-        ok = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0 ||
-             ::linkat(::fileno(fp), "", AT_FDCWD, name.c_str(), AT_EMPTY_PATH) == 0;  // (no /proc)
-    }
+    if (ok && unnamed) ok = name_unnamed(::fileno(fp), name);
     return std::fclose(fp) == 0 && ok;
 }
 
@@ -98,7 +113,9 @@ void AtomicFile::commit(bool written, const std::string& why) {
     if (!open_error_.empty()) fail("cannot write " + what_ + " (" + open_error_ + ")");
     if (!written) fail("cannot write " + what_ + (why.empty() ? "" : " (" + why + ")"));
     std::FILE* fp = std::exchange(stream_, nullptr);
-    if (!(fp ? settle_stream(fp, unnamed_, tmp_) : sync_file(tmp_))) fail("writing " + what_ + " failed (disk full?)");
+    errno = 0;
+    if (!(fp ? settle_stream(fp, unnamed_, tmp_) : sync_file(tmp_)))
+        fail("writing " + what_ + " failed (" + std::string(errno ? std::strerror(errno) : "disk full?") + ")");
     std::error_code ec;
     fs::rename(tmp_, path_, ec);
     if (ec) fail("cannot move " + what_ + " into place");

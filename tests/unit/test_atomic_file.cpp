@@ -153,6 +153,7 @@ TEST(AtomicFile, AStreamIsUnnamedUntilCommittedWhereTheFilesystemAllows) {
         EXPECT_EQ(f.stream(), fp);
         EXPECT_GE(std::fputs("whole", fp), 0);
         EXPECT_EQ(entries(d), 0u);
+        std::ofstream(f.tmp()) << "a dead process's";  // its name taken by a leftover: replaced
     } else {  // none: unnamed_only opens nothing; the named temporary is the fallback
         EXPECT_EQ(fp, nullptr);
         fp = f.stream();
