@@ -73,7 +73,9 @@ void ChainSums::add_chain(const PatchScene& ps, const std::vector<std::uint32_t>
     // sums its own)
     run_on_threads(std::max(1, std::min(threads, blocks)), [&](int t) {
         const int T = std::max(1, std::min(threads, blocks));
-        std::vector<double> acc(std::size_t(kFramesAtOnce) * n), b, incident, area;
+        // (no more frames' columns than there are frames: a one-frame solve's 8 would be 3.5 MB
+        // of fresh pages for a 20k-patch room)
+        std::vector<double> acc(std::size_t(std::min(F, kFramesAtOnce)) * n), b, incident, area;
         std::vector<float> rounded(kept ? 0 : n);
         for (int blk = t; blk < blocks; blk += T) {
             const int f0 = blk * kFramesAtOnce, f1 = std::min(F, f0 + kFramesAtOnce);
