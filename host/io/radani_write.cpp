@@ -3,6 +3,7 @@
 // runs).
 #include <cstdio>
 #include <cstring>
+#include <unistd.h>
 
 #include "io/binary_file.h"
 #include "io/radani.h"
@@ -166,6 +167,8 @@ void RadaniWriter::write_scene(const RadiosityAnimation& r) {
     if (std::FILE* fp = file_.stream(true)) {
         out_ = std::make_unique<ChunkedFileWriter>(fp);
         out_->bytes(bytes);
+        // on disk while the solve runs: the commit's sync is left the answers
+        if (std::fflush(fp) == 0) ::fdatasync(::fileno(fp));
     } else {
         scene_ = std::move(bytes);  // (on disk now, a named temporary would outlive a killed process)
     }
