@@ -29,6 +29,7 @@ void write_radani(const RadiosityAnimation& r, const std::string& path);
 // a filesystem without them gets the scene's bytes at the end, as write_radani writes them).
 class RadaniWriter {
 public:
+    // (throws EnvironmentError at once when the directory cannot take the file: AtomicFile::unwritable)
     explicit RadaniWriter(const std::string& path);
     ~RadaniWriter();
     RadaniWriter(const RadaniWriter&) = delete;

@@ -156,7 +156,10 @@ ByteWriter scene_bytes(const RadiosityAnimation& r) {
 
 }  // namespace
 
-RadaniWriter::RadaniWriter(const std::string& path) : file_(path, "the output") {}
+RadaniWriter::RadaniWriter(const std::string& path) : file_(path, "the output") {
+    if (const std::string why = file_.unwritable(); !why.empty())
+        throw EnvironmentError(path + ": cannot write the output (" + why + ")");
+}
 
 RadaniWriter::~RadaniWriter() = default;
 

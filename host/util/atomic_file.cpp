@@ -56,6 +56,12 @@ AtomicFile::~AtomicFile() {
     fs::remove(tmp_, ec);
 }
 
+std::string AtomicFile::unwritable() const {
+    fs::path dir = fs::path(path_).parent_path();
+    if (dir.empty()) dir = ".";
+    return ::access(dir.c_str(), W_OK | X_OK) == 0 ? std::string() : std::string(std::strerror(errno));
+}
+
 std::FILE* AtomicFile::stream(bool unnamed_only) {
     if (stream_ || !open_error_.empty()) return stream_;
     fs::path dir = fs::path(path_).parent_path();

@@ -22,6 +22,9 @@ public:
     AtomicFile(const AtomicFile&) = delete;
     AtomicFile& operator=(const AtomicFile&) = delete;
     const std::string& tmp() const { return tmp_; }
+    // Why the target's directory cannot take the file (empty: it can, as far as the permissions
+    // say): asked before long work whose output would be lost at its end.
+    std::string unwritable() const;
     // opened for writing on the first call (null when it cannot be: commit says why), closed by
     // commit; unnamed_only: null, and nothing opened, where the filesystem has no unnamed files
     std::FILE* stream(bool unnamed_only = false);

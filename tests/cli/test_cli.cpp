@@ -204,6 +204,11 @@ TEST(BadOptions, UnwritableOutput) {
                      d, "scene_file/out.radani", "");
     expect_bad_input(mflm({"solve", "scene.gltf", "-o", "/proc/out.radani", "--lines", "2000"}, d),
                      d, "/proc/out.radani", "cannot write");
+    // a directory whose permissions refuse the file (even root's): said before the solve, not
+    // after it (the writer asks the directory first)
+    const CliRun self = mflm({"solve", "scene.gltf", "-o", "/proc/self/out.radani", "--lines", "2000"}, d);
+    expect_bad_input(self, d, "/proc/self/out.radani", "cannot write");
+    EXPECT_EQ(self.err.find("solve:"), std::string::npos) << self.err;
     expect_bad_input(mflm({"solve", "scene.gltf", "-o", d, "--lines", "2000"}, d), d, d,
                      "is a directory");
     expect_bad_input(mflm({"run", "scene.gltf", "-o", "/proc/frames", "--lines", "2000"}, d), d,

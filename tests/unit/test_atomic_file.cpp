@@ -164,6 +164,10 @@ TEST(AtomicFile, AStreamIsUnnamedUntilCommittedWhereTheFilesystemAllows) {
     f.commit(true, "");
     EXPECT_EQ(slurp(target), "whole");
     EXPECT_EQ(entries(d), 1u);
+    // what can be known before the work: a directory that takes the file, or why not
+    EXPECT_EQ(AtomicFile(target, "the output").unwritable(), "");
+    EXPECT_NE(AtomicFile("/proc/self/x.radani", "the output").unwritable(), "");
+    EXPECT_NE(AtomicFile((d / "no" / "x.radani").string(), "the output").unwritable(), "");
     // a directory that is not there: said at the commit, nothing created
     AtomicFile missing((d / "no" / "x.radani").string(), "the output");
     EXPECT_EQ(missing.stream(), nullptr);
