@@ -41,8 +41,9 @@ public:
           batcher_(cl, ps, opt.seed, frame_offset, n_frames, plan_.space.bundle_side) {
         static_patches_.resize(ps.patch_count());
         for (std::size_t p = 0; p < ps.patch_count(); ++p) static_patches_[p] = ps.group[p] < 0;
-        first_chain_ = std::min(opt.first_chain, plan_.chains - 1);
-        end_chain_ = std::min(opt.last_chain, plan_.chains - 1) + 1;
+        const SolvedChains solved = solved_chains(opt);  // (solve refused a part past the end)
+        first_chain_ = solved.first;
+        end_chain_ = solved.first + solved.solved;
         // progress counts first-shot rays and global lines alike, over every pass (a chain part:
         // its chains')
         const ChainSpan first = plan_.chain(first_chain_, 0.0), last = plan_.chain(end_chain_ - 1, 0.0);

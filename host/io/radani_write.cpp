@@ -3,7 +3,6 @@
 // runs).
 #include <cstdio>
 #include <cstring>
-#include <unistd.h>
 
 #include "io/binary_file.h"
 #include "io/radani.h"
@@ -170,8 +169,7 @@ void RadaniWriter::write_scene(const RadiosityAnimation& r) {
     if (std::FILE* fp = file_.stream(true)) {
         out_ = std::make_unique<ChunkedFileWriter>(fp);
         out_->bytes(bytes);
-        // on disk while the solve runs: the commit's sync is left the answers
-        if (std::fflush(fp) == 0) ::fdatasync(::fileno(fp));
+        file_.sync_written();  // on disk while the solve runs: the commit's sync is left the answers
     } else {
         scene_ = std::move(bytes);  // (on disk now, a named temporary would outlive a killed process)
     }

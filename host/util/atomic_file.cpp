@@ -56,16 +56,24 @@ AtomicFile::~AtomicFile() {
     fs::remove(tmp_, ec);
 }
 
+namespace {
+
+// the directory the target (and so its temporary) goes in
+fs::path directory_of(const std::string& path) {
+    const fs::path dir = fs::path(path).parent_path();
+    return dir.empty() ? fs::path(".") : dir;
+}
+
+}  // namespace
+
 std::string AtomicFile::unwritable() const {
-    fs::path dir = fs::path(path_).parent_path();
-    if (dir.empty()) dir = ".";
+    const fs::path dir = directory_of(path_);
     return ::access(dir.c_str(), W_OK | X_OK) == 0 ? std::string() : std::string(std::strerror(errno));
 }
 
 std::FILE* AtomicFile::stream(bool unnamed_only) {
     if (stream_ || !open_error_.empty()) return stream_;
-    fs::path dir = fs::path(path_).parent_path();
-    if (dir.empty()) dir = ".";
+    const fs::path dir = directory_of(path_);
 #ifdef O_TMPFILE
     // (named at commit through /proc/self/fd: where /proc is missing, a named temporary)
     const int fd = ::access("/proc/self/fd", X_OK) == 0 ? ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0666) : -1;
@@ -82,6 +90,10 @@ std::FILE* AtomicFile::stream(bool unnamed_only) {
     stream_ = std::fopen(tmp_.c_str(), "wb");  // (a filesystem without unnamed files)
     if (!stream_) open_error_ = std::strerror(errno);
     return stream_;
+}
+
+void AtomicFile::sync_written() {
+    if (stream_ && std::fflush(stream_) == 0) ::fdatasync(::fileno(stream_));
 }
 
 namespace {

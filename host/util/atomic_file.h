@@ -28,6 +28,9 @@ public:
     // opened for writing on the first call (null when it cannot be: commit says why), closed by
     // commit; unnamed_only: null, and nothing opened, where the filesystem has no unnamed files
     std::FILE* stream(bool unnamed_only = false);
+    // What stream() holds so far on disk now (its writer's buffers flushed first), so the commit's
+    // sync is left the rest; failures are the commit's to find
+    void sync_written();
     // The temporary is whole: synced and renamed into place. written false (the filler's
     // failure, `why` saying it): nothing is, and EnvironmentError names the target and `what`.
     void commit(bool written, const std::string& why);
