@@ -275,6 +275,7 @@ __kernel void intersect_bundles_static(__constant MfLineParams* prm, ulong first
     sink.out = 0;
     sink.n_out = 0;
     sink.capacity = 0u;
+    sink.n_pending = 0u;
     if (live != 0ul) mf_traverse_packet(&p, pk, live, nodes, tris, cells, 0, 0u, &sink);
     n_out[item] = sink.n_region;
 }
@@ -320,6 +321,8 @@ __kernel void intersect_bundles_dynamic(__constant MfLineParams* prm, ulong firs
     sink.out = out;
     sink.n_out = n_out;
     sink.capacity = capacity;
+    sink.n_pending = 0u;
     if (live != 0ul)
         mf_traverse_packet(&p, pk, live, nodes + node_base, tris + tri_base, cells + cell_base, inv, f, &sink);
+    mf_sink_flush(&sink);
 }
