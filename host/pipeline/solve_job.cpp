@@ -251,16 +251,38 @@ void choose_group(const SolveJob& job, const PatchScene& ps, ClContext& cl, cons
     }
 }
 
-// The device `spec` opened and the solve's programs loaded on a thread of their own, while the
-// caller goes on (reading and meshing the scene: PoCL's start is loading LLVM and reading the
-// kept binaries); what it throws is thrown where the device is taken.
-std::future<ClContext> open_device_beside(const std::string& spec) {
-    return run_beside([spec] {
-        ClContext c(spec);
-        LineBatcher::build_programs(c);
-        return c;
-    });
-}
+// The device `spec` opened on a thread of its own while the caller goes on (reading and meshing
+// the scene: PoCL's start is loading LLVM), and the solve's programs loaded there once the
+// caller says the scene will be solved (build(): on a cold cache they compile for seconds). One
+// dropped before that waits for the device's start alone, so a mistake in the scene is said at
+// once. What the thread throws, take() throws.
+class DeviceStart {
+public:
+    explicit DeviceStart(const std::string& spec) {
+        std::shared_future<bool> go = go_.get_future().share();
+        opening_ = run_beside([spec, go] {
+            ClContext c(spec);
+            if (go.get()) LineBatcher::build_programs(c);
+            return c;
+        });
+    }
+    ~DeviceStart() { say(false); }  // (then opening_'s destruction waits for the thread)
+    void build() { say(true); }
+    ClContext take() {
+        build();
+        return opening_.get();
+    }
+
+private:
+    void say(bool go) {
+        if (said_) return;
+        said_ = true;
+        go_.set_value(go);
+    }
+    std::promise<bool> go_;
+    bool said_ = false;
+    std::future<ClContext> opening_;  // (destroyed first)
+};
 
 // The bytes an animation's tables hold (its scene part: patches, vertices, groups, cameras, rows)
 std::uint64_t animation_bytes(const RadiosityAnimation& r) {
@@ -281,20 +303,25 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     // (here, not where the options are read: `mflm submit` reads them too, and its tasks take
     // the environment it hands sbatch)
     set_cpu_device_threads(job.solve.threads);
+    const std::uint64_t limit = job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes();
+    // the device's start, the critical path of a small solve, from the first moment: beside the
+    // scene's read, unless a check before meshing reads the resident set (which it would then
+    // hold in part); its programs once the scene is read and its frames checked
+    const bool check_before_meshing = limit > 0 && job.patch_size > 0.0f;
+    std::optional<DeviceStart> device;
+    if (!check_before_meshing) device.emplace(job.device);
     std::vector<std::string> warnings;
     Scene scene = load_gltf_scene(job.scene_path, &warnings, job.scene_choice);
     double io = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     FrameRange frames = select_frames(scene, job.first_frame, job.last_frame, job.fps);
-    const std::uint64_t limit = job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes();
     const int copies = table_copies(!job.checkpoint_path.empty(),
                                     job.resume && !job.checkpoint_path.empty() && std::filesystem::exists(job.checkpoint_path));
-    if (limit > 0 && job.patch_size > 0.0f)  // a fine cut too big for the machine: said before meshing
+    if (check_before_meshing)  // a fine cut too big for the machine: said before meshing
         refuse_unless_one_frame_fits(plan_before_meshing(scene, frames, job.patch_size, job.solve, limit,
                                                          current_rss_bytes(), copies),
                                      0);
-    // the device's start on a thread of its own once the scene is read and its frames checked
-    // (a mistake said before then does not wait for it): the critical path of a small solve
-    std::future<ClContext> opening = open_device_beside(job.device);
+    if (!device) device.emplace(job.device);
+    device->build();
     // meshed over the whole animation, then cut to the frames asked for: a part of the frames is
     // solved exactly as the whole is (the same patches, line space and lights)
     // (frames past the animation's end hold its last pose: meshing them too changes nothing)
@@ -317,8 +344,9 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     }
     // the memory plan before any big table: refused here, before the solve, when not even one
     // frame fits (the device taken first, so the resident bytes hold the whole runtime's start;
-    // a scene that fails to mesh waits for the device to open before its error is said)
-    ClContext cl = opening.get();
+    // a scene that fails to mesh waits for the device's start, not for its programs, before its
+    // error is said)
+    ClContext cl = device->take();
     // (the animation's scene part is resident already: the plan counts it as the patches' records)
     const std::uint64_t rss = current_rss_bytes(), made = std::min(animation_bytes(res.radani), rss);
     const MemoryPlan memory = plan_memory(ps, job.solve, limit, runtime_excluded(rss - made), copies);
