@@ -1,6 +1,8 @@
 // main.cpp — the mflm command line: declares the commands, runs the one named, and maps errors
-// to exit codes (0 success, 2 bad input, usage or environment, 130 interrupted, 1 anything else).
+// to exit codes (0 success, 2 bad input, usage or environment, 128 + the signal when interrupted:
+// 130 for Ctrl-C, 143 for SIGTERM, as a shell and Slurm read them; 1 anything else).
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
@@ -8,6 +10,7 @@
 #include "cl/cl_context.h"
 #include "cli/commands.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/version.h"
 
 namespace {
@@ -70,7 +73,7 @@ int main(int argc, char** argv) {
             }
     } catch (const Interrupted& e) {
         std::fprintf(stderr, "mflm: %s\n", e.what());
-        return 130;
+        return 128 + (mflm::interrupt_signal() != 0 ? mflm::interrupt_signal() : SIGINT);
     } catch (const InputError& e) {
         std::fprintf(stderr, "mflm: %s\n", e.what());
         return 2;

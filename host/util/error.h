@@ -18,7 +18,8 @@ struct UsageError : InputError {
 struct EnvironmentError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
-// The user stopped the run (SIGINT, SIGTERM) after its state was saved. Exit code 130.
+// The user stopped the run (SIGINT, SIGTERM) after its state was saved. Exit code 128 + the
+// signal (130, 143).
 struct Interrupted : std::runtime_error {
     using std::runtime_error::runtime_error;
 };

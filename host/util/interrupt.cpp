@@ -16,7 +16,7 @@ volatile std::sig_atomic_t g_partial_set = 0;
 extern "C" void on_signal(int sig) {
     if (g_signal != 0) {  // a second signal: the user insists
         if (g_partial_set) unlink(g_partial);  // (async-signal-safe)
-        _exit(130);
+        _exit(128 + sig);
     }
     g_signal = sig;
 }

@@ -1,5 +1,5 @@
 // interrupt.h — SIGINT and SIGTERM during a solve: the first asks the solve to checkpoint and
-// stop at its next boundary (a batch of lines away); a second ends the process at once (exit 130).
+// stop at its next boundary (a batch of lines away); a second ends the process at once (exit 128 + its number).
 #pragma once
 #include <string>
 

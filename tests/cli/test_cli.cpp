@@ -279,7 +279,7 @@ void interrupt_and_resume(int sig, const std::vector<std::string>& extra, const 
     }
     if (sig == SIGKILL) EXPECT_EQ(code, 128 + SIGKILL);
     else {
-        EXPECT_EQ(code, 130) << err;
+        EXPECT_EQ(code, 128 + sig) << err;  // (130 for SIGINT, 143 for SIGTERM)
         EXPECT_NE(err.find("--resume"), std::string::npos) << err;
     }
     ASSERT_TRUE(fs::exists(d + "/cut.radani.partial"));
