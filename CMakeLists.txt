@@ -113,6 +113,7 @@ add_library(mflm_core STATIC
   ${MFLM_VIEW_CPP}
   host/cl/cl_context.cpp
   host/cl/program_cache.cpp
+  host/cl/pocl_tidy.cpp
   host/cl/kernel_args.cpp
   host/scene/gltf_scene.cpp
   host/scene/gltf_materials.cpp

@@ -24,7 +24,7 @@ endfunction()
 mflm_test(unit_tests unit
   unit/test_parse.cpp unit/test_animation.cpp unit/test_mesher.cpp unit/test_radani.cpp
   unit/test_gltf.cpp unit/test_gltf_conformance.cpp unit/test_gltf_meshopt.cpp unit/test_atomic_file.cpp unit/test_transfer.cpp unit/test_render.cpp unit/test_fuzz_corpus.cpp
-  unit/test_deformation.cpp unit/test_baked.cpp unit/test_bvh.cpp unit/test_cpus.cpp)
+  unit/test_deformation.cpp unit/test_baked.cpp unit/test_bvh.cpp unit/test_cpus.cpp unit/test_pocl_tidy.cpp)
 target_link_libraries(unit_tests PRIVATE mflm_draco meshoptimizer::meshoptimizer)  # the Draco and meshopt tests encode their own meshes
 # one tinygltf only (libdraco's own would take its place: CMakeLists.txt)
 add_test(NAME Link.OneTinygltf

@@ -1,12 +1,14 @@
 // cl_context.cpp — device selection and program builds for the OpenCL layer.
 #include "cl/cl_context.h"
 
+#include "cl/pocl_tidy.h"
 #include "cl/program_cache.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "cl/kernel_sources.h"
@@ -133,6 +135,13 @@ ClContext::ClContext(const std::string& spec_in) {
     device_ = chosen->device;
     context_ = cl::Context(device_);
     queue_ = cl::CommandQueue(context_, device_);
+    // PoCL's start left another empty temporary in its cache: the stale ones removed on a thread
+    // of its own, never waited for (once a day: the first run of a day may unlink thousands, and
+    // one that ends first leaves the rest to the next)
+    try {
+        std::thread([dir = pocl_cache_dir()] { tidy_pocl_cache(dir); }).detach();
+    } catch (const std::system_error&) {
+    }
 }
 
 std::string ClContext::device_name() const { return device_.getInfo<CL_DEVICE_NAME>(); }

@@ -1,0 +1,46 @@
+// pocl_tidy.cpp — the stale empty temporaries of PoCL's kernel cache removed.
+#include "cl/pocl_tidy.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+namespace mflm {
+
+namespace fs = std::filesystem;
+
+std::string pocl_cache_dir() {
+    if (const char* d = std::getenv("POCL_CACHE_DIR"); d && *d) return d;
+    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/pocl/kcache";
+    if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/pocl/kcache";
+    return "";
+}
+
+std::size_t tidy_pocl_cache(const std::string& dir, std::chrono::seconds max_age, std::chrono::seconds every) {
+    if (dir.empty()) return 0;
+    std::error_code ec;
+    const fs::path marker = fs::path(dir) / ".mflm-tidied";
+    const auto now = fs::file_time_type::clock::now();
+    const auto last = fs::last_write_time(marker, ec);
+    if (!ec && now - last < every) return 0;  // (one stat a run, most runs)
+    if (!fs::is_directory(dir, ec)) return 0;
+    {
+        std::ofstream touch(marker, std::ios::app);
+        if (!touch) return 0;  // not ours to write
+    }
+    fs::last_write_time(marker, now, ec);
+    std::size_t removed = 0;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const fs::directory_entry& e = *it;
+        if (e.path().filename().string().rfind("tempfile_", 0) != 0) continue;
+        std::error_code fe;
+        if (!e.is_regular_file(fe) || e.file_size(fe) != 0 || fe) continue;
+        const auto written = e.last_write_time(fe);
+        if (fe || now - written < max_age) continue;  // (one being written now is young)
+        if (fs::remove(e.path(), fe)) ++removed;
+    }
+    return removed;
+}
+
+}  // namespace mflm
