@@ -1,6 +1,8 @@
 // pocl_tidy.cpp — the stale empty temporaries of PoCL's kernel cache removed.
 #include "cl/pocl_tidy.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,13 @@ std::string pocl_cache_dir() {
     if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/pocl/kcache";
     if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/pocl/kcache";
     return "";
+}
+
+bool is_pocl_temporary(const std::string& name) {
+    // mkstemp's "tempfile_XXXXXX": six letters or digits, nothing after
+    constexpr std::size_t kPrefix = 9, kRandom = 6;
+    if (name.size() != kPrefix + kRandom || name.compare(0, kPrefix, "tempfile_") != 0) return false;
+    return std::all_of(name.begin() + kPrefix, name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; });
 }
 
 std::size_t tidy_pocl_cache(const std::string& dir, std::chrono::seconds max_age, std::chrono::seconds every) {
@@ -33,9 +42,10 @@ std::size_t tidy_pocl_cache(const std::string& dir, std::chrono::seconds max_age
     std::size_t removed = 0;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         const fs::directory_entry& e = *it;
-        if (e.path().filename().string().rfind("tempfile_", 0) != 0) continue;
+        if (!is_pocl_temporary(e.path().filename().string())) continue;
         std::error_code fe;
-        if (!e.is_regular_file(fe) || e.file_size(fe) != 0 || fe) continue;
+        // (a link is no temporary of PoCL's: never followed)
+        if (e.is_symlink(fe) || fe || !e.is_regular_file(fe) || e.file_size(fe) != 0 || fe) continue;
         const auto written = e.last_write_time(fe);
         if (fe || now - written < max_age) continue;  // (one being written now is young)
         if (fs::remove(e.path(), fe)) ++removed;

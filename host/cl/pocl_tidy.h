@@ -12,7 +12,10 @@ namespace mflm {
 // $HOME/.cache/pocl/kcache; empty when there is none.
 std::string pocl_cache_dir();
 
-// Removes the empty files named tempfile_* in `dir` last written more than `max_age` ago, unless
+// Whether `name` is one of PoCL's temporaries: tempfile_ and six letters or digits (mkstemp's).
+bool is_pocl_temporary(const std::string& name);
+
+// Removes the empty regular files (not links) with PoCL's temporaries' names in `dir` last written more than `max_age` ago, unless
 // its marker (.mflm-tidied, touched at every tidying) is younger than `every`. Returns how many
 // were removed; a directory that cannot be read or written is left as it is without a word.
 std::size_t tidy_pocl_cache(const std::string& dir, std::chrono::seconds max_age = std::chrono::hours(1),

@@ -296,6 +296,21 @@ std::uint64_t animation_bytes(const RadiosityAnimation& r) {
     return n;
 }
 
+// --resume: the checkpoint to go on from (none yet: solved from the start); it fixes the group
+// (an estimate would be timed anew).
+std::optional<Checkpoint> checkpoint_to_resume(const SolveJob& job, SolveOptions& opt) {
+    std::optional<Checkpoint> resume;
+    if (!job.resume) return resume;
+    if (job.checkpoint_path.empty()) throw UsageError("--resume needs an output to resume");
+    if (std::filesystem::exists(job.checkpoint_path)) {
+        resume = read_checkpoint(job.checkpoint_path);
+        if (job.group_auto && !opt.independent) opt.group = resume->group;
+    } else if (!job.quiet) {
+        std::fprintf(stderr, "resume: no checkpoint %s; solving from the start\n", job.checkpoint_path.c_str());
+    }
+    return resume;
+}
+
 }  // namespace
 
 SolveJobResult run_solve_job(const SolveJob& job) {
@@ -306,7 +321,8 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     const std::uint64_t limit = job.memory_limit > 0 ? job.memory_limit : default_memory_limit_bytes();
     // the device's start, the critical path of a small solve, from the first moment: beside the
     // scene's read, unless a check before meshing reads the resident set (which it would then
-    // hold in part); its programs once the scene is read and its frames checked
+    // hold in part); its programs once the file is read and its frames checked (a mistake in
+    // either never waits for a cold cache's builds; one in meshing does)
     const bool check_before_meshing = limit > 0 && job.patch_size > 0.0f;
     std::optional<DeviceStart> device;
     if (!check_before_meshing) device.emplace(job.device);
@@ -343,9 +359,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         writing = run_beside([&out, &r = std::as_const(res.radani)] { out->write_scene(r); });
     }
     // the memory plan before any big table: refused here, before the solve, when not even one
-    // frame fits (the device taken first, so the resident bytes hold the whole runtime's start;
-    // a scene that fails to mesh waits for the device's start, not for its programs, before its
-    // error is said)
+    // frame fits (the device taken first, so the resident bytes hold the whole runtime's start)
     ClContext cl = device->take();
     // (the animation's scene part is resident already: the plan counts it as the patches' records)
     const std::uint64_t rss = current_rss_bytes(), made = std::min(animation_bytes(res.radani), rss);
@@ -356,18 +370,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     SolveOptions opt = job.solve;
     opt.memory_limit = memory.limit;
-    // a checkpoint to go on from: it fixes the group (an estimate would be timed anew)
-    std::optional<Checkpoint> resume;
-    if (job.resume) {
-        if (job.checkpoint_path.empty()) throw UsageError("--resume needs an output to resume");
-        if (std::filesystem::exists(job.checkpoint_path)) {
-            resume = read_checkpoint(job.checkpoint_path);
-            if (job.group_auto && !opt.independent) opt.group = resume->group;
-        } else if (!job.quiet) {
-            std::fprintf(stderr, "resume: no checkpoint %s; solving from the start\n",
-                         job.checkpoint_path.c_str());
-        }
-    }
+    std::optional<Checkpoint> resume = checkpoint_to_resume(job, opt);
     choose_group(job, ps, cl, memory, resume ? &*resume : nullptr, opt);
     res.group = opt.independent ? 1 : opt.group;
     const std::uint64_t fingerprint = solve_fingerprint(
