@@ -137,16 +137,17 @@ ClContext::ClContext(const std::string& spec_in) {
     // PoCL's start left another empty temporary in its cache: the stale ones removed on a thread
     // of its own, never waited for (once a day: the first run of a day may unlink thousands, and
     // one that ends first leaves the rest to the next day's); a tidying that fails is no error
-    const std::string platform = cl::Platform(device_.getInfo<CL_DEVICE_PLATFORM>()).getInfo<CL_PLATFORM_NAME>();
-    if (platform.find("Portable Computing Language") != std::string::npos) try {
+    try {
+        const std::string platform = cl::Platform(device_.getInfo<CL_DEVICE_PLATFORM>()).getInfo<CL_PLATFORM_NAME>();
+        if (platform.find("Portable Computing Language") != std::string::npos)
             std::thread([dir = pocl_cache_dir()] {
                 try {
                     tidy_pocl_cache(dir);
                 } catch (...) {
                 }
             }).detach();
-        } catch (...) {
-        }
+    } catch (...) {
+    }
 }
 
 std::string ClContext::device_name() const { return device_.getInfo<CL_DEVICE_NAME>(); }
