@@ -8,6 +8,7 @@
 #include <vector>
 #include <gtest/gtest.h>
 #include <string>
+#include <unistd.h>
 
 #include "cl/cl_context.h"
 #include "engine/line_batch.h"
@@ -42,9 +43,13 @@ inline std::vector<MfHit> reference_group_hits(const MotionGroup& g, const MfLin
     return ref;
 }
 
+// Written beside and renamed into place: test processes running at once (ctest -j) may write one
+// name with the same scene, and a reader must never meet a half-written file.
 inline std::string write_temp(const GScene& s, const std::string& name) {
     std::string p = temp_path(name);
-    write_gltf(s, p);
+    const std::string part = temp_path(std::to_string(getpid()) + ".part." + name);  // (same extension)
+    write_gltf(s, part);
+    std::filesystem::rename(part, p);
     return p;
 }
 
