@@ -63,7 +63,7 @@ target_compile_options(mflm_flags INTERFACE -Wall -Wextra -ffp-contract=off)
 # (the line kernels are one program, intersect_lines.cl, made of the three files it includes)
 set(MFLM_KERNELS global_lines.cl intersect_lines.cl)
 set(MFLM_KERNEL_DEPS kernels/shared/mflm_shared.h kernels/shared/polygon_grid.h kernels/shared/all_hits.clh
-                     kernels/shared/bundle_grid.clh kernels/intersect_static.cl kernels/intersect_dynamic.cl
+                     kernels/shared/bundle_grid.clh kernels/shared/frame_hits.clh kernels/intersect_static.cl kernels/intersect_dynamic.cl
                      kernels/intersect_bundles.cl)
 foreach(k IN LISTS MFLM_KERNELS)
   list(APPEND MFLM_KERNEL_DEPS kernels/${k})

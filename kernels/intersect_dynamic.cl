@@ -2,14 +2,7 @@
    moved by the frame's inverse matrix into the group's own space, and each hit is appended with
    its frame label. */
 #include "shared/all_hits.clh"
-
-/* Appends n hits behind the counter; those past `capacity` are counted, not written. */
-inline void mf_append_frame_hits(const MfFrameHit* h, uint n, uint capacity,
-                                 __global MfFrameHit* out, __global uint* n_out) {
-    if (n == 0u) return;
-    const uint at = atomic_add(n_out, n);
-    for (uint i = 0; i < n && at + i < capacity; ++i) out[at + i] = h[i];
-}
+#include "shared/frame_hits.clh"
 
 /* Whether two affine transforms are the same to the bit (a group at rest between two frames). */
 inline bool mf_same_affine(__global const MfAffine* a, __global const MfAffine* b) {
