@@ -17,6 +17,9 @@ float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index
             const double lum = (0.2126 * double(b[0]) + 0.7152 * double(b[1]) + 0.0722 * double(b[2])) /
                                3.14159265358979;
             if (!std::isfinite(lum)) continue;  // (never averaged in: one would blacken every frame)
+            // nothing reached it: the outer side of a closed room's double-sided wall, a face met
+            // only from behind (Blender's Cornell box: exposure 378 with them, 6.2 without)
+            if (!(lum > 0.0)) continue;
             const double a = double(r.area_at(p, f));
             sum += a * std::log(lum + 1e-6);
             weight += a;

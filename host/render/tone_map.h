@@ -8,8 +8,9 @@
 namespace mflm {
 
 // The exposure of a sequence: maps the area-weighted log-average radiance of the non-emitting
-// patches over every rendered frame to middle grey (0.18). View-independent and the same for
-// every frame, so the sequence cannot flicker from exposure.
+// patches that received light, over every rendered frame, to middle grey (0.18). Patches that
+// nothing reached (a closed room's outer sides, faces met only from behind) are left out.
+// View-independent and the same for every frame, so the sequence cannot flicker from exposure.
 float auto_exposure(const RadiosityAnimation& r, int first_index, int last_index);
 
 // Filmic curve (the ACES fit of Narkowicz 2015) then the sRGB transfer, to 8 bits.

@@ -1,6 +1,8 @@
 // test_render.cpp — the rasterizer's coverage, depth order and interpolation; tone map; cameras.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "render/camera.h"
@@ -134,6 +136,29 @@ TEST(ToneMap, FilmicIsMonotoneAndBounded) {
     EXPECT_EQ(out[0], 0);
     EXPECT_GT(out[1], 90);
     EXPECT_EQ(out[2], 255);
+}
+
+TEST(ToneMap, ExposureLeavesOutWhatNothingReached) {
+    // a lit inner side (grey B = pi: radiance 1) and, three times its area, unlit outer sides (a
+    // closed room's double-sided walls): the exposure maps the lit side to middle grey
+    RadiosityAnimation r;
+    r.patches.resize(3);
+    r.patches[0].area = 1.0f;
+    r.patches[1].area = 2.0f;
+    r.patches[2].area = 1.0f;
+    r.patches[2].emission = glm::vec3(5.0f);  // an emitter: never averaged in
+    const float pi = 3.14159265f;
+    r.radiosity = {pi, pi, pi, 0.0f, 0.0f, 0.0f, 5.0f, 5.0f, 5.0f,    // frame 0
+                   pi, pi, pi, 0.0f, 0.0f, 0.0f, 5.0f, 5.0f, 5.0f};   // frame 1
+    r.first_frame = 0;
+    r.last_frame = 1;
+    EXPECT_NEAR(auto_exposure(r, 0, 1), 0.18f, 1e-4f);
+    // a patch dimly lit is averaged in: exp of the area-weighted mean log radiance (1 and 0.01)
+    r.radiosity[3] = r.radiosity[4] = r.radiosity[5] = 0.01f * pi;
+    EXPECT_NEAR(auto_exposure(r, 0, 0), 0.18f / std::exp((2.0f * std::log(0.01f)) / 3.0f), 1e-3f);
+    // nothing lit at all: exposure 1
+    for (float& b : r.radiosity) b = 0.0f;
+    EXPECT_EQ(auto_exposure(r, 0, 1), 1.0f);
 }
 
 TEST(Camera, AnimatedCameraFollowsItsNode) {
