@@ -132,6 +132,7 @@ add_library(mflm_core STATIC
   host/engine/frame_states.cpp
   host/engine/solve_parts.cpp
   host/engine/deforming_mesh.cpp
+  host/engine/frame_box.cpp
   host/engine/contact_refine.cpp
   host/engine/line_batch.cpp
   host/engine/sphere_lines.cpp

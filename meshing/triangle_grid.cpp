@@ -8,25 +8,38 @@
 
 namespace mflm {
 
+TriangleExtents::TriangleExtents(const std::vector<std::uint32_t>& indices)
+    : indices_(indices), longest_(indices.size() / 3, 0.0f), has_area_(indices.size() / 3, 0) {}
+
+void TriangleExtents::add_pose(const std::vector<glm::vec3>& pose) {
+    for (std::size_t t = 0; t + 2 < indices_.size(); t += 3) {
+        const glm::vec3 a = pose[indices_[t]], b = pose[indices_[t + 1]], c = pose[indices_[t + 2]];
+        const float l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+        const float area = 0.5f * glm::length(glm::cross(b - a, c - a));
+        if (!std::isfinite(l) || !std::isfinite(area)) continue;
+        longest_[t / 3] = std::max(longest_[t / 3], l);
+        // the mesher's rule for a triangle without area: under 1e-7 of its longest edge squared
+        if (area > 1e-7f * l * l) has_area_[t / 3] = 1;
+    }
+}
+
 std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
                                       const std::vector<std::uint32_t>& indices, float patch_size,
                                       MeshingStats* stats) {
-    MFLM_CHECK(patch_size > 0.0f && !poses.empty(), "patch size " << patch_size << ", " << poses.size() << " poses");
+    MFLM_CHECK(!poses.empty(), "no poses");
+    TriangleExtents extents(indices);
+    for (const auto& pose : poses) extents.add_pose(pose);
+    return grid_triangles(extents, patch_size, stats);
+}
+
+std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size, MeshingStats* stats) {
+    MFLM_CHECK(patch_size > 0.0f, "patch size " << patch_size);
+    const std::vector<std::uint32_t>& indices = extents.indices();
     std::vector<GridPatch> out;
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
-        float longest = 0.0f;
-        bool has_area = false;
-        for (const auto& pose : poses) {
-            const glm::vec3 a = pose[indices[t]], b = pose[indices[t + 1]], c = pose[indices[t + 2]];
-            const float l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-            const float area = 0.5f * glm::length(glm::cross(b - a, c - a));
-            if (!std::isfinite(l) || !std::isfinite(area)) continue;
-            longest = std::max(longest, l);
-            // the mesher's rule for a triangle without area: under 1e-7 of its longest edge squared
-            has_area = has_area || area > 1e-7f * l * l;
-        }
+        const float longest = extents.longest(t / 3);
         if (stats) ++stats->input_triangles;
-        if (!has_area) {
+        if (!extents.has_area(t / 3)) {
             if (stats) ++stats->dropped_degenerate;
             continue;
         }

@@ -19,10 +19,29 @@ struct GridPatch {
     std::array<glm::vec3, 3> bary{};
 };
 
-// Cuts every triangle of `indices` into k^2 sub-triangles, k the least for which no edge is
-// longer than patch_size in any of `poses` (the vertices at each frame); triangles without area in
-// every pose are dropped and counted in `stats` (one that has area at some frame is kept: a part
-// that grows from nothing).
+// Each triangle of `indices`' longest edge over the poses (the vertices at each frame) and
+// whether it has area in any of them, the poses given one at a time: a long animation's poses
+// are never held together. (`indices` must outlive it.)
+class TriangleExtents {
+public:
+    explicit TriangleExtents(const std::vector<std::uint32_t>& indices);
+    void add_pose(const std::vector<glm::vec3>& pose);
+    const std::vector<std::uint32_t>& indices() const { return indices_; }
+    float longest(std::size_t triangle) const { return longest_[triangle]; }
+    bool has_area(std::size_t triangle) const { return has_area_[triangle] != 0; }
+
+private:
+    const std::vector<std::uint32_t>& indices_;
+    std::vector<float> longest_;
+    std::vector<std::uint8_t> has_area_;
+};
+
+// Cuts every triangle into k^2 sub-triangles, k the least for which no edge is longer than
+// patch_size in any pose the extents saw; triangles without area in every pose are dropped and
+// counted in `stats` (one that has area at some frame is kept: a part that grows from nothing).
+std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size,
+                                      MeshingStats* stats = nullptr);
+// The same over `poses` held together.
 std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
                                       const std::vector<std::uint32_t>& indices, float patch_size,
                                       MeshingStats* stats = nullptr);

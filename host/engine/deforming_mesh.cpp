@@ -15,16 +15,14 @@ namespace {
 
 // The group of node n at frame f of the range: that frame's triangles in the node's space and
 // their grid records, its transform at every frame (only frame f's is used) and its world box
-// at frame f alone.
-MotionGroup frame_group(const Scene& scene, std::size_t n, int f, int first_frame,
-                        const std::vector<std::vector<glm::mat4>>& world, const std::vector<MfTriangle>& tris,
-                        std::vector<mf_u32> cells, float scale) {
+// `box` at frame f alone.
+MotionGroup frame_group(std::size_t n, int f, const std::vector<std::vector<glm::mat4>>& world,
+                        const std::vector<MfTriangle>& tris, std::vector<mf_u32> cells, const Bounds& box) {
     MotionGroup g;
     g.node = int(n);
     g.only_frame = f;
     g.bvh = build_bvh(tris);
     g.bvh.cells = std::move(cells);
-    const Bounds box = frame_box(tris, world[std::size_t(f)][n], scale, scene.path, scene.nodes[n].name, first_frame + f);
     for (std::size_t ff = 0; ff < world.size(); ++ff) {
         g.forward.push_back(to_affine(world[ff][n]));
         g.inverse.push_back(to_affine(glm::inverse(world[ff][n])));
@@ -54,47 +52,103 @@ std::vector<std::uint32_t> triangle_cuts(const std::vector<GridPatch>& grid) {
     return cuts;
 }
 
-// Each file triangle of `grid` at every frame (its pose), as a triangle grid of its patches (the
+// Each file triangle of `grid` in `pose` (a frame's), as a triangle grid of its patches (the
 // first patch of side s: first + s * grid.size() + its run's start; the back wound the other
-// way), appended to that frame's triangles and grid records; triangles cut past
+// way), appended to the frame's triangles and grid records; triangles cut past
 // MF_GRID_CUTS_MAX are left to their patches' own triangles.
 void append_triangle_grids(const std::vector<GridPatch>& grid, const std::vector<std::uint32_t>& cuts,
-                           const std::vector<std::vector<glm::vec3>>& pose, const std::vector<std::uint32_t>& indices,
-                           std::uint32_t first, int sides, std::vector<std::vector<MfTriangle>>& tris,
-                           std::vector<std::vector<mf_u32>>& cells) {
+                           const std::vector<glm::vec3>& pose, const std::vector<std::uint32_t>& indices,
+                           std::uint32_t first, int sides, std::vector<MfTriangle>& tris, std::vector<mf_u32>& cells) {
     for (std::size_t q = 0; q < grid.size(); q += std::size_t(cuts[q]) * cuts[q]) {
         if (cuts[q] > MF_GRID_CUTS_MAX) continue;
         const std::size_t t = 3 * std::size_t(grid[q].triangle);
-        for (int side = 0; side < sides; ++side)
-            for (std::size_t f = 0; f < pose.size(); ++f) {
-                PolygonGrid g;
-                g.corners = {pose[f][indices[t]], pose[f][indices[t + 1]], pose[f][indices[t + 2]]};
-                g.n_corners = 3;
-                g.nu = g.nv = int(cuts[q]);
-                g.count = cuts[q] * cuts[q];
-                append_grid(g, first + std::uint32_t(std::size_t(side) * grid.size() + q), side == 1, MF_NO_CELLS,
-                            tris[f], cells[f]);
-            }
+        for (int side = 0; side < sides; ++side) {
+            PolygonGrid g;
+            g.corners = {pose[indices[t]], pose[indices[t + 1]], pose[indices[t + 2]]};
+            g.n_corners = 3;
+            g.nu = g.nv = int(cuts[q]);
+            g.count = cuts[q] * cuts[q];
+            append_grid(g, first + std::uint32_t(std::size_t(side) * grid.size() + q), side == 1, MF_NO_CELLS, tris,
+                        cells);
+        }
     }
+}
+
+// Patch `gp`'s polygon in `pose`; side 1, the back, wound the other way.
+PatchPolygon side_polygon(const GridPatch& gp, const std::vector<glm::vec3>& pose,
+                          const std::vector<std::uint32_t>& indices, const std::vector<glm::vec2>& uvs, int side) {
+    PatchPolygon p = grid_polygon(gp, pose, indices, uvs);
+    if (side == 1) {
+        std::swap(p.corners[1], p.corners[2]);
+        std::swap(p.uv[1], p.uv[2]);
+    }
+    return p;
+}
+
+// What a deforming node's meshing gathers frame by frame: the kept frames' triangles and grid
+// records (their groups' shapes), every frame's world box before its widening (the line space
+// holds every frame's).
+struct FrameShapes {
+    std::vector<std::vector<MfTriangle>> tris;  // [kept frame]
+    std::vector<std::vector<mf_u32>> cells;
+    std::vector<Bounds> box;                    // [frame of the range]
+};
+
+// A primitive's patches (`grid`, from prim_first, `sides` of them) at frame f in `pose`: their
+// greatest areas grown, and at a kept frame (kf >= 0) their corners, areas and shape.
+void add_primitive_frame(const std::vector<GridPatch>& grid, const std::vector<std::uint32_t>& cuts,
+                         const std::vector<glm::vec3>& pose, const std::vector<std::uint32_t>& indices,
+                         std::uint32_t prim_first, int sides, const glm::mat4& to_world, int kf, PatchScene& ps,
+                         DeformedRows& rows, FrameShapes& shapes, std::vector<MfTriangle>& scratch,
+                         std::vector<mf_u32>& scratch_cells, Bounds& box) {
+    std::vector<MfTriangle>& tris = kf >= 0 ? shapes.tris[std::size_t(kf)] : scratch;
+    std::vector<mf_u32>& cells = kf >= 0 ? shapes.cells[std::size_t(kf)] : scratch_cells;
+    const std::size_t from = kf >= 0 ? tris.size() : 0;
+    if (kf < 0) {
+        tris.clear();
+        cells.clear();
+    }
+    const std::vector<glm::vec2> none;
+    for (int side = 0; side < sides; ++side)
+        for (std::size_t q = 0; q < grid.size(); ++q) {
+            const auto pid = prim_first + std::uint32_t(std::size_t(side) * grid.size() + q);
+            const PatchPolygon p = side_polygon(grid[q], pose, indices, none, side);
+            float a = world_area(to_world, p);
+            a = std::isfinite(a) ? a : 0.0f;
+            ps.area[pid] = std::max(ps.area[pid], a);
+            if (kf >= 0) {
+                rows.corners[std::size_t(kf)].insert(rows.corners[std::size_t(kf)].end(), p.corners.begin(),
+                                                     p.corners.begin() + 3);
+                rows.area[std::size_t(kf)].push_back(a);
+            }
+            if (cuts[q] > MF_GRID_CUTS_MAX) tris.push_back(patch_triangle(p, 0, 1, 2, pid));
+        }
+    append_triangle_grids(grid, cuts, pose, indices, prim_first, sides, tris, cells);
+    grow_world_box(box, tris.data() + from, tris.data() + tris.size(), to_world);
 }
 
 }  // namespace
 
-void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& frames,
+void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& frames, const FrameRange& kept,
                         const std::vector<std::vector<glm::mat4>>& world, float scale, float local_patch,
                         PatchScene& ps, AnimatedRows& animated, DeformedRows& rows, Bounds& all) {
     const Node& node = scene.nodes[n];
     const Mesh& mesh = scene.meshes[std::size_t(node.mesh)];
-    const std::size_t k = std::size_t(frames.count());
+    const int k = frames.count(), k0 = kept.first - frames.first, kk = kept.count();
+    MFLM_CHECK(k0 >= 0 && kept.last <= frames.last && kk > 0, "frames " << kept.first << "-" << kept.last);
     MeshPatches mp;
     mp.name = node.name;
     mp.node = int(n);
     mp.first = static_cast<std::uint32_t>(ps.area.size());
     mp.group = int(ps.groups.size());
-    rows.corners.resize(k);
-    rows.area.resize(k);
-    std::vector<std::vector<MfTriangle>> tris(k);
-    std::vector<std::vector<mf_u32>> cells(k);
+    rows.corners.resize(std::size_t(kk));
+    rows.area.resize(std::size_t(kk));
+    FrameShapes shapes;
+    shapes.tris.resize(std::size_t(kk));
+    shapes.cells.resize(std::size_t(kk));
+    shapes.box.resize(std::size_t(k));
+    std::vector<MfTriangle> scratch;
+    std::vector<mf_u32> scratch_cells;
     for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
         const Primitive& prim = mesh.primitives[pi];
         const Material& mat = scene.material(prim.material);
@@ -103,35 +157,32 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         const Texture* texture = mat.base_color_texture >= 0 && !prim.texcoords.empty()
                                      ? &scene.textures[std::size_t(mat.base_color_texture)]
                                      : nullptr;
-        std::vector<std::vector<glm::vec3>> pose(k);
-        for (std::size_t f = 0; f < k; ++f) pose[f] = scene.posed_positions(int(n), pi, frames.time(frames.first + int(f)));
+        // the poses one frame at a time (a long animation's are never held together): the cuts
+        // from every frame's, then the patches from the first frame's, then frame by frame
+        auto pose_at = [&](int f) { return scene.posed_positions(int(n), pi, frames.time(frames.first + f)); };
         std::vector<GridPatch> grid;
         try {
-            grid = grid_triangles(pose, prim.indices, local_patch, &ps.meshing);
+            TriangleExtents extents(prim.indices);
+            for (int f = 0; f < k; ++f) extents.add_pose(pose_at(f));
+            grid = grid_triangles(extents, local_patch, &ps.meshing);
         } catch (const InputError& e) {
             throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
         }
-        const std::vector<glm::vec2> none;
-        const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
         // the file's triangles go in the hierarchy, each a grid of its patches, unless cut past
         // what a grid record holds (its patches' own triangles then)
         const std::vector<std::uint32_t> cuts = triangle_cuts(grid);
         const auto prim_first = static_cast<std::uint32_t>(ps.area.size());
-        if (double(ps.area.size()) + double(grid.size()) * (mat.double_sided ? 2 : 1) > kMaxPatches)
+        const int sides = mat.double_sided ? 2 : 1;
+        if (double(ps.area.size()) + double(grid.size()) * sides > kMaxPatches)
             throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
                              std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
-        for (int side = 0; side < (mat.double_sided ? 2 : 1); ++side)
+        const std::vector<glm::vec3> first_pose = pose_at(0);
+        const std::vector<glm::vec2> none;
+        const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
+        for (int side = 0; side < sides; ++side)
             for (const GridPatch& gp : grid) {
                 const auto pid = static_cast<std::uint32_t>(ps.area.size());
-                auto polygon_at = [&](std::size_t f) {
-                    PatchPolygon p = grid_polygon(gp, pose[f], prim.indices, f == 0 ? uvs : none);  // (uvs: frame 0's average)
-                    if (side == 1) {  // the back side, wound the other way
-                        std::swap(p.corners[1], p.corners[2]);
-                        std::swap(p.uv[1], p.uv[2]);
-                    }
-                    return p;
-                };
-                const PatchPolygon first = polygon_at(0);
+                const PatchPolygon first = side_polygon(gp, first_pose, prim.indices, uvs, side);  // (uvs: frame 0's average)
                 const glm::vec3 tex = texture ? texture_average(*texture, first) : glm::vec3(1.0f);
                 ps.area.push_back(0.0f);  // its greatest over the frames, below
                 ps.normal.push_back(patch_normal(first));
@@ -147,26 +198,27 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                     animated.texture.push_back(tex);
                 }
                 ps.deformed.patch.push_back(pid);
-                for (std::size_t f = 0; f < k; ++f) {
-                    const PatchPolygon p = f == 0 ? first : polygon_at(f);
-                    rows.corners[f].insert(rows.corners[f].end(), p.corners.begin(), p.corners.begin() + 3);
-                    const float a = world_area(world[f][n], p);
-                    rows.area[f].push_back(std::isfinite(a) ? a : 0.0f);
-                    ps.area.back() = std::max(ps.area.back(), rows.area[f].back());
-                    if (cuts[std::size_t(pid - prim_first) % grid.size()] > MF_GRID_CUTS_MAX)
-                        tris[f].push_back(patch_triangle(p, 0, 1, 2, pid));
-                }
             }
-        append_triangle_grids(grid, cuts, pose, prim.indices, prim_first, mat.double_sided ? 2 : 1, tris, cells);
+        for (int f = 0; f < k; ++f) {
+            const int kf = f >= k0 && f < k0 + kk ? f - k0 : -1;
+            add_primitive_frame(grid, cuts, f == 0 ? first_pose : pose_at(f), prim.indices, prim_first, sides,
+                                world[std::size_t(f)][n], kf, ps, rows, shapes, scratch, scratch_cells,
+                                shapes.box[std::size_t(f)]);
+        }
     }
     mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
     if (mp.count == 0) return;
     ps.meshes.push_back(mp);
-    for (std::size_t f = 0; f < k; ++f) {
-        ps.groups.push_back(frame_group(scene, n, int(f), frames.first, world, tris[f], std::move(cells[f]), scale));
-        const MotionGroup& g = ps.groups.back();
-        all.grow(glm::vec3(g.volume_min[0], g.volume_min[1], g.volume_min[2]));
-        all.grow(glm::vec3(g.volume_max[0], g.volume_max[1], g.volume_max[2]));
+    // every frame's box joins the line space; the kept frames' shapes are groups, each met at its
+    // frame alone
+    for (int f = 0; f < k; ++f) {
+        check_invertible(world[std::size_t(f)][n], scene.path, node.name, frames.first + f);
+        const Bounds box = widen_frame_box(shapes.box[std::size_t(f)], scale);
+        all.grow(box.lo);
+        all.grow(box.hi);
+        if (f < k0 || f >= k0 + kk) continue;
+        ps.groups.push_back(frame_group(n, f, world, shapes.tris[std::size_t(f - k0)],
+                                        std::move(shapes.cells[std::size_t(f - k0)]), box));
     }
 }
 

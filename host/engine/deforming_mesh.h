@@ -12,14 +12,16 @@ namespace mflm {
 
 // The deforming nodes' corners and areas, frame by frame, until finish_deformed lays them out.
 struct DeformedRows {
-    std::vector<std::vector<glm::vec3>> corners;  // [frame]: 3 per row
-    std::vector<std::vector<float>> area;         // [frame]: 1 per row
+    std::vector<std::vector<glm::vec3>> corners;  // [kept frame]: 3 per row
+    std::vector<std::vector<float>> area;         // [kept frame]: 1 per row
 };
 
 // Node n's patches (its pose at each frame of `frames` from Scene::posed_positions), appended to
-// ps with its mesh entry and a motion group per frame; `all` grows by their boxes. `scale` is
-// the scene's extent, local_patch the patch size in the node's own space.
-void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& frames,
+// ps with its mesh entry; `all` grows by every frame's box. The cuts and the patches' greatest
+// areas are every frame's, but corners, areas and a motion group each are made for the frames
+// `kept` (within `frames`) alone: a part of a long animation holds its own frames' shapes only.
+// `scale` is the scene's extent, local_patch the patch size in the node's own space.
+void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& frames, const FrameRange& kept,
                         const std::vector<std::vector<glm::mat4>>& world, float scale, float local_patch,
                         PatchScene& ps, AnimatedRows& animated, DeformedRows& rows, Bounds& all);
 

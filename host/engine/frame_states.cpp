@@ -98,14 +98,17 @@ void keep_groups(PatchScene& ps, const std::vector<int>& kept, const std::vector
 
 // Every per-frame table of ps (motion groups, animated materials, deformed corners, lights) cut
 // to frames `kept` (0-based, in order); slot[f] is frame f's index among them (-1: dropped).
-void keep_frame_rows(PatchScene& ps, const std::vector<int>& kept, const std::vector<int>& slot) {
+void keep_frame_rows(PatchScene& ps, const std::vector<int>& kept, const std::vector<int>& slot,
+                     bool deformed_kept = false) {
     keep_groups(ps, kept, slot);
     MaterialFrames& mf = ps.material_frames;
     keep_rows(mf.reflectance, mf.rows(), kept);
     keep_rows(mf.emission, mf.rows(), kept);
     DeformedPatches& d = ps.deformed;
-    keep_rows(d.corners, d.rows() * 3, kept);
-    keep_rows(d.area, d.rows(), kept);
+    if (!deformed_kept) {
+        keep_rows(d.corners, d.rows() * 3, kept);
+        keep_rows(d.area, d.rows(), kept);
+    }
     for (LightSource& l : ps.lights) {
         keep_rows(l.position, 1, kept);
         keep_rows(l.direction, 1, kept);
@@ -150,7 +153,7 @@ void keep_distinct_states(PatchScene& ps) {
     ps.states = std::move(st);
 }
 
-void keep_frames(PatchScene& ps, const FrameRange& part) {
+void keep_frames(PatchScene& ps, const FrameRange& part, bool deformed_kept) {
     MFLM_CHECK(ps.states.first_frame.empty(), "keep_frames after keep_distinct_states");
     MFLM_CHECK(part.first >= ps.frames.first && part.last <= ps.frames.last && part.count() > 0,
                "frames " << part.first << "-" << part.last << " of " << ps.frames.first << "-" << ps.frames.last);
@@ -160,7 +163,7 @@ void keep_frames(PatchScene& ps, const FrameRange& part) {
         slot[std::size_t(f - ps.frames.first)] = int(kept.size());
         kept.push_back(f - ps.frames.first);
     }
-    keep_frame_rows(ps, kept, slot);
+    keep_frame_rows(ps, kept, slot, deformed_kept);
     ps.frames.first = part.first;
     ps.frames.last = part.last;
 }

@@ -33,6 +33,7 @@ void keep_distinct_states(PatchScene& ps);
 // Keeps frames `part` (within ps.frames) of every per-frame table, before keep_distinct_states:
 // a scene meshed over its whole animation and cut to a part solves the part's frames exactly as
 // the whole solve does (the same patches, line space and lights: frame parts merge bit for bit).
-void keep_frames(PatchScene& ps, const FrameRange& part);
+// deformed_kept: the deforming meshes' corners and areas are the part's already (prepare_patch_scene).
+void keep_frames(PatchScene& ps, const FrameRange& part, bool deformed_kept = false);
 
 }  // namespace mflm

@@ -9,6 +9,7 @@
 
 #include "engine/contact_refine.h"
 #include "engine/deforming_mesh.h"
+#include "engine/frame_states.h"
 #include "engine/patch_scene_parts.h"
 #include "engine/polygon_triangles.h"
 #include "util/error.h"
@@ -20,19 +21,6 @@ MfAffine to_affine(const glm::mat4& m) {
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) a.m[4 * r + c] = m[c][r];  // glm is column-major
     return a;
-}
-
-Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world, float scale,
-                 const std::string& path, const std::string& node, int frame) {
-    if (std::fabs(glm::determinant(glm::mat3(to_world))) < 1e-30f)
-        throw InputError(path + ": node '" + node + "' has a singular transform at frame " + std::to_string(frame));
-    Bounds b;
-    for (const auto& t : tris)
-        for (const float* v : {t.v0, t.v1, t.v2}) b.grow(glm::vec3(to_world * glm::vec4(v[0], v[1], v[2], 1.0f)));
-    const glm::vec3 pad = 1e-5f * (b.hi - b.lo) + glm::vec3(1e-6f * scale);
-    b.lo -= pad;
-    b.hi += pad;
-    return b;
 }
 
 namespace {
@@ -369,7 +357,7 @@ float default_patch_size(const Scene& scene) {
 }
 
 PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames, float patch_size,
-                               std::vector<std::string>* warnings) {
+                               std::vector<std::string>* warnings, const FrameRange* solved) {
     // skinned and morphed meshes in their pose at the range's first frame; those whose shape
     // changes over the range are then deforming nodes (deforming_mesh.h)
     std::optional<Scene> posed;
@@ -420,7 +408,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
             throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
                              std::to_string(node_scale) + ", too large to mesh");
         if (deforms[n]) {
-            add_deforming_node(file_scene, n, frames, world, scale, local_patch, ps, animated, deformed, all);
+            add_deforming_node(file_scene, n, frames, solved ? *solved : frames, world, scale, local_patch, ps,
+                               animated, deformed, all);
             continue;
         }
         PrimitivePatches pp;
@@ -493,6 +482,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     ps.lights = place_lights(scene, times, world, ps.radius);
     fill_material_frames(scene, frames, animated, ps);
     finish_deformed(deformed, ps);
+    if (solved) keep_frames(ps, *solved, /*deformed_kept=*/true);
     warn_about(scene, ps, warnings);
     return ps;
 }

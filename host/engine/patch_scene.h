@@ -147,8 +147,11 @@ struct PatchScene {
 };
 
 // Meshes `scene` over `frames`. patch_size <= 0 picks the default (printed by the caller).
+// With `solved` (within `frames`) the per-frame tables are cut to those frames (keep_frames): the
+// meshing decisions (cuts, line space, lights) stay every frame's, so a part solves its frames as
+// the whole does, and a deforming mesh's shapes are made for the solved frames alone.
 PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, float patch_size,
-                               std::vector<std::string>* warnings = nullptr);
+                               std::vector<std::string>* warnings = nullptr, const FrameRange* solved = nullptr);
 
 // The default patch size of a scene: about 4000 patches over its surface area, rounded to two
 // significant digits.

@@ -28,6 +28,11 @@ MfAffine to_affine(const glm::mat4& m);
 // the frame when the transform is singular.
 Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world, float scale,
                  const std::string& path, const std::string& node, int frame);
+// frame_box in its three steps (frame_box.cpp), for boxes gathered piece by piece: the
+// transform's check, the box of triangles [first, last) grown in the world, the widening.
+void check_invertible(const glm::mat4& to_world, const std::string& path, const std::string& node, int frame);
+void grow_world_box(Bounds& b, const MfTriangle* first, const MfTriangle* last, const glm::mat4& to_world);
+Bounds widen_frame_box(Bounds b, float scale);
 // The area of a patch given in a node's own space, in the world.
 float world_area(const glm::mat4& to_world, PatchPolygon poly);
 // The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a

@@ -344,8 +344,7 @@ SolveJobResult run_solve_job(const SolveJob& job) {
     const FrameRange whole = whole_animation(scene, frames);
     FrameRange meshed = whole;
     meshed.last = std::max(whole.last, frames.last);
-    PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings);
-    keep_frames(ps, frames);
+    PatchScene ps = prepare_patch_scene(scene, meshed, job.patch_size, &warnings, &frames);
     keep_distinct_states(ps);
     if (!job.quiet) print_notes(job, scene, ps, warnings);
     // the output's scene part (most of a few-frame file) made while the device opens and written

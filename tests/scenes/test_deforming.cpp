@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -231,5 +232,59 @@ TEST(Deforming, TheKhronosSimpleMorphTakesLightInProportionToItsArea) {
         const double exact = 0.5 * 2.0 * area[f];
         std::printf("SimpleMorph frame %d: area %.4f, power %.6f W, about %.6f W\n", f, a, power, exact);
         EXPECT_NEAR(power / exact, 1.0, 0.02) << "frame " << f;
+    }
+}
+
+namespace {
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+}  // namespace
+
+TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
+    // the Khronos SimpleSkin over its whole animation: meshed whole and cut to frames 40-45 (what
+    // a part solved), and meshed with the part's frames alone made: the same tables to the bit
+    const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/khronos/SimpleSkin.gltf");
+    const FrameRange whole = default_frames(scene, 24.0f);
+    ASSERT_GT(whole.count(), 100);
+    FrameRange part = whole;
+    part.first = 40;
+    part.last = 45;
+    PatchScene cut = prepare_patch_scene(scene, whole, 0.1f);
+    ASSERT_EQ(cut.groups.size(), std::size_t(whole.count()));  // the skin at each frame
+    keep_frames(cut, part);
+    const PatchScene made = prepare_patch_scene(scene, whole, 0.1f, nullptr, &part);
+    EXPECT_EQ(made.frames.first, 40);
+    EXPECT_EQ(made.frames.last, 45);
+    ASSERT_EQ(made.groups.size(), 6u);
+    ASSERT_GT(made.deformed.rows(), 0u);
+    EXPECT_TRUE(same_bytes(made.area, cut.area)) << "the greatest areas: every frame's";
+    EXPECT_TRUE(same_bytes(made.normal, cut.normal));
+    ASSERT_EQ(made.polygon.size(), cut.polygon.size());
+    for (std::size_t p = 0; p < made.polygon.size(); ++p)  // (a triangle's fourth corner is unset)
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_EQ(made.polygon[p].corners[std::size_t(c)], cut.polygon[p].corners[std::size_t(c)]) << "patch " << p;
+            ASSERT_EQ(made.polygon[p].uv[std::size_t(c)], cut.polygon[p].uv[std::size_t(c)]);
+        }
+    EXPECT_TRUE(same_bytes(made.group, cut.group));
+    EXPECT_TRUE(same_bytes(made.deformed.corners, cut.deformed.corners));
+    EXPECT_TRUE(same_bytes(made.deformed.area, cut.deformed.area));
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(made.box_min[a], cut.box_min[a]) << "the line space: every frame's";
+        EXPECT_EQ(made.box_max[a], cut.box_max[a]);
+    }
+    EXPECT_EQ(made.radius, cut.radius);
+    for (std::size_t g = 0; g < made.groups.size(); ++g) {
+        const MotionGroup &m = made.groups[g], &c = cut.groups[g];
+        EXPECT_EQ(m.only_frame, c.only_frame);
+        EXPECT_TRUE(same_bytes(m.bvh.triangles, c.bvh.triangles)) << "group " << g;
+        EXPECT_TRUE(same_bytes(m.bvh.cells, c.bvh.cells));
+        EXPECT_TRUE(same_bytes(m.forward, c.forward));
+        EXPECT_TRUE(same_bytes(m.inverse, c.inverse));
+        EXPECT_TRUE(same_bytes(m.frame_boxes, c.frame_boxes));
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(m.volume_min[a], c.volume_min[a]);
     }
 }
