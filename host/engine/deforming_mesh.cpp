@@ -14,22 +14,15 @@ namespace mflm {
 namespace {
 
 // The group of node n at frame f of the range: that frame's triangles in the node's space and
-// their grid records, its transform at every frame (only frame f's is used) and its world box
-// `box` at frame f alone.
-MotionGroup frame_group(std::size_t n, int f, const std::vector<std::vector<glm::mat4>>& world,
-                        const std::vector<MfTriangle>& tris, std::vector<mf_u32> cells, const Bounds& box) {
+// their grid records, its motion volume the frame's world box `box` alone (its per-frame tables
+// are its node's first group's: MotionGroup::tables).
+MotionGroup frame_group(std::size_t n, int f, const std::vector<MfTriangle>& tris, std::vector<mf_u32> cells,
+                        const Bounds& box) {
     MotionGroup g;
     g.node = int(n);
     g.only_frame = f;
     g.bvh = build_bvh(tris);
     g.bvh.cells = std::move(cells);
-    for (std::size_t ff = 0; ff < world.size(); ++ff) {
-        g.forward.push_back(to_affine(world[ff][n]));
-        g.inverse.push_back(to_affine(glm::inverse(world[ff][n])));
-        const bool own = int(ff) == f;  // other frames: an empty box, never met
-        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(own ? box.lo[a] : FLT_MAX);
-        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(own ? box.hi[a] : -FLT_MAX);
-    }
     for (int a = 0; a < 3; ++a) {
         g.volume_min[a] = box.lo[a];
         g.volume_max[a] = box.hi[a];
@@ -210,16 +203,31 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
     if (mp.count == 0) return;
     ps.meshes.push_back(mp);
     // every frame's box joins the line space; the kept frames' shapes are groups, each met at its
-    // frame alone
+    // frame alone, the first holding the node's transforms and every frame's box for them all
+    const int first_group = int(ps.groups.size());
+    std::vector<MfAffine> forward, inverse;
+    std::vector<float> boxes;
+    std::vector<Bounds> kept_box;
     for (int f = 0; f < k; ++f) {
         check_invertible(world[std::size_t(f)][n], scene.path, node.name, frames.first + f);
         const Bounds box = widen_frame_box(shapes.box[std::size_t(f)], scale);
         all.grow(box.lo);
         all.grow(box.hi);
-        if (f < k0 || f >= k0 + kk) continue;
-        ps.groups.push_back(frame_group(n, f, world, shapes.tris[std::size_t(f - k0)],
-                                        std::move(shapes.cells[std::size_t(f - k0)]), box));
+        forward.push_back(to_affine(world[std::size_t(f)][n]));
+        inverse.push_back(to_affine(glm::inverse(world[std::size_t(f)][n])));
+        for (int a = 0; a < 3; ++a) boxes.push_back(box.lo[a]);
+        for (int a = 0; a < 3; ++a) boxes.push_back(box.hi[a]);
+        if (f >= k0 && f < k0 + kk) kept_box.push_back(box);
     }
+    for (int kf = 0; kf < kk; ++kf) {
+        ps.groups.push_back(frame_group(n, k0 + kf, shapes.tris[std::size_t(kf)], std::move(shapes.cells[std::size_t(kf)]),
+                                        kept_box[std::size_t(kf)]));
+        if (kf > 0) ps.groups.back().tables = first_group;
+    }
+    MotionGroup& holder = ps.groups[std::size_t(first_group)];
+    holder.forward = std::move(forward);
+    holder.inverse = std::move(inverse);
+    holder.frame_boxes = std::move(boxes);
 }
 
 void finish_deformed(const DeformedRows& rows, PatchScene& ps) {

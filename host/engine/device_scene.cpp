@@ -49,14 +49,20 @@ DeviceScene::DeviceScene(ClContext& c, const PatchScene& ps, const MfLineParams&
     std::vector<mf_u32> gcells;
     std::vector<MfAffine> fwd, inv;
     std::vector<float> boxes, blocks;
-    for (const auto& g : ps.groups) {
+    for (std::size_t gi = 0; gi < ps.groups.size(); ++gi) {
+        const MotionGroup& g = ps.groups[gi];
         MfMotionGroup mg{};
         mg.node_base = static_cast<mf_u32>(gnodes.size());
         mg.tri_base = static_cast<mf_u32>(gtris.size());
-        mg.frame_base = static_cast<mf_u32>(inv.size());
         mg.cell_base = static_cast<mf_u32>(gcells.size());
-        mg.block_base = static_cast<mf_u32>(blocks.size() / 6);
-        append_block_boxes(g.frame_boxes, blocks);
+        if (g.tables >= 0) {  // a deforming mesh's group reads its first group's tables
+            mg.frame_base = host_groups[std::size_t(g.tables)].frame_base;
+            mg.block_base = host_groups[std::size_t(g.tables)].block_base;
+        } else {
+            mg.frame_base = static_cast<mf_u32>(inv.size());
+            mg.block_base = static_cast<mf_u32>(blocks.size() / 6);
+            append_block_boxes(g.frame_boxes, blocks);
+        }
         mg.only_frame = g.only_frame < 0 ? MF_EVERY_FRAME : static_cast<mf_u32>(g.only_frame);
         for (int a = 0; a < 3; ++a) {
             mg.vol_min[a] = g.volume_min[a];

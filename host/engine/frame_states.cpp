@@ -22,9 +22,10 @@ void put(std::vector<unsigned char>& out, const T* p, std::size_t n) {
 std::vector<unsigned char> state_bytes(const PatchScene& ps, int f) {
     const std::size_t F = std::size_t(f);
     std::vector<unsigned char> out;
-    for (const MotionGroup& g : ps.groups) {
+    for (std::size_t gi = 0; gi < ps.groups.size(); ++gi) {
         // a deforming mesh's group of another frame holds no shape at this one
-        if (g.only_frame >= 0 && g.only_frame != f) continue;
+        if (ps.groups[gi].only_frame >= 0 && ps.groups[gi].only_frame != f) continue;
+        const MotionGroup& g = ps.tables_of(gi);
         put(out, &g.forward[F], 1);
         put(out, &g.inverse[F], 1);
         put(out, &g.frame_boxes[6 * F], 6);
@@ -61,21 +62,37 @@ void keep_rows(std::vector<T>& table, std::size_t per_frame, const std::vector<i
     table = std::move(kept);
 }
 
-// The motion groups of the kept frames (`kept`, in order): a rigid group's tables cut to them; a
-// deforming mesh's group of frame f kept as frame slot[f] (-1: removed), the others renumbered.
+// The motion groups of the kept frames (`kept`, in order): every set of per-frame tables cut to
+// them; a deforming mesh's group of frame f kept as frame slot[f] (-1: removed), the others
+// renumbered, its node's tables moved to its first kept group where the first was removed.
 // Patches and meshes follow their groups' new indices.
 void keep_groups(PatchScene& ps, const std::vector<int>& kept, const std::vector<int>& slot) {
     std::vector<int> new_index(ps.groups.size(), -1);
+    std::vector<int> holder(ps.groups.size(), -1);  // per group holding tables: the kept group holding them now
     std::vector<MotionGroup> out;
     for (std::size_t g = 0; g < ps.groups.size(); ++g) {
         MotionGroup& mg = ps.groups[g];
+        if (mg.tables < 0) {
+            keep_rows(mg.forward, 1, kept);
+            keep_rows(mg.inverse, 1, kept);
+            keep_rows(mg.frame_boxes, 6, kept);
+        }
         if (mg.only_frame >= 0) {
             if (slot[std::size_t(mg.only_frame)] < 0) continue;
             mg.only_frame = slot[std::size_t(mg.only_frame)];
         }
-        keep_rows(mg.forward, 1, kept);
-        keep_rows(mg.inverse, 1, kept);
-        keep_rows(mg.frame_boxes, 6, kept);
+        const std::size_t h = mg.tables < 0 ? g : std::size_t(mg.tables);
+        if (holder[h] >= 0) {
+            mg.tables = holder[h];
+        } else {  // the first kept group reading h's tables holds them from now on
+            if (h != g) {
+                mg.forward = std::move(ps.groups[h].forward);
+                mg.inverse = std::move(ps.groups[h].inverse);
+                mg.frame_boxes = std::move(ps.groups[h].frame_boxes);
+            }
+            mg.tables = -1;
+            holder[h] = int(out.size());
+        }
         new_index[g] = int(out.size());
         out.push_back(std::move(mg));
     }

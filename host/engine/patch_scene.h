@@ -51,6 +51,11 @@ struct MotionGroup {
     // a deforming mesh: one group per frame of the range, each holding that frame's shape and met
     // at that frame only (-1: a rigid group, met at every frame)
     int only_frame = -1;
+    // A deforming mesh's groups share one set of per-frame tables, its first group's (the one its
+    // patches name): the node's transforms and, at frame f, the box of frame f's shape. The others
+    // hold none and name that group here (-1: the group holds its own), so a long animation's
+    // tables grow with its frames, not their square. PatchScene::tables_of reads through it.
+    int tables = -1;
 };
 
 // One glTF mesh node's patches, [first, first + count) in patch order.
@@ -135,6 +140,11 @@ struct PatchScene {
     std::vector<MeshPatches> meshes;
     Bvh static_bvh;
     std::vector<MotionGroup> groups;
+    // the group holding group g's per-frame tables (forward, inverse, frame_boxes): g's own, or its
+    // deforming mesh's first group's
+    const MotionGroup& tables_of(std::size_t g) const {
+        return groups[g].tables < 0 ? groups[g] : groups[std::size_t(groups[g].tables)];
+    }
     std::vector<LightSource> lights;  // punctual lights, shot by the first shot only
 
     // the box every line must meet (the scene at every frame) and the sphere around it

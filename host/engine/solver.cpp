@@ -371,6 +371,7 @@ PatchScene first_frames(const PatchScene& ps, int n) {
     if (part.states.first_frame.empty()) part.frames.last = part.frames.first + n - 1;
     else part.states.first_frame.resize(std::size_t(n));  // (the solve reads no more of the table)
     for (auto& mg : part.groups) {  // the group's per-frame tables, first n frames
+        if (mg.tables >= 0) continue;  // (none of its own)
         mg.forward.resize(std::size_t(n));
         mg.inverse.resize(std::size_t(n));
         mg.frame_boxes.resize(std::size_t(n) * 6);

@@ -189,7 +189,7 @@ double LineBatcher::Impl::run_dynamic(std::uint64_t first, std::uint32_t n, Batc
                 }
                 // more hits at this frame than the kernel keeps: the reference's
                 const MotionGroup& g = ps.groups[task.group];
-                const MfAffine& inv = g.inverse[std::size_t(frame_offset) + fh.frame];
+                const MfAffine& inv = ps.tables_of(task.group).inverse[std::size_t(frame_offset) + fh.frame];
                 const MfLine line = line_of(first, task.line);
                 float o[3], d[3];
                 mf_apply_affine(&inv, line.o, 1.0f, o);

@@ -113,7 +113,7 @@ RadiosityAnimation make_radani_scene(const Scene& scene, const PatchScene& ps, c
     }
     for (std::size_t gi = 0; gi < ps.groups.size(); ++gi) {  // (its transforms per state, written per frame)
         if (file_group[gi] < 0) continue;
-        const MotionGroup& g = ps.groups[gi];
+        const MotionGroup& g = ps.tables_of(gi);
         r.group_nodes.push_back(g.node);
         std::vector<float> fw;
         for (int f = 0; f < ps.frames.count(); ++f) {

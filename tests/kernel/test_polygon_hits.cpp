@@ -279,8 +279,9 @@ TEST(PolygonHits, ADeformingMeshsTrianglesGiveItsPatchesAtEveryFrame) {
             for (std::uint32_t i = 0; i < 20000; ++i) {
                 const MfLine line = mf_global_line(&prm, i);
                 float o[3], dd[3];
-                mf_apply_affine(&g.inverse[f], line.o, 1.0f, o);
-                mf_apply_affine(&g.inverse[f], line.d, 0.0f, dd);
+                const MfAffine& inv = ps.tables_of(std::size_t(&g - ps.groups.data())).inverse[f];
+                mf_apply_affine(&inv, line.o, 1.0f, o);
+                mf_apply_affine(&inv, line.d, 0.0f, dd);
                 got.clear();
                 want.clear();
                 reference_all_hits(g.bvh, o, dd, got);

@@ -255,7 +255,16 @@ TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
     part.last = 45;
     PatchScene cut = prepare_patch_scene(scene, whole, 0.1f);
     ASSERT_EQ(cut.groups.size(), std::size_t(whole.count()));  // the skin at each frame
-    keep_frames(cut, part);
+    // one set of per-frame tables for them all (not a set each: the square of the frames)
+    EXPECT_EQ(cut.groups[0].tables, -1);
+    EXPECT_EQ(cut.groups[0].forward.size(), std::size_t(whole.count()));
+    for (std::size_t g = 1; g < cut.groups.size(); ++g) {
+        EXPECT_EQ(cut.groups[g].tables, 0);
+        EXPECT_TRUE(cut.groups[g].forward.empty() && cut.groups[g].frame_boxes.empty());
+    }
+    keep_frames(cut, part);  // (frame 0's group dropped: frame 40's holds the tables now)
+    EXPECT_EQ(cut.groups[0].forward.size(), 6u);
+    EXPECT_EQ(cut.groups[5].tables, 0);
     const PatchScene made = prepare_patch_scene(scene, whole, 0.1f, nullptr, &part);
     EXPECT_EQ(made.frames.first, 40);
     EXPECT_EQ(made.frames.last, 45);
@@ -280,6 +289,7 @@ TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
     for (std::size_t g = 0; g < made.groups.size(); ++g) {
         const MotionGroup &m = made.groups[g], &c = cut.groups[g];
         EXPECT_EQ(m.only_frame, c.only_frame);
+        EXPECT_EQ(m.tables, c.tables);
         EXPECT_TRUE(same_bytes(m.bvh.triangles, c.bvh.triangles)) << "group " << g;
         EXPECT_TRUE(same_bytes(m.bvh.cells, c.bvh.cells));
         EXPECT_TRUE(same_bytes(m.forward, c.forward));
