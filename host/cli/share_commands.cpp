@@ -70,6 +70,7 @@ Command add_view_command(CLI::App& app) {
     struct State {
         FileAndFrames io;
         double exposure = 0.0;
+        std::string camera;
     };
     auto st = std::make_shared<State>();
     CLI::App* cmd = app.add_subcommand(
@@ -78,11 +79,13 @@ Command add_view_command(CLI::App& app) {
     cmd->add_option("--exposure", st->exposure,
                     "multiplier on radiance before the tone map (default: render's automatic exposure)")
         ->check(finite_number())->check(CLI::NonNegativeNumber);
+    cmd->add_option("--camera", st->camera, "glTF camera name the page follows (default: the first camera)");
     return {cmd, [st] {
                 const RadiosityAnimation r = read_radani(st->io.radani);
                 ViewJob job;
                 st->io.into(job);
                 if (st->exposure > 0.0) job.exposure = float(st->exposure);
+                job.camera = st->camera;
                 const ViewResult res = run_view_job(r, job);
                 std::fprintf(stderr, "wrote the view of %d frames (%zu vertices, exposure %.3g; %.1f MB) in %.2fs: "
                              "serve %s (python3 -m http.server -d %s) and open index.html\n",

@@ -30,9 +30,9 @@ using nlohmann::json;
 
 std::size_t padded4(std::size_t n) { return (n + 3) / 4 * 4; }
 
-// The camera the page starts from: the file's first camera, else the automatic view render uses.
-json camera_json(const RadiosityAnimation& r, int first, int n) {
-    const int camera = find_camera(r, "");
+// The camera the page follows (find_camera's index, -1: the file has none): its frames, or the
+// automatic view render uses.
+json camera_json(const RadiosityAnimation& r, int camera, int first, int n) {
     json c = {{"name", camera >= 0 ? r.cameras[std::size_t(camera)].name : "auto"}};
     const AnimationCamera* ac = camera >= 0 ? &r.cameras[std::size_t(camera)] : nullptr;
     const std::optional<FrameCamera> automatic =
@@ -80,6 +80,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::pair<int, int> span = frames_asked(r, job.first_frame, job.last_frame);
     const int first = span.first - r.first_frame, n = span.second - span.first + 1;  // frame indices
+    const int camera = find_camera(r, job.camera);  // (an unknown name said before any work)
     if (*view_assets_missing()) throw EnvironmentError(std::string("view: ") + view_assets_missing());
     create_output_dir(job.output_dir);
     InterruptGuard interrupts;  // Ctrl-C stops between frames, before the page is written
@@ -146,7 +147,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     const json frames = {{"format", "mflm-view 1"}, {"scene", r.scene_name}, {"fps", r.fps},
                          {"frameCount", n}, {"firstFrame", span.first}, {"exposure", res.exposure},
                          {"colors", {{"offset", 0}, {"frameStride", colour_stride}}},
-                         {"meshes", meshes}, {"camera", camera_json(r, first, n)},
+                         {"meshes", meshes}, {"camera", camera_json(r, camera, first, n)},
                          {"bounds", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}}}};
     const std::vector<unsigned char> glb = baked_frame_glb(r, scene, first, display, BakedFrameNames{true});
     const std::string text = frames.dump(-1, ' ', false, json::error_handler_t::replace);

@@ -14,6 +14,7 @@ struct ViewJob {
     std::string output_dir;
     std::optional<int> first_frame, last_frame;  // frame numbers; default all in the file
     std::optional<float> exposure;               // default: the automatic exposure render uses
+    std::string camera;                          // the glTF camera the page follows (empty: the first)
 };
 
 struct ViewResult {

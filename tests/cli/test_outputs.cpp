@@ -4,6 +4,7 @@
 
 #include <csignal>
 #include <cstring>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.h"
@@ -234,6 +235,37 @@ TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
     std::printf("%s", c.out.c_str());
     if (c.code == 77) GTEST_SKIP() << "no Chromium (Debian's chromium package): " << c.out;
     EXPECT_EQ(c.code, 0) << c.out;
+}
+
+TEST(View, FollowsTheCameraNamed) {
+    // the default scene with a second camera, "side", standing still
+    std::ifstream in(std::string(MFLM_SOURCE_DIR) + "/data/cornell_box.gltf");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["nodes"].push_back({{"name", "side"}, {"camera", 0}, {"translation", {0.5, 0.3, -1.0}}});
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    const std::string d = work_dir("view_camera");
+    std::ofstream(d + "/two_cameras.gltf") << j.dump();
+    ASSERT_EQ(mflm({"solve", "two_cameras.gltf", "-o", "tc.radani", "--lines", "20k", "--frames", "0-2"}, d).code, 0);
+    auto page_camera = [&](const std::string& dir) {
+        return nlohmann::json::parse(slurp(d + "/" + dir + "/frames.json"))["camera"];
+    };
+    ASSERT_EQ(mflm({"view", "tc.radani", "-o", "first"}, d).code, 0);
+    EXPECT_EQ(page_camera("first")["name"], "camera");  // the file's first
+    const CliRun side = mflm({"view", "tc.radani", "-o", "side", "--camera", "side"}, d);
+    ASSERT_EQ(side.code, 0) << side.err;
+    const nlohmann::json c = page_camera("side");
+    EXPECT_EQ(c["name"], "side");
+    ASSERT_EQ(c["matrices"].size(), 3u);
+    for (const auto& m : c["matrices"]) {  // camera to world, column-major: the node's place at every frame
+        EXPECT_NEAR(m[12].get<double>(), 0.5, 1e-5);
+        EXPECT_NEAR(m[13].get<double>(), 0.3, 1e-5);
+        EXPECT_NEAR(m[14].get<double>(), -1.0, 1e-5);
+    }
+    const CliRun none = mflm({"view", "tc.radani", "-o", "none", "--camera", "top"}, d);
+    EXPECT_EQ(none.code, 2);
+    EXPECT_NE(none.err.find("camera 'top'"), std::string::npos) << none.err;
+    EXPECT_NE(none.err.find("camera, side"), std::string::npos) << none.err;
+    EXPECT_FALSE(fs::exists(d + "/none/index.html"));
 }
 
 }  // namespace
