@@ -3,9 +3,11 @@
 // little-endian floats; the embedded page and three.js copied beside them.
 #include "pipeline/view_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <optional>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -74,6 +76,27 @@ void write_page(const std::string& dir) {
                           std::vector<unsigned char>(index->bytes.begin(), index->bytes.end()));
 }
 
+// The frame data in files of a run of frames each (frames_NNNN.bin): the page fetches the ones
+// it shows, a few at a time, so an animation larger than a browser's buffer still plays. A file
+// holds at most kChunkFrames frames and about kChunkBytes; one frame's block must fit a buffer.
+constexpr std::size_t kChunkFrames = 64;
+constexpr std::uint64_t kChunkBytes = 256ull << 20;
+constexpr std::uint64_t kBrowserLimit = 2ull << 30;  // an ArrayBuffer a browser reliably gives
+
+std::string chunk_name(std::size_t c) {
+    std::string digits = std::to_string(c);
+    if (digits.size() < 4) digits.insert(0, 4 - digits.size(), '0');
+    return "frames_" + digits + ".bin";
+}
+
+// Removes frame data an earlier view left in `dir` that this one does not hold: frames.bin (the
+// one-file layout) and the chunks from `from` on.
+void remove_stale_chunks(const std::string& dir, std::size_t from) {
+    std::error_code ec;
+    fs::remove(fs::path(dir) / "frames.bin", ec);
+    for (std::size_t c = from; fs::remove(fs::path(dir) / chunk_name(c), ec); ++c) {}
+}
+
 }  // namespace
 
 ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
@@ -89,9 +112,10 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     const BakedScene scene(r);
     const std::size_t V = scene.vertex_count();
     if (V == 0) throw InputError("view: the animation has no patches to show");
-    const std::size_t colour_stride = padded4(3 * V);
+    // a frame's block: its colours (padded to 4 bytes), then each deforming mesh's positions
+    const std::size_t colour_bytes = padded4(3 * V);
     json meshes = json::array();
-    std::size_t position_bytes = 0;
+    std::size_t stride = colour_bytes;
     for (std::size_t m = 0; m < scene.meshes().size(); ++m) {
         const BakedMesh& bm = scene.meshes()[m];
         if (bm.indices.empty()) continue;  // no triangle: not in scene.glb either
@@ -99,9 +123,8 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
                    {"firstVertex", bm.first_vertex}, {"vertexCount", bm.corner.size()},
                    {"matrices", nullptr}, {"positions", nullptr}};
         if (bm.deforming || bm.world_positions) {  // its shape by frame, in its node's space
-            mj["positions"] = {{"offset", colour_stride * std::size_t(n) + position_bytes},
-                               {"frameStride", 12 * bm.corner.size()}};
-            position_bytes += 12 * bm.corner.size() * std::size_t(n);
+            mj["positions"] = {{"offset", stride}};
+            stride += 12 * bm.corner.size();
         }
         if (bm.group >= 0 && !bm.world_positions) {  // its node's place by frame
             mj["matrices"] = json::array();
@@ -109,56 +132,68 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         }
         meshes.push_back(mj);
     }
-    const std::uint64_t bin_bytes = std::uint64_t(colour_stride) * std::uint64_t(n) + position_bytes;
-    constexpr std::uint64_t kBrowserLimit = 2ull << 30;  // an ArrayBuffer a browser reliably gives
-    if (bin_bytes > kBrowserLimit)
-        throw InputError("view: " + std::to_string(n) + " frames of " + std::to_string(V) + " vertices make " +
-                         std::to_string(bin_bytes >> 20) + " MiB of frame data, more than a browser loads at once "
-                         "(2 GiB): view fewer frames at a time (--frames A-B)");
-    std::vector<unsigned char> bin(bin_bytes, 0);
-    std::vector<glm::vec3> radiance, display;
+    if (stride > kBrowserLimit)
+        throw InputError("view: one frame of " + std::to_string(V) + " vertices makes " + std::to_string(stride >> 20) +
+                         " MiB of frame data, more than a browser loads at once (2 GiB)");
+    const std::size_t per_chunk = std::clamp<std::size_t>(std::size_t(kChunkBytes / stride), 1, kChunkFrames);
+    std::vector<std::unique_ptr<AtomicFile>> chunk_files;  // renamed into place once every frame is made
+    json chunks = json::array();
+    std::vector<unsigned char> block;
+    std::vector<glm::vec3> radiance, display, pos;
     std::vector<float> flat;
     std::vector<std::uint8_t> srgb;
     Progress progress("view");
-    for (int k = 0; k < n; ++k) {
-        if (interrupt_requested())
-            throw Interrupted("view interrupted (signal " + std::to_string(interrupt_signal()) + "): no page written");
-        scene.radiance(first + k, radiance);
-        flat.assign(glm::value_ptr(radiance.front()), glm::value_ptr(radiance.front()) + 3 * V);
-        tone_map_srgb8(flat, res.exposure, srgb);
-        std::memcpy(bin.data() + colour_stride * std::size_t(k), srgb.data(), srgb.size());
-        if (k == 0) {  // scene.glb carries the first frame's colours, as display values
-            display.resize(V);
-            for (std::size_t v = 0; v < V; ++v)
-                display[v] = glm::vec3(srgb[3 * v], srgb[3 * v + 1], srgb[3 * v + 2]) * (1.0f / 255.0f);
+    for (std::size_t c0 = 0; c0 < std::size_t(n); c0 += per_chunk) {
+        const std::size_t cn = std::min(per_chunk, std::size_t(n) - c0);
+        block.assign(cn * stride, 0);
+        for (std::size_t j = 0; j < cn; ++j) {
+            const int k = int(c0 + j);
+            if (interrupt_requested())
+                throw Interrupted("view interrupted (signal " + std::to_string(interrupt_signal()) + "): no page written");
+            scene.radiance(first + k, radiance);
+            flat.assign(glm::value_ptr(radiance.front()), glm::value_ptr(radiance.front()) + 3 * V);
+            tone_map_srgb8(flat, res.exposure, srgb);
+            unsigned char* at = block.data() + j * stride;
+            std::memcpy(at, srgb.data(), srgb.size());
+            if (k == 0) {  // scene.glb carries the first frame's colours, as display values
+                display.resize(V);
+                for (std::size_t v = 0; v < V; ++v)
+                    display[v] = glm::vec3(srgb[3 * v], srgb[3 * v + 1], srgb[3 * v + 2]) * (1.0f / 255.0f);
+            }
+            for (const json& mj : meshes) {
+                if (mj["positions"].is_null()) continue;
+                scene.positions(mj["index"].get<std::size_t>(), first + k, pos);
+                // (little-endian hosts only: x86, ARM)
+                std::memcpy(at + mj["positions"]["offset"].get<std::size_t>(), pos.data(), 12 * pos.size());
+            }
+            progress.update(double(k + 1) / double(n));
         }
-        for (const json& mj : meshes) {
-            if (mj["positions"].is_null()) continue;
-            std::vector<glm::vec3> pos;
-            scene.positions(mj["index"].get<std::size_t>(), first + k, pos);
-            const std::size_t at = mj["positions"]["offset"].get<std::size_t>() + 12 * pos.size() * std::size_t(k);
-            std::memcpy(bin.data() + at, pos.data(), 12 * pos.size());  // little-endian hosts only (x86, ARM)
-        }
-        progress.update(double(k + 1) / double(n));
+        const std::string name = chunk_name(chunks.size());
+        chunk_files.push_back(std::make_unique<AtomicFile>((fs::path(job.output_dir) / name).string(), "the frames' data"));
+        std::string why;
+        if (!write_bytes(chunk_files.back()->tmp(), block.data(), block.size(), &why)) chunk_files.back()->commit(false, why);
+        chunks.push_back({{"file", name}, {"first", c0}, {"count", cn}});
+        res.bytes += block.size();
     }
     progress.finish();
     glm::vec3 lo, hi;
     scene.bounds(lo, hi);
-    const json frames = {{"format", "mflm-view 1"}, {"scene", r.scene_name}, {"fps", r.fps},
+    const json frames = {{"format", "mflm-view 2"}, {"scene", r.scene_name}, {"fps", r.fps},
                          {"frameCount", n}, {"firstFrame", span.first}, {"exposure", res.exposure},
-                         {"colors", {{"offset", 0}, {"frameStride", colour_stride}}},
+                         {"frameStride", stride}, {"chunks", chunks}, {"colors", {{"offset", 0}}},
                          {"meshes", meshes}, {"camera", camera_json(r, camera, first, n)},
                          {"bounds", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}}}};
     const std::vector<unsigned char> glb = baked_frame_glb(r, scene, first, display, BakedFrameNames{true});
     const std::string text = frames.dump(-1, ' ', false, json::error_handler_t::replace);
     write_file_atomically((fs::path(job.output_dir) / "scene.glb").string(), glb);
-    write_file_atomically((fs::path(job.output_dir) / "frames.bin").string(), bin);
+    for (auto& f : chunk_files) f->commit(true, "");
+    remove_stale_chunks(job.output_dir, chunk_files.size());
     write_text_atomically((fs::path(job.output_dir) / "frames.json").string(), "the frames' data", text);
     write_page(job.output_dir);
     res.frames = n;
     res.vertices = V;
     res.triangles = scene.triangle_count();
-    res.bytes = glb.size() + bin.size() + text.size();
+    res.bytes += glb.size() + text.size();
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
 }

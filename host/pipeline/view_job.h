@@ -1,7 +1,7 @@
 // view_job.h — a .radani animation as a page to walk through in a browser (what `mflm view`
 // does): DIR/index.html, the geometry once as scene.glb, every frame's vertex colours (and the
 // moving nodes' matrices, the deforming meshes' positions, the camera) in frames.json and
-// frames.bin, and three.js; served by any static file server. docs/view.md describes the files.
+// frames_NNNN.bin (a run of frames each), and three.js; served by any static file server. docs/view.md describes the files.
 #pragma once
 #include <optional>
 #include <string>
@@ -20,7 +20,7 @@ struct ViewJob {
 struct ViewResult {
     int frames = 0;
     std::size_t vertices = 0, triangles = 0;
-    std::size_t bytes = 0;  // of scene.glb, frames.json and frames.bin
+    std::size_t bytes = 0;  // of scene.glb, frames.json and the frame files
     float exposure = 1.0f;
     double seconds = 0.0;
 };

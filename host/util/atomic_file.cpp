@@ -31,6 +31,8 @@ bool sync_file(const fs::path& p) {
     return ::close(fd) == 0 && ok;
 }
 
+}  // namespace
+
 bool write_bytes(const std::string& tmp, const void* data, std::size_t n, std::string* why) {
     std::FILE* fp = std::fopen(tmp.c_str(), "wb");
     if (!fp) {
@@ -43,8 +45,6 @@ bool write_bytes(const std::string& tmp, const void* data, std::size_t n, std::s
     if (!ok) *why = "disk full?";
     return ok;
 }
-
-}  // namespace
 
 AtomicFile::AtomicFile(const std::string& path, const std::string& what)
     : path_(path), what_(what), tmp_(temporary_for(fs::path(path)).string()) {}

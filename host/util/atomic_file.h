@@ -50,6 +50,8 @@ void write_atomically(const std::string& path, const std::string& what,
                       const std::function<bool(const std::string& tmp, std::string* why)>& write);
 
 void write_file_atomically(const std::string& path, const std::vector<unsigned char>& bytes);
+// Writes n bytes to `path` (created or truncated): false, `why` set, when it cannot.
+bool write_bytes(const std::string& path, const void* data, std::size_t n, std::string* why);
 void write_text_atomically(const std::string& path, const std::string& what, const std::string& text);
 
 }  // namespace mflm

@@ -121,17 +121,23 @@ function differing(a, b, mask) {
   return n;
 }
 
-// The frame whose colours differ most from frame 0 (by frames.json/frames.bin); the last frame if none do.
+// The frame whose colours differ most from frame 0 (by frames.json and its chunks); the last frame if none do.
 function frameOfGreatestChange(dir) {
   const info = JSON.parse(fs.readFileSync(path.join(dir, 'frames.json'), 'utf8'));
-  const bin = fs.readFileSync(path.join(dir, 'frames.bin'));
-  const n = info.frameCount, { offset, frameStride } = info.colors;
+  const n = info.frameCount, stride = info.frameStride, offset = info.colors.offset;
+  const files = info.chunks.map((c) => ({ ...c, bin: fs.readFileSync(path.join(dir, c.file)) }));
+  const colours = (k) => {
+    const c = files.find((x) => k >= x.first && k < x.first + x.count);
+    return c.bin.subarray((k - c.first) * stride + offset);
+  };
   const bytes = 3 * info.meshes.reduce((s, m) => Math.max(s, m.firstVertex + m.vertexCount), 0);
   const step = Math.max(1, Math.floor(bytes / 300000));
+  const zero = colours(0);
   let best = n - 1, bestSum = 0;
   for (let k = 1; k < n; k++) {
+    const at = colours(k);
     let sum = 0;
-    for (let i = 0; i < bytes; i += step) sum += Math.abs(bin[offset + k * frameStride + i] - bin[offset + i]);
+    for (let i = 0; i < bytes; i += step) sum += Math.abs(at[i] - zero[i]);
     if (sum > bestSum) { best = k; bestSum = sum; }
   }
   return best;

@@ -228,8 +228,41 @@ TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
     const std::string d = solved_cornell("view");
     const CliRun r = mflm({"view", "cb.radani", "-o", "page"}, d);
     ASSERT_EQ(r.code, 0) << r.err;
-    for (const char* f : {"index.html", "viewer.js", "scene.glb", "frames.json", "frames.bin", "three/three.module.min.js"})
+    for (const char* f : {"index.html", "viewer.js", "scene.glb", "frames.json", "frames_0000.bin", "three/three.module.min.js"})
         EXPECT_TRUE(fs::exists(d + "/page/" + f)) << f;
+    ASSERT_STRNE(MFLM_BROWSER_NPM, "") << "the test packages (tests/browser/package.json) did not install from npm";
+    const CliRun c = shell("node " + node_tool("view_check.mjs") + " " + quote(d + "/page") + " " + quote(d + "/shot"));
+    std::printf("%s", c.out.c_str());
+    if (c.code == 77) GTEST_SKIP() << "no Chromium (Debian's chromium package): " << c.out;
+    EXPECT_EQ(c.code, 0) << c.out;
+}
+
+TEST(View, PlaysAcrossItsFrameFiles) {
+    // a skinned room at 48 fps: 119 frames, so two frame files (64 frames at most each), the skin's
+    // positions in every frame's block; a folder that held a bigger view keeps none of its frames
+    const std::string d = work_dir("view_chunks");
+    const CliRun s = mflm({"solve", std::string(MFLM_SOURCE_DIR) + "/data/test1_room_skinned.gltf", "-o", "sk.radani",
+                           "--lines", "20k", "--fps", "48"}, d);
+    ASSERT_EQ(s.code, 0) << s.err;
+    fs::create_directories(d + "/page");
+    for (const char* stale : {"frames.bin", "frames_0002.bin", "frames_0003.bin"}) std::ofstream(d + "/page/" + stale) << "old";
+    const CliRun r = mflm({"view", "sk.radani", "-o", "page"}, d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json info = nlohmann::json::parse(slurp(d + "/page/frames.json"));
+    const int n = info["frameCount"];
+    ASSERT_GT(n, 64);
+    ASSERT_LE(n, 128);
+    ASSERT_EQ(info["chunks"].size(), 2u);
+    EXPECT_EQ(info["chunks"][1]["first"], 64);
+    EXPECT_EQ(info["chunks"][1]["count"], n - 64);
+    const std::size_t stride = info["frameStride"];
+    EXPECT_EQ(fs::file_size(d + "/page/frames_0000.bin"), 64 * stride);
+    EXPECT_EQ(fs::file_size(d + "/page/frames_0001.bin"), std::size_t(n - 64) * stride);
+    std::size_t positioned = 0;
+    for (const auto& m : info["meshes"]) positioned += !m["positions"].is_null();
+    EXPECT_GT(positioned, 0u) << "the skin's positions";
+    for (const char* stale : {"frames.bin", "frames_0002.bin", "frames_0003.bin"})
+        EXPECT_FALSE(fs::exists(d + "/page/" + stale)) << stale;
     ASSERT_STRNE(MFLM_BROWSER_NPM, "") << "the test packages (tests/browser/package.json) did not install from npm";
     const CliRun c = shell("node " + node_tool("view_check.mjs") + " " + quote(d + "/page") + " " + quote(d + "/shot"));
     std::printf("%s", c.out.c_str());

@@ -1,4 +1,4 @@
-// viewer.js — mflm view: plays a baked radiosity animation (scene.glb + frames.json + frames.bin) with three.js.
+// viewer.js — mflm view: plays a baked radiosity animation (scene.glb + frames.json + frames_NNNN.bin) with three.js.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -13,7 +13,12 @@ ready.catch(() => {});                // the error is shown on the page; callers
 window.mflm = { ready, frameCount: 0, setFrame: (n) => ready.then(() => showFrame(n)) };
 
 let renderer, scene, camera, controls;
-let info, bin, tracks, frameCount = 1, fps = 24, firstFrame = 0;
+let info, tracks, frameCount = 1, fps = 24, firstFrame = 0, stride = 0;
+// The frame data, a run of frames a file: fetched as they are shown, at most KEEP_CHUNKS held
+// (an animation larger than the browser's memory still plays), the next one asked for ahead.
+const KEEP_CHUNKS = 4;
+let chunks = [];                  // {file, first, count, buffer, loading, used}
+let wanted = -1;                  // the frame last asked for while its file was on its way
 const center = new THREE.Vector3();
 let radius = 1, walkSpeed = 1;
 let frame = 0, playing = false, playStart = 0, follow = false, dirty = true, lastTick = 0;
@@ -35,18 +40,55 @@ async function fetchFile(url, asJson) {
   return asJson ? r.json().catch((e) => { throw new Error(`${url}: ${e.message}`); }) : r.arrayBuffer();
 }
 
-// Throws unless frameCount blocks of `bytes` bytes, `stride` apart from `offset`, lie inside frames.bin.
-function needBytes(what, offset, stride, bytes) {
-  const ok = Number.isInteger(offset) && Number.isInteger(stride) && offset >= 0 && stride >= 0;
-  if (!ok || offset + (frameCount - 1) * stride + bytes > bin.byteLength)
-    throw new Error(`${ok ? 'frames.bin is too short for' : 'frames.json: bad offset or frameStride for'} ${what} ` +
-                    `(offset ${offset}, frameStride ${stride}, ` +
-                    `${bytes} bytes per frame, ${frameCount} frames; file has ${bin.byteLength} bytes)`);
+// Throws unless `bytes` bytes from `offset` lie inside a frame's block of frameStride bytes.
+function needBytes(what, offset, bytes) {
+  if (!Number.isInteger(offset) || offset < 0 || offset + bytes > stride)
+    throw new Error(`frames.json: ${what} (offset ${offset}, ${bytes} bytes) do not fit a frame's ` +
+                    `${stride} bytes (frameStride)`);
 }
 
-function floats(offset, length) {     // little-endian float32s from frames.bin (copied when unaligned)
-  return offset % 4 === 0 ? new Float32Array(bin, offset, length)
-                          : new Float32Array(bin.slice(offset, offset + 4 * length));
+// frames.json's chunks: consecutive runs covering frames 0 .. frameCount - 1, in order
+function readChunks(list) {
+  if (!Array.isArray(list) || list.length === 0) throw new Error('frames.json: no "chunks"');
+  let next = 0;
+  const out = list.map((c) => {
+    if (typeof c.file !== 'string' || c.first !== next || !Number.isInteger(c.count) || c.count < 1)
+      throw new Error(`frames.json: chunk ${JSON.stringify(c)} does not follow frame ${next}`);
+    next += c.count;
+    return { file: c.file, first: c.first, count: c.count, buffer: null, loading: null, used: 0 };
+  });
+  if (next !== frameCount) throw new Error(`frames.json: the chunks hold ${next} of ${frameCount} frames`);
+  return out;
+}
+
+function chunkOf(k) {                 // the chunk holding frame k (binary search)
+  let lo = 0, hi = chunks.length - 1;
+  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (chunks[mid].first <= k) lo = mid; else hi = mid - 1; }
+  return chunks[lo];
+}
+
+// Resolves once chunk c's file is held; the least recently used beyond KEEP_CHUNKS are let go.
+function loadChunk(c) {
+  c.used = performance.now();
+  if (c.buffer) return Promise.resolve(c);
+  if (!c.loading) {
+    c.loading = fetchFile(c.file, false).then((buffer) => {
+      if (buffer.byteLength < c.count * stride)
+        throw new Error(`${c.file}: ${buffer.byteLength} bytes, short of ${c.count} frames of ${stride}`);
+      c.buffer = buffer;
+      c.loading = null;
+      c.used = performance.now();     // (the newest: never the one let go)
+      const held = chunks.filter((x) => x.buffer).sort((a, b) => b.used - a.used);
+      for (const x of held.slice(KEEP_CHUNKS)) x.buffer = null;
+      return c;
+    }, (e) => { c.loading = null; throw e; });
+  }
+  return c.loading;
+}
+
+function floats(buffer, offset, length) {   // little-endian float32s (copied when unaligned)
+  return offset % 4 === 0 ? new Float32Array(buffer, offset, length)
+                          : new Float32Array(buffer.slice(offset, offset + 4 * length));
 }
 
 function findMeshNode(root, name) {   // GLTFLoader keeps the node's own name in userData.name
@@ -70,12 +112,12 @@ function setupTracks(root) {
     const count = geom.attributes.position.count;
     if (count !== m.vertexCount)
       throw new Error(`${m.name}: frames.json says ${m.vertexCount} vertices, scene.glb has ${count}`);
-    needBytes(`the colours of ${m.name}`, c.offset + 3 * m.firstVertex, c.frameStride, 3 * count);
+    needBytes(`the colours of ${m.name}`, c.offset + 3 * m.firstVertex, 3 * count);
     const t = { mesh, first: m.firstVertex, matrices: m.matrices, positions: m.positions,
                 color: new THREE.BufferAttribute(new Uint8Array(3 * count), 3, true), position: null };
     geom.setAttribute('color', t.color);
     if (t.positions) {
-      needBytes(`the positions of ${m.name}`, t.positions.offset, t.positions.frameStride, 12 * count);
+      needBytes(`the positions of ${m.name}`, t.positions.offset, 12 * count);
       t.position = new THREE.BufferAttribute(new Float32Array(3 * count), 3);
       geom.setAttribute('position', t.position);
     }
@@ -89,19 +131,29 @@ function setupTracks(root) {
   });
 }
 
-// Writes frame k into the scene (colours, node matrices, deformed positions, file camera) and the UI.
+// Writes frame k into the scene (colours, node matrices, deformed positions, file camera) and the UI;
+// when its file is not held yet, once it is (the frame asked for last wins).
 function applyFrame(k) {
+  const c = chunkOf(k);
+  if (!c.buffer) {
+    wanted = k;
+    loadChunk(c).then(() => { if (wanted === k) { wanted = -1; applyFrame(k); } }, fail);
+    return;
+  }
+  loadChunk(c);                       // (marks it used)
+  const next = chunks[chunks.indexOf(c) + 1];
+  if (next && k - c.first >= c.count / 2) loadChunk(next).catch(fail);   // ahead of playback
   frame = k;
-  const block = info.colors.offset + k * info.colors.frameStride;
+  const bin = c.buffer, block = (k - c.first) * stride;
   for (const t of tracks) {
-    t.color.array.set(new Uint8Array(bin, block + 3 * t.first, t.color.array.length));
+    t.color.array.set(new Uint8Array(bin, block + info.colors.offset + 3 * t.first, t.color.array.length));
     t.color.needsUpdate = true;
     if (t.matrices) {
       t.mesh.matrix.fromArray(t.matrices[k]);
       t.mesh.matrixWorldNeedsUpdate = true;
     }
     if (t.position) {
-      t.position.array.set(floats(t.positions.offset + k * t.positions.frameStride, t.position.array.length));
+      t.position.array.set(floats(bin, block + t.positions.offset, t.position.array.length));
       t.position.needsUpdate = true;
       t.mesh.geometry.computeBoundingSphere();
       t.mesh.geometry.computeBoundingBox();
@@ -122,6 +174,7 @@ const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => res
 
 async function showFrame(n) {         // window.mflm.setFrame: resolves once frame n is on screen
   const k = Math.min(frameCount - 1, Math.max(0, Math.round(Number(n)) || 0));
+  await loadChunk(chunkOf(k));
   applyFrame(k);
   if (playing) playStart = performance.now() - k * 1000 / fps;
   render();
@@ -245,7 +298,7 @@ function tick(now) {
   lastTick = now;
   if (playing) {
     const k = Math.floor(Math.max(0, now - playStart) * fps / 1000 + 1e-6) % frameCount;
-    if (k !== frame) applyFrame(k);
+    if (k !== frame && k !== wanted) applyFrame(k);   // (a frame whose file is on its way: waited for)
   }
   if (keys.size) walk(dt, fast);
   if (dirty) render();
@@ -254,13 +307,17 @@ function tick(now) {
 // --- start ---------------------------------------------------------------------------------------
 
 async function main() {
-  const [gltf, json, buffer] = await Promise.all([
+  const [gltf, json] = await Promise.all([
     new GLTFLoader().loadAsync('scene.glb').catch((e) => { throw new Error(`scene.glb: ${e.message || e}`); }),
-    fetchFile('frames.json', true), fetchFile('frames.bin', false)]);
-  info = json; bin = buffer;
-  if (info.format !== 'mflm-view 1') throw new Error(`frames.json: unknown format "${info.format}"`);
+    fetchFile('frames.json', true)]);
+  info = json;
+  if (info.format !== 'mflm-view 2') throw new Error(`frames.json: unknown format "${info.format}"`);
   if (!Number.isInteger(info.frameCount) || info.frameCount < 1) throw new Error('frames.json: bad frameCount');
   frameCount = info.frameCount;
+  stride = info.frameStride;
+  if (!Number.isInteger(stride) || stride < 1) throw new Error('frames.json: bad frameStride');
+  chunks = readChunks(info.chunks);
+  const firstChunk = loadChunk(chunks[0]);
   fps = info.fps > 0 ? info.fps : 24;
   firstFrame = info.firstFrame || 0;
   if (info.camera && (!Array.isArray(info.camera.matrices) || info.camera.matrices.length !== frameCount))
@@ -293,6 +350,7 @@ async function main() {
   if (info.camera) setFollow(true); else { setFollow(false); defaultView(); }
   bindUi();
   window.mflm.frameCount = frameCount;
+  await firstChunk;
   applyFrame(0);
   render();
   await nextFrame();
