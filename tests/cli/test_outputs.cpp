@@ -224,17 +224,23 @@ TEST(Export, BlendersImporterOpensAFrame) {
     EXPECT_NE(colours, "-");
 }
 
+// view_check.mjs on the page in `page` (headless Chromium: it draws, plays, walks), shots to `shots`_*.png;
+// the test skipped where there is no Chromium.
+void check_page_in_chromium(const std::string& page, const std::string& shots) {
+    ASSERT_STRNE(MFLM_BROWSER_NPM, "") << "the test packages (tests/browser/package.json) did not install from npm";
+    const CliRun c = shell("node " + node_tool("view_check.mjs") + " " + quote(page) + " " + quote(shots));
+    std::printf("%s", c.out.c_str());
+    if (c.code == 77) GTEST_SKIP() << "no Chromium (Debian's chromium package): " << c.out;
+    EXPECT_EQ(c.code, 0) << c.out;
+}
+
 TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
     const std::string d = solved_cornell("view");
     const CliRun r = mflm({"view", "cb.radani", "-o", "page"}, d);
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"index.html", "viewer.js", "scene.glb", "frames.json", "frames_0000.bin", "three/three.module.min.js"})
         EXPECT_TRUE(fs::exists(d + "/page/" + f)) << f;
-    ASSERT_STRNE(MFLM_BROWSER_NPM, "") << "the test packages (tests/browser/package.json) did not install from npm";
-    const CliRun c = shell("node " + node_tool("view_check.mjs") + " " + quote(d + "/page") + " " + quote(d + "/shot"));
-    std::printf("%s", c.out.c_str());
-    if (c.code == 77) GTEST_SKIP() << "no Chromium (Debian's chromium package): " << c.out;
-    EXPECT_EQ(c.code, 0) << c.out;
+    check_page_in_chromium(d + "/page", d + "/shot");
 }
 
 TEST(View, PlaysAcrossItsFrameFiles) {
@@ -263,11 +269,7 @@ TEST(View, PlaysAcrossItsFrameFiles) {
     EXPECT_GT(positioned, 0u) << "the skin's positions";
     for (const char* stale : {"frames.bin", "frames_0002.bin", "frames_0003.bin"})
         EXPECT_FALSE(fs::exists(d + "/page/" + stale)) << stale;
-    ASSERT_STRNE(MFLM_BROWSER_NPM, "") << "the test packages (tests/browser/package.json) did not install from npm";
-    const CliRun c = shell("node " + node_tool("view_check.mjs") + " " + quote(d + "/page") + " " + quote(d + "/shot"));
-    std::printf("%s", c.out.c_str());
-    if (c.code == 77) GTEST_SKIP() << "no Chromium (Debian's chromium package): " << c.out;
-    EXPECT_EQ(c.code, 0) << c.out;
+    check_page_in_chromium(d + "/page", d + "/shot");
 }
 
 TEST(View, FollowsTheCameraNamed) {
