@@ -5,10 +5,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <regex>
+#include <set>
+
+#include <unistd.h>
 
 #include <glm/gtc/type_ptr.hpp>
 #include <nlohmann/json.hpp>
@@ -76,25 +81,43 @@ void write_page(const std::string& dir) {
                           std::vector<unsigned char>(index->bytes.begin(), index->bytes.end()));
 }
 
-// The frame data in files of a run of frames each (frames_NNNN.bin): the page fetches the ones
+// The frame data in files of a run of frames each (chunk_name): the page fetches the ones
 // it shows, a few at a time, so an animation larger than a browser's buffer still plays. A file
 // holds at most kChunkFrames frames and about kChunkBytes; one frame's block must fit a buffer.
 constexpr std::size_t kChunkFrames = 64;
 constexpr std::uint64_t kChunkBytes = 256ull << 20;
 constexpr std::uint64_t kBrowserLimit = 2ull << 30;  // an ArrayBuffer a browser reliably gives
 
-std::string chunk_name(std::size_t c) {
-    std::string digits = std::to_string(c);
-    if (digits.size() < 4) digits.insert(0, 4 - digits.size(), '0');
-    return "frames_" + digits + ".bin";
+// A view's frame files are named by a tag of their own (frames_TTTTTTTT_NNNN.bin), so a new
+// view's files stand beside the last one's until frames.json, renamed into place last, names them.
+std::string view_tag() {
+    const auto now = std::uint64_t(std::chrono::system_clock::now().time_since_epoch().count());
+    const std::uint64_t mixed = (now ^ (std::uint64_t(::getpid()) << 40)) * 0x9e3779b97f4a7c15ull;
+    char tag[9];
+    std::snprintf(tag, sizeof tag, "%08x", unsigned(mixed >> 32));
+    return tag;
 }
 
-// Removes frame data an earlier view left in `dir` that this one does not hold: frames.bin (the
-// one-file layout) and the chunks from `from` on.
-void remove_stale_chunks(const std::string& dir, std::size_t from) {
+std::string chunk_name(const std::string& tag, std::size_t c) {
+    std::string digits = std::to_string(c);
+    if (digits.size() < 4) digits.insert(0, 4 - digits.size(), '0');
+    return "frames_" + tag + "_" + digits + ".bin";
+}
+
+// Removes the frame data of earlier views from `dir`: their frame files (and the temporaries of
+// a view that was killed) other than `kept`, and frames.bin (the one-file layout). Only names
+// of view's own pattern are touched.
+void remove_other_frame_files(const std::string& dir, const json& kept) {
+    static const std::regex own("frames(_[0-9a-f]{8}_[0-9]{4,}(\\.tmp\\.[0-9]+\\.[0-9]+)?)?\\.bin");
+    std::set<std::string> keep;
+    for (const json& c : kept) keep.insert(c["file"].get<std::string>());
     std::error_code ec;
-    fs::remove(fs::path(dir) / "frames.bin", ec);
-    for (std::size_t c = from; fs::remove(fs::path(dir) / chunk_name(c), ec); ++c) {}
+    std::vector<fs::path> stale;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (std::regex_match(name, own) && !keep.count(name)) stale.push_back(it->path());
+    }
+    for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
 }  // namespace
@@ -136,6 +159,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         throw InputError("view: one frame of " + std::to_string(V) + " vertices makes " + std::to_string(stride >> 20) +
                          " MiB of frame data, more than a browser loads at once (2 GiB)");
     const std::size_t per_chunk = std::clamp<std::size_t>(std::size_t(kChunkBytes / stride), 1, kChunkFrames);
+    const std::string tag = view_tag();
     std::vector<std::unique_ptr<AtomicFile>> chunk_files;  // renamed into place once every frame is made
     json chunks = json::array();
     std::vector<unsigned char> block;
@@ -168,7 +192,7 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
             }
             progress.update(double(k + 1) / double(n));
         }
-        const std::string name = chunk_name(chunks.size());
+        const std::string name = chunk_name(tag, chunks.size());
         chunk_files.push_back(std::make_unique<AtomicFile>((fs::path(job.output_dir) / name).string(), "the frames' data"));
         std::string why;
         if (!write_bytes(chunk_files.back()->tmp(), block.data(), block.size(), &why)) chunk_files.back()->commit(false, why);
@@ -185,11 +209,12 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
                          {"bounds", {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}}}};
     const std::vector<unsigned char> glb = baked_frame_glb(r, scene, first, display, BakedFrameNames{true});
     const std::string text = frames.dump(-1, ' ', false, json::error_handler_t::replace);
-    write_file_atomically((fs::path(job.output_dir) / "scene.glb").string(), glb);
+    // the new frame files beside the last view's, then the geometry, then frames.json naming them
     for (auto& f : chunk_files) f->commit(true, "");
-    remove_stale_chunks(job.output_dir, chunk_files.size());
+    write_file_atomically((fs::path(job.output_dir) / "scene.glb").string(), glb);
     write_text_atomically((fs::path(job.output_dir) / "frames.json").string(), "the frames' data", text);
     write_page(job.output_dir);
+    remove_other_frame_files(job.output_dir, chunks);
     res.frames = n;
     res.vertices = V;
     res.triangles = scene.triangle_count();

@@ -1,7 +1,7 @@
 // view_job.h — a .radani animation as a page to walk through in a browser (what `mflm view`
 // does): DIR/index.html, the geometry once as scene.glb, every frame's vertex colours (and the
 // moving nodes' matrices, the deforming meshes' positions, the camera) in frames.json and
-// frames_NNNN.bin (a run of frames each), and three.js; served by any static file server. docs/view.md describes the files.
+// frame files (a run of frames each), and three.js; served by any static file server. docs/view.md describes the files.
 #pragma once
 #include <optional>
 #include <string>

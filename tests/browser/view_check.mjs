@@ -236,6 +236,23 @@ async function main() {
       played = `${before}->${played}`;
     }
 
+    // with several frame files: the slider moved to a frame whose file is on its way, then back to a
+    // frame whose file is held, stays there when the first file arrives (the last asked for wins)
+    let scrub = 'n/a';
+    const files = JSON.parse(fs.readFileSync(path.join(dir, 'frames.json'), 'utf8')).chunks || [];
+    if (files.length > 1) {
+      await page.evaluate(() => window.mflm.setFrame(0));
+      const far = files[files.length - 1].first;
+      await page.evaluate((far) => {
+        const s = document.getElementById('slider');
+        for (const v of [far, 1]) { s.value = String(v); s.dispatchEvent(new Event('input')); }
+      }, far);
+      await new Promise((r) => setTimeout(r, 1500));
+      const at = await page.$eval('#slider', (s) => s.value);
+      if (at !== '1') fail(`the slider moved to frame ${far} and back to 1 shows frame ${at} once the files arrive`);
+      scrub = `${far}->1 held`;
+    }
+
     const walkFrom = await shoot(Number(await page.$eval('#slider', (s) => s.value)), null);
     await page.keyboard.down('KeyD');           // sideways: changes an orthographic view too
     await new Promise((r) => setTimeout(r, 400));
@@ -251,7 +268,7 @@ async function main() {
     if (errors.length) fail(`page reported errors:\n  ${errors.join('\n  ')}`);
     console.log(`view_check: OK: ${n} frames, shots of frames 0 and ${frameB}: non-background ` +
                 `${(100 * na.fraction).toFixed(1)}% / ${(100 * nb.fraction).toFixed(1)}%, ${diff} pixels differ ` +
-                `(of ${mask.reduce((s, v) => s + v, 0)}); play ${played}; walk changed ${walked} pixels; ` +
+                `(of ${mask.reduce((s, v) => s + v, 0)}); play ${played}; scrub ${scrub}; walk changed ${walked} pixels; ` +
                 `scene.glb valid (${glbWarnings} warnings)`);
     return 0;
   } catch (e) {

@@ -238,20 +238,27 @@ TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
     const std::string d = solved_cornell("view");
     const CliRun r = mflm({"view", "cb.radani", "-o", "page"}, d);
     ASSERT_EQ(r.code, 0) << r.err;
-    for (const char* f : {"index.html", "viewer.js", "scene.glb", "frames.json", "frames_0000.bin", "three/three.module.min.js"})
+    for (const char* f : {"index.html", "viewer.js", "scene.glb", "frames.json", "three/three.module.min.js"})
         EXPECT_TRUE(fs::exists(d + "/page/" + f)) << f;
+    const nlohmann::json info = nlohmann::json::parse(slurp(d + "/page/frames.json"));
+    ASSERT_EQ(info["chunks"].size(), 1u);  // 48 frames: one frame file
+    EXPECT_TRUE(fs::exists(d + "/page/" + info["chunks"][0]["file"].get<std::string>()));
     check_page_in_chromium(d + "/page", d + "/shot");
 }
 
 TEST(View, PlaysAcrossItsFrameFiles) {
     // a skinned room at 48 fps: 119 frames, so two frame files (64 frames at most each), the skin's
-    // positions in every frame's block; a folder that held a bigger view keeps none of its frames
+    // positions in every frame's block; a folder that held another view keeps none of its frames
+    // (nor a killed view's temporaries), and nothing else
     const std::string d = work_dir("view_chunks");
     const CliRun s = mflm({"solve", std::string(MFLM_SOURCE_DIR) + "/data/test1_room_skinned.gltf", "-o", "sk.radani",
                            "--lines", "20k", "--fps", "48"}, d);
     ASSERT_EQ(s.code, 0) << s.err;
     fs::create_directories(d + "/page");
-    for (const char* stale : {"frames.bin", "frames_0002.bin", "frames_0003.bin"}) std::ofstream(d + "/page/" + stale) << "old";
+    const char* stale[] = {"frames.bin", "frames_0badc0de_0000.bin", "frames_0badc0de_0002.bin",
+                           "frames_0badc0de_0001.tmp.4242.7.bin"};
+    for (const char* f : stale) std::ofstream(d + "/page/" + f) << "old";
+    std::ofstream(d + "/page/frames_notes.bin") << "the user's";
     const CliRun r = mflm({"view", "sk.radani", "-o", "page"}, d);
     ASSERT_EQ(r.code, 0) << r.err;
     const nlohmann::json info = nlohmann::json::parse(slurp(d + "/page/frames.json"));
@@ -262,13 +269,13 @@ TEST(View, PlaysAcrossItsFrameFiles) {
     EXPECT_EQ(info["chunks"][1]["first"], 64);
     EXPECT_EQ(info["chunks"][1]["count"], n - 64);
     const std::size_t stride = info["frameStride"];
-    EXPECT_EQ(fs::file_size(d + "/page/frames_0000.bin"), 64 * stride);
-    EXPECT_EQ(fs::file_size(d + "/page/frames_0001.bin"), std::size_t(n - 64) * stride);
+    EXPECT_EQ(fs::file_size(d + "/page/" + info["chunks"][0]["file"].get<std::string>()), 64 * stride);
+    EXPECT_EQ(fs::file_size(d + "/page/" + info["chunks"][1]["file"].get<std::string>()), std::size_t(n - 64) * stride);
     std::size_t positioned = 0;
     for (const auto& m : info["meshes"]) positioned += !m["positions"].is_null();
     EXPECT_GT(positioned, 0u) << "the skin's positions";
-    for (const char* stale : {"frames.bin", "frames_0002.bin", "frames_0003.bin"})
-        EXPECT_FALSE(fs::exists(d + "/page/" + stale)) << stale;
+    for (const char* f : stale) EXPECT_FALSE(fs::exists(d + "/page/" + f)) << f;
+    EXPECT_TRUE(fs::exists(d + "/page/frames_notes.bin"));
     check_page_in_chromium(d + "/page", d + "/shot");
 }
 

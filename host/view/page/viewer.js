@@ -1,4 +1,4 @@
-// viewer.js — mflm view: plays a baked radiosity animation (scene.glb + frames.json + frames_NNNN.bin) with three.js.
+// viewer.js — mflm view: plays a baked radiosity animation (scene.glb + frames.json + its frame files) with three.js.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -15,9 +15,10 @@ window.mflm = { ready, frameCount: 0, setFrame: (n) => ready.then(() => showFram
 let renderer, scene, camera, controls;
 let info, tracks, frameCount = 1, fps = 24, firstFrame = 0, stride = 0;
 // The frame data, a run of frames a file: fetched as they are shown, at most KEEP_CHUNKS held
-// (an animation larger than the browser's memory still plays), the next one asked for ahead.
+// (an animation larger than the browser's memory still plays); at most two on their way, the
+// wanted one and the next (a download no longer wanted is aborted).
 const KEEP_CHUNKS = 4;
-let chunks = [];                  // {file, first, count, buffer, loading, used}
+let chunks = [];                  // {file, first, count, buffer, loading, abort, used}
 let wanted = -1;                  // the frame last asked for while its file was on its way
 const center = new THREE.Vector3();
 let radius = 1, walkSpeed = 1;
@@ -33,9 +34,12 @@ function fail(err) {
   rejectReady(err instanceof Error ? err : new Error(msg));
 }
 
-async function fetchFile(url, asJson) {
+async function fetchFile(url, asJson, signal) {
   let r;
-  try { r = await fetch(url); } catch (e) { throw new Error(`${url}: ${e.message}`); }
+  try { r = await fetch(url, { signal }); } catch (e) {
+    if (e.name === 'AbortError') throw e;
+    throw new Error(`${url}: ${e.message}`);
+  }
   if (!r.ok) throw new Error(`${url}: HTTP ${r.status} ${r.statusText}`);
   return asJson ? r.json().catch((e) => { throw new Error(`${url}: ${e.message}`); }) : r.arrayBuffer();
 }
@@ -55,7 +59,7 @@ function readChunks(list) {
     if (typeof c.file !== 'string' || c.first !== next || !Number.isInteger(c.count) || c.count < 1)
       throw new Error(`frames.json: chunk ${JSON.stringify(c)} does not follow frame ${next}`);
     next += c.count;
-    return { file: c.file, first: c.first, count: c.count, buffer: null, loading: null, used: 0 };
+    return { file: c.file, first: c.first, count: c.count, buffer: null, loading: null, abort: null, used: 0 };
   });
   if (next !== frameCount) throw new Error(`frames.json: the chunks hold ${next} of ${frameCount} frames`);
   return out;
@@ -67,24 +71,34 @@ function chunkOf(k) {                 // the chunk holding frame k (binary searc
   return chunks[lo];
 }
 
-// Resolves once chunk c's file is held; the least recently used beyond KEEP_CHUNKS are let go.
+// Resolves once chunk c's file is held (asked for now: its use is now). Held files beyond
+// KEEP_CHUNKS are let go, the least recently asked for first, never the shown frame's or the
+// wanted one's.
 function loadChunk(c) {
   c.used = performance.now();
   if (c.buffer) return Promise.resolve(c);
   if (!c.loading) {
-    c.loading = fetchFile(c.file, false).then((buffer) => {
+    c.abort = new AbortController();
+    c.loading = fetchFile(c.file, false, c.abort.signal).then((buffer) => {
       if (buffer.byteLength < c.count * stride)
         throw new Error(`${c.file}: ${buffer.byteLength} bytes, short of ${c.count} frames of ${stride}`);
       c.buffer = buffer;
-      c.loading = null;
-      c.used = performance.now();     // (the newest: never the one let go)
-      const held = chunks.filter((x) => x.buffer).sort((a, b) => b.used - a.used);
-      for (const x of held.slice(KEEP_CHUNKS)) x.buffer = null;
+      c.loading = c.abort = null;
+      const keep = new Set([c, chunkOf(frame), wanted >= 0 ? chunkOf(wanted) : c]);
+      const held = chunks.filter((x) => x.buffer && !keep.has(x)).sort((a, b) => b.used - a.used);
+      for (const x of held.slice(Math.max(0, KEEP_CHUNKS - keep.size))) x.buffer = null;
       return c;
-    }, (e) => { c.loading = null; throw e; });
+    }, (e) => { c.loading = c.abort = null; throw e; });
   }
   return c.loading;
 }
+
+// Aborts the downloads of every chunk but these.
+function abortBut(...kept) {
+  for (const x of chunks) if (x.abort && !kept.includes(x)) x.abort.abort();
+}
+
+const ignoreAbort = (e) => { if (!e || e.name !== 'AbortError') fail(e); };
 
 function floats(buffer, offset, length) {   // little-endian float32s (copied when unaligned)
   return offset % 4 === 0 ? new Float32Array(buffer, offset, length)
@@ -134,15 +148,17 @@ function setupTracks(root) {
 // Writes frame k into the scene (colours, node matrices, deformed positions, file camera) and the UI;
 // when its file is not held yet, once it is (the frame asked for last wins).
 function applyFrame(k) {
-  const c = chunkOf(k);
+  const c = chunkOf(k), i = chunks.indexOf(c);
+  const next = chunks.length > 1 && (playing || i + 1 < chunks.length) ? chunks[(i + 1) % chunks.length] : null;
   if (!c.buffer) {
     wanted = k;
-    loadChunk(c).then(() => { if (wanted === k) { wanted = -1; applyFrame(k); } }, fail);
+    abortBut(c, next);
+    loadChunk(c).then(() => { if (wanted === k) { wanted = -1; applyFrame(k); } }, ignoreAbort);
     return;
   }
+  wanted = -1;                        // (a frame whose file was on its way is no longer asked for)
   loadChunk(c);                       // (marks it used)
-  const next = chunks[chunks.indexOf(c) + 1];
-  if (next && k - c.first >= c.count / 2) loadChunk(next).catch(fail);   // ahead of playback
+  if (next && next !== c && k - c.first >= c.count / 2) loadChunk(next).catch(ignoreAbort);   // ahead of playback
   frame = k;
   const bin = c.buffer, block = (k - c.first) * stride;
   for (const t of tracks) {
