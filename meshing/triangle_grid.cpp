@@ -23,15 +23,6 @@ void TriangleExtents::add_pose(const std::vector<glm::vec3>& pose) {
     }
 }
 
-std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
-                                      const std::vector<std::uint32_t>& indices, float patch_size,
-                                      MeshingStats* stats) {
-    MFLM_CHECK(!poses.empty(), "no poses");
-    TriangleExtents extents(indices);
-    for (const auto& pose : poses) extents.add_pose(pose);
-    return grid_triangles(extents, patch_size, stats);
-}
-
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size, MeshingStats* stats) {
     MFLM_CHECK(patch_size > 0.0f, "patch size " << patch_size);
     const std::vector<std::uint32_t>& indices = extents.indices();

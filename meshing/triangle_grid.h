@@ -25,6 +25,7 @@ struct GridPatch {
 class TriangleExtents {
 public:
     explicit TriangleExtents(const std::vector<std::uint32_t>& indices);
+    TriangleExtents(std::vector<std::uint32_t>&&) = delete;  // (it keeps a reference)
     void add_pose(const std::vector<glm::vec3>& pose);
     const std::vector<std::uint32_t>& indices() const { return indices_; }
     float longest(std::size_t triangle) const { return longest_[triangle]; }
@@ -40,10 +41,6 @@ private:
 // patch_size in any pose the extents saw; triangles without area in every pose are dropped and
 // counted in `stats` (one that has area at some frame is kept: a part that grows from nothing).
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size,
-                                      MeshingStats* stats = nullptr);
-// The same over `poses` held together.
-std::vector<GridPatch> grid_triangles(const std::vector<std::vector<glm::vec3>>& poses,
-                                      const std::vector<std::uint32_t>& indices, float patch_size,
                                       MeshingStats* stats = nullptr);
 
 // The patch's polygon over the triangle list's vertices `positions` (a frame's pose), uvs

@@ -80,32 +80,43 @@ PatchPolygon side_polygon(const GridPatch& gp, const std::vector<glm::vec3>& pos
 
 // What a deforming node's meshing gathers frame by frame: the kept frames' triangles and grid
 // records (their groups' shapes), every frame's world box before its widening (the line space
-// holds every frame's).
+// holds every frame's); a frame not kept has its shape made in `scratch` for its box alone.
 struct FrameShapes {
     std::vector<std::vector<MfTriangle>> tris;  // [kept frame]
     std::vector<std::vector<mf_u32>> cells;
     std::vector<Bounds> box;                    // [frame of the range]
+    std::vector<MfTriangle> scratch;
+    std::vector<mf_u32> scratch_cells;
 };
 
-// A primitive's patches (`grid`, from prim_first, `sides` of them) at frame f in `pose`: their
-// greatest areas grown, and at a kept frame (kf >= 0) their corners, areas and shape.
-void add_primitive_frame(const std::vector<GridPatch>& grid, const std::vector<std::uint32_t>& cuts,
-                         const std::vector<glm::vec3>& pose, const std::vector<std::uint32_t>& indices,
-                         std::uint32_t prim_first, int sides, const glm::mat4& to_world, int kf, PatchScene& ps,
-                         DeformedRows& rows, FrameShapes& shapes, std::vector<MfTriangle>& scratch,
-                         std::vector<mf_u32>& scratch_cells, Bounds& box) {
-    std::vector<MfTriangle>& tris = kf >= 0 ? shapes.tris[std::size_t(kf)] : scratch;
-    std::vector<mf_u32>& cells = kf >= 0 ? shapes.cells[std::size_t(kf)] : scratch_cells;
+// One primitive's patches in a deforming node: their grid (patches from `first`, `sides` of
+// each), each patch's file triangle's cuts, the primitive's indices.
+struct PrimitiveGrid {
+    const std::vector<GridPatch>& grid;
+    const std::vector<std::uint32_t>& cuts;
+    const std::vector<std::uint32_t>& indices;
+    std::uint32_t first;
+    int sides;
+};
+
+// A primitive's patches at a frame, in `pose` (its vertices then) and under `to_world`: their
+// greatest areas grown, the frame's box grown by their shape, and at a kept frame (kf >= 0)
+// their corners, areas and shape kept.
+void add_primitive_frame(const PrimitiveGrid& pg, const std::vector<glm::vec3>& pose, const glm::mat4& to_world,
+                         int kf, PatchScene& ps, DeformedRows& rows, FrameShapes& shapes, Bounds& box) {
+    const std::vector<GridPatch>& grid = pg.grid;
+    std::vector<MfTriangle>& tris = kf >= 0 ? shapes.tris[std::size_t(kf)] : shapes.scratch;
+    std::vector<mf_u32>& cells = kf >= 0 ? shapes.cells[std::size_t(kf)] : shapes.scratch_cells;
     const std::size_t from = kf >= 0 ? tris.size() : 0;
     if (kf < 0) {
         tris.clear();
         cells.clear();
     }
     const std::vector<glm::vec2> none;
-    for (int side = 0; side < sides; ++side)
+    for (int side = 0; side < pg.sides; ++side)
         for (std::size_t q = 0; q < grid.size(); ++q) {
-            const auto pid = prim_first + std::uint32_t(std::size_t(side) * grid.size() + q);
-            const PatchPolygon p = side_polygon(grid[q], pose, indices, none, side);
+            const auto pid = pg.first + std::uint32_t(std::size_t(side) * grid.size() + q);
+            const PatchPolygon p = side_polygon(grid[q], pose, pg.indices, none, side);
             float a = world_area(to_world, p);
             a = std::isfinite(a) ? a : 0.0f;
             ps.area[pid] = std::max(ps.area[pid], a);
@@ -114,9 +125,9 @@ void add_primitive_frame(const std::vector<GridPatch>& grid, const std::vector<s
                                                      p.corners.begin() + 3);
                 rows.area[std::size_t(kf)].push_back(a);
             }
-            if (cuts[q] > MF_GRID_CUTS_MAX) tris.push_back(patch_triangle(p, 0, 1, 2, pid));
+            if (pg.cuts[q] > MF_GRID_CUTS_MAX) tris.push_back(patch_triangle(p, 0, 1, 2, pid));
         }
-    append_triangle_grids(grid, cuts, pose, indices, prim_first, sides, tris, cells);
+    append_triangle_grids(grid, pg.cuts, pose, pg.indices, pg.first, pg.sides, tris, cells);
     grow_world_box(box, tris.data() + from, tris.data() + tris.size(), to_world);
 }
 
@@ -129,6 +140,7 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
     const Mesh& mesh = scene.meshes[std::size_t(node.mesh)];
     const int k = frames.count(), k0 = kept.first - frames.first, kk = kept.count();
     MFLM_CHECK(k0 >= 0 && kept.last <= frames.last && kk > 0, "frames " << kept.first << "-" << kept.last);
+    auto kept_index = [&](int f) { return f >= k0 && f < k0 + kk ? f - k0 : -1; };  // (-1: not kept)
     MeshPatches mp;
     mp.name = node.name;
     mp.node = int(n);
@@ -140,8 +152,6 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
     shapes.tris.resize(std::size_t(kk));
     shapes.cells.resize(std::size_t(kk));
     shapes.box.resize(std::size_t(k));
-    std::vector<MfTriangle> scratch;
-    std::vector<mf_u32> scratch_cells;
     for (std::size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
         const Primitive& prim = mesh.primitives[pi];
         const Material& mat = scene.material(prim.material);
@@ -153,10 +163,12 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         // the poses one frame at a time (a long animation's are never held together): the cuts
         // from every frame's, then the patches from the first frame's, then frame by frame
         auto pose_at = [&](int f) { return scene.posed_positions(int(n), pi, frames.time(frames.first + f)); };
+        const std::vector<glm::vec3> first_pose = pose_at(0);
         std::vector<GridPatch> grid;
         try {
             TriangleExtents extents(prim.indices);
-            for (int f = 0; f < k; ++f) extents.add_pose(pose_at(f));
+            extents.add_pose(first_pose);
+            for (int f = 1; f < k; ++f) extents.add_pose(pose_at(f));
             grid = grid_triangles(extents, local_patch, &ps.meshing);
         } catch (const InputError& e) {
             throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
@@ -169,7 +181,6 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         if (double(ps.area.size()) + double(grid.size()) * sides > kMaxPatches)
             throw InputError(scene.path + ": patch size " + std::to_string(ps.patch_size) + " cuts the scene into more than " +
                              std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
-        const std::vector<glm::vec3> first_pose = pose_at(0);
         const std::vector<glm::vec2> none;
         const std::vector<glm::vec2>& uvs = texture ? prim.texcoords : none;
         for (int side = 0; side < sides; ++side)
@@ -192,42 +203,31 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
                 }
                 ps.deformed.patch.push_back(pid);
             }
-        for (int f = 0; f < k; ++f) {
-            const int kf = f >= k0 && f < k0 + kk ? f - k0 : -1;
-            add_primitive_frame(grid, cuts, f == 0 ? first_pose : pose_at(f), prim.indices, prim_first, sides,
-                                world[std::size_t(f)][n], kf, ps, rows, shapes, scratch, scratch_cells,
-                                shapes.box[std::size_t(f)]);
-        }
+        const PrimitiveGrid pg{grid, cuts, prim.indices, prim_first, sides};
+        for (int f = 0; f < k; ++f)
+            add_primitive_frame(pg, f == 0 ? first_pose : pose_at(f), world[std::size_t(f)][n], kept_index(f), ps, rows,
+                                shapes, shapes.box[std::size_t(f)]);
     }
     mp.count = static_cast<std::uint32_t>(ps.area.size()) - mp.first;
     if (mp.count == 0) return;
     ps.meshes.push_back(mp);
     // every frame's box joins the line space; the kept frames' shapes are groups, each met at its
     // frame alone, the first holding the node's transforms and every frame's box for them all
-    const int first_group = int(ps.groups.size());
-    std::vector<MfAffine> forward, inverse;
-    std::vector<float> boxes;
-    std::vector<Bounds> kept_box;
+    std::vector<Bounds> box(static_cast<std::size_t>(k));
     for (int f = 0; f < k; ++f) {
         check_invertible(world[std::size_t(f)][n], scene.path, node.name, frames.first + f);
-        const Bounds box = widen_frame_box(shapes.box[std::size_t(f)], scale);
-        all.grow(box.lo);
-        all.grow(box.hi);
-        forward.push_back(to_affine(world[std::size_t(f)][n]));
-        inverse.push_back(to_affine(glm::inverse(world[std::size_t(f)][n])));
-        for (int a = 0; a < 3; ++a) boxes.push_back(box.lo[a]);
-        for (int a = 0; a < 3; ++a) boxes.push_back(box.hi[a]);
-        if (f >= k0 && f < k0 + kk) kept_box.push_back(box);
+        box[std::size_t(f)] = widen_frame_box(shapes.box[std::size_t(f)], scale);
+        all.grow(box[std::size_t(f)].lo);
+        all.grow(box[std::size_t(f)].hi);
     }
+    const int first_group = int(ps.groups.size());
     for (int kf = 0; kf < kk; ++kf) {
         ps.groups.push_back(frame_group(n, k0 + kf, shapes.tris[std::size_t(kf)], std::move(shapes.cells[std::size_t(kf)]),
-                                        kept_box[std::size_t(kf)]));
+                                        box[std::size_t(k0 + kf)]));
         if (kf > 0) ps.groups.back().tables = first_group;
     }
     MotionGroup& holder = ps.groups[std::size_t(first_group)];
-    holder.forward = std::move(forward);
-    holder.inverse = std::move(inverse);
-    holder.frame_boxes = std::move(boxes);
+    for (int f = 0; f < k; ++f) push_frame_tables(holder, world[std::size_t(f)][n], box[std::size_t(f)]);
 }
 
 void finish_deformed(const DeformedRows& rows, PatchScene& ps) {

@@ -1,7 +1,8 @@
-// frame_box.cpp — a motion group's world box at a frame: its triangles under the frame's
-// transform, widened so the cull never loses a hit.
+// frame_box.cpp — a motion group's world box at a frame (its triangles under the frame's
+// transform, widened so the cull never loses a hit) and its per-frame tables.
 #include <cmath>
 
+#include "engine/patch_scene.h"
 #include "engine/patch_scene_parts.h"
 #include "util/error.h"
 
@@ -30,6 +31,13 @@ Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world,
     Bounds b;
     grow_world_box(b, tris.data(), tris.data() + tris.size(), to_world);
     return widen_frame_box(b, scale);
+}
+
+void push_frame_tables(MotionGroup& g, const glm::mat4& to_world, const Bounds& box) {
+    g.forward.push_back(to_affine(to_world));
+    g.inverse.push_back(to_affine(glm::inverse(to_world)));
+    for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(box.lo[a]);
+    for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(box.hi[a]);
 }
 
 }  // namespace mflm

@@ -228,10 +228,7 @@ MotionGroup make_motion_group(const Scene& scene, const FrameRange& frames, std:
     for (int f = 0; f < frames.count(); ++f) {
         const glm::mat4& m = world[static_cast<std::size_t>(f)][n];
         const Bounds fb = frame_box(tris, m, scale, scene.path, scene.nodes[n].name, frames.first + f);
-        g.forward.push_back(to_affine(m));
-        g.inverse.push_back(to_affine(glm::inverse(m)));
-        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.lo[a]);
-        for (int a = 0; a < 3; ++a) g.frame_boxes.push_back(fb.hi[a]);
+        push_frame_tables(g, m, fb);
         vol.grow(fb.lo);
         vol.grow(fb.hi);
     }
@@ -279,6 +276,30 @@ void fill_material_frames(const Scene& scene, const FrameRange& frames, const An
             mf.emission[i] = m.emission;
         }
     }
+}
+
+// The scene's extent at time t (the diagonal of its box), refused when it has no triangles or
+// when squares of its lengths would not stay finite in float (areas, the line-plane tests).
+float scene_extent(const Scene& scene, float t) {
+    Bounds rest;
+    measure(scene, t, nullptr, &rest);
+    if (rest.empty()) throw InputError(scene.path + ": the scene has no triangles");
+    const float scale = glm::length(rest.hi - rest.lo);
+    if (!(scale <= 1e18f))
+        throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
+                         "(extent " + std::to_string(scale) + "); rescale it");
+    return scale;
+}
+
+// The patch size in node n's own space: a world length, shrunk by the node's largest scale.
+float node_patch_size(const Scene& scene, std::size_t n, const glm::mat4& to_world, float patch_size) {
+    const glm::mat3 lin(to_world);
+    const float node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+    const float local = node_scale > 0.0f ? patch_size / node_scale : patch_size;
+    if (!(local > 0.0f) || !std::isfinite(local))
+        throw InputError(scene.path + ": node '" + scene.nodes[n].name + "' has a scale of " +
+                         std::to_string(node_scale) + ", too large to mesh");
+    return local;
 }
 
 // Per node: 1 for a skinned or morphed one whose shape changes over the frames (a group per frame).
@@ -374,14 +395,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
 
     std::vector<std::vector<glm::mat4>> world(static_cast<std::size_t>(k));
     for (int f = 0; f < k; ++f) world[static_cast<std::size_t>(f)] = scene.world_matrices(frames.time(frames.first + f));
-    Bounds rest;
-    measure(scene, frames.time(frames.first), nullptr, &rest);
-    if (rest.empty()) throw InputError(scene.path + ": the scene has no triangles");
-    const float scale = glm::length(rest.hi - rest.lo);
-    // squares of lengths must stay finite in float (areas, the line-plane tests)
-    if (!(scale <= 1e18f))
-        throw InputError(scene.path + ": the scene's coordinates are too large or not finite "
-                         "(extent " + std::to_string(scale) + "); rescale it");
+    const float scale = scene_extent(scene, frames.time(frames.first));
     const std::vector<char> deforms = posed ? deforming(file_scene, frames, scale) : std::vector<char>(scene.nodes.size(), 0);
     const std::vector<char> node_moves = moving_nodes(scene, world, deforms, scale);
     const Bvh contact_surfaces = static_surfaces(scene, world[0], node_moves);
@@ -399,14 +413,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
         // Meshing happens in the mesh's own space, so the patches are the same whichever frames
         // are solved (a node static over some range and moving over another meshes alike; a
         // skinned or morphed one is meshed in its pose at the range's first frame);
-        // static patches are then placed in world space. The patch size is a world length: in
-        // mesh space it shrinks by the node's largest scale.
-        const glm::mat3 lin(world[0][n]);
-        const float node_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
-        const float local_patch = node_scale > 0.0f ? ps.patch_size / node_scale : ps.patch_size;
-        if (!(local_patch > 0.0f) || !std::isfinite(local_patch))
-            throw InputError(scene.path + ": node '" + node.name + "' has a scale of " +
-                             std::to_string(node_scale) + ", too large to mesh");
+        // static patches are then placed in world space.
+        const float local_patch = node_patch_size(scene, n, world[0][n], ps.patch_size);
         if (deforms[n]) {
             add_deforming_node(file_scene, n, frames, solved ? *solved : frames, world, scale, local_patch, ps,
                                animated, deformed, all);

@@ -33,6 +33,10 @@ Bounds frame_box(const std::vector<MfTriangle>& tris, const glm::mat4& to_world,
 void check_invertible(const glm::mat4& to_world, const std::string& path, const std::string& node, int frame);
 void grow_world_box(Bounds& b, const MfTriangle* first, const MfTriangle* last, const glm::mat4& to_world);
 Bounds widen_frame_box(Bounds b, float scale);
+// Appends a frame to a motion group's per-frame tables: its transform `to_world` (and the
+// inverse) and its world box.
+struct MotionGroup;
+void push_frame_tables(MotionGroup& g, const glm::mat4& to_world, const Bounds& box);
 // The area of a patch given in a node's own space, in the world.
 float world_area(const glm::mat4& to_world, PatchPolygon poly);
 // The average of a texture over a patch: 4 x 4 stratified samples of its uv map (bilinear over a

@@ -181,8 +181,9 @@ typedef struct {
    transforms and world boxes (frame f of a pass starting at frame_offset at index
    frame_base + frame_offset + f) and blocks of them (MF_FRAME_BLOCK). A deforming mesh is
    a group per frame (state) of the range, each met at that frame only (only_frame; MF_EVERY_FRAME: a
-   rigid group, met at every frame); its groups share one frame_base: the node's transforms and,
-   at frame f, the box of frame f's shape. */
+   rigid group, met at every frame); its groups share one frame_base and block_base: the node's
+   transforms and, at frame f, the box of frame f's shape (a block's box joins its frames' shapes:
+   a looser cull for each group, the exact frame box tested after it). */
 typedef struct {
     mf_u32 node_base;
     mf_u32 tri_base;

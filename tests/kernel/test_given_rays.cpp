@@ -97,7 +97,7 @@ FirstPlaces expect_reference_first_places(const PatchScene& ps, const std::vecto
         stat.clear();
         reference_all_hits(ps.static_bvh, rays[r].o, rays[r].d, stat);
         for (int f = 0; f < frames; ++f) {
-            const std::vector<MfHit> dyn = reference_group_hits(ps.groups[0], rays[r], f);
+            const std::vector<MfHit> dyn = reference_group_hits(ps, 0, rays[r], f);
             out.reference_dynamic += dyn.size();
             all = stat;
             all.insert(all.end(), dyn.begin(), dyn.end());

@@ -113,9 +113,8 @@ void expect_hits_equal_reference(std::uint32_t bundle_side, std::uint64_t first,
         }
         // dynamic: every frame through the inverse matrix
         std::vector<FrameHit> dref;
-        const MotionGroup& g = ps.groups[0];
         for (int f = 0; f < frames; ++f) {
-            ref = reference_group_hits(g, line, f);
+            ref = reference_group_hits(ps, 0, line, f);
             dynamic_over += ref.size() > 8;  // the dynamic kernel keeps 8 a frame
             for (auto h : ref) dref.push_back(FrameHit{std::uint32_t(f), h});
         }

@@ -203,9 +203,8 @@ TEST(PolygonHits, KernelsFindTheReferencesHitsOnPolygonGrids) {
             for (std::size_t k = 0; k < ref.size(); ++k)
                 ASSERT_EQ(bh.static_hits[b + k].patch_side, ref[k].patch_side) << "side " << side << " line " << i;
             std::size_t dyn = 0;
-            const MotionGroup& g = ps.groups[0];
             for (int f = 0; f < frames; ++f) {
-                for (const MfHit& h : reference_group_hits(g, line, f)) {
+                for (const MfHit& h : reference_group_hits(ps, 0, line, f)) {
                     const std::size_t at = bh.dynamic_offsets[i] + dyn++;
                     ASSERT_LT(at, bh.dynamic_offsets[i + 1]) << "side " << side << " line " << i;
                     EXPECT_EQ(bh.dynamic_hits[at].frame, std::uint32_t(f));

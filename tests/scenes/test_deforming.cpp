@@ -242,34 +242,8 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-}  // namespace
-
-TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
-    // the Khronos SimpleSkin over its whole animation: meshed whole and cut to frames 40-45 (what
-    // a part solved), and meshed with the part's frames alone made: the same tables to the bit
-    const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/khronos/SimpleSkin.gltf");
-    const FrameRange whole = default_frames(scene, 24.0f);
-    ASSERT_GT(whole.count(), 100);
-    FrameRange part = whole;
-    part.first = 40;
-    part.last = 45;
-    PatchScene cut = prepare_patch_scene(scene, whole, 0.1f);
-    ASSERT_EQ(cut.groups.size(), std::size_t(whole.count()));  // the skin at each frame
-    // one set of per-frame tables for them all (not a set each: the square of the frames)
-    EXPECT_EQ(cut.groups[0].tables, -1);
-    EXPECT_EQ(cut.groups[0].forward.size(), std::size_t(whole.count()));
-    for (std::size_t g = 1; g < cut.groups.size(); ++g) {
-        EXPECT_EQ(cut.groups[g].tables, 0);
-        EXPECT_TRUE(cut.groups[g].forward.empty() && cut.groups[g].frame_boxes.empty());
-    }
-    keep_frames(cut, part);  // (frame 0's group dropped: frame 40's holds the tables now)
-    EXPECT_EQ(cut.groups[0].forward.size(), 6u);
-    EXPECT_EQ(cut.groups[5].tables, 0);
-    const PatchScene made = prepare_patch_scene(scene, whole, 0.1f, nullptr, &part);
-    EXPECT_EQ(made.frames.first, 40);
-    EXPECT_EQ(made.frames.last, 45);
-    ASSERT_EQ(made.groups.size(), 6u);
-    ASSERT_GT(made.deformed.rows(), 0u);
+// Two patch scenes' patches, deformed rows, line space and motion groups, to the bit.
+void expect_same_tables(const PatchScene& made, const PatchScene& cut) {
     EXPECT_TRUE(same_bytes(made.area, cut.area)) << "the greatest areas: every frame's";
     EXPECT_TRUE(same_bytes(made.normal, cut.normal));
     ASSERT_EQ(made.polygon.size(), cut.polygon.size());
@@ -286,6 +260,7 @@ TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
         EXPECT_EQ(made.box_max[a], cut.box_max[a]);
     }
     EXPECT_EQ(made.radius, cut.radius);
+    ASSERT_EQ(made.groups.size(), cut.groups.size());
     for (std::size_t g = 0; g < made.groups.size(); ++g) {
         const MotionGroup &m = made.groups[g], &c = cut.groups[g];
         EXPECT_EQ(m.only_frame, c.only_frame);
@@ -295,6 +270,52 @@ TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
         EXPECT_TRUE(same_bytes(m.forward, c.forward));
         EXPECT_TRUE(same_bytes(m.inverse, c.inverse));
         EXPECT_TRUE(same_bytes(m.frame_boxes, c.frame_boxes));
-        for (int a = 0; a < 3; ++a) EXPECT_EQ(m.volume_min[a], c.volume_min[a]);
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_EQ(m.volume_min[a], c.volume_min[a]);
+            EXPECT_EQ(m.volume_max[a], c.volume_max[a]);
+        }
+    }
+}
+
+}  // namespace
+
+TEST(Deforming, APartMakesItsOwnFramesShapesAsTheWholeMakesThem) {
+    // the Khronos SimpleSkin over its whole animation: meshed whole and cut to a part's frames
+    // (what a part solved), and meshed with the part's frames alone made: the same tables to the
+    // bit, for a part at the start (the first group, holding the tables, kept) and one inside
+    // (it dropped: the part's first holds them), and again once frames that are the same state
+    // are joined
+    const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/khronos/SimpleSkin.gltf");
+    const FrameRange whole = default_frames(scene, 24.0f);
+    ASSERT_GT(whole.count(), 100);
+    for (const auto& [first, last] : {std::pair{0, 3}, std::pair{40, 45}}) {
+        SCOPED_TRACE("frames " + std::to_string(first) + "-" + std::to_string(last));
+        FrameRange part = whole;
+        part.first = first;
+        part.last = last;
+        PatchScene cut = prepare_patch_scene(scene, whole, 0.1f);
+        ASSERT_EQ(cut.groups.size(), std::size_t(whole.count()));  // the skin at each frame
+        // one set of per-frame tables for them all (not a set each: the square of the frames)
+        EXPECT_EQ(cut.groups[0].tables, -1);
+        EXPECT_EQ(cut.groups[0].forward.size(), std::size_t(whole.count()));
+        for (std::size_t g = 1; g < cut.groups.size(); ++g) {
+            EXPECT_EQ(cut.groups[g].tables, 0);
+            EXPECT_TRUE(cut.groups[g].forward.empty() && cut.groups[g].frame_boxes.empty());
+        }
+        keep_frames(cut, part);
+        PatchScene made = prepare_patch_scene(scene, whole, 0.1f, nullptr, &part);
+        for (int joined = 0; joined < 2; ++joined) {
+            if (joined) {
+                keep_distinct_states(cut);
+                keep_distinct_states(made);
+                ASSERT_EQ(made.states.of_frame, cut.states.of_frame);
+            }
+            EXPECT_EQ(made.frames.first, first);
+            EXPECT_EQ(made.frames.last, last);
+            ASSERT_EQ(made.groups.size(), std::size_t(made.state_count()));
+            ASSERT_EQ(cut.groups[0].forward.size(), std::size_t(made.state_count()));
+            ASSERT_GT(made.deformed.rows(), 0u);
+            expect_same_tables(made, cut);
+        }
     }
 }

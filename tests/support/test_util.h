@@ -31,14 +31,15 @@ inline ClContext& test_cl() {
     return cl;
 }
 
-// The C++ reference's hits of `line` with motion group g at frame f (the line moved by the
-// frame's inverse), sorted along the line.
-inline std::vector<MfHit> reference_group_hits(const MotionGroup& g, const MfLine& line, int f) {
+// The C++ reference's hits of `line` with motion group g of ps at frame f (the line moved by the
+// frame's inverse, from the tables the group reads), sorted along the line.
+inline std::vector<MfHit> reference_group_hits(const PatchScene& ps, std::size_t g, const MfLine& line, int f) {
+    const MfAffine& inv = ps.tables_of(g).inverse[std::size_t(f)];
     float o[3], d[3];
-    mf_apply_affine(&g.inverse[std::size_t(f)], line.o, 1.0f, o);
-    mf_apply_affine(&g.inverse[std::size_t(f)], line.d, 0.0f, d);
+    mf_apply_affine(&inv, line.o, 1.0f, o);
+    mf_apply_affine(&inv, line.d, 0.0f, d);
     std::vector<MfHit> ref;
-    reference_all_hits(g.bvh, o, d, ref);
+    reference_all_hits(ps.groups[g].bvh, o, d, ref);
     std::sort(ref.begin(), ref.end(), hit_before);
     return ref;
 }

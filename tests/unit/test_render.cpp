@@ -139,8 +139,8 @@ TEST(ToneMap, FilmicIsMonotoneAndBounded) {
 }
 
 TEST(ToneMap, ExposureLeavesOutWhatNothingReached) {
-    // a lit inner side (grey B = pi: radiance 1) and, three times its area, unlit outer sides (a
-    // closed room's double-sided walls): the exposure maps the lit side to middle grey
+    // a lit inner side (grey B = pi: radiance 1) and, twice its area, unlit outer sides (a closed
+    // room's double-sided walls): the exposure maps the lit side to middle grey
     RadiosityAnimation r;
     r.patches.resize(3);
     r.patches[0].area = 1.0f;
