@@ -1,9 +1,10 @@
 // view_job.cpp — the page's data: colours tone-mapped as render's PNGs are (one exposure, the
-// filmic curve, sRGB) per vertex, 3 bytes a vertex and frame; matrices as JSON, positions as
-// little-endian floats; the embedded page and three.js copied beside them.
+// filmic curve, sRGB) per vertex, 3 bytes a vertex and frame; the moving meshes' matrices and the
+// deforming ones' positions as little-endian floats; the camera's matrices as JSON; the embedded page and three.js copied beside them.
 #include "pipeline/view_job.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -135,7 +136,8 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     const BakedScene scene(r);
     const std::size_t V = scene.vertex_count();
     if (V == 0) throw InputError("view: the animation has no patches to show");
-    // a frame's block: its colours (padded to 4 bytes), then each deforming mesh's positions
+    // a frame's block: its colours (padded to 4 bytes), then each moving mesh's matrix and each
+    // deforming mesh's positions
     const std::size_t colour_bytes = padded4(3 * V);
     json meshes = json::array();
     std::size_t stride = colour_bytes;
@@ -144,14 +146,14 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         if (bm.indices.empty()) continue;  // no triangle: not in scene.glb either
         json mj = {{"name", "mflm_mesh_" + std::to_string(m)}, {"index", m}, {"label", bm.name},
                    {"firstVertex", bm.first_vertex}, {"vertexCount", bm.corner.size()},
-                   {"matrices", nullptr}, {"positions", nullptr}};
+                   {"matrix", nullptr}, {"positions", nullptr}};
         if (bm.deforming || bm.world_positions) {  // its shape by frame, in its node's space
             mj["positions"] = {{"offset", stride}};
             stride += 12 * bm.corner.size();
         }
         if (bm.group >= 0 && !bm.world_positions) {  // its node's place by frame
-            mj["matrices"] = json::array();
-            for (int k = 0; k < n; ++k) mj["matrices"].push_back(scene.node_matrix(m, first + k));
+            mj["matrix"] = {{"offset", stride}};
+            stride += 16 * sizeof(float);
         }
         meshes.push_back(mj);
     }
@@ -184,10 +186,14 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
                 for (std::size_t v = 0; v < V; ++v)
                     display[v] = glm::vec3(srgb[3 * v], srgb[3 * v + 1], srgb[3 * v + 2]) * (1.0f / 255.0f);
             }
-            for (const json& mj : meshes) {
+            for (const json& mj : meshes) {  // (little-endian hosts only: x86, ARM)
+                const std::size_t mi = mj["index"].get<std::size_t>();
+                if (!mj["matrix"].is_null()) {
+                    const std::array<float, 16> m = scene.node_matrix(mi, first + k);
+                    std::memcpy(at + mj["matrix"]["offset"].get<std::size_t>(), m.data(), sizeof m);
+                }
                 if (mj["positions"].is_null()) continue;
-                scene.positions(mj["index"].get<std::size_t>(), first + k, pos);
-                // (little-endian hosts only: x86, ARM)
+                scene.positions(mi, first + k, pos);
                 std::memcpy(at + mj["positions"]["offset"].get<std::size_t>(), pos.data(), 12 * pos.size());
             }
             progress.update(double(k + 1) / double(n));

@@ -2,6 +2,7 @@
 // ffprobe and ffmpeg, the baked glTF by the Khronos validator, the view page by headless Chromium.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstring>
 #include <fstream>
@@ -242,7 +243,23 @@ TEST(View, PageDrawsAndPlaysInHeadlessChromium) {
         EXPECT_TRUE(fs::exists(d + "/page/" + f)) << f;
     const nlohmann::json info = nlohmann::json::parse(slurp(d + "/page/frames.json"));
     ASSERT_EQ(info["chunks"].size(), 1u);  // 48 frames: one frame file
-    EXPECT_TRUE(fs::exists(d + "/page/" + info["chunks"][0]["file"].get<std::string>()));
+    // the sliding block's matrix in the frame file at frame 30: its node's matrix in export's frame 30
+    const std::string frames = slurp(d + "/page/" + info["chunks"][0]["file"].get<std::string>());
+    ASSERT_EQ(mflm({"export", "cb.radani", "-o", "g30", "--frames", "30"}, d).code, 0);
+    const Glb g(d + "/g30/frame_0030.glb");
+    std::size_t moving = 0;
+    for (const auto& m : info["meshes"]) {
+        if (m["matrix"].is_null()) continue;
+        ++moving;
+        float mat[16];
+        std::memcpy(mat, frames.data() + 30 * info["frameStride"].get<std::size_t>() + m["matrix"]["offset"].get<std::size_t>(),
+                    sizeof mat);
+        const auto node = std::find_if(g.doc["nodes"].begin(), g.doc["nodes"].end(),
+                                       [&](const nlohmann::json& n) { return n.value("name", "") == m["label"]; });
+        ASSERT_NE(node, g.doc["nodes"].end()) << m["label"];
+        for (int i = 0; i < 16; ++i) EXPECT_NEAR(mat[i], (*node)["matrix"][i].get<double>(), 1e-6) << m["label"] << " " << i;
+    }
+    EXPECT_GE(moving, 1u) << "the sliding block";
     check_page_in_chromium(d + "/page", d + "/shot");
 }
 

@@ -127,7 +127,7 @@ function setupTracks(root) {
     if (count !== m.vertexCount)
       throw new Error(`${m.name}: frames.json says ${m.vertexCount} vertices, scene.glb has ${count}`);
     needBytes(`the colours of ${m.name}`, c.offset + 3 * m.firstVertex, 3 * count);
-    const t = { mesh, first: m.firstVertex, matrices: m.matrices, positions: m.positions,
+    const t = { mesh, first: m.firstVertex, matrix: m.matrix, positions: m.positions,
                 color: new THREE.BufferAttribute(new Uint8Array(3 * count), 3, true), position: null };
     geom.setAttribute('color', t.color);
     if (t.positions) {
@@ -135,9 +135,8 @@ function setupTracks(root) {
       t.position = new THREE.BufferAttribute(new Float32Array(3 * count), 3);
       geom.setAttribute('position', t.position);
     }
-    if (t.matrices) {
-      if (!Array.isArray(t.matrices) || t.matrices.length !== frameCount)
-        throw new Error(`${m.name}: "matrices" must hold ${frameCount} matrices`);
+    if (t.matrix) {
+      needBytes(`the matrix of ${m.name}`, t.matrix.offset, 64);
       if (mesh.parent !== root) root.attach(mesh);   // the file's matrices are world matrices
       mesh.matrixAutoUpdate = false;
     }
@@ -164,8 +163,8 @@ function applyFrame(k) {
   for (const t of tracks) {
     t.color.array.set(new Uint8Array(bin, block + info.colors.offset + 3 * t.first, t.color.array.length));
     t.color.needsUpdate = true;
-    if (t.matrices) {
-      t.mesh.matrix.fromArray(t.matrices[k]);
+    if (t.matrix) {
+      t.mesh.matrix.fromArray(floats(bin, block + t.matrix.offset, 16));
       t.mesh.matrixWorldNeedsUpdate = true;
     }
     if (t.position) {
