@@ -1,6 +1,7 @@
 // view_job.cpp — the page's data: colours tone-mapped as render's PNGs are (one exposure, the
 // filmic curve, sRGB) per vertex, 3 bytes a vertex and frame; the moving meshes' matrices and the
-// deforming ones' positions as little-endian floats; the camera's matrices as JSON; the embedded page and three.js copied beside them.
+// deforming ones' positions as little-endian floats; the camera's matrices as JSON; the embedded
+// page and three.js copied beside them.
 #include "pipeline/view_job.h"
 
 #include <algorithm>
@@ -107,7 +108,7 @@ std::string chunk_name(const std::string& tag, std::size_t c) {
 
 // Removes the frame data of earlier views from `dir`: their frame files (and the temporaries of
 // a view that was killed) other than `kept`, and frames.bin (the one-file layout). Only names
-// of view's own pattern are touched.
+// of the view's own pattern are touched.
 void remove_other_frame_files(const std::string& dir, const json& kept) {
     static const std::regex own("frames(_[0-9a-f]{8}_[0-9]{4,}(\\.tmp\\.[0-9]+\\.[0-9]+)?)?\\.bin");
     std::set<std::string> keep;
