@@ -8,15 +8,15 @@
 #include <fstream>
 #include <system_error>
 
+#include "util/user_cache.h"
+
 namespace mflm {
 
 namespace fs = std::filesystem;
 
 std::string pocl_cache_dir() {
     if (const char* d = std::getenv("POCL_CACHE_DIR"); d && *d) return d;
-    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/pocl/kcache";
-    if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/pocl/kcache";
-    return "";
+    return user_cache_dir("pocl/kcache");
 }
 
 bool is_pocl_temporary(const std::string& name) {

@@ -9,15 +9,14 @@
 
 #include "util/atomic_file.h"
 #include "util/bytes.h"
+#include "util/user_cache.h"
 
 namespace mflm {
 
 std::string program_cache_dir() {
     if (const char* own = std::getenv("MFLM_KERNEL_CACHE"))
         return std::string(own) == "off" ? std::string() : std::string(own);
-    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/mflm/kernels";
-    if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/mflm/kernels";
-    return {};
+    return user_cache_dir("mflm/kernels");
 }
 
 std::string program_cache_path(const std::string& dir, const std::string& label, const cl::Device& device,

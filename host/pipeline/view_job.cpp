@@ -141,6 +141,12 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
     // deforming mesh's positions
     const std::size_t colour_bytes = padded4(3 * V);
     json meshes = json::array();
+    // what a frame's block holds of each mesh by frame: mesh, its matrix's and positions' offsets
+    struct FrameParts {
+        std::size_t mesh;
+        std::optional<std::size_t> matrix, positions;
+    };
+    std::vector<FrameParts> by_frame;
     std::size_t stride = colour_bytes;
     for (std::size_t m = 0; m < scene.meshes().size(); ++m) {
         const BakedMesh& bm = scene.meshes()[m];
@@ -148,14 +154,18 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
         json mj = {{"name", "mflm_mesh_" + std::to_string(m)}, {"index", m}, {"label", bm.name},
                    {"firstVertex", bm.first_vertex}, {"vertexCount", bm.corner.size()},
                    {"matrix", nullptr}, {"positions", nullptr}};
+        FrameParts parts{m, std::nullopt, std::nullopt};
         if (bm.deforming || bm.world_positions) {  // its shape by frame, in its node's space
             mj["positions"] = {{"offset", stride}};
+            parts.positions = stride;
             stride += 12 * bm.corner.size();
         }
         if (bm.group >= 0 && !bm.world_positions) {  // its node's place by frame
             mj["matrix"] = {{"offset", stride}};
+            parts.matrix = stride;
             stride += 16 * sizeof(float);
         }
+        if (parts.matrix || parts.positions) by_frame.push_back(parts);
         meshes.push_back(mj);
     }
     if (stride > kBrowserLimit)
@@ -187,15 +197,14 @@ ViewResult run_view_job(const RadiosityAnimation& r, const ViewJob& job) {
                 for (std::size_t v = 0; v < V; ++v)
                     display[v] = glm::vec3(srgb[3 * v], srgb[3 * v + 1], srgb[3 * v + 2]) * (1.0f / 255.0f);
             }
-            for (const json& mj : meshes) {  // (little-endian hosts only: x86, ARM)
-                const std::size_t mi = mj["index"].get<std::size_t>();
-                if (!mj["matrix"].is_null()) {
-                    const std::array<float, 16> m = scene.node_matrix(mi, first + k);
-                    std::memcpy(at + mj["matrix"]["offset"].get<std::size_t>(), m.data(), sizeof m);
+            for (const FrameParts& fp : by_frame) {  // (little-endian hosts only: x86, ARM)
+                if (fp.matrix) {
+                    const std::array<float, 16> m = scene.node_matrix(fp.mesh, first + k);
+                    std::memcpy(at + *fp.matrix, m.data(), sizeof m);
                 }
-                if (mj["positions"].is_null()) continue;
-                scene.positions(mi, first + k, pos);
-                std::memcpy(at + mj["positions"]["offset"].get<std::size_t>(), pos.data(), 12 * pos.size());
+                if (!fp.positions) continue;
+                scene.positions(fp.mesh, first + k, pos);
+                std::memcpy(at + *fp.positions, pos.data(), 12 * pos.size());
             }
             progress.update(double(k + 1) / double(n));
         }

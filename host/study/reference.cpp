@@ -15,6 +15,7 @@
 #include "util/bytes.h"
 #include "util/error.h"
 #include "util/progress.h"
+#include "util/user_cache.h"
 
 namespace mflm {
 namespace {
@@ -22,9 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string cache_dir() {
-    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/mflm/references";
-    if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/mflm/references";
-    return "mflm-references";
+    const std::string d = user_cache_dir("mflm/references");
+    return d.empty() ? "mflm-references" : d;
 }
 
 glm::dvec3 rgb_of(const nlohmann::json& r) {
