@@ -83,7 +83,7 @@ void MultipathCounters::restart(std::vector<float> exit, std::vector<float> vary
     note_uniform_shot_rows();
     deposit_.clear();
     deposit_per_crossing_.clear();
-    mirror_deposit_.clear();
+    clear_mirror_deposits();
     deposited_ = false;
     emitting_ = true;
     crossings_.clear();
@@ -382,8 +382,15 @@ void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec
     const double p0 = double(rho_at(j, std::size_t(fa), 0) * phi.x), p1 = double(rho_at(j, std::size_t(fa), 1) * phi.y),
                  p2 = double(rho_at(j, std::size_t(fa), 2) * phi.z);
     if (p0 == 0.0 && p1 == 0.0 && p2 == 0.0) return;
-    if (mirror_deposit_.empty()) mirror_deposit_.assign(acc_.size(), 0.0);
-    double* a = mirror_deposit_.data() + (std::size_t(j) * std::size_t(frames_) + std::size_t(fa)) * 3;
+    // a row for each patch that is ever a mirror, made at its first deposit: few patches are
+    const std::size_t stride = std::size_t(frames_) * 3;
+    if (mirror_rows_.empty()) mirror_rows_.assign(patches_, -1);
+    if (mirror_rows_[j] < 0) {
+        mirror_rows_[j] = static_cast<std::int32_t>(mirror_patches_.size());
+        mirror_patches_.push_back(j);
+        mirror_deposit_.resize(mirror_deposit_.size() + stride, 0.0);
+    }
+    double* a = mirror_deposit_.data() + std::size_t(mirror_rows_[j]) * stride + std::size_t(fa) * 3;
     for (int f = fa; f < fb; ++f, a += 3) {
         a[0] += p0;
         a[1] += p1;
@@ -466,11 +473,22 @@ void MultipathCounters::end_deposits() {
         deposited_ = false;
         note_uniform_shot_rows();
     }
-    if (!mirror_deposit_.empty()) {  // accumulated only: a mirror never sends
-        for (std::size_t i = 0; i < acc_.size(); ++i) total_[i] += mirror_deposit_[i];
-        mirror_deposit_.clear();
-        mirror_deposit_.shrink_to_fit();
+    if (!mirror_patches_.empty()) {  // accumulated only: a mirror never sends
+        const std::size_t stride = std::size_t(frames_) * 3;
+        for (std::size_t r = 0; r < mirror_patches_.size(); ++r) {
+            double* t = total_.data() + std::size_t(mirror_patches_[r]) * stride;
+            const double* m = mirror_deposit_.data() + r * stride;
+            for (std::size_t k = 0; k < stride; ++k) t[k] += m[k];
+        }
     }
+    clear_mirror_deposits();
+}
+
+void MultipathCounters::clear_mirror_deposits() {
+    mirror_deposit_.clear();
+    mirror_deposit_.shrink_to_fit();
+    mirror_patches_.clear();
+    mirror_rows_.clear();
 }
 
 void MultipathCounters::stop_emission() {
