@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <optional>
 
 #include "engine/batch_pipeline.h"
@@ -16,6 +17,7 @@
 #include "engine/multipath_transfer.h"
 #include "engine/patch_rays.h"
 #include "util/clock.h"
+#include "util/cpus.h"
 #include "util/error.h"
 #include "util/memory.h"
 
@@ -30,10 +32,12 @@ namespace {
 // (counters, sums, counts) and the chain being solved.
 class PassSolver {
 public:
+    // `tables`, when valid, is still making the solution's tables and `sums`: waited for before
+    // either is first read or written.
     PassSolver(ClContext& cl, const PatchScene& ps, const SolveOptions& opt, int pass, int passes,
-               int frame_offset, int n_frames, Solution& sol, ChainSums& sums)
+               int frame_offset, int n_frames, Solution& sol, ChainSums& sums, std::future<void> tables = {})
         : ps_(ps), opt_(opt), pass_(pass), passes_(passes), frame_offset_(frame_offset),
-          n_frames_(n_frames), sol_(sol), sums_(sums), plan_(plan_pass(ps, opt, n_frames)),
+          n_frames_(n_frames), sol_(sol), sums_(sums), tables_(std::move(tables)), plan_(plan_pass(ps, opt, n_frames)),
           jacobi_(opt.transfer == TransferRule::Jacobi),
           shot_emitters_(opt.first_shot > 0.0 ? first_shot_emitters(ps)
                                               : std::vector<std::uint8_t>(ps.patch_count(), 0)),
@@ -61,6 +65,7 @@ public:
             resume = nullptr;
         }
         const std::size_t at = std::size_t(frame_offset_) * ps_.patch_count() * 3;
+        wait_tables();
         sums_.finish_into(double(end_chain_ - first_chain_), sol_.radiosity.data() + at,
                           sol_.standard_error.empty() ? nullptr : sol_.standard_error.data() + at, plan_.threads);
         sums_ = ChainSums();
@@ -102,6 +107,7 @@ private:
         if (jacobi_) further_bounces(stored, power_to_crossing, counters);
         else receive_chain_end(chain, counters);
         counters.close_chain(plan_.threads);
+        wait_tables();
         sums_.add_chain(ps_, pool_members_, counters, frame_offset_, kept_chain(chain), plan_.threads);  // (the pass's frames)
         if (chain + 1 < end_chain_ && opt_.at_boundary)
             opt_.at_boundary([&] { return snapshot(chain + 1, span.end(), nullptr); });
@@ -237,7 +243,8 @@ private:
     }
 
     // The state at a boundary, for checkpoints.
-    SolverCheckpoint snapshot(std::uint64_t chain, std::uint64_t next_line, const MultipathCounters* c) const {
+    SolverCheckpoint snapshot(std::uint64_t chain, std::uint64_t next_line, const MultipathCounters* c) {
+        wait_tables();
         SolverCheckpoint cp;
         cp.pass = pass_;
         cp.chain = chain;
@@ -256,6 +263,10 @@ private:
         return cp;
     }
 
+    void wait_tables() {
+        if (tables_.valid()) tables_.get();  // (rethrows what the helper threw: no memory)
+    }
+
     void report(std::uint64_t done) const {
         if (opt_.progress) opt_.progress(double(work_before_ + done) / double(work_total_));
     }
@@ -265,6 +276,7 @@ private:
     const int pass_, passes_, frame_offset_, n_frames_;
     Solution& sol_;
     ChainSums& sums_;
+    std::future<void> tables_;
     const PassPlan plan_;
     const bool jacobi_;
     const std::vector<std::uint8_t> shot_emitters_;
@@ -324,12 +336,24 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     const std::uint64_t solved = span.solved, end_chain = opt.first_chain + solved;
     sol.first_chain = opt.first_chain;
     sol.chains_total = chains;
-    sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
-    if (solved > 1) sol.standard_error.assign(n, 0.0f);
-    // (a part of one chain needs none: its answer is that chain's radiosity to the bit)
-    if (solved > 1 && solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
     const SolverCheckpoint* resume = opt.resume;
     const std::size_t per_frame = sol.patches * 3;
+    // The answers' tables and the first pass's sums: each page of them faulted in as it is first
+    // written (150 MB on the 60-frame test-1 room). A fresh solve with a core to spare makes them
+    // on a helper thread while its first pass starts, and the pass waits for them before it
+    // first uses them; a resumed solve makes them here, to read the checkpoint into.
+    ChainSums first_sums;
+    auto make_tables = [&sol, &first_sums, n, solved, chains, fresh = !resume,
+                        first_n = std::size_t(std::min(group, k)) * per_frame] {
+        sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
+        if (solved > 1) sol.standard_error.assign(n, 0.0f);
+        // (a part of one chain needs none: its answer is that chain's radiosity to the bit)
+        if (solved > 1 && solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
+        if (fresh) first_sums = ChainSums(first_n);
+    };
+    std::future<void> tables;
+    if (resume || opt.threads == 1 || usable_cpus() < 2) make_tables();
+    else tables = std::async(std::launch::async, make_tables);
     if (resume) {
         const int first = resume->pass * group;
         const std::size_t pass_n = resume->pass >= 0 && resume->pass < passes
@@ -352,12 +376,14 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     for (int g = resume ? resume->pass : 0; g < passes; ++g) {
         const int first = g * group, frames = std::min(group, k - first);
         const bool resumed = resume && resume->pass == g;
-        ChainSums sums(std::size_t(frames) * per_frame);
+        const bool made = tables.valid();  // (a fresh solve's first pass: its sums on the helper)
+        ChainSums own(made ? 0 : std::size_t(frames) * per_frame);
         if (resumed && !resume->sum.empty()) {
-            sums.sum = resume->sum;
-            sums.sumsq = resume->sumsq;
+            own.sum = resume->sum;
+            own.sumsq = resume->sumsq;
         }
-        PassSolver(cl, ps, opt, g, passes, first, frames, sol, sums).run(resumed ? resume : nullptr);
+        PassSolver(cl, ps, opt, g, passes, first, frames, sol, made ? first_sums : own, std::move(tables))
+            .run(resumed ? resume : nullptr);
     }
     sol.error_batches = static_cast<int>(solved);
     return sol;
