@@ -388,6 +388,9 @@ void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec
     if (mirror_rows_[j] < 0) {
         mirror_rows_[j] = static_cast<std::int32_t>(mirror_patches_.size());
         mirror_patches_.push_back(j);
+        // (grown by doubling, never past the dense table's size: every patch a mirror)
+        if (mirror_deposit_.capacity() < mirror_deposit_.size() + stride)
+            mirror_deposit_.reserve(std::min(patches_ * stride, std::max(2 * mirror_deposit_.size(), 64 * stride)));
         mirror_deposit_.resize(mirror_deposit_.size() + stride, 0.0);
     }
     double* a = mirror_deposit_.data() + std::size_t(mirror_rows_[j]) * stride + std::size_t(fa) * 3;

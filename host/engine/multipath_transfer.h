@@ -146,7 +146,7 @@ public:
         return (unshot_.size() + acc_.size() + shot_exit_.size() + shot_value_.size()) * sizeof(float) +
                shot_uniform_.size() +
                (total_.size() + deposit_.size() + mirror_deposit_.size() + uniform_deposit_.size()) * sizeof(double) +
-               (mirror_rows_.size() + mirror_patches_.size()) * 4 +
+               mirror_rows_.size() * sizeof(std::int32_t) + mirror_patches_.size() * sizeof(std::uint32_t) +
                deposit_rows_.size() +
                receivers_.size() * sizeof(std::uint32_t);
     }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <future>
 #include <optional>
+#include <system_error>
 
 #include "engine/batch_pipeline.h"
 #include "engine/chain_sums.h"
@@ -341,19 +342,26 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
     // The answers' tables and the first pass's sums: each page of them faulted in as it is first
     // written (150 MB on the 60-frame test-1 room). A fresh solve with a core to spare makes them
     // on a helper thread while its first pass starts, and the pass waits for them before it
-    // first uses them; a resumed solve makes them here, to read the checkpoint into.
+    // first uses them; otherwise (a resumed solve: to read the checkpoint into) the tables are
+    // made here and each pass makes its own sums.
     ChainSums first_sums;
-    auto make_tables = [&sol, &first_sums, n, solved, chains, fresh = !resume,
-                        first_n = std::size_t(std::min(group, k)) * per_frame] {
+    auto make_tables = [&sol, n, solved, chains] {
         sol.radiosity.assign(n, 0.0f);  // filled pass by pass; each pass's sums live only through it
         if (solved > 1) sol.standard_error.assign(n, 0.0f);
         // (a part of one chain needs none: its answer is that chain's radiosity to the bit)
         if (solved > 1 && solved < chains) sol.chain_radiosity.assign(std::size_t(solved) * n, 0.0f);
-        if (fresh) first_sums = ChainSums(first_n);
     };
     std::future<void> tables;
-    if (resume || opt.threads == 1 || usable_cpus() < 2) make_tables();
-    else tables = std::async(std::launch::async, make_tables);
+    if (!resume && opt.threads != 1 && usable_cpus() > 1) {
+        try {
+            tables = std::async(std::launch::async, [&, first_n = std::size_t(std::min(group, k)) * per_frame] {
+                make_tables();
+                first_sums = ChainSums(first_n);
+            });
+        } catch (const std::system_error&) {  // no thread to be had: here, then
+        }
+    }
+    if (!tables.valid()) make_tables();
     if (resume) {
         const int first = resume->pass * group;
         const std::size_t pass_n = resume->pass >= 0 && resume->pass < passes
@@ -385,6 +393,7 @@ Solution solve(ClContext& cl, const PatchScene& ps, const SolveOptions& opt) {
         PassSolver(cl, ps, opt, g, passes, first, frames, sol, made ? first_sums : own, std::move(tables))
             .run(resumed ? resume : nullptr);
     }
+    if (tables.valid()) tables.get();  // (no pass took it)
     sol.error_batches = static_cast<int>(solved);
     return sol;
 }
