@@ -142,6 +142,7 @@ add_library(mflm_core STATIC
   host/engine/visibility_list.cpp
   host/engine/multipath_transfer.cpp
   host/engine/multipath_chain_end.cpp
+  host/engine/multipath_deposits.cpp
   host/engine/first_shot.cpp
   host/engine/light_sources.cpp
   host/engine/patch_rays.cpp
