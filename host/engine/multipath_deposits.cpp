@@ -20,8 +20,7 @@ void MultipathCounters::deposit_mirror(std::uint32_t j, int fa, int fb, glm::vec
     const std::size_t stride = std::size_t(frames_) * 3;
     if (mirror_rows_.empty()) mirror_rows_.assign(patches_, -1);
     if (mirror_rows_[j] < 0) {
-        mirror_rows_[j] = static_cast<std::int32_t>(mirror_patches_.size());
-        mirror_patches_.push_back(j);
+        mirror_rows_[j] = static_cast<std::int32_t>(mirror_deposit_.size() / stride);
         // (grown by doubling, never past the dense table's size: every patch a mirror)
         if (mirror_deposit_.capacity() < mirror_deposit_.size() + stride)
             mirror_deposit_.reserve(std::min(patches_ * stride, std::max(2 * mirror_deposit_.size(), 64 * stride)));
@@ -110,11 +109,12 @@ void MultipathCounters::end_deposits() {
         deposited_ = false;
         note_uniform_shot_rows();
     }
-    if (!mirror_patches_.empty()) {  // accumulated only: a mirror never sends
+    if (!mirror_rows_.empty()) {  // accumulated only: a mirror never sends
         const std::size_t stride = std::size_t(frames_) * 3;
-        for (std::size_t r = 0; r < mirror_patches_.size(); ++r) {
-            double* t = total_.data() + std::size_t(mirror_patches_[r]) * stride;
-            const double* m = mirror_deposit_.data() + r * stride;
+        for (std::size_t p = 0; p < patches_; ++p) {
+            if (mirror_rows_[p] < 0) continue;
+            double* t = total_.data() + p * stride;
+            const double* m = mirror_deposit_.data() + std::size_t(mirror_rows_[p]) * stride;
             for (std::size_t k = 0; k < stride; ++k) t[k] += m[k];
         }
     }
@@ -124,7 +124,6 @@ void MultipathCounters::end_deposits() {
 void MultipathCounters::clear_mirror_deposits() {
     mirror_deposit_.clear();
     mirror_deposit_.shrink_to_fit();
-    mirror_patches_.clear();
     mirror_rows_.clear();
 }
 

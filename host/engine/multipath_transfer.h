@@ -146,7 +146,7 @@ public:
         return (unshot_.size() + acc_.size() + shot_exit_.size() + shot_value_.size()) * sizeof(float) +
                shot_uniform_.size() +
                (total_.size() + deposit_.size() + mirror_deposit_.size() + uniform_deposit_.size()) * sizeof(double) +
-               mirror_rows_.size() * sizeof(std::int32_t) + mirror_patches_.size() * sizeof(std::uint32_t) +
+               mirror_rows_.size() * sizeof(std::int32_t) +
                deposit_rows_.size() +
                receivers_.size() * sizeof(std::uint32_t);
     }
@@ -233,10 +233,9 @@ private:
     std::vector<std::uint8_t> deposit_rows_;
     std::vector<double> uniform_deposit_;
     // first-shot power onto mirrors, until end_deposits(): a row [frame][rgb] for each patch
-    // met as a mirror (mirror_rows_[p], -1: none; mirror_patches_[row], its patch)
+    // met as a mirror (mirror_rows_[p], -1: none; empty: no mirror met)
     std::vector<double> mirror_deposit_;
     std::vector<std::int32_t> mirror_rows_;
-    std::vector<std::uint32_t> mirror_patches_;
     void clear_mirror_deposits();
     bool emitting_ = true;
     std::vector<float> crossings_;  // Jacobi: crossings of each patch at each frame (first pass)
