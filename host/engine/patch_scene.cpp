@@ -356,10 +356,52 @@ double PatchScene::box_area() const {
     return 2.0 * (dx * dy + dy * dz + dz * dx);
 }
 
-float default_patch_size(const Scene& scene) {
+namespace {
+
+// measure's area and longest edges with every posed node in its pose at each of up to
+// kPoseSamples of `times` (evenly spread, the first and last among them): the greatest area over
+// them, and each triangle's greatest longest edge (the cut a deforming mesh gets, deforming_mesh.h).
+constexpr std::size_t kPoseSamples = 64;
+void measure_posed(const Scene& scene, const std::vector<float>& times, double* area, std::vector<float>* longest) {
+    const std::vector<glm::mat4> world = scene.world_matrices(0.0f);  // (as measure)
+    const std::size_t samples = std::min(times.size(), kPoseSamples);
+    for (std::size_t s = 0; s < samples; ++s) {
+        const float t = times[samples > 1 ? s * (times.size() - 1) / (samples - 1) : 0];
+        double a = 0.0;
+        std::size_t tri = 0;
+        for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+            const int mi = scene.nodes[n].mesh;
+            if (mi < 0) continue;
+            const auto& prims = scene.meshes[std::size_t(mi)].primitives;
+            for (std::size_t pi = 0; pi < prims.size(); ++pi) {
+                const Primitive& prim = prims[pi];
+                const std::vector<glm::vec3> posed =
+                    scene.posed(int(n)) ? scene.posed_positions(int(n), pi, t) : std::vector<glm::vec3>{};
+                const std::vector<glm::vec3>& pos = posed.empty() ? prim.positions : posed;
+                for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3, ++tri) {
+                    glm::vec3 p[3];
+                    for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(pos[prim.indices[k + j]], 1));
+                    a += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
+                    const float e = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+                    if (tri == longest->size()) longest->push_back(e);
+                    else (*longest)[tri] = std::max((*longest)[tri], e);
+                }
+            }
+        }
+        *area = std::max(*area, a);
+    }
+}
+
+}  // namespace
+
+float default_patch_size(const Scene& scene, const std::vector<float>& times) {
     double area = 0.0;
     std::vector<float> longest;
-    measure(scene, 0.0f, &area, nullptr, &longest);
+    const bool posed = !times.empty() && std::any_of(scene.nodes.begin(), scene.nodes.end(), [&](const Node& n) {
+        return scene.posed(int(&n - scene.nodes.data()));
+    });
+    if (posed) measure_posed(scene, times, &area, &longest);
+    else measure(scene, 0.0f, &area, nullptr, &longest);
     if (!(area > 0.0)) return 1.0f;
     // about 4000 patches of equal area; but a triangle is cut by its longest edge, so long thin
     // triangles make far more: grow the size until the cut count stays within bounds
@@ -390,8 +432,16 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     PatchScene ps;
     ps.frames = frames;
     MFLM_CHECK(frames.count() > 0, "frames " << frames.first << "-" << frames.last);
-    ps.patch_size = patch_size > 0.0f ? patch_size : default_patch_size(scene);
     const int k = frames.count();
+    if (patch_size > 0.0f) {
+        ps.patch_size = patch_size;
+    } else if (posed) {  // a skin or morph sized by its greatest shape over the frames, as it is cut
+        std::vector<float> times;
+        for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
+        ps.patch_size = default_patch_size(file_scene, times);
+    } else {
+        ps.patch_size = default_patch_size(scene);
+    }
 
     std::vector<std::vector<glm::mat4>> world(static_cast<std::size_t>(k));
     for (int f = 0; f < k; ++f) world[static_cast<std::size_t>(f)] = scene.world_matrices(frames.time(frames.first + f));

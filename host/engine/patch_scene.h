@@ -164,7 +164,9 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
                                std::vector<std::string>* warnings = nullptr, const FrameRange* solved = nullptr);
 
 // The default patch size of a scene: about 4000 patches over its surface area, rounded to two
-// significant digits.
-float default_patch_size(const Scene& scene);
+// significant digits. With `times`, skinned and morphed nodes are measured in their poses at
+// those times (up to 64 of them): the greatest area, and each triangle's longest edge at its
+// greatest, as a deforming mesh is cut; without, as they stand in `scene`.
+float default_patch_size(const Scene& scene, const std::vector<float>& times = {});
 
 }  // namespace mflm

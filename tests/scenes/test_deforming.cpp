@@ -235,6 +235,21 @@ TEST(Deforming, TheKhronosSimpleMorphTakesLightInProportionToItsArea) {
     }
 }
 
+// The default patch size of a mesh whose shape changes comes from its greatest shapes, as its
+// cut does: SimpleMorph's triangle grows from 0.25 at its first frame to 1.25 (t = 2 s), so the
+// size is sqrt(1.25 / 4000) rounded to two digits. Sized by the first frame, it was 0.0079,
+// which cut the grown triangle into 104,329 patches (3 GB for a one-triangle file at 24 fps).
+TEST(Deforming, TheDefaultPatchSizeIsAMorphsGreatestShapes) {
+    const Scene scene = load_gltf_scene(std::string(MFLM_DATA_DIR) + "/khronos/SimpleMorph.gltf");
+    const FrameRange frames = default_frames(scene, 24.0f);
+    ASSERT_EQ(frames.count(), 97);
+    const PatchScene ps = prepare_patch_scene(scene, frames, 0.0f);
+    EXPECT_NEAR(ps.patch_size, 0.018f, 1e-6f);
+    EXPECT_LT(ps.patch_count(), 30000u);
+    // with no times a scene is measured as it stands: the first frame's pose (area 0.25) alone
+    EXPECT_NEAR(default_patch_size(scene.posed_at(frames.time(frames.first))), 0.0079f, 1e-6f);
+}
+
 namespace {
 
 template <class T>
