@@ -181,13 +181,23 @@ TEST(GltfConformance, MetallicSurfacesKeepOnlyTheirDiffusePart) {
     Doc d;
     d.j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}},
                                                    {"metallicFactor", 0.25}}}},
-                        {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}}}}};
+                        {{"name", "defaulted"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}}}},
+                        {{"name", "chrome"}, {"pbrMetallicRoughness", {{"metallicFactor", 1.0}}}}};
     d.node({{"mesh", d.mesh(d.positions(kUnitTriangle), {{"material", 0}})}});
     d.j["scenes"] = {{{"nodes", {0}}}};
-    Scene s = load_gltf_scene(d.write("gc_metal.gltf"));
+    std::vector<std::string> warnings;
+    Scene s = load_gltf_scene(d.write("gc_metal.gltf"), &warnings);
     EXPECT_NEAR(s.materials[0].reflectance.x, 0.6f, 1e-6f);
     EXPECT_NEAR(s.materials[0].reflectance.z, 0.3f, 1e-6f);
     EXPECT_EQ(s.materials[1].reflectance, glm::vec3(0.0f));  // metallicFactor defaults to 1
+    EXPECT_EQ(s.materials[2].reflectance, glm::vec3(0.0f));
+    // the full metals are named, each once, the defaulted one as defaulted (Khronos' BoxTextured
+    // gives no metallicFactor: a black box)
+    ASSERT_EQ(warnings.size(), 2u);
+    EXPECT_NE(warnings[0].find("'defaulted' is a metal"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find("default"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[1].find("'chrome' is a metal"), std::string::npos) << warnings[1];
+    EXPECT_EQ(warnings[1].find("glTF's default"), std::string::npos) << warnings[1];
 }
 
 TEST(GltfConformance, ASceneWithoutLightIsNamedBlack) {
