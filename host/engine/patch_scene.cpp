@@ -358,15 +358,12 @@ double PatchScene::box_area() const {
 
 namespace {
 
-// measure's area and longest edges with every posed node in its pose at each of up to
-// kPoseSamples of `times` (evenly spread, the first and last among them): the greatest area over
-// them, and each triangle's greatest longest edge (the cut a deforming mesh gets, deforming_mesh.h).
-constexpr std::size_t kPoseSamples = 64;
+// measure's area and longest edges with every posed node in its pose at each of `times`: the
+// greatest area over them, and each triangle's greatest longest edge (the cut a deforming mesh
+// gets, deforming_mesh.h).
 void measure_posed(const Scene& scene, const std::vector<float>& times, double* area, std::vector<float>* longest) {
     const std::vector<glm::mat4> world = scene.world_matrices(0.0f);  // (as measure)
-    const std::size_t samples = std::min(times.size(), kPoseSamples);
-    for (std::size_t s = 0; s < samples; ++s) {
-        const float t = times[samples > 1 ? s * (times.size() - 1) / (samples - 1) : 0];
+    for (const float t : times) {
         double a = 0.0;
         std::size_t tri = 0;
         for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
@@ -390,6 +387,24 @@ void measure_posed(const Scene& scene, const std::vector<float>& times, double* 
         }
         *area = std::max(*area, a);
     }
+}
+
+// The times a skin's or morph's shapes are measured at for the default patch size: the keys of
+// the nodes' animation and 64 times evenly over it, at most 256 of them (evenly among them).
+// They do not depend on the frames solved, so every part of a solve gets the same patches.
+std::vector<float> pose_times(const Scene& scene) {
+    std::vector<float> keys;
+    for (const Channel& c : scene.channels)
+        if (c.node >= 0) keys.insert(keys.end(), c.times.begin(), c.times.end());
+    const float d = scene.duration();
+    for (int i = 0; i < 64; ++i) keys.push_back(d * float(i) / 63.0f);
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    constexpr std::size_t kMost = 256;
+    if (keys.size() <= kMost) return keys;
+    std::vector<float> out;
+    for (std::size_t i = 0; i < kMost; ++i) out.push_back(keys[i * (keys.size() - 1) / (kMost - 1)]);
+    return out;
 }
 
 }  // namespace
@@ -435,10 +450,8 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     const int k = frames.count();
     if (patch_size > 0.0f) {
         ps.patch_size = patch_size;
-    } else if (posed) {  // a skin or morph sized by its greatest shape over the frames, as it is cut
-        std::vector<float> times;
-        for (int f = frames.first; f <= frames.last; ++f) times.push_back(frames.time(f));
-        ps.patch_size = default_patch_size(file_scene, times);
+    } else if (posed) {  // a skin or morph sized by its greatest shapes, as it is cut
+        ps.patch_size = default_patch_size(file_scene, pose_times(file_scene));
     } else {
         ps.patch_size = default_patch_size(scene);
     }

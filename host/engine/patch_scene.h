@@ -165,8 +165,8 @@ PatchScene prepare_patch_scene(const Scene& scene, const FrameRange& frames, flo
 
 // The default patch size of a scene: about 4000 patches over its surface area, rounded to two
 // significant digits. With `times`, skinned and morphed nodes are measured in their poses at
-// those times (up to 64 of them): the greatest area, and each triangle's longest edge at its
-// greatest, as a deforming mesh is cut; without, as they stand in `scene`.
+// each of those times: the greatest area, and each triangle's longest edge at its greatest, as a
+// deforming mesh is cut; without, as they stand in `scene`.
 float default_patch_size(const Scene& scene, const std::vector<float>& times = {});
 
 }  // namespace mflm
