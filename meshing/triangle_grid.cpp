@@ -9,19 +9,45 @@
 namespace mflm {
 
 TriangleExtents::TriangleExtents(const std::vector<std::uint32_t>& indices)
-    : indices_(indices), longest_(indices.size() / 3, 0.0f), has_area_(indices.size() / 3, 0) {}
+    : indices_(indices), edge_(indices.size() / 3 * 3, 0.0f), has_area_(indices.size() / 3, 0) {}
 
 void TriangleExtents::add_pose(const std::vector<glm::vec3>& pose) {
     for (std::size_t t = 0; t + 2 < indices_.size(); t += 3) {
         const glm::vec3 a = pose[indices_[t]], b = pose[indices_[t + 1]], c = pose[indices_[t + 2]];
-        const float l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+        const float e[3] = {glm::length(b - a), glm::length(c - b), glm::length(a - c)};
+        const float l = std::max({e[0], e[1], e[2]});
         const float area = 0.5f * glm::length(glm::cross(b - a, c - a));
         if (!std::isfinite(l) || !std::isfinite(area)) continue;
-        longest_[t / 3] = std::max(longest_[t / 3], l);
+        for (int k = 0; k < 3; ++k) edge_[t + std::size_t(k)] = std::max(edge_[t + std::size_t(k)], e[k]);
         // the mesher's rule for a triangle without area: under 1e-7 of its longest edge squared
         if (area > 1e-7f * l * l) has_area_[t / 3] = 1;
     }
 }
+
+namespace {
+
+// Triangle `tri` cut into k bands from its corner `apex` (the others follow it in the triangle's
+// order, so every patch keeps its winding), each band into n pieces across: the points at j / k
+// along the apex's two edges bound band j, and the points at i / n between them its pieces.
+void append_bands(std::uint32_t tri, int apex, int k, int n, std::vector<GridPatch>& out) {
+    glm::vec3 a(0.0f), b(0.0f), c(0.0f);
+    a[apex] = 1.0f;
+    b[(apex + 1) % 3] = 1.0f;
+    c[(apex + 2) % 3] = 1.0f;
+    auto along = [&](const glm::vec3& end, int j) { return j == k ? end : a + (float(j) / float(k)) * (end - a); };
+    auto at = [&](int j, int i) {
+        const glm::vec3 pb = along(b, j), pc = along(c, j);
+        return i == 0 ? pb : i == n ? pc : pb + (float(i) / float(n)) * (pc - pb);
+    };
+    for (int i = 0; i < n; ++i) out.push_back({tri, {a, at(1, i), at(1, i + 1)}, true});
+    for (int j = 1; j < k; ++j)
+        for (int i = 0; i < n; ++i) {
+            out.push_back({tri, {at(j, i), at(j + 1, i), at(j + 1, i + 1)}, true});
+            out.push_back({tri, {at(j, i), at(j + 1, i + 1), at(j, i + 1)}, true});
+        }
+}
+
+}  // namespace
 
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size, MeshingStats* stats) {
     MFLM_CHECK(patch_size > 0.0f, "patch size " << patch_size);
@@ -40,12 +66,22 @@ std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patc
                              std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
         const int k = std::max(1, int(cuts));
         if (stats) ++stats->polygons;
+        const auto tri = static_cast<std::uint32_t>(t / 3);
+        if (k >= kBandsFrom) {
+            int base = 0;  // the edge at its longest shortest
+            for (int e = 1; e < 3; ++e)
+                if (extents.edge(t / 3, e) < extents.edge(t / 3, base)) base = e;
+            const int n = std::max(1, int(std::ceil(double(extents.edge(t / 3, base)) / double(patch_size))));
+            if (2.0 * double(n) * double(2 * k - 1) <= double(k) * double(k)) {  // a sliver
+                append_bands(tri, (base + 2) % 3, k, n, out);
+                continue;
+            }
+        }
         // grid point (i, j): i steps towards b, j towards c
         auto at = [&](int i, int j) {
             const float u = float(i) / float(k), v = float(j) / float(k);
             return glm::vec3(1.0f - u - v, u, v);
         };
-        const auto tri = static_cast<std::uint32_t>(t / 3);
         for (int j = 0; j < k; ++j)
             for (int i = 0; i + j < k; ++i) {
                 out.push_back({tri, {at(i, j), at(i + 1, j), at(i, j + 1)}});

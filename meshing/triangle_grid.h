@@ -1,7 +1,9 @@
 // triangle_grid.h — a deforming mesh cut into patches that move with it: every triangle into a
-// regular grid of k x k sub-triangles, each patch corner kept as barycentric coordinates of its
-// source triangle, so the patch follows the triangle's vertices from frame to frame.
+// regular grid of k x k sub-triangles (a sliver: into bands across its length), each patch
+// corner kept as barycentric coordinates of its source triangle, so the patch follows the
+// triangle's vertices from frame to frame.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -17,29 +19,43 @@ namespace mflm {
 struct GridPatch {
     std::uint32_t triangle = 0;
     std::array<glm::vec3, 3> bary{};
+    bool banded = false;  // its triangle is cut into bands, not a k x k grid
 };
 
-// Each triangle of `indices`' longest edge over the poses (the vertices at each frame) and
-// whether it has area in any of them, the poses given one at a time: a long animation's poses
-// are never held together. (`indices` must outlive it.)
+// Each triangle of `indices`' edges at their longest over the poses (the vertices at each
+// frame) and whether it has area in any of them, the poses given one at a time: a long
+// animation's poses are never held together. (`indices` must outlive it.)
 class TriangleExtents {
 public:
     explicit TriangleExtents(const std::vector<std::uint32_t>& indices);
     TriangleExtents(std::vector<std::uint32_t>&&) = delete;  // (it keeps a reference)
     void add_pose(const std::vector<glm::vec3>& pose);
     const std::vector<std::uint32_t>& indices() const { return indices_; }
-    float longest(std::size_t triangle) const { return longest_[triangle]; }
+    float longest(std::size_t triangle) const {
+        return std::max({edge_[3 * triangle], edge_[3 * triangle + 1], edge_[3 * triangle + 2]});
+    }
+    // edge e (from the triangle's vertex e to the next) at its longest
+    float edge(std::size_t triangle, int e) const { return edge_[3 * triangle + std::size_t(e)]; }
     bool has_area(std::size_t triangle) const { return has_area_[triangle] != 0; }
 
 private:
     const std::vector<std::uint32_t>& indices_;
-    std::vector<float> longest_;
+    std::vector<float> edge_;  // 3 per triangle
     std::vector<std::uint8_t> has_area_;
 };
 
 // Cuts every triangle into k^2 sub-triangles, k the least for which no edge is longer than
 // patch_size in any pose the extents saw; triangles without area in every pose are dropped and
 // counted in `stats` (one that has area at some frame is kept: a part that grows from nothing).
+// A sliver is cut instead into k bands across its length from the apex opposite its shortest
+// edge, each band into n pieces across (n cuts of that edge at its longest, the apex's band a
+// fan of n triangles, the others' pieces trapezoids of two): n (2k - 1) patches (banded), taken
+// when at most half of k^2 and k is kBandsFrom or more (a 4.6 m needle of a skinned cylinder at
+// 0.15, 0.2 wide: 122 for 961). Their edges are at most patch_size along and across, their
+// diagonals at most twice it. A banded triangle's patches go in the hierarchy as their own
+// triangles (a grid's patches are found from the file triangle's one), so only a sliver cut
+// into many patches is banded.
+constexpr int kBandsFrom = 16;
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size,
                                       MeshingStats* stats = nullptr);
 

@@ -31,14 +31,16 @@ MotionGroup frame_group(std::size_t n, int f, const std::vector<MfTriangle>& tri
 }
 
 // Per patch of `grid` (grid_triangles'), how many cuts its file triangle's side has: a triangle's
-// patches are a run of the grid, c x c of them for c cuts.
+// patches are a run of the grid, c x c of them for c cuts; a banded triangle's are no grid
+// (MF_GRID_CUTS_MAX + 1: its patches' own triangles go in the hierarchy).
 std::vector<std::uint32_t> triangle_cuts(const std::vector<GridPatch>& grid) {
     std::vector<std::uint32_t> cuts(grid.size());
     for (std::size_t q = 0; q < grid.size();) {
         std::size_t e = q + 1;
         while (e < grid.size() && grid[e].triangle == grid[q].triangle) ++e;
-        const auto per_side = std::uint32_t(std::lround(std::sqrt(double(e - q))));
-        MFLM_CHECK(std::size_t(per_side) * per_side == e - q, e - q << " patches in a triangle's grid");
+        auto per_side = std::uint32_t(std::lround(std::sqrt(double(e - q))));
+        if (grid[q].banded) per_side = MF_GRID_CUTS_MAX + 1u;
+        else MFLM_CHECK(std::size_t(per_side) * per_side == e - q, e - q << " patches in a triangle's grid");
         std::fill(cuts.begin() + std::ptrdiff_t(q), cuts.begin() + std::ptrdiff_t(e), per_side);
         q = e;
     }
@@ -48,11 +50,12 @@ std::vector<std::uint32_t> triangle_cuts(const std::vector<GridPatch>& grid) {
 // Each file triangle of `grid` in `pose` (a frame's), as a triangle grid of its patches (the
 // first patch of side s: first + s * grid.size() + its run's start; the back wound the other
 // way), appended to the frame's triangles and grid records; triangles cut past
-// MF_GRID_CUTS_MAX are left to their patches' own triangles.
+// MF_GRID_CUTS_MAX, and banded ones, are left to their patches' own triangles.
 void append_triangle_grids(const std::vector<GridPatch>& grid, const std::vector<std::uint32_t>& cuts,
                            const std::vector<glm::vec3>& pose, const std::vector<std::uint32_t>& indices,
                            std::uint32_t first, int sides, std::vector<MfTriangle>& tris, std::vector<mf_u32>& cells) {
-    for (std::size_t q = 0; q < grid.size(); q += std::size_t(cuts[q]) * cuts[q]) {
+    for (std::size_t q = 0, e = 0; q < grid.size(); q = e) {
+        for (e = q + 1; e < grid.size() && grid[e].triangle == grid[q].triangle;) ++e;  // (its run)
         if (cuts[q] > MF_GRID_CUTS_MAX) continue;
         const std::size_t t = 3 * std::size_t(grid[q].triangle);
         for (int side = 0; side < sides; ++side) {
