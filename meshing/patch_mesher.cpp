@@ -3,6 +3,7 @@
 // subdivision").
 #include "meshing/patch_mesher.h"
 
+#include "meshing/triangle_grid.h"
 #include "util/error.h"
 
 #include <algorithm>
@@ -46,9 +47,32 @@ double planned_patches(const Polygon& q, float L) {
     if (q.n == 4)
         return n(std::max(glm::length(c[1] - c[0]), glm::length(c[2] - c[3]))) *
                n(std::max(glm::length(c[3] - c[0]), glm::length(c[2] - c[1])));
-    const double k = n(std::max({glm::length(c[1] - c[0]), glm::length(c[2] - c[1]),
-                                 glm::length(c[0] - c[2])}));
+    const float edge[3] = {glm::length(c[1] - c[0]), glm::length(c[2] - c[1]), glm::length(c[0] - c[2])};
+    const double k = n(std::max({edge[0], edge[1], edge[2]}));
+    const double across = n(edge[(band_apex(edge) + 1) % 3]);
+    if (k <= 1e6 && banded_cut(int(k), int(across))) return across * (2.0 * k - 1.0);
     return k * k;
+}
+
+// Triangle t cut into bands when it is a sliver (triangle_grid.h: banded_cut), its patches
+// appended; returns whether it was.
+bool band_triangle(const Polygon& t, float L, std::uint32_t src, std::vector<PatchPolygon>& out) {
+    const auto& c = t.c;
+    const float edge[3] = {glm::length(c[1] - c[0]), glm::length(c[2] - c[1]), glm::length(c[0] - c[2])};
+    const int apex = band_apex(edge);
+    const int k = cuts(std::max({edge[0], edge[1], edge[2]}), L), n = cuts(edge[(apex + 1) % 3], L);
+    if (!banded_cut(k, n)) return false;
+    for (const auto& w : band_corners(apex, k, n)) {
+        PatchPolygon pp;
+        pp.n_corners = 3;
+        pp.source_polygon = src;
+        for (std::size_t j = 0; j < 3; ++j) {
+            pp.corners[j] = w[j].x * c[0] + w[j].y * c[1] + w[j].z * c[2];
+            pp.uv[j] = w[j].x * t.uv[0] + w[j].y * t.uv[1] + w[j].z * t.uv[2];
+        }
+        out.push_back(pp);
+    }
+    return true;
 }
 
 // Cuts triangle t into n x n patches (row j between v = j/n and (j+1)/n; in a row each cell's
@@ -279,6 +303,8 @@ std::vector<PatchPolygon> mesh_into_patches(const std::vector<glm::vec3>& positi
         const std::size_t first = out.size();
         if (polys[p].n == 4) {
             std::tie(g.nu, g.nv) = grid_quad(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
+        } else if (band_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out)) {
+            g.banded = true;
         } else {
             g.nu = g.nv = grid_triangle(polys[p], patch_size, static_cast<std::uint32_t>(p), out);
         }

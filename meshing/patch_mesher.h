@@ -22,13 +22,15 @@ struct PatchPolygon {
 // polygon's corners (the mesher's order: u runs c0 -> c1, v c0 -> c3 on a quad's bilinear map; a
 // triangle's v runs a -> c), its cuts along u and v (a triangle: n both ways) and how many patches
 // it makes (consecutive in the mesher's output). `mirrored`: placed by a transform that turned its
-// winding, so its patches' corners run the other way.
+// winding, so its patches' corners run the other way. `banded`: a sliver cut into bands
+// (triangle_grid.h), no grid: its patches' own triangles go in the hierarchy.
 struct PolygonGrid {
     std::array<glm::vec3, 4> corners{};
     int n_corners = 3;
     int nu = 1, nv = 1;
     std::uint32_t count = 0;
     bool mirrored = false;
+    bool banded = false;
 };
 
 // The most patches one scene is cut into (about 4 GB of patch data): more is an error that asks

@@ -24,30 +24,28 @@ void TriangleExtents::add_pose(const std::vector<glm::vec3>& pose) {
     }
 }
 
-namespace {
-
-// Triangle `tri` cut into k bands from its corner `apex` (the others follow it in the triangle's
-// order, so every patch keeps its winding), each band into n pieces across: the points at j / k
-// along the apex's two edges bound band j, and the points at i / n between them its pieces.
-void append_bands(std::uint32_t tri, int apex, int k, int n, std::vector<GridPatch>& out) {
+std::vector<std::array<glm::vec3, 3>> band_corners(int apex, int k, int n) {
     glm::vec3 a(0.0f), b(0.0f), c(0.0f);
     a[apex] = 1.0f;
     b[(apex + 1) % 3] = 1.0f;
     c[(apex + 2) % 3] = 1.0f;
+    // the points at j / k along the apex's two edges bound band j, the points at i / n between
+    // them its pieces
     auto along = [&](const glm::vec3& end, int j) { return j == k ? end : a + (float(j) / float(k)) * (end - a); };
     auto at = [&](int j, int i) {
         const glm::vec3 pb = along(b, j), pc = along(c, j);
         return i == 0 ? pb : i == n ? pc : pb + (float(i) / float(n)) * (pc - pb);
     };
-    for (int i = 0; i < n; ++i) out.push_back({tri, {a, at(1, i), at(1, i + 1)}, true});
+    std::vector<std::array<glm::vec3, 3>> out;
+    out.reserve(std::size_t(n) * std::size_t(2 * k - 1));
+    for (int i = 0; i < n; ++i) out.push_back({a, at(1, i), at(1, i + 1)});
     for (int j = 1; j < k; ++j)
         for (int i = 0; i < n; ++i) {
-            out.push_back({tri, {at(j, i), at(j + 1, i), at(j + 1, i + 1)}, true});
-            out.push_back({tri, {at(j, i), at(j + 1, i + 1), at(j, i + 1)}, true});
+            out.push_back({at(j, i), at(j + 1, i), at(j + 1, i + 1)});
+            out.push_back({at(j, i), at(j + 1, i + 1), at(j, i + 1)});
         }
+    return out;
 }
-
-}  // namespace
 
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size, MeshingStats* stats) {
     MFLM_CHECK(patch_size > 0.0f, "patch size " << patch_size);
@@ -67,15 +65,12 @@ std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patc
         const int k = std::max(1, int(cuts));
         if (stats) ++stats->polygons;
         const auto tri = static_cast<std::uint32_t>(t / 3);
-        if (k >= kBandsFrom) {
-            int base = 0;  // the edge at its longest shortest
-            for (int e = 1; e < 3; ++e)
-                if (extents.edge(t / 3, e) < extents.edge(t / 3, base)) base = e;
-            const int n = std::max(1, int(std::ceil(double(extents.edge(t / 3, base)) / double(patch_size))));
-            if (2.0 * double(n) * double(2 * k - 1) <= double(k) * double(k)) {  // a sliver
-                append_bands(tri, (base + 2) % 3, k, n, out);
-                continue;
-            }
+        const float edge[3] = {extents.edge(t / 3, 0), extents.edge(t / 3, 1), extents.edge(t / 3, 2)};
+        const int apex = band_apex(edge);
+        const int n = std::max(1, int(std::ceil(double(edge[(apex + 1) % 3]) / double(patch_size))));
+        if (banded_cut(k, n)) {
+            for (const auto& corners : band_corners(apex, k, n)) out.push_back({tri, corners, true});
+            continue;
         }
         // grid point (i, j): i steps towards b, j towards c
         auto at = [&](int i, int j) {

@@ -56,6 +56,19 @@ private:
 // triangles (a grid's patches are found from the file triangle's one), so only a sliver cut
 // into many patches is banded.
 constexpr int kBandsFrom = 16;
+// Whether a triangle cut k times along its longest edge and n times across its shortest is a
+// sliver to band (rather than a k x k grid).
+inline bool banded_cut(int k, int n) { return k >= kBandsFrom && 2.0 * double(n) * double(2 * k - 1) <= double(k) * double(k); }
+// The corner opposite a triangle's shortest edge (edge e runs from corner e to the next).
+inline int band_apex(const float edge[3]) {
+    int base = 0;
+    for (int e = 1; e < 3; ++e)
+        if (edge[e] < edge[base]) base = e;
+    return (base + 2) % 3;
+}
+// A sliver's bands from corner `apex` (the others follow it in the triangle's order, so every
+// patch keeps its winding): k bands, n pieces across each, as barycentric corners, in order.
+std::vector<std::array<glm::vec3, 3>> band_corners(int apex, int k, int n);
 std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patch_size,
                                       MeshingStats* stats = nullptr);
 

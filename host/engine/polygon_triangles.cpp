@@ -49,7 +49,7 @@ bool quad_shape(const PolygonGrid& g, float shape[2]) {
 // cell once or cut into pieces (which repeat its parent), none dropped as degenerate.
 bool whole_grid(const RefinedPolygons& refined, std::size_t q, std::size_t e, const PolygonGrid& g,
                 bool* cut) {
-    if (std::uint32_t(g.nu) > MF_GRID_CUTS_MAX || std::uint32_t(g.nv) > MF_GRID_CUTS_MAX) return false;
+    if (g.banded || std::uint32_t(g.nu) > MF_GRID_CUTS_MAX || std::uint32_t(g.nv) > MF_GRID_CUTS_MAX) return false;
     float shape[2];
     if (g.n_corners == 4 && !quad_shape(g, shape)) return false;
     *cut = false;

@@ -103,3 +103,22 @@ TEST(Mesher, ADeformingSliverIsCutIntoBandsThatTileIt) {
         EXPECT_NEAR(area, 0.5 * double(glm::length(n)), 1e-5 * double(glm::length(n)));
     }
 }
+
+// The same needle in a still mesh (a triangle no partner makes a quad with): 122 band patches,
+// its grid marked banded (so the hierarchy holds its patches' own triangles), area and winding
+// kept.
+TEST(Mesher, AStillSliverIsCutIntoBands) {
+    const std::vector<glm::vec3> pos = {{0, 0, 0}, {4.6f, 0.1f, 0}, {4.6f, -0.1f, 0}};
+    const std::vector<std::uint32_t> idx = {0, 2, 1};  // (facing +z)
+    std::vector<PolygonGrid> grids;
+    const auto patches = mesh_into_patches(pos, idx, 0.15f, nullptr, {}, &grids);
+    ASSERT_EQ(grids.size(), 1u);
+    EXPECT_TRUE(grids[0].banded);
+    EXPECT_EQ(patches.size(), 122u);
+    double area = 0.0;
+    for (const auto& p : patches) {
+        EXPECT_GT(patch_normal(p).z, 0.99f);
+        area += patch_area(p);
+    }
+    EXPECT_NEAR(area, 0.46, 1e-5);
+}
