@@ -128,6 +128,7 @@ add_library(mflm_core STATIC
   meshing/triangle_grid.cpp
   host/accel/bvh.cpp
   host/engine/patch_scene.cpp
+  host/engine/patch_size.cpp
   host/engine/polygon_triangles.cpp
   host/engine/frame_states.cpp
   host/engine/solve_parts.cpp

@@ -25,29 +25,6 @@ MfAffine to_affine(const glm::mat4& m) {
 
 namespace {
 
-// Surface area and bounds of the scene's meshes at time t, and every triangle's longest edge.
-void measure(const Scene& scene, float t, double* area, Bounds* b,
-             std::vector<float>* longest = nullptr) {
-    auto world = scene.world_matrices(t);
-    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-        int mi = scene.nodes[n].mesh;
-        if (mi < 0) continue;
-        for (const auto& prim : scene.meshes[static_cast<std::size_t>(mi)].primitives) {
-            for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
-                glm::vec3 p[3];
-                for (int j = 0; j < 3; ++j) {
-                    p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1));
-                    if (b) b->grow(p[j]);
-                }
-                if (area) *area += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
-                if (longest)
-                    longest->push_back(std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]),
-                                                 glm::length(p[0] - p[2])}));
-            }
-        }
-    }
-}
-
 constexpr std::uint32_t kNoPool = 0xffffffffu;
 
 }  // namespace
@@ -354,84 +331,6 @@ FrameRange default_frames(const Scene& scene, float fps) {
 double PatchScene::box_area() const {
     double dx = box_max[0] - box_min[0], dy = box_max[1] - box_min[1], dz = box_max[2] - box_min[2];
     return 2.0 * (dx * dy + dy * dz + dz * dx);
-}
-
-namespace {
-
-// measure's area and longest edges with every posed node in its pose at each of `times`: the
-// greatest area over them, and each triangle's greatest longest edge (the cut a deforming mesh
-// gets, deforming_mesh.h).
-void measure_posed(const Scene& scene, const std::vector<float>& times, double* area, std::vector<float>* longest) {
-    const std::vector<glm::mat4> world = scene.world_matrices(0.0f);  // (as measure)
-    for (const float t : times) {
-        double a = 0.0;
-        std::size_t tri = 0;
-        for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-            const int mi = scene.nodes[n].mesh;
-            if (mi < 0) continue;
-            const auto& prims = scene.meshes[std::size_t(mi)].primitives;
-            for (std::size_t pi = 0; pi < prims.size(); ++pi) {
-                const Primitive& prim = prims[pi];
-                const std::vector<glm::vec3> posed =
-                    scene.posed(int(n)) ? scene.posed_positions(int(n), pi, t) : std::vector<glm::vec3>{};
-                const std::vector<glm::vec3>& pos = posed.empty() ? prim.positions : posed;
-                for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3, ++tri) {
-                    glm::vec3 p[3];
-                    for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(pos[prim.indices[k + j]], 1));
-                    a += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
-                    const float e = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
-                    if (tri == longest->size()) longest->push_back(e);
-                    else (*longest)[tri] = std::max((*longest)[tri], e);
-                }
-            }
-        }
-        *area = std::max(*area, a);
-    }
-}
-
-// The times a skin's or morph's shapes are measured at for the default patch size: the keys of
-// the nodes' animation and 64 times evenly over it, at most 256 of them (evenly among them).
-// They do not depend on the frames solved, so every part of a solve gets the same patches.
-std::vector<float> pose_times(const Scene& scene) {
-    std::vector<float> keys;
-    for (const Channel& c : scene.channels)
-        if (c.node >= 0) keys.insert(keys.end(), c.times.begin(), c.times.end());
-    const float d = scene.duration();
-    for (int i = 0; i < 64; ++i) keys.push_back(d * float(i) / 63.0f);
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    constexpr std::size_t kMost = 256;
-    if (keys.size() <= kMost) return keys;
-    std::vector<float> out;
-    for (std::size_t i = 0; i < kMost; ++i) out.push_back(keys[i * (keys.size() - 1) / (kMost - 1)]);
-    return out;
-}
-
-}  // namespace
-
-float default_patch_size(const Scene& scene, const std::vector<float>& times) {
-    double area = 0.0;
-    std::vector<float> longest;
-    const bool posed = !times.empty() && std::any_of(scene.nodes.begin(), scene.nodes.end(), [&](const Node& n) {
-        return scene.posed(int(&n - scene.nodes.data()));
-    });
-    if (posed) measure_posed(scene, times, &area, &longest);
-    else measure(scene, 0.0f, &area, nullptr, &longest);
-    if (!(area > 0.0)) return 1.0f;
-    // about 4000 patches of equal area; but a triangle is cut by its longest edge, so long thin
-    // triangles make far more: grow the size until the cut count stays within bounds
-    double l = std::sqrt(area / 4000.0);
-    auto planned = [&](double size) {
-        double n = 0.0;
-        for (float e : longest) {
-            const double k = std::max(1.0, std::ceil(double(e) / size));
-            n += k * k;
-        }
-        return n;
-    };
-    for (int i = 0; i < 60 && planned(l) > kDefaultPatchBudget; ++i) l *= 1.5;
-    double p = std::pow(10.0, std::floor(std::log10(l)) - 1.0);
-    return static_cast<float>(std::round(l / p) * p);
 }
 
 PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames, float patch_size,
