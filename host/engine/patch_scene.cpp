@@ -347,13 +347,7 @@ PatchScene prepare_patch_scene(const Scene& file_scene, const FrameRange& frames
     ps.frames = frames;
     MFLM_CHECK(frames.count() > 0, "frames " << frames.first << "-" << frames.last);
     const int k = frames.count();
-    if (patch_size > 0.0f) {
-        ps.patch_size = patch_size;
-    } else if (posed) {  // a skin or morph sized by its greatest shapes, as it is cut
-        ps.patch_size = default_patch_size(file_scene, pose_times(file_scene));
-    } else {
-        ps.patch_size = default_patch_size(scene);
-    }
+    ps.patch_size = patch_size > 0.0f ? patch_size : posed_default_patch_size(file_scene);
 
     std::vector<std::vector<glm::mat4>> world(static_cast<std::size_t>(k));
     for (int f = 0; f < k; ++f) world[static_cast<std::size_t>(f)] = scene.world_matrices(frames.time(frames.first + f));

@@ -26,10 +26,11 @@ MfAffine to_affine(const glm::mat4& m);
 // Surface area and bounds of the scene's meshes at time t (skins and morphs as their positions
 // stand), and every triangle's longest edge (patch_size.cpp).
 void measure(const Scene& scene, float t, double* area, Bounds* b, std::vector<float>* longest = nullptr);
-// The times a skin's or morph's shapes are measured at for the default patch size: the keys of
-// the nodes' animation and 64 times evenly over it, at most 256 (evenly among them). They do not
-// depend on the frames solved, so every part of a solve gets the same patches.
-std::vector<float> pose_times(const Scene& scene);
+// The default patch size of a scene as loaded: its skins and morphs measured at their greatest
+// shapes (default_patch_size at the keys of the nodes' animation and 64 times evenly over it, at
+// most 256), as they are cut. The times do not depend on the frames solved, so every part of a
+// solve gets the same patches.
+float posed_default_patch_size(const Scene& scene);
 // The world box of triangles (in a node's space) under `to_world`, widened by a relative epsilon:
 // a motion group's box is a cull, it must never lose a hit. Throws InputError naming the node and
 // the frame when the transform is singular.

@@ -62,8 +62,7 @@ void measure_posed(const Scene& scene, const std::vector<float>& times, double* 
     }
 }
 
-}  // namespace
-
+// posed_default_patch_size's times
 std::vector<float> pose_times(const Scene& scene) {
     std::vector<float> keys;
     for (const Channel& c : scene.channels)
@@ -78,6 +77,8 @@ std::vector<float> pose_times(const Scene& scene) {
     for (std::size_t i = 0; i < kMost; ++i) out.push_back(keys[i * (keys.size() - 1) / (kMost - 1)]);
     return out;
 }
+
+}  // namespace
 
 float default_patch_size(const Scene& scene, const std::vector<float>& times) {
     double area = 0.0;
@@ -103,5 +104,7 @@ float default_patch_size(const Scene& scene, const std::vector<float>& times) {
     double p = std::pow(10.0, std::floor(std::log10(l)) - 1.0);
     return static_cast<float>(std::round(l / p) * p);
 }
+
+float posed_default_patch_size(const Scene& scene) { return default_patch_size(scene, pose_times(scene)); }
 
 }  // namespace mflm
