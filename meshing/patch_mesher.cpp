@@ -1,6 +1,6 @@
 // patch_mesher.cpp — OpenMesh welds the triangle soup and finds coplanar triangle pairs that form
 // convex quads; each polygon is then cut into a regular grid (paper: "a simple regular mesh
-// subdivision").
+// subdivision"), a sliver triangle into bands across its length (triangle_grid.h).
 #include "meshing/patch_mesher.h"
 
 #include "meshing/triangle_grid.h"

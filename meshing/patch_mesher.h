@@ -1,5 +1,5 @@
-// patch_mesher.h — cuts every polygon of a triangle mesh into a regular grid of patches, with
-// OpenMesh recovering the quads an exporter split into triangle pairs.
+// patch_mesher.h — cuts every polygon of a triangle mesh into a regular grid of patches (a sliver
+// triangle into bands), with OpenMesh recovering the quads an exporter split into triangle pairs.
 #pragma once
 #include <array>
 #include <cstdint>

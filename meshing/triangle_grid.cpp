@@ -58,17 +58,19 @@ std::vector<GridPatch> grid_triangles(const TriangleExtents& extents, float patc
             if (stats) ++stats->dropped_degenerate;
             continue;
         }
-        const double cuts = std::ceil(double(longest) / double(patch_size));
-        if (!(cuts * cuts + double(out.size()) <= kMaxPatches))
-            throw InputError("patch size " + std::to_string(patch_size) + " cuts a deforming mesh into more than " +
-                             std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
-        const int k = std::max(1, int(cuts));
-        if (stats) ++stats->polygons;
-        const auto tri = static_cast<std::uint32_t>(t / 3);
         const float edge[3] = {extents.edge(t / 3, 0), extents.edge(t / 3, 1), extents.edge(t / 3, 2)};
         const int apex = band_apex(edge);
-        const int n = std::max(1, int(std::ceil(double(edge[(apex + 1) % 3]) / double(patch_size))));
-        if (banded_cut(k, n)) {
+        const double cuts = std::max(1.0, std::ceil(double(longest) / double(patch_size)));
+        const double across = std::max(1.0, std::ceil(double(edge[(apex + 1) % 3]) / double(patch_size)));
+        // (a sliver's bands counted as bands; the cuts checked before they are made ints)
+        const bool bands = cuts <= kMaxPatches && banded_cut(int(cuts), int(across));
+        if (!((bands ? across * (2.0 * cuts - 1.0) : cuts * cuts) + double(out.size()) <= kMaxPatches))
+            throw InputError("patch size " + std::to_string(patch_size) + " cuts a deforming mesh into more than " +
+                             std::to_string(kMaxPatches) + " patches; give a larger --patch-size");
+        const int k = int(cuts), n = int(across);
+        if (stats) ++stats->polygons;
+        const auto tri = static_cast<std::uint32_t>(t / 3);
+        if (bands) {
             for (const auto& corners : band_corners(apex, k, n)) out.push_back({tri, corners, true});
             continue;
         }

@@ -176,8 +176,8 @@ void add_deforming_node(const Scene& scene, std::size_t n, const FrameRange& fra
         } catch (const InputError& e) {
             throw InputError(scene.path + ": node '" + node.name + "': " + e.what());
         }
-        // the file's triangles go in the hierarchy, each a grid of its patches, unless cut past
-        // what a grid record holds (its patches' own triangles then)
+        // the file's triangles go in the hierarchy, each a grid of its patches, unless banded or
+        // cut past what a grid record holds (its patches' own triangles then)
         const std::vector<std::uint32_t> cuts = triangle_cuts(grid);
         const auto prim_first = static_cast<std::uint32_t>(ps.area.size());
         const int sides = mat.double_sided ? 2 : 1;

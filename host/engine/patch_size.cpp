@@ -33,33 +33,46 @@ namespace {
 
 // measure's area and longest edges with every posed node in its pose at each of `times`: the
 // greatest area over them, and each triangle's greatest longest edge (the cut a deforming mesh
-// gets, deforming_mesh.h).
+// gets, deforming_mesh.h). The other nodes are measured once.
 void measure_posed(const Scene& scene, const std::vector<float>& times, double* area, std::vector<float>* longest) {
     const std::vector<glm::mat4> world = scene.world_matrices(0.0f);  // (as measure)
+    auto each_triangle = [&](std::size_t n, const std::vector<glm::vec3>& pos, const Primitive& prim, auto&& f) {
+        for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+            glm::vec3 p[3];
+            for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(pos[prim.indices[k + j]], 1));
+            f(0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0]))),
+              std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])}));
+        }
+    };
+    double still = 0.0, greatest = 0.0;
+    for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
+        const int mi = scene.nodes[n].mesh;
+        if (mi < 0 || scene.posed(int(n))) continue;
+        for (const Primitive& prim : scene.meshes[std::size_t(mi)].primitives)
+            each_triangle(n, prim.positions, prim, [&](double a, float e) {
+                still += a;
+                longest->push_back(e);
+            });
+    }
+    const std::size_t first_posed = longest->size();
     for (const float t : times) {
-        double a = 0.0;
-        std::size_t tri = 0;
+        double a_t = 0.0;
+        std::size_t tri = first_posed;
         for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
             const int mi = scene.nodes[n].mesh;
-            if (mi < 0) continue;
+            if (mi < 0 || !scene.posed(int(n))) continue;
             const auto& prims = scene.meshes[std::size_t(mi)].primitives;
-            for (std::size_t pi = 0; pi < prims.size(); ++pi) {
-                const Primitive& prim = prims[pi];
-                const std::vector<glm::vec3> posed =
-                    scene.posed(int(n)) ? scene.posed_positions(int(n), pi, t) : std::vector<glm::vec3>{};
-                const std::vector<glm::vec3>& pos = posed.empty() ? prim.positions : posed;
-                for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3, ++tri) {
-                    glm::vec3 p[3];
-                    for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(pos[prim.indices[k + j]], 1));
-                    a += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
-                    const float e = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+            for (std::size_t pi = 0; pi < prims.size(); ++pi)
+                each_triangle(n, scene.posed_positions(int(n), pi, t), prims[pi], [&](double a, float e) {
+                    a_t += a;
                     if (tri == longest->size()) longest->push_back(e);
                     else (*longest)[tri] = std::max((*longest)[tri], e);
-                }
-            }
+                    ++tri;
+                });
         }
-        *area = std::max(*area, a);
+        greatest = std::max(greatest, a_t);
     }
+    *area = still + greatest;
 }
 
 // posed_default_patch_size's times
@@ -68,7 +81,7 @@ std::vector<float> pose_times(const Scene& scene) {
     for (const Channel& c : scene.channels)
         if (c.node >= 0) keys.insert(keys.end(), c.times.begin(), c.times.end());
     const float d = scene.duration();
-    for (int i = 0; i < 64; ++i) keys.push_back(d * float(i) / 63.0f);
+    for (int i = 0; i < 64; ++i) keys.push_back(i == 63 ? d : d * float(i) / 63.0f);
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     constexpr std::size_t kMost = 256;

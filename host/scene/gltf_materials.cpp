@@ -54,13 +54,15 @@ void read_materials(const tinygltf::Model& model, const GltfReader& rd, Scene& s
             warn("material '" + mat.name + "': metallicRoughnessTexture is not read; metallic "
                  "is metallicFactor (" + std::to_string(metallic) + ")");
         mat.metallic = metallic;
-        // (tinygltf keeps the pbrMetallicRoughness keys the file gives in `values`)
-        if (metallic >= 1.0 && glm::any(glm::greaterThan(mat.base_color, glm::vec3(0.0f))))
+        mat.emissive = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
+        // (tinygltf keeps the pbrMetallicRoughness keys the file gives in `values`; an emitter
+        // shows its light whatever it reflects)
+        if (metallic >= 1.0 && glm::any(glm::greaterThan(mat.base_color, glm::vec3(0.0f))) &&
+            !glm::any(glm::greaterThan(mat.emissive, glm::vec3(0.0f))))
             warn("material '" + mat.name + "' is a metal (metallicFactor 1" +
                  (gm.values.count("metallicFactor") ? "" : ", glTF's default when a file gives none") +
                  "): radiosity carries diffuse light only, so it reflects none and looks black; a "
                  "metallicFactor below 1 gives it its colour");
-        mat.emissive = vec3_or(gm.emissiveFactor, glm::vec3(0.0f));
         auto it = gm.extensions.find("KHR_materials_emissive_strength");
         if (it != gm.extensions.end() && it->second.Has("emissiveStrength"))
             mat.emissive_strength = static_cast<float>(it->second.Get("emissiveStrength").GetNumberAsDouble());

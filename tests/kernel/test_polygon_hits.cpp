@@ -45,6 +45,8 @@ GScene grid_kinds_room() {
         if (k == 0) things.quad_facing(q[0], q[1], q[2], q[3], {3.0f, 2.5f, 0.0f});
         else things.quad_facing(q[2], q[3], q[0], q[1], {3.0f, 2.5f, 0.0f});
     }
+    // a needle across the room (5.6 long, 0.2 wide, facing up): cut into 16 bands, not a grid
+    things.triangle({0.2f, 4.5f, 1.5f}, {5.8f, 4.4f, 1.5f}, {5.8f, 4.6f, 1.5f});
     s.meshes.push_back(things);
     GMesh lamp;
     lamp.name = "lamp";

@@ -246,10 +246,12 @@ TEST(Deforming, TheDefaultPatchSizeIsAMorphsGreatestShapes) {
     const PatchScene ps = prepare_patch_scene(scene, frames, 0.0f);
     EXPECT_NEAR(ps.patch_size, 0.018f, 1e-6f);
     EXPECT_LT(ps.patch_count(), 30000u);
-    // whatever frames are meshed (past the animation's end too), the same size: parts of a
-    // solve must be cut alike
-    FrameRange longer = frames;
+    // whatever frames are meshed (before the triangle is at its greatest, past the animation's
+    // end), the same size: parts of a solve must be cut alike
+    FrameRange early = frames, longer = frames;
+    early.last = 12;
     longer.last = 130;
+    EXPECT_EQ(prepare_patch_scene(scene, early, 0.0f).patch_size, ps.patch_size);
     EXPECT_EQ(prepare_patch_scene(scene, longer, 0.0f).patch_size, ps.patch_size);
     // with no times a scene is measured as it stands: the first frame's pose (area 0.25) alone
     EXPECT_NEAR(default_patch_size(scene.posed_at(frames.time(frames.first))), 0.0079f, 1e-6f);

@@ -182,7 +182,8 @@ TEST(GltfConformance, MetallicSurfacesKeepOnlyTheirDiffusePart) {
     d.j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}},
                                                    {"metallicFactor", 0.25}}}},
                         {{"name", "defaulted"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}}}},
-                        {{"name", "chrome"}, {"pbrMetallicRoughness", {{"metallicFactor", 1.0}}}}};
+                        {{"name", "chrome"}, {"pbrMetallicRoughness", {{"metallicFactor", 1.0}}}},
+                        {{"name", "lamp"}, {"emissiveFactor", {1.0, 1.0, 1.0}}}};  // (a metal that emits: seen)
     d.node({{"mesh", d.mesh(d.positions(kUnitTriangle), {{"material", 0}})}});
     d.j["scenes"] = {{{"nodes", {0}}}};
     std::vector<std::string> warnings;
@@ -195,7 +196,7 @@ TEST(GltfConformance, MetallicSurfacesKeepOnlyTheirDiffusePart) {
     // gives no metallicFactor: a black box)
     ASSERT_EQ(warnings.size(), 2u);
     EXPECT_NE(warnings[0].find("'defaulted' is a metal"), std::string::npos) << warnings[0];
-    EXPECT_NE(warnings[0].find("default"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find("glTF's default"), std::string::npos) << warnings[0];
     EXPECT_NE(warnings[1].find("'chrome' is a metal"), std::string::npos) << warnings[1];
     EXPECT_EQ(warnings[1].find("glTF's default"), std::string::npos) << warnings[1];
 }
