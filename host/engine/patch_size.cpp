@@ -8,24 +8,36 @@
 
 namespace mflm {
 
+namespace {
+
+// f(p) for every triangle of `prim` (its vertices `pos`), p its three corners under `to_world`.
+template <class F>
+void each_world_triangle(const glm::mat4& to_world, const std::vector<glm::vec3>& pos, const Primitive& prim, F&& f) {
+    for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+        glm::vec3 p[3];
+        for (int j = 0; j < 3; ++j) p[j] = glm::vec3(to_world * glm::vec4(pos[prim.indices[k + j]], 1));
+        f(p);
+    }
+}
+double triangle_area(const glm::vec3 p[3]) { return 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0]))); }
+float longest_edge(const glm::vec3 p[3]) {
+    return std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+}
+
+}  // namespace
+
 void measure(const Scene& scene, float t, double* area, Bounds* b, std::vector<float>* longest) {
-    auto world = scene.world_matrices(t);
+    const std::vector<glm::mat4> world = scene.world_matrices(t);
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
-        int mi = scene.nodes[n].mesh;
+        const int mi = scene.nodes[n].mesh;
         if (mi < 0) continue;
-        for (const auto& prim : scene.meshes[static_cast<std::size_t>(mi)].primitives) {
-            for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
-                glm::vec3 p[3];
-                for (int j = 0; j < 3; ++j) {
-                    p[j] = glm::vec3(world[n] * glm::vec4(prim.positions[prim.indices[k + j]], 1));
-                    if (b) b->grow(p[j]);
-                }
-                if (area) *area += 0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0])));
-                if (longest)
-                    longest->push_back(std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]),
-                                                 glm::length(p[0] - p[2])}));
-            }
-        }
+        for (const Primitive& prim : scene.meshes[std::size_t(mi)].primitives)
+            each_world_triangle(world[n], prim.positions, prim, [&](const glm::vec3* p) {
+                if (b)
+                    for (int j = 0; j < 3; ++j) b->grow(p[j]);
+                if (area) *area += triangle_area(p);
+                if (longest) longest->push_back(longest_edge(p));
+            });
     }
 }
 
@@ -36,22 +48,14 @@ namespace {
 // gets, deforming_mesh.h). The other nodes are measured once.
 void measure_posed(const Scene& scene, const std::vector<float>& times, double* area, std::vector<float>* longest) {
     const std::vector<glm::mat4> world = scene.world_matrices(0.0f);  // (as measure)
-    auto each_triangle = [&](std::size_t n, const std::vector<glm::vec3>& pos, const Primitive& prim, auto&& f) {
-        for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
-            glm::vec3 p[3];
-            for (int j = 0; j < 3; ++j) p[j] = glm::vec3(world[n] * glm::vec4(pos[prim.indices[k + j]], 1));
-            f(0.5 * double(glm::length(glm::cross(p[1] - p[0], p[2] - p[0]))),
-              std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])}));
-        }
-    };
     double still = 0.0, greatest = 0.0;
     for (std::size_t n = 0; n < scene.nodes.size(); ++n) {
         const int mi = scene.nodes[n].mesh;
         if (mi < 0 || scene.posed(int(n))) continue;
         for (const Primitive& prim : scene.meshes[std::size_t(mi)].primitives)
-            each_triangle(n, prim.positions, prim, [&](double a, float e) {
-                still += a;
-                longest->push_back(e);
+            each_world_triangle(world[n], prim.positions, prim, [&](const glm::vec3* p) {
+                still += triangle_area(p);
+                longest->push_back(longest_edge(p));
             });
     }
     const std::size_t first_posed = longest->size();
@@ -63,8 +67,9 @@ void measure_posed(const Scene& scene, const std::vector<float>& times, double* 
             if (mi < 0 || !scene.posed(int(n))) continue;
             const auto& prims = scene.meshes[std::size_t(mi)].primitives;
             for (std::size_t pi = 0; pi < prims.size(); ++pi)
-                each_triangle(n, scene.posed_positions(int(n), pi, t), prims[pi], [&](double a, float e) {
-                    a_t += a;
+                each_world_triangle(world[n], scene.posed_positions(int(n), pi, t), prims[pi], [&](const glm::vec3* p) {
+                    a_t += triangle_area(p);
+                    const float e = longest_edge(p);
                     if (tri == longest->size()) longest->push_back(e);
                     else (*longest)[tri] = std::max((*longest)[tri], e);
                     ++tri;
